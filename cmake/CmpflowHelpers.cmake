@@ -1,0 +1,45 @@
+# Helpers every folder uses, so that a plugin's or a test's CMakeLists is a few lines.
+
+# Warnings are errors on the project's own code (third-party headers come in as SYSTEM).
+function(cmpflow_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+endfunction()
+
+# cmpflow_add_plugin(NAME SOURCES a.cpp b.cpp LIBS x y)
+# Builds plugins/NAME as ${CMAKE_BINARY_DIR}/plugins/libcmpflow_NAME.so, linked to the framework.
+function(cmpflow_add_plugin name)
+  cmake_parse_arguments(P "" "" "SOURCES;LIBS" ${ARGN})
+  add_library(cmpflow_${name} MODULE ${P_SOURCES})
+  target_link_libraries(cmpflow_${name} PRIVATE cmpflow_framework ${P_LIBS})
+  set_target_properties(cmpflow_${name} PROPERTIES
+    PREFIX "lib" OUTPUT_NAME cmpflow_${name}
+    LIBRARY_OUTPUT_DIRECTORY ${CMPFLOW_PLUGIN_OUTPUT_DIR}
+    CXX_VISIBILITY_PRESET hidden)
+  cmpflow_warnings(cmpflow_${name})
+endfunction()
+
+# cmpflow_add_test(NAME SOURCES a.cpp LIBS x y [LABELS l])
+function(cmpflow_add_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBS})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  cmpflow_warnings(${name})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT}
+    ENVIRONMENT "CMPFLOW_SOURCE_DIR=${CMAKE_SOURCE_DIR};CMPFLOW_BUILD_DIR=${CMAKE_BINARY_DIR}")
+  if(T_LABELS)
+    set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
+  endif()
+endfunction()
+
+# cmpflow_add_benchmark(NAME SOURCES a.cpp LIBS x y): Google Benchmark program in bin/.
+function(cmpflow_add_benchmark name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark ${B_LIBS})
+  cmpflow_warnings(${name})
+endfunction()

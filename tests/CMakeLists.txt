@@ -1,0 +1,12 @@
+# One folder of tests per source folder; tests/benchmarks holds the Google Benchmark programs.
+file(GLOB cmpflow_test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT cmpflow_test_dirs)
+foreach(dir ${cmpflow_test_dirs})
+  get_filename_component(name ${dir} NAME)
+  if(EXISTS ${dir}/CMakeLists.txt AND NOT name STREQUAL "benchmarks")
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(CMPFLOW_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
