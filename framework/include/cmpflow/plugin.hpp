@@ -1,0 +1,93 @@
+// Writing a plugin: one shared library, one exported entry that returns a versioned descriptor
+// and registers node types and value types.
+//
+//   #include <cmpflow/plugin.hpp>
+//   class Hello : public cmpflow::Node { ... static cmpflow::Contract contract(); ... };
+//   CMPFLOW_PLUGIN("hello", "1.0.0", registrar) { registrar.add_node<Hello>(); }
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "cmpflow/node.hpp"
+#include "cmpflow/value.hpp"
+
+namespace cmpflow {
+
+// Framework ABI: a plugin built against another major, or a newer minor, is refused.
+inline constexpr std::uint32_t kAbiMajor = 1;
+inline constexpr std::uint32_t kAbiMinor = 0;
+
+#define CMPFLOW_STR2(x) #x
+#define CMPFLOW_STR(x) CMPFLOW_STR2(x)
+#if defined(__clang__)
+#define CMPFLOW_COMPILER_ID "clang-" CMPFLOW_STR(__clang_major__) "/libstdc++-" CMPFLOW_STR(_GLIBCXX_RELEASE)
+#elif defined(__GNUC__)
+#define CMPFLOW_COMPILER_ID "gcc-" CMPFLOW_STR(__GNUC__) "/libstdc++-" CMPFLOW_STR(_GLIBCXX_RELEASE)
+#else
+#define CMPFLOW_COMPILER_ID "unknown"
+#endif
+
+using NodeFactory = std::function<std::unique_ptr<Node>()>;
+
+// Handed to a plugin's entry to register what it provides.
+class Registrar {
+ public:
+  virtual ~Registrar() = default;
+
+  template <class N>
+  void add_node() {
+    add_node(N::contract(), [] { return std::unique_ptr<Node>(new N()); });
+  }
+  virtual void add_node(Contract contract, NodeFactory factory) = 0;
+
+  // A value type without a serializer: its outputs are never cached.
+  template <class T>
+  void add_type(std::string name, std::string doc) {
+    TypeInfo t;
+    t.name = std::move(name);
+    t.doc = std::move(doc);
+    t.cpp_name = typeid(T).name();
+    add_type(std::move(t));
+  }
+  // A cacheable value type: save(const T&, OutArchive&), T load(InArchive&).
+  template <class T, class Save, class Load>
+  void add_type(std::string name, std::string doc, Save save, Load load) {
+    TypeInfo t;
+    t.name = std::move(name);
+    t.doc = std::move(doc);
+    t.cpp_name = typeid(T).name();
+    t.save = [save](const void* p, OutArchive& a) { save(*static_cast<const T*>(p), a); };
+    t.load = [load](InArchive& a) -> std::shared_ptr<const void> {
+      return std::make_shared<const T>(load(a));
+    };
+    add_type(std::move(t));
+  }
+  virtual void add_type(TypeInfo type) = 0;
+};
+
+struct PluginDescriptor {
+  std::uint32_t abi_major;
+  std::uint32_t abi_minor;
+  const char* name;
+  const char* version;
+  const char* compiler;
+  void (*register_all)(Registrar&);
+};
+
+inline constexpr const char* kPluginEntrySymbol = "cmpflow_plugin_entry";
+
+}  // namespace cmpflow
+
+#define CMPFLOW_PLUGIN(NAME, VERSION, REGISTRAR)                                          \
+  static void cmpflow_register_all_(::cmpflow::Registrar& REGISTRAR);                     \
+  extern "C" __attribute__((visibility("default"))) const ::cmpflow::PluginDescriptor*    \
+  cmpflow_plugin_entry() {                                                                \
+    static const ::cmpflow::PluginDescriptor d{::cmpflow::kAbiMajor, ::cmpflow::kAbiMinor, \
+                                               NAME, VERSION, CMPFLOW_COMPILER_ID,         \
+                                               &cmpflow_register_all_};                    \
+    return &d;                                                                             \
+  }                                                                                        \
+  static void cmpflow_register_all_(::cmpflow::Registrar& REGISTRAR)
