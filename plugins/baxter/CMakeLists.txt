@@ -1,0 +1,13 @@
+# plugins/baxter: the simulated Baxter (namespace cmpflow::baxter). cmpflow_baxter_lib holds the
+# robot model (own URDF via urdfdom), kinematics, IK, reachability and the Bullet world; the plugin
+# .so only wraps nodes around it.
+file(GLOB baxter_lib_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(cmpflow_baxter_lib STATIC ${baxter_lib_sources})
+set_target_properties(cmpflow_baxter_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(cmpflow_baxter_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           ${PROJECT_SOURCE_DIR}/framework/include)
+target_link_libraries(cmpflow_baxter_lib PUBLIC Eigen3::Eigen PkgConfig::BULLET
+                      PRIVATE PkgConfig::URDFDOM)
+target_compile_definitions(cmpflow_baxter_lib PRIVATE
+                           CMPFLOW_BAXTER_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/baxter.urdf")
+cmpflow_warnings(cmpflow_baxter_lib)
