@@ -14,11 +14,11 @@ endif()
 option(CMPFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CMPFLOW_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
-# Everything lands in one tree: bin/ for programs, lib/ for libraries, plugins/ for plugin .so files,
-# so that the cmpflow binary finds its plugins next to itself (../plugins).
+# Everything lands in one tree: bin/ for programs, lib/ for libraries and
+# lib/cmpflow/ for plugin .so files, so the cmpflow binary finds its plugins at ../lib/cmpflow.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-set(CMPFLOW_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/plugins)
+set(CMPFLOW_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/cmpflow)
 set(CMAKE_BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

@@ -1,12 +1,14 @@
 # Helpers every folder uses, so that a plugin's or a test's CMakeLists is a few lines.
 
 # Warnings are errors on the project's own code (third-party headers come in as SYSTEM).
+# -Wno-restrict: GCC 12 reports false positives inside std::string's operator+ at -O2/-O3
+# (GCC bug 105329), which would otherwise fail every file that concatenates strings.
 function(cmpflow_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-restrict)
 endfunction()
 
 # cmpflow_add_plugin(NAME SOURCES a.cpp b.cpp LIBS x y)
-# Builds plugins/NAME as ${CMAKE_BINARY_DIR}/plugins/libcmpflow_NAME.so, linked to the framework.
+# Builds plugins/NAME as ${CMAKE_BINARY_DIR}/lib/cmpflow/libcmpflow_NAME.so, linked to the framework.
 function(cmpflow_add_plugin name)
   cmake_parse_arguments(P "" "" "SOURCES;LIBS" ${ARGN})
   add_library(cmpflow_${name} MODULE ${P_SOURCES})

@@ -1,5 +1,5 @@
 # plugins/common: the domain's shared value types, as a plain shared library every domain plugin
-# links (lib/libcmpflow_common.so), plus a small plugin (plugins/libcmpflow_common_types.so) that
+# links (lib/libcmpflow_common.so), plus a small plugin (lib/cmpflow/libcmpflow_common_types.so) that
 # registers the types' names and serializers with the framework.
 file(GLOB common_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(cmpflow_common SHARED ${common_sources})

@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "cmpflow/archive.hpp"
 #include "cmpflow/node.hpp"
 #include "cmpflow/value.hpp"
 

@@ -1,0 +1,310 @@
+// cmpflow: the command line. run | check | inspect | dot | schema.
+// Exit codes: 0 success, 1 run failed, 2 bad usage or invalid graph.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cmpflow/describe.hpp"
+#include "cmpflow/executor.hpp"
+#include "cmpflow/graph.hpp"
+#include "cmpflow/registry.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kOk = 0, kFailed = 1, kUsage = 2;
+
+std::atomic<bool> g_interrupt{false};
+extern "C" void on_sigint(int) {
+  g_interrupt = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+const char* kUsageText = R"(cmpflow — Contextual Movement Primitives on a typed dataflow graph
+
+usage: cmpflow <command> [options]
+
+commands:
+  run GRAPH       check the graph, then run it (restoring cached stages)
+  check GRAPH     validate a graph (after overlays and --set) without running anything
+  inspect [TYPE]  list plugins, node types and value types, or print one node type's contract
+  dot GRAPH       print the graph as Graphviz (cmpflow dot g.yaml | dot -Tpng > g.png)
+  schema          print the JSON Schema of graph files (all registered node types)
+
+common options:
+  --plugin-path DIR   load plugins from DIR first (repeatable; then $CMPFLOW_PLUGIN_PATH,
+                      then ../lib/cmpflow next to the binary)
+  --help              help for a command, e.g. cmpflow run --help
+  --version           print the version
+)";
+
+const char* kRunHelp = R"(usage: cmpflow run GRAPH [options]
+
+  --set KEY=VALUE   override a graph argument (size=2000) or a param (train.epochs=5); repeatable
+  --seed N          override the graph's seed
+  --threads N       worker threads (default: the machine's cores); also given to nodes
+  --out DIR         the run directory (default runs/<graph name>/<UTC time>)
+  --cache DIR       the output cache (default $CMPFLOW_CACHE_DIR, else runs/.cache)
+  --no-cache        run every node; read and write no cache
+  --rerun ID        run node ID even when its outputs are cached (repeatable)
+  --explain         say why each node ran, was restored or skipped
+  --trace FILE      write a Chrome/Perfetto trace (chrome://tracing, ui.perfetto.dev)
+  --quiet           no progress output
+)";
+
+const char* kCheckHelp = R"(usage: cmpflow check GRAPH [--set KEY=VALUE]...
+
+Loads the plugins' contracts and validates the whole graph (after extends, remove and --set)
+without opening or running any node. Exit 0 when valid, 2 with every problem listed otherwise.
+)";
+
+const char* kInspectHelp = R"(usage: cmpflow inspect [TYPE]
+
+Without TYPE: the loaded plugins, node types and value types. With TYPE: that node type's
+contract — its doc, input and output ports (value or stream, type), params (kind, default, range).
+)";
+
+const char* kDotHelp = "usage: cmpflow dot GRAPH [--set KEY=VALUE]...\n\nPrints Graphviz.\n";
+const char* kSchemaHelp =
+    "usage: cmpflow schema [--out FILE]\n\nPrints (or writes) the JSON Schema of graph files.\n";
+
+struct Args {
+  std::string command;
+  std::vector<std::string> positional;
+  std::vector<fs::path> plugin_paths;
+  std::vector<cmpflow::Override> sets;
+  std::optional<std::uint64_t> seed;
+  int threads = 0;
+  fs::path out, cache, trace, schema_out;
+  bool no_cache = false, explain = false, quiet = false, help = false;
+  std::vector<std::string> rerun;
+};
+
+[[noreturn]] void usage_error(const std::string& msg) {
+  std::cerr << "cmpflow: " << msg << "\n(see cmpflow --help)\n";
+  std::exit(kUsage);
+}
+
+long parse_number(const std::string& flag, const std::string& v, long min) {
+  try {
+    std::size_t used = 0;
+    const long x = std::stol(v, &used);
+    if (used != v.size() || x < min) throw std::invalid_argument(v);
+    return x;
+  } catch (const std::exception&) {
+    usage_error(flag + " expects an integer >= " + std::to_string(min) + ", got '" + v + "'");
+  }
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](const std::string& flag) -> std::string {
+      if (i + 1 >= argc) usage_error(flag + " needs a value");
+      return argv[++i];
+    };
+    if (s == "--help" || s == "-h") {
+      a.help = true;
+    } else if (s == "--version") {
+      std::cout << "cmpflow " << CMPFLOW_VERSION << "\n";
+      std::exit(kOk);
+    } else if (s == "--plugin-path") {
+      a.plugin_paths.emplace_back(value(s));
+    } else if (s == "--set") {
+      try {
+        a.sets.push_back(cmpflow::parse_override(value(s)));
+      } catch (const cmpflow::Error& e) {
+        usage_error(e.what());
+      }
+    } else if (s == "--seed") {
+      a.seed = static_cast<std::uint64_t>(parse_number(s, value(s), 0));
+    } else if (s == "--threads") {
+      a.threads = static_cast<int>(parse_number(s, value(s), 1));
+    } else if (s == "--out") {
+      a.out = value(s);
+      a.schema_out = a.out;
+    } else if (s == "--cache") {
+      a.cache = value(s);
+    } else if (s == "--trace") {
+      a.trace = value(s);
+    } else if (s == "--rerun") {
+      a.rerun.push_back(value(s));
+    } else if (s == "--no-cache") {
+      a.no_cache = true;
+    } else if (s == "--explain") {
+      a.explain = true;
+    } else if (s == "--quiet" || s == "-q") {
+      a.quiet = true;
+    } else if (!s.empty() && s[0] == '-') {
+      usage_error("unknown option '" + s + "'" +
+                  cmpflow::did_you_mean(s, {"--help", "--version", "--plugin-path", "--set",
+                                            "--seed", "--threads", "--out", "--cache", "--trace",
+                                            "--rerun", "--no-cache", "--explain", "--quiet"}));
+    } else if (a.command.empty()) {
+      a.command = s;
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+fs::path binary_plugin_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  const fs::path dir = exe.parent_path().parent_path() / "lib" / "cmpflow";
+  return fs::is_directory(dir, ec) ? dir : fs::path();
+}
+
+int with_graph(const Args& a, cmpflow::Registry& registry, cmpflow::ResolvedGraph& out) {
+  if (a.positional.size() != 1) usage_error(a.command + " takes one graph file");
+  try {
+    cmpflow::GraphSpec spec = cmpflow::load_graph_file(a.positional[0]);
+    cmpflow::apply_overrides(spec, a.sets);
+    if (a.seed) spec.seed = *a.seed;
+    out = cmpflow::resolve(spec, registry);
+    return kOk;
+  } catch (const cmpflow::GraphError& e) {
+    for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
+    std::cerr << e.diagnostics().size() << " problem" << (e.diagnostics().size() == 1 ? "" : "s")
+              << " in " << a.positional[0] << "\n";
+    return kUsage;
+  } catch (const cmpflow::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kUsage;
+  }
+}
+
+int cmd_run(const Args& a, cmpflow::Registry& registry) {
+  cmpflow::ResolvedGraph g;
+  if (int rc = with_graph(a, registry, g)) return rc;
+  cmpflow::RunOptions opt;
+  opt.threads = a.threads;
+  opt.run_dir = a.out;
+  opt.use_cache = !a.no_cache;
+  opt.cache_dir = a.cache;
+  if (opt.cache_dir.empty()) {
+    const char* env = std::getenv("CMPFLOW_CACHE_DIR");
+    opt.cache_dir = env && *env ? fs::path(env) : fs::path("runs") / ".cache";
+  }
+  opt.rerun = a.rerun;
+  opt.trace_file = a.trace;
+  opt.interrupt = &g_interrupt;
+  const bool tty = isatty(STDERR_FILENO) != 0 && std::getenv("CI") == nullptr;
+  auto progress = a.quiet ? cmpflow::make_silent_progress() : cmpflow::make_console_progress(std::cerr, tty);
+  opt.progress = progress.get();
+  std::string command = "cmpflow run " + a.positional[0];
+  for (const auto& s : a.sets) command += " --set " + s.key + "=" + s.value;
+  opt.manifest_extra.emplace_back("command", command);
+  std::signal(SIGINT, on_sigint);
+  const cmpflow::RunResult r = cmpflow::run_graph(g, registry, opt);
+  std::signal(SIGINT, SIG_DFL);
+
+  std::cout << "graph " << g.name << " (" << g.nodes.size() << " nodes, seed " << g.seed << ")\n";
+  for (const auto& n : r.nodes) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-22s %-28s %-9s %8.2f s", n.id.c_str(), n.type.c_str(),
+                  cmpflow::to_string(n.status), n.seconds);
+    std::cout << line;
+    if (n.ticks >= 0) std::cout << "  " << n.ticks << " ticks";
+    if (a.explain && !n.reason.empty()) std::cout << "  — " << n.reason;
+    std::cout << "\n";
+  }
+  if (!r.run_dir.empty()) std::cout << "run directory: " << r.run_dir.string() << "\n";
+  if (!r.ok) {
+    std::cerr << "error: " << r.error << "\n";
+    return kFailed;
+  }
+  return kOk;
+}
+
+int cmd_check(const Args& a, cmpflow::Registry& registry) {
+  cmpflow::ResolvedGraph g;
+  if (int rc = with_graph(a, registry, g)) return rc;
+  std::cout << a.positional[0] << ": ok (" << g.nodes.size() << " nodes)\n";
+  return kOk;
+}
+
+int cmd_inspect(const Args& a, cmpflow::Registry& registry) {
+  if (a.positional.empty()) {
+    std::cout << cmpflow::describe_registry(registry);
+    return kOk;
+  }
+  for (const auto& name : a.positional) {
+    const cmpflow::NodeType* t = registry.find_node(name);
+    if (t == nullptr) {
+      std::cerr << "error: unknown node type '" << name << "'"
+                << cmpflow::did_you_mean(name, registry.node_type_names()) << "\n";
+      return kUsage;
+    }
+    std::cout << cmpflow::describe_node_type(*t);
+  }
+  return kOk;
+}
+
+int cmd_schema(const Args& a, cmpflow::Registry& registry) {
+  const std::string schema = cmpflow::graph_json_schema(registry);
+  if (a.schema_out.empty()) {
+    std::cout << schema;
+    return kOk;
+  }
+  const fs::path tmp = a.schema_out.string() + ".tmp";
+  std::ofstream(tmp) << schema;
+  fs::rename(tmp, a.schema_out);
+  return kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args a = parse(argc, argv);
+  if (a.command.empty()) {
+    std::cout << kUsageText;
+    return a.help ? kOk : kUsage;
+  }
+  const std::vector<std::string> commands = {"run", "check", "inspect", "dot", "schema"};
+  if (std::find(commands.begin(), commands.end(), a.command) == commands.end()) {
+    usage_error("unknown command '" + a.command + "'" + cmpflow::did_you_mean(a.command, commands));
+  }
+  if (a.help) {
+    std::cout << (a.command == "run"       ? kRunHelp
+                  : a.command == "check"   ? kCheckHelp
+                  : a.command == "inspect" ? kInspectHelp
+                  : a.command == "dot"     ? kDotHelp
+                                           : kSchemaHelp);
+    return kOk;
+  }
+  cmpflow::Registry registry;
+  try {
+    cmpflow::PluginSearch search;
+    search.explicit_dirs = a.plugin_paths;
+    search.next_to_binary = binary_plugin_dir();
+    cmpflow::load_plugins(registry, search);
+  } catch (const cmpflow::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kUsage;
+  }
+  try {
+    if (a.command == "run") return cmd_run(a, registry);
+    if (a.command == "check") return cmd_check(a, registry);
+    if (a.command == "inspect") return cmd_inspect(a, registry);
+    if (a.command == "schema") return cmd_schema(a, registry);
+    cmpflow::ResolvedGraph g;
+    if (int rc = with_graph(a, registry, g)) return rc;
+    std::cout << cmpflow::to_dot(g);
+    return kOk;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kFailed;
+  }
+}

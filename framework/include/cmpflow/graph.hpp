@@ -1,0 +1,121 @@
+// Graph files: loading (YAML, format version 1, `extends` overlays, `remove`), command-line
+// overrides (--set), and resolution against the registry into a checked, executable graph.
+//
+// Nothing here calls a node's open or process: resolve() is `cmpflow check`.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cmpflow/error.hpp"
+#include "cmpflow/registry.hpp"
+
+namespace cmpflow {
+
+inline constexpr int kGraphFormatVersion = 1;
+
+// ---- The document as written (after overlays), before typing against contracts ----
+
+struct RawParam {
+  bool is_list = false;
+  bool is_null = false;            // `key: ~` in an overlay: back to the default
+  std::string scalar;              // when !is_list
+  std::vector<std::string> items;  // when is_list
+  std::vector<Location> item_where;
+  Location where;
+};
+
+struct PortRef {
+  std::string node, port;
+  Location where;
+  bool is_null = false;  // `port: ~` in an overlay: unwire
+};
+
+struct NodeSpec {
+  std::string id;
+  Location where;
+  std::string type;
+  Location type_where;
+  std::string doc;
+  std::vector<std::pair<std::string, RawParam>> params;
+  std::vector<std::pair<std::string, PortRef>> inputs;
+};
+
+struct ArgSpec {
+  std::string value;
+  Location where;
+};
+
+struct GraphSpec {
+  std::string name, doc;
+  Location where;  // the top file
+  std::uint64_t seed = 0;
+  std::vector<std::pair<std::string, ArgSpec>> args;
+  std::vector<NodeSpec> nodes;
+  std::vector<std::pair<std::string, PortRef>> outputs;
+  std::vector<std::filesystem::path> files;  // this file and every file it extends, child first
+};
+
+// Reads a graph file and everything it extends. Throws GraphError (with file:line:column).
+GraphSpec load_graph_file(const std::filesystem::path& file);
+// Parses graph text; `file` names it in messages; `extends` is resolved relative to `base_dir`.
+GraphSpec load_graph_text(const std::string& text, const std::string& file,
+                          const std::filesystem::path& base_dir = {});
+
+// One `--set key=value`: `arg=value` for a graph argument, `node.param=value` for a param.
+struct Override {
+  std::string key, value;
+};
+Override parse_override(const std::string& text);  // throws Error on "no '='"
+void apply_overrides(GraphSpec& spec, const std::vector<Override>& overrides);
+
+// ---- The checked graph ----
+
+struct ResolvedInput {
+  const Port* port = nullptr;      // the consumer's input port
+  std::size_t producer = 0;        // index into ResolvedGraph::nodes
+  const Port* out_port = nullptr;  // the producer's output port
+  std::size_t out_index = 0;       // index of out_port in the producer's outputs
+};
+
+struct ResolvedNode {
+  std::string id;
+  const NodeType* type = nullptr;
+  Params params;
+  std::vector<ResolvedInput> inputs;  // wired inputs, in contract order
+  Location where;
+  std::uint64_t seed = 0;
+  std::vector<std::size_t> consumers;  // nodes reading any of this node's outputs
+  const Contract& contract() const { return type->contract; }
+  const ResolvedInput* find_input(const std::string& port) const;
+};
+
+struct ResolvedOutput {
+  std::string name;
+  std::size_t node = 0;
+  std::size_t out_index = 0;
+};
+
+struct ResolvedGraph {
+  std::string name, doc;
+  std::uint64_t seed = 0;
+  std::vector<std::pair<std::string, std::string>> args;
+  std::vector<ResolvedNode> nodes;  // topological order: producers before consumers
+  std::vector<ResolvedOutput> outputs;
+  std::vector<std::filesystem::path> files;
+
+  std::size_t index_of(const std::string& id) const;  // throws Error when unknown
+  std::string to_yaml() const;  // the resolved graph: every param, defaults included
+  std::string hash() const;     // sha256 of to_yaml()
+};
+
+// Types the graph against the registry's contracts. Throws GraphError listing every problem.
+ResolvedGraph resolve(const GraphSpec& spec, const Registry& registry);
+
+// Seeds: a node's is a hash of the graph seed and its id; a tick's adds the tick index.
+std::uint64_t node_seed(std::uint64_t graph_seed, const std::string& node_id);
+std::uint64_t tick_seed(std::uint64_t node_seed, std::int64_t tick);
+
+}  // namespace cmpflow

@@ -1,0 +1,68 @@
+#include "cmpflow/archive.hpp"
+
+#include <istream>
+#include <ostream>
+#include <system_error>
+
+#include "cmpflow/error.hpp"
+
+namespace cmpflow {
+namespace fs = std::filesystem;
+
+OutArchive::OutArchive(std::ostream& out, fs::path files_dir)
+    : out_(out), files_dir_(std::move(files_dir)) {}
+
+void OutArchive::write_bytes(const void* data, std::size_t size) {
+  out_.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+  if (!out_) throw Error("cannot write to the cache (disk full?)");
+}
+
+void OutArchive::write_string(const std::string& s) {
+  write<std::uint64_t>(s.size());
+  write_bytes(s.data(), s.size());
+}
+
+void OutArchive::attach_file(const fs::path& source, const std::string& name) {
+  if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+    throw Error("attached file name '" + name + "' must be a plain file name");
+  }
+  fs::create_directories(files_dir_);
+  const fs::path target = files_dir_ / name;
+  std::error_code ec;
+  fs::remove(target, ec);
+  fs::create_hard_link(source, target, ec);  // cheap when on the same file system
+  if (ec) fs::copy_file(source, target, fs::copy_options::overwrite_existing);
+}
+
+InArchive::InArchive(std::istream& in, fs::path files_dir, std::string what)
+    : in_(in), files_dir_(std::move(files_dir)), what_(std::move(what)) {}
+
+void InArchive::read_bytes(void* data, std::size_t size) {
+  in_.read(static_cast<char*>(data), static_cast<std::streamsize>(size));
+  if (static_cast<std::size_t>(in_.gcount()) != size) {
+    throw Error("cache entry " + what_ + " is truncated (wanted " + std::to_string(size) +
+                " more bytes)");
+  }
+}
+
+std::string InArchive::read_string() {
+  const auto n = read<std::uint64_t>();
+  check_size(n, 1);
+  std::string s(n, '\0');
+  read_bytes(s.data(), n);
+  return s;
+}
+
+void InArchive::check_size(std::uint64_t n, std::size_t element) const {
+  if (n > (std::uint64_t{1} << 40) / element) {
+    throw Error("cache entry " + what_ + " is corrupt (a length of " + std::to_string(n) + ")");
+  }
+}
+
+fs::path InArchive::file(const std::string& name) const {
+  const fs::path p = files_dir_ / name;
+  if (!fs::exists(p)) throw Error("cache entry " + what_ + " lacks its attached file " + name);
+  return p;
+}
+
+}  // namespace cmpflow

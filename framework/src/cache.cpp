@@ -1,0 +1,138 @@
+#include "cache.hpp"
+
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+
+#include "cmpflow/archive.hpp"
+
+namespace cmpflow::cache {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr int kEntryFormat = 1;
+
+fs::path files_dir(const fs::path& entry, std::size_t i, std::int64_t tick) {
+  fs::path d = entry / ("out_" + std::to_string(i) + ".files");
+  return tick < 0 ? d : d / std::to_string(tick);
+}
+
+void save_value(const Value& v, const TypeInfo& t, std::ostream& out, const fs::path& dir) {
+  OutArchive a(out, dir);
+  t.save(v.raw(), a);
+}
+}  // namespace
+
+fs::path entry_dir(const fs::path& cache_dir, const std::string& key) {
+  return cache_dir / key.substr(0, 2) / key;
+}
+
+bool has_entry(const fs::path& cache_dir, const std::string& key) {
+  std::error_code ec;
+  return fs::exists(entry_dir(cache_dir, key) / "meta.yaml", ec);
+}
+
+void write_entry(const fs::path& cache_dir, const std::string& key, const std::string& node_id,
+                 const Contract& contract, std::int64_t ticks, const std::vector<Output>& outputs) {
+  static std::atomic<std::uint64_t> counter{0};
+  const fs::path tmp = cache_dir / "tmp" /
+                       (key + "." + std::to_string(getpid()) + "." + std::to_string(counter++));
+  fs::create_directories(tmp);
+  try {
+    YAML::Emitter meta;
+    meta << YAML::BeginMap << YAML::Key << "format" << YAML::Value << kEntryFormat;
+    meta << YAML::Key << "node" << YAML::Value << node_id;
+    meta << YAML::Key << "type" << YAML::Value << contract.type();
+    meta << YAML::Key << "version" << YAML::Value << contract.node_version();
+    meta << YAML::Key << "ticks" << YAML::Value << ticks;
+    meta << YAML::Key << "outputs" << YAML::Value << YAML::BeginSeq;
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      const Output& o = outputs[i];
+      meta << YAML::Flow << YAML::BeginSeq << o.port->name << o.port->type << YAML::EndSeq;
+      std::ofstream out(tmp / ("out_" + std::to_string(i) + ".bin"), std::ios::binary);
+      if (o.port->kind == Port::kValue) {
+        save_value(o.value, *o.value.type(), out, files_dir(tmp, i, -1));
+      } else {
+        const std::uint64_t n = o.packets.size();
+        out.write(reinterpret_cast<const char*>(&n), sizeof n);
+        for (std::size_t t = 0; t < o.packets.size(); ++t) {
+          save_value(o.packets[t], *o.packets[t].type(), out,
+                     files_dir(tmp, i, static_cast<std::int64_t>(t)));
+        }
+      }
+      out.close();
+      if (!out) throw Error("cannot write cache entry for node '" + node_id + "' (disk full?)");
+    }
+    meta << YAML::EndSeq << YAML::EndMap;
+    {
+      std::ofstream m(tmp / "meta.yaml");
+      m << meta.c_str() << "\n";
+      if (!m) throw Error("cannot write cache entry for node '" + node_id + "'");
+    }
+    const fs::path dest = entry_dir(cache_dir, key);
+    fs::create_directories(dest.parent_path());
+    std::error_code ec;
+    fs::rename(tmp, dest, ec);  // the commit point
+    if (ec) fs::remove_all(tmp);  // another run stored the same key first: keep theirs
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+std::int64_t read_entry(const fs::path& cache_dir, const std::string& key, const Registry& registry,
+                        const Contract& contract, std::vector<Output>& outputs) {
+  const fs::path dir = entry_dir(cache_dir, key);
+  const std::string what = dir.string();
+  YAML::Node meta;
+  try {
+    meta = YAML::LoadFile((dir / "meta.yaml").string());
+  } catch (const YAML::Exception& e) {
+    throw Error("cache entry " + what + " is unreadable (" + e.msg + "); delete it or use --rerun");
+  }
+  if (!meta["format"] || meta["format"].as<int>() != kEntryFormat) {
+    throw Error("cache entry " + what + " has another format; delete it or use --rerun");
+  }
+  const auto ticks = meta["ticks"].as<std::int64_t>();
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    Output& o = outputs[i];
+    const TypeInfo& t = registry.type(o.port->type);
+    if (!t.serializable()) throw Error("type " + t.name + " cannot be restored from the cache");
+    std::ifstream in(dir / ("out_" + std::to_string(i) + ".bin"), std::ios::binary);
+    if (!in) throw Error("cache entry " + what + " lacks output " + o.port->name);
+    if (o.port->kind == Port::kValue) {
+      InArchive a(in, files_dir(dir, i, -1), what);
+      o.value = Value::from_shared(t.load(a), t);
+    } else {
+      std::uint64_t n = 0;
+      in.read(reinterpret_cast<char*>(&n), sizeof n);
+      if (!in || n != static_cast<std::uint64_t>(std::max<std::int64_t>(ticks, 0))) {
+        throw Error("cache entry " + what + " is truncated; delete it or use --rerun");
+      }
+      o.packets.clear();
+      for (std::uint64_t k = 0; k < n; ++k) {
+        InArchive a(in, files_dir(dir, i, static_cast<std::int64_t>(k)), what);
+        o.packets.push_back(Value::from_shared(t.load(a), t));
+      }
+    }
+  }
+  (void)contract;
+  return ticks;
+}
+
+void clean_stale_temps(const fs::path& cache_dir) {
+  std::error_code ec;
+  const fs::path tmp = cache_dir / "tmp";
+  if (!fs::is_directory(tmp, ec)) return;
+  const auto now = fs::file_time_type::clock::now();
+  for (const auto& e : fs::directory_iterator(tmp, ec)) {
+    const auto age = now - e.last_write_time(ec);
+    if (!ec && age > std::chrono::hours(1)) fs::remove_all(e.path(), ec);
+  }
+}
+
+}  // namespace cmpflow::cache

@@ -1,0 +1,402 @@
+// Loading graph files: YAML → GraphSpec, with `extends` overlays, `remove`, and --set overrides.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "cmpflow/graph.hpp"
+
+namespace cmpflow {
+namespace fs = std::filesystem;
+
+namespace {
+
+Location loc(const std::string& file, const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  if (m.line < 0) return {file, 0, 0};
+  return {file, m.line + 1, m.column + 1};
+}
+
+// Collects diagnostics while reading one file.
+struct Reader {
+  std::string file;
+  std::vector<Diagnostic>& diags;
+
+  void error(const Location& where, std::string msg) { diags.push_back({where, std::move(msg)}); }
+  void error(const YAML::Node& n, std::string msg) { error(loc(file, n), std::move(msg)); }
+
+  // Iterates a map, reporting duplicate keys (yaml-cpp silently keeps the first).
+  template <class F>
+  void each_key(const YAML::Node& map, const std::string& what, F&& f) {
+    std::set<std::string> seen;
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const YAML::Node key = it->first;
+      if (!key.IsScalar()) {
+        error(key, what + " keys must be plain names");
+        continue;
+      }
+      const std::string k = key.Scalar();
+      if (!seen.insert(k).second) {
+        error(key, "'" + k + "' appears twice in " + what);
+        continue;
+      }
+      f(k, key, it->second);
+    }
+  }
+
+  bool expect_map(const YAML::Node& n, const std::string& what) {
+    if (n.IsMap()) return true;
+    if (n.IsNull()) return false;
+    error(n, what + " must be a mapping (key: value)");
+    return false;
+  }
+
+  bool scalar(const YAML::Node& n, const std::string& what, std::string& out) {
+    if (n.IsScalar()) {
+      out = n.Scalar();
+      return true;
+    }
+    error(n, what + " must be a single value, found a " + (n.IsMap() ? "mapping" : n.IsSequence() ? "list" : "null"));
+    return false;
+  }
+
+  void unknown_key(const YAML::Node& key, const std::string& k, const std::string& where,
+                   const std::vector<std::string>& allowed) {
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    error(key, "unknown key '" + k + "' in " + where + did_you_mean(k, allowed) +
+                   "; allowed: " + list);
+  }
+
+  PortRef port_ref(const YAML::Node& n, const std::string& what) {
+    PortRef r;
+    r.where = loc(file, n);
+    if (n.IsNull()) {
+      r.is_null = true;
+      return r;
+    }
+    std::string s;
+    if (!scalar(n, what, s)) return r;
+    const auto dot = s.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == s.size() ||
+        s.find('.', dot + 1) != std::string::npos) {
+      error(n, what + " must be written 'node.port', found '" + s + "'");
+      return r;
+    }
+    r.node = s.substr(0, dot);
+    r.port = s.substr(dot + 1);
+    return r;
+  }
+
+  RawParam raw_param(const YAML::Node& n, const std::string& what) {
+    RawParam p;
+    p.where = loc(file, n);
+    if (n.IsNull()) {
+      p.is_null = true;
+    } else if (n.IsScalar()) {
+      p.scalar = n.Scalar();
+    } else if (n.IsSequence()) {
+      p.is_list = true;
+      for (const auto& item : n) {
+        std::string s;
+        if (scalar(item, "an element of " + what, s)) {
+          p.items.push_back(s);
+          p.item_where.push_back(loc(file, item));
+        }
+      }
+    } else {
+      error(n, what + " must be a value or a list of values, found a mapping");
+    }
+    return p;
+  }
+};
+
+const std::vector<std::string> kTopKeys = {"cmpflow", "name", "doc",     "seed",  "args",
+                                           "nodes",   "outputs", "extends", "remove"};
+const std::vector<std::string> kNodeKeys = {"type", "params", "inputs", "doc"};
+
+template <class T>
+T* find_pair(std::vector<std::pair<std::string, T>>& v, const std::string& k) {
+  for (auto& [key, val] : v)
+    if (key == k) return &val;
+  return nullptr;
+}
+
+template <class T>
+void set_pair(std::vector<std::pair<std::string, T>>& v, const std::string& k, T value) {
+  if (T* p = find_pair(v, k)) {
+    *p = std::move(value);
+  } else {
+    v.emplace_back(k, std::move(value));
+  }
+}
+
+void read_file_text(const fs::path& file, std::string& text, const Location& from,
+                    std::vector<Diagnostic>& diags) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    diags.push_back({from, "cannot read graph file " + file.string()});
+    return;
+  }
+  std::ostringstream s;
+  s << in.rdbuf();
+  text = s.str();
+}
+
+// Reads one document; merges it over `parent` when it extends one. `chain` detects loops.
+void load_into(GraphSpec& spec, const std::string& text, const std::string& file,
+               const fs::path& base_dir, std::vector<fs::path>& chain,
+               std::vector<Diagnostic>& diags);
+
+void load_file_into(GraphSpec& spec, const fs::path& path, const Location& from,
+                    std::vector<fs::path>& chain, std::vector<Diagnostic>& diags) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    diags.push_back({from, "graph file " + path.string() + " does not exist"});
+    return;
+  }
+  const fs::path canon = fs::weakly_canonical(path, ec);
+  if (std::find(chain.begin(), chain.end(), canon) != chain.end()) {
+    std::string cycle;
+    for (const auto& c : chain) cycle += c.filename().string() + " -> ";
+    diags.push_back({from, "extends loop: " + cycle + canon.filename().string()});
+    return;
+  }
+  std::string text;
+  read_file_text(path, text, from, diags);
+  if (!diags.empty()) return;
+  chain.push_back(canon);
+  load_into(spec, text, path.string(), path.parent_path(), chain, diags);
+  chain.pop_back();
+}
+
+void load_into(GraphSpec& spec, const std::string& text, const std::string& file,
+               const fs::path& base_dir, std::vector<fs::path>& chain,
+               std::vector<Diagnostic>& diags) {
+  Reader r{file, diags};
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    Location where{file, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.mark.column + 1};
+    r.error(where, "malformed YAML: " + e.msg);
+    return;
+  }
+  if (!root.IsMap()) {
+    r.error(Location{file, 1, 1}, "a graph file must be a mapping with 'cmpflow: " +
+                                      std::to_string(kGraphFormatVersion) + "', 'name' and 'nodes'");
+    return;
+  }
+  const std::size_t before = diags.size();
+
+  // The format version comes first: nothing else is read from a file of another version.
+  const YAML::Node version = root["cmpflow"];
+  if (!version) {
+    r.error(Location{file, 1, 1}, "missing required key 'cmpflow' (the format version; this "
+                                  "cmpflow reads 'cmpflow: " +
+                                      std::to_string(kGraphFormatVersion) + "')");
+    return;
+  }
+  if (!version.IsScalar() || version.Scalar() != std::to_string(kGraphFormatVersion)) {
+    r.error(version, "unsupported graph format version '" +
+                         (version.IsScalar() ? version.Scalar() : std::string("?")) +
+                         "': this cmpflow reads version " + std::to_string(kGraphFormatVersion));
+    return;
+  }
+
+  r.each_key(root, "the graph", [&](const std::string& k, const YAML::Node& key, const YAML::Node&) {
+    if (std::find(kTopKeys.begin(), kTopKeys.end(), k) == kTopKeys.end()) {
+      r.unknown_key(key, k, "the graph", kTopKeys);
+    }
+  });
+
+  if (const YAML::Node ext = root["extends"]) {
+    std::string parent;
+    if (r.scalar(ext, "'extends'", parent)) {
+      load_file_into(spec, base_dir / parent, loc(file, ext), chain, diags);
+    }
+  }
+  if (diags.size() > before) return;
+  spec.files.insert(spec.files.begin(), fs::path(file));
+  spec.where = Location{file, 1, 1};
+
+  std::string s;
+  if (const YAML::Node n = root["name"]; n && r.scalar(n, "'name'", s)) spec.name = s;
+  if (const YAML::Node n = root["doc"]; n && r.scalar(n, "'doc'", s)) spec.doc = s;
+  if (const YAML::Node n = root["seed"]; n && r.scalar(n, "'seed'", s)) {
+    try {
+      std::size_t used = 0;
+      const unsigned long long v = std::stoull(s, &used);
+      if (used != s.size() || s[0] == '-') throw std::invalid_argument(s);
+      spec.seed = v;
+    } catch (const std::exception&) {
+      r.error(n, "'seed' must be a non-negative integer, found '" + s + "'");
+    }
+  }
+  if (const YAML::Node args = root["args"]; args && r.expect_map(args, "'args'")) {
+    r.each_key(args, "'args'", [&](const std::string& k, const YAML::Node&, const YAML::Node& v) {
+      std::string value;
+      if (r.scalar(v, "argument '" + k + "'", value)) set_pair(spec.args, k, ArgSpec{value, loc(file, v)});
+    });
+  }
+  if (const YAML::Node rm = root["remove"]) {
+    if (!rm.IsSequence()) {
+      r.error(rm, "'remove' must be a list of node ids");
+    } else {
+      for (const auto& item : rm) {
+        std::string id;
+        if (!r.scalar(item, "an element of 'remove'", id)) continue;
+        auto it = std::find_if(spec.nodes.begin(), spec.nodes.end(),
+                               [&](const NodeSpec& n) { return n.id == id; });
+        if (it == spec.nodes.end()) {
+          std::vector<std::string> ids;
+          for (const auto& n : spec.nodes) ids.push_back(n.id);
+          r.error(item, "'remove' names node '" + id + "', which the graphs it extends do not have" +
+                            did_you_mean(id, ids));
+        } else {
+          spec.nodes.erase(it);
+        }
+      }
+    }
+  }
+  if (const YAML::Node nodes = root["nodes"]; nodes && r.expect_map(nodes, "'nodes'")) {
+    r.each_key(nodes, "'nodes'", [&](const std::string& id, const YAML::Node& key, const YAML::Node& body) {
+      auto it = std::find_if(spec.nodes.begin(), spec.nodes.end(),
+                             [&](const NodeSpec& n) { return n.id == id; });
+      NodeSpec* node = nullptr;
+      if (it == spec.nodes.end()) {
+        spec.nodes.push_back(NodeSpec{});
+        node = &spec.nodes.back();
+        node->id = id;
+      } else {
+        node = &*it;  // merge by id
+      }
+      node->where = loc(file, key);
+      if (id.find('.') != std::string::npos || id.empty()) {
+        r.error(key, "node id '" + id + "' may not contain '.' (inputs are written 'node.port')");
+      }
+      if (!body.IsMap()) {
+        if (!body.IsNull()) r.error(body, "node '" + id + "' must be a mapping with 'type'");
+        return;
+      }
+      r.each_key(body, "node '" + id + "'", [&](const std::string& k, const YAML::Node& kk, const YAML::Node& v) {
+        std::string sv;
+        if (k == "type") {
+          if (r.scalar(v, "'type'", sv)) {
+            node->type = sv;
+            node->type_where = loc(file, v);
+          }
+        } else if (k == "doc") {
+          if (r.scalar(v, "'doc'", sv)) node->doc = sv;
+        } else if (k == "params") {
+          if (!r.expect_map(v, "'params' of node '" + id + "'")) return;
+          r.each_key(v, "the params of node '" + id + "'", [&](const std::string& pk, const YAML::Node&, const YAML::Node& pv) {
+            set_pair(node->params, pk, r.raw_param(pv, "param '" + pk + "'"));
+          });
+        } else if (k == "inputs") {
+          if (!r.expect_map(v, "'inputs' of node '" + id + "'")) return;
+          r.each_key(v, "the inputs of node '" + id + "'", [&](const std::string& ik, const YAML::Node&, const YAML::Node& iv) {
+            set_pair(node->inputs, ik, r.port_ref(iv, "input '" + ik + "' of node '" + id + "'"));
+          });
+        } else {
+          r.unknown_key(kk, k, "node '" + id + "'", kNodeKeys);
+        }
+      });
+    });
+  }
+  if (const YAML::Node outs = root["outputs"]; outs && r.expect_map(outs, "'outputs'")) {
+    r.each_key(outs, "'outputs'", [&](const std::string& k, const YAML::Node&, const YAML::Node& v) {
+      set_pair(spec.outputs, k, r.port_ref(v, "output '" + k + "'"));
+    });
+  }
+  // Overlay nulls have done their job once merged: drop them.
+  for (auto& n : spec.nodes) {
+    std::erase_if(n.params, [](const auto& p) { return p.second.is_null; });
+    std::erase_if(n.inputs, [](const auto& p) { return p.second.is_null; });
+  }
+  std::erase_if(spec.outputs, [](const auto& p) { return p.second.is_null; });
+}
+
+}  // namespace
+
+GraphSpec load_graph_file(const fs::path& file) {
+  GraphSpec spec;
+  std::vector<Diagnostic> diags;
+  std::vector<fs::path> chain;
+  load_file_into(spec, file, Location{file.string(), 0, 0}, chain, diags);
+  if (!diags.empty()) throw GraphError(std::move(diags));
+  return spec;
+}
+
+GraphSpec load_graph_text(const std::string& text, const std::string& file,
+                          const fs::path& base_dir) {
+  GraphSpec spec;
+  std::vector<Diagnostic> diags;
+  std::vector<fs::path> chain;
+  load_into(spec, text, file, base_dir, chain, diags);
+  if (!diags.empty()) throw GraphError(std::move(diags));
+  return spec;
+}
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw Error("--set " + text + ": expected KEY=VALUE, e.g. --set size=2000 or --set train.epochs=5");
+  }
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+void apply_overrides(GraphSpec& spec, const std::vector<Override>& overrides) {
+  std::vector<Diagnostic> diags;
+  const Location where{"--set", 0, 0};
+  for (const auto& o : overrides) {
+    const auto dot = o.key.find('.');
+    if (dot == std::string::npos) {
+      ArgSpec* a = find_pair(spec.args, o.key);
+      if (a == nullptr) {
+        std::vector<std::string> names;
+        for (const auto& [k, v] : spec.args) names.push_back(k);
+        for (const auto& n : spec.nodes) names.push_back(n.id);
+        diags.push_back({where, "--set " + o.key + "=" + o.value + ": the graph has no argument '" +
+                                    o.key + "'" + did_you_mean(o.key, names) +
+                                    " (a param is set as NODE.PARAM=VALUE)"});
+        continue;
+      }
+      *a = ArgSpec{o.value, Location{"--set " + o.key, 0, 0}};
+      continue;
+    }
+    const std::string id = o.key.substr(0, dot), param = o.key.substr(dot + 1);
+    auto it = std::find_if(spec.nodes.begin(), spec.nodes.end(),
+                           [&](const NodeSpec& n) { return n.id == id; });
+    if (it == spec.nodes.end()) {
+      std::vector<std::string> ids;
+      for (const auto& n : spec.nodes) ids.push_back(n.id);
+      diags.push_back({where, "--set " + o.key + "=" + o.value + ": the graph has no node '" + id +
+                                  "'" + did_you_mean(id, ids)});
+      continue;
+    }
+    RawParam p;
+    p.where = Location{"--set " + o.key, 0, 0};
+    // A value written [a, b, c] is a list, anything else a scalar.
+    try {
+      const YAML::Node v = YAML::Load(o.value);
+      if (v.IsSequence()) {
+        p.is_list = true;
+        for (const auto& item : v) {
+          p.items.push_back(item.IsScalar() ? item.Scalar() : std::string("?"));
+          p.item_where.push_back(p.where);
+        }
+      } else {
+        p.scalar = o.value;
+      }
+    } catch (const YAML::Exception&) {
+      p.scalar = o.value;
+    }
+    set_pair(it->params, param, std::move(p));
+  }
+  if (!diags.empty()) throw GraphError(std::move(diags));
+}
+
+}  // namespace cmpflow

@@ -1,0 +1,476 @@
+// Resolving a GraphSpec against the registry: argument substitution, typed params, wiring checks,
+// cycle detection and topological order. Every problem is collected with its place in the file.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "cmpflow/graph.hpp"
+#include "cmpflow/hash.hpp"
+
+namespace cmpflow {
+
+namespace {
+
+struct Resolver {
+  const GraphSpec& spec;
+  const Registry& registry;
+  std::vector<Diagnostic> diags;
+
+  void error(const Location& where, std::string msg) { diags.push_back({where, std::move(msg)}); }
+
+  std::vector<std::string> arg_names() const {
+    std::vector<std::string> v;
+    for (const auto& [k, a] : spec.args) v.push_back(k);
+    return v;
+  }
+
+  // Replaces every ${name} with its argument's value. Returns false (and reports) on failure.
+  bool substitute(const std::string& in, const Location& where, std::string& out) {
+    out.clear();
+    std::size_t i = 0;
+    while (i < in.size()) {
+      const auto start = in.find("${", i);
+      if (start == std::string::npos) {
+        out += in.substr(i);
+        break;
+      }
+      out += in.substr(i, start - i);
+      const auto end = in.find('}', start);
+      if (end == std::string::npos) {
+        error(where, "unterminated '${' in '" + in + "'");
+        return false;
+      }
+      const std::string name = in.substr(start + 2, end - start - 2);
+      auto it = std::find_if(spec.args.begin(), spec.args.end(),
+                             [&](const auto& a) { return a.first == name; });
+      if (it == spec.args.end()) {
+        error(where, "'${" + name + "}' does not resolve: the graph has no argument '" + name +
+                         "'" + did_you_mean(name, arg_names()) + " (declare it under 'args:')");
+        return false;
+      }
+      out += it->second.value;
+      i = end + 1;
+    }
+    return true;
+  }
+
+  static bool parse_int(const std::string& s, std::int64_t& v) {
+    const char* b = s.data();
+    const char* e = s.data() + s.size();
+    if (b != e && *b == '+') ++b;
+    auto [p, ec] = std::from_chars(b, e, v);
+    return ec == std::errc() && p == e;
+  }
+  static bool parse_float(const std::string& s, double& v) {
+    const char* b = s.data();
+    const char* e = s.data() + s.size();
+    if (b != e && *b == '+') ++b;
+    auto [p, ec] = std::from_chars(b, e, v);
+    return ec == std::errc() && p == e && std::isfinite(v);
+  }
+
+  std::string range_text(const Param& p) const {
+    auto num = [&](double x) {
+      return p.kind == Param::kInt ? std::to_string(static_cast<std::int64_t>(x))
+                                   : to_string(ParamValue(x));
+    };
+    return "[" + (p.min ? num(*p.min) : "-inf") + ", " + (p.max ? num(*p.max) : "inf") + "]";
+  }
+
+  bool in_range(const Param& p, double x) const {
+    return (!p.min || x >= *p.min) && (!p.max || x <= *p.max);
+  }
+
+  std::optional<ParamValue> typed(const Param& p, const RawParam& raw, const std::string& what) {
+    if (p.kind == Param::kFloatList) {
+      if (!raw.is_list) {
+        error(raw.where, what + " must be a list of numbers, e.g. [0.1, 0.2], found '" +
+                             raw.scalar + "'");
+        return std::nullopt;
+      }
+      std::vector<double> v;
+      for (std::size_t i = 0; i < raw.items.size(); ++i) {
+        std::string s;
+        if (!substitute(raw.items[i], raw.item_where[i], s)) return std::nullopt;
+        double x = 0;
+        if (!parse_float(s, x)) {
+          error(raw.item_where[i], what + ": element " + std::to_string(i) +
+                                       " must be a number, found '" + s + "'");
+          return std::nullopt;
+        }
+        if (!in_range(p, x)) {
+          error(raw.item_where[i], what + ": element " + std::to_string(i) + " = " + s +
+                                       " is out of range " + range_text(p));
+          return std::nullopt;
+        }
+        v.push_back(x);
+      }
+      return ParamValue(std::move(v));
+    }
+    if (raw.is_list) {
+      error(raw.where, what + " must be a single " + to_string(p.kind) + ", found a list");
+      return std::nullopt;
+    }
+    std::string s;
+    if (!substitute(raw.scalar, raw.where, s)) return std::nullopt;
+    switch (p.kind) {
+      case Param::kBool:
+        if (s == "true" || s == "True" || s == "yes") return ParamValue(true);
+        if (s == "false" || s == "False" || s == "no") return ParamValue(false);
+        error(raw.where, what + " must be a bool (true or false), found '" + s + "'");
+        return std::nullopt;
+      case Param::kInt: {
+        std::int64_t v = 0;
+        if (!parse_int(s, v)) {
+          error(raw.where, what + " must be an integer, found '" + s + "'");
+          return std::nullopt;
+        }
+        if (!in_range(p, static_cast<double>(v))) {
+          error(raw.where, what + " = " + s + " is out of range " + range_text(p));
+          return std::nullopt;
+        }
+        return ParamValue(v);
+      }
+      case Param::kFloat: {
+        double v = 0;
+        if (!parse_float(s, v)) {
+          error(raw.where, what + " must be a number, found '" + s + "'");
+          return std::nullopt;
+        }
+        if (!in_range(p, v)) {
+          error(raw.where, what + " = " + s + " is out of range " + range_text(p));
+          return std::nullopt;
+        }
+        return ParamValue(v);
+      }
+      case Param::kString:
+        return ParamValue(s);
+      case Param::kChoice:
+        if (std::find(p.choices.begin(), p.choices.end(), s) == p.choices.end()) {
+          std::string list;
+          for (const auto& c : p.choices) list += (list.empty() ? "" : ", ") + c;
+          error(raw.where, what + " must be one of " + list + ", found '" + s + "'" +
+                               did_you_mean(s, p.choices));
+          return std::nullopt;
+        }
+        return ParamValue(s);
+      case Param::kFloatList:
+        break;
+    }
+    return std::nullopt;
+  }
+
+  static bool type_matches(const std::string& produced, const std::string& wanted) {
+    return produced == wanted || wanted == "Any";
+  }
+};
+
+}  // namespace
+
+const ResolvedInput* ResolvedNode::find_input(const std::string& port) const {
+  for (const auto& in : inputs)
+    if (in.port->name == port) return &in;
+  return nullptr;
+}
+
+std::size_t ResolvedGraph::index_of(const std::string& id) const {
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    if (nodes[i].id == id) return i;
+  std::vector<std::string> ids;
+  for (const auto& n : nodes) ids.push_back(n.id);
+  throw Error("the graph has no node '" + id + "'" + did_you_mean(id, ids));
+}
+
+std::uint64_t node_seed(std::uint64_t graph_seed, const std::string& node_id) {
+  // FNV-1a over the id, mixed with the graph seed by splitmix64's finaliser.
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : node_id) h = (h ^ c) * 1099511628211ull;
+  std::uint64_t z = h ^ (graph_seed + 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t tick_seed(std::uint64_t seed, std::int64_t tick) {
+  std::uint64_t z = seed + 0x9e3779b97f4a7c15ull * static_cast<std::uint64_t>(tick + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+ResolvedGraph resolve(const GraphSpec& spec, const Registry& registry) {
+  Resolver r{spec, registry, {}};
+  if (spec.name.empty()) r.error(spec.where, "missing required key 'name' (names the run directory)");
+  if (spec.nodes.empty()) r.error(spec.where, "the graph has no nodes (add them under 'nodes:')");
+
+  std::map<std::string, std::size_t> index;  // spec order
+  std::vector<std::string> ids;
+  for (std::size_t i = 0; i < spec.nodes.size(); ++i) {
+    index[spec.nodes[i].id] = i;
+    ids.push_back(spec.nodes[i].id);
+  }
+
+  // Pass 1: types and params.
+  std::vector<ResolvedNode> nodes(spec.nodes.size());
+  for (std::size_t i = 0; i < spec.nodes.size(); ++i) {
+    const NodeSpec& ns = spec.nodes[i];
+    ResolvedNode& rn = nodes[i];
+    rn.id = ns.id;
+    rn.where = ns.where;
+    rn.seed = node_seed(spec.seed, ns.id);
+    if (ns.type.empty()) {
+      r.error(ns.where, "node '" + ns.id + "' has no 'type'");
+      continue;
+    }
+    rn.type = registry.find_node(ns.type);
+    if (rn.type == nullptr) {
+      r.error(ns.type_where, "node '" + ns.id + "': unknown node type '" + ns.type + "'" +
+                                 did_you_mean(ns.type, registry.node_type_names()) +
+                                 " (`cmpflow inspect` lists the types)");
+      continue;
+    }
+    const Contract& c = rn.type->contract;
+    std::vector<std::string> param_names;
+    for (const auto& p : c.params()) param_names.push_back(p.name);
+    for (const auto& [name, raw] : ns.params) {
+      if (c.find_param(name) == nullptr) {
+        r.error(raw.where, "node '" + ns.id + "' (" + c.type() + ") has no param '" + name + "'" +
+                               did_you_mean(name, param_names));
+      }
+    }
+    std::vector<std::pair<std::string, ParamValue>> values;
+    for (const auto& p : c.params()) {
+      auto it = std::find_if(ns.params.begin(), ns.params.end(),
+                             [&](const auto& kv) { return kv.first == p.name; });
+      if (it == ns.params.end()) {
+        if (!p.default_value) {
+          r.error(ns.where, "node '" + ns.id + "' (" + c.type() + ") needs param '" + p.name +
+                                "' (" + to_string(p.kind) + ": " + p.doc + ")");
+          continue;
+        }
+        values.emplace_back(p.name, *p.default_value);
+        continue;
+      }
+      auto v = r.typed(p, it->second, "param '" + p.name + "' of node '" + ns.id + "' (" + c.type() + ")");
+      if (v) values.emplace_back(p.name, std::move(*v));
+    }
+    rn.params = Params(&c, std::move(values));
+  }
+
+  // Pass 2: wiring.
+  std::vector<std::vector<std::size_t>> deps(spec.nodes.size());
+  for (std::size_t i = 0; i < spec.nodes.size(); ++i) {
+    const NodeSpec& ns = spec.nodes[i];
+    ResolvedNode& rn = nodes[i];
+    if (rn.type == nullptr) continue;
+    const Contract& c = rn.type->contract;
+    std::vector<std::string> in_names;
+    for (const auto& p : c.inputs()) in_names.push_back(p.name);
+    for (const auto& [port_name, ref] : ns.inputs) {
+      const Port* in = c.find_input(port_name);
+      if (in == nullptr) {
+        r.error(ref.where, "node '" + ns.id + "' (" + c.type() + ") has no input port '" +
+                               port_name + "'" + did_you_mean(port_name, in_names));
+        continue;
+      }
+      if (ref.node.empty()) continue;  // malformed reference, reported while loading
+      auto pit = index.find(ref.node);
+      if (pit == index.end()) {
+        r.error(ref.where, "input '" + port_name + "' of node '" + ns.id +
+                               "' reads from node '" + ref.node + "', which the graph does not have" +
+                               did_you_mean(ref.node, ids));
+        continue;
+      }
+      const ResolvedNode& producer = nodes[pit->second];
+      if (producer.type == nullptr) continue;
+      const Contract& pc = producer.type->contract;
+      const Port* out = pc.find_output(ref.port);
+      if (out == nullptr) {
+        std::vector<std::string> outs;
+        for (const auto& p : pc.outputs()) outs.push_back(p.name);
+        r.error(ref.where, "node '" + ref.node + "' (" + pc.type() + ") has no output port '" +
+                               ref.port + "'" + did_you_mean(ref.port, outs));
+        continue;
+      }
+      const std::string from = "output '" + out->name + "' of node '" + ref.node + "' (" +
+                               pc.type() + ", " + to_string(out->kind) + " of " + out->type + ")";
+      const std::string to = "input '" + in->name + "' of node '" + ns.id + "' (" + c.type() +
+                             ", " + to_string(in->kind) + " of " + in->type + ")";
+      if (!Resolver::type_matches(out->type, in->type)) {
+        r.error(ref.where, "type mismatch: " + from + " cannot feed " + to);
+        continue;
+      }
+      if (out->kind == Port::kStream && in->kind == Port::kValue) {
+        r.error(ref.where, "kind mismatch: " + from + " cannot feed " + to +
+                               "; a stream reaches a value input only through an aggregating node");
+        continue;
+      }
+      std::size_t out_index = 0;
+      while (&pc.outputs()[out_index] != out) ++out_index;
+      rn.inputs.push_back({in, pit->second, out, out_index});
+      deps[i].push_back(pit->second);
+    }
+    for (const auto& p : c.inputs()) {
+      const bool wired = std::any_of(rn.inputs.begin(), rn.inputs.end(),
+                                     [&](const ResolvedInput& x) { return x.port == &p; });
+      const bool written = std::any_of(ns.inputs.begin(), ns.inputs.end(),
+                                       [&](const auto& kv) { return kv.first == p.name; });
+      if (!p.optional && !wired && !written) {
+        r.error(ns.where, "node '" + ns.id + "' (" + c.type() + ") needs input '" + p.name +
+                              "' (" + to_string(p.kind) + " of " + p.type + ": " + p.doc + ")");
+      }
+    }
+    // Keep the inputs in contract order.
+    std::sort(rn.inputs.begin(), rn.inputs.end(), [&](const ResolvedInput& a, const ResolvedInput& b) {
+      return a.port - c.inputs().data() < b.port - c.inputs().data();
+    });
+  }
+
+  // Cycles (depth-first; the first cycle found is named) and topological order.
+  std::vector<int> state(spec.nodes.size(), 0);  // 0 new, 1 on stack, 2 done
+  std::vector<std::size_t> order, stack;
+  bool cyclic = false;
+  std::function<void(std::size_t)> visit = [&](std::size_t n) {
+    if (cyclic) return;
+    state[n] = 1;
+    stack.push_back(n);
+    for (std::size_t d : deps[n]) {
+      if (state[d] == 1) {
+        // The stack runs consumer → producer; print it in data-flow order.
+        auto it = std::find(stack.begin(), stack.end(), d);
+        std::string cycle = spec.nodes[d].id;
+        for (auto back = stack.end(); back != it + 1;) cycle += " -> " + spec.nodes[*--back].id;
+        cycle += " -> " + spec.nodes[d].id;
+        r.error(spec.nodes[d].where, "cycle: " + cycle + " (each node feeds the next)");
+        cyclic = true;
+        return;
+      }
+      if (state[d] == 0) visit(d);
+      if (cyclic) return;
+    }
+    stack.pop_back();
+    state[n] = 2;
+    order.push_back(n);
+  };
+  for (std::size_t i = 0; i < spec.nodes.size() && !cyclic; ++i)
+    if (state[i] == 0) visit(i);
+
+  // Graph outputs.
+  std::vector<ResolvedOutput> outputs;
+  for (const auto& [name, ref] : spec.outputs) {
+    if (ref.node.empty()) continue;
+    auto pit = index.find(ref.node);
+    if (pit == index.end()) {
+      r.error(ref.where, "graph output '" + name + "' reads from node '" + ref.node +
+                             "', which the graph does not have" + did_you_mean(ref.node, ids));
+      continue;
+    }
+    const ResolvedNode& producer = nodes[pit->second];
+    if (producer.type == nullptr) continue;
+    const auto& outs = producer.type->contract.outputs();
+    auto oit = std::find_if(outs.begin(), outs.end(), [&](const Port& p) { return p.name == ref.port; });
+    if (oit == outs.end()) {
+      std::vector<std::string> names;
+      for (const auto& p : outs) names.push_back(p.name);
+      r.error(ref.where, "node '" + ref.node + "' (" + producer.type->contract.type() +
+                             ") has no output port '" + ref.port + "'" + did_you_mean(ref.port, names));
+      continue;
+    }
+    outputs.push_back({name, pit->second, static_cast<std::size_t>(oit - outs.begin())});
+  }
+
+  if (!r.diags.empty()) {
+    std::stable_sort(r.diags.begin(), r.diags.end(), [](const Diagnostic& a, const Diagnostic& b) {
+      if (a.where.file != b.where.file) return false;
+      return std::tie(a.where.line, a.where.column) < std::tie(b.where.line, b.where.column);
+    });
+    throw GraphError(std::move(r.diags));
+  }
+
+  // Renumber into topological order.
+  std::vector<std::size_t> new_index(spec.nodes.size());
+  for (std::size_t k = 0; k < order.size(); ++k) new_index[order[k]] = k;
+  ResolvedGraph g;
+  g.name = spec.name;
+  g.doc = spec.doc;
+  g.seed = spec.seed;
+  g.files = spec.files;
+  for (const auto& [k, a] : spec.args) g.args.emplace_back(k, a.value);
+  for (std::size_t k : order) {
+    ResolvedNode n = std::move(nodes[k]);
+    for (auto& in : n.inputs) in.producer = new_index[in.producer];
+    g.nodes.push_back(std::move(n));
+  }
+  for (std::size_t k = 0; k < g.nodes.size(); ++k) {
+    for (const auto& in : g.nodes[k].inputs) {
+      auto& cons = g.nodes[in.producer].consumers;
+      if (std::find(cons.begin(), cons.end(), k) == cons.end()) cons.push_back(k);
+    }
+  }
+  for (auto& o : outputs) o.node = new_index[o.node];
+  g.outputs = std::move(outputs);
+  return g;
+}
+
+std::string ResolvedGraph::to_yaml() const {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "cmpflow" << YAML::Value << kGraphFormatVersion;
+  e << YAML::Key << "name" << YAML::Value << name;
+  if (!doc.empty()) e << YAML::Key << "doc" << YAML::Value << doc;
+  e << YAML::Key << "seed" << YAML::Value << seed;
+  if (!args.empty()) {
+    e << YAML::Key << "args" << YAML::Value << YAML::BeginMap;
+    for (const auto& [k, v] : args) e << YAML::Key << k << YAML::Value << v;
+    e << YAML::EndMap;
+  }
+  e << YAML::Key << "nodes" << YAML::Value << YAML::BeginMap;
+  for (const auto& n : nodes) {
+    e << YAML::Key << n.id << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "type" << YAML::Value << n.contract().type();
+    if (!n.params.all().empty()) {
+      e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+      for (const auto& [k, v] : n.params.all()) {
+        e << YAML::Key << k << YAML::Value;
+        if (const auto* list = std::get_if<std::vector<double>>(&v)) {
+          e << YAML::Flow << YAML::BeginSeq;
+          for (double x : *list) e << to_string(ParamValue(x));
+          e << YAML::EndSeq;
+        } else if (std::holds_alternative<std::string>(v)) {
+          e << YAML::DoubleQuoted << to_string(v);
+        } else {
+          e << to_string(v);
+        }
+      }
+      e << YAML::EndMap;
+    }
+    if (!n.inputs.empty()) {
+      e << YAML::Key << "inputs" << YAML::Value << YAML::BeginMap;
+      for (const auto& in : n.inputs) {
+        e << YAML::Key << in.port->name << YAML::Value
+          << nodes[in.producer].id + "." + in.out_port->name;
+      }
+      e << YAML::EndMap;
+    }
+    e << YAML::EndMap;
+  }
+  e << YAML::EndMap;
+  if (!outputs.empty()) {
+    e << YAML::Key << "outputs" << YAML::Value << YAML::BeginMap;
+    for (const auto& o : outputs) {
+      e << YAML::Key << o.name << YAML::Value
+        << nodes[o.node].id + "." + nodes[o.node].contract().outputs()[o.out_index].name;
+    }
+    e << YAML::EndMap;
+  }
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+std::string ResolvedGraph::hash() const { return sha256_hex(to_yaml()); }
+
+}  // namespace cmpflow
