@@ -1,0 +1,21 @@
+# plugins/scene: scene synthesis, camera and rendering, object sets, OMPL demonstrations.
+# cmpflow_scene_lib is the plain library (tested on its own); the scene plugin adds the nodes.
+add_library(cmpflow_scene_lib STATIC
+  src/object_set.cpp
+  src/reachability.cpp
+  src/footprint.cpp
+  src/sampler.cpp
+  src/renderer.cpp
+  src/planner.cpp)
+set_target_properties(cmpflow_scene_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(cmpflow_scene_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cmpflow_scene_lib PUBLIC cmpflow_common PkgConfig::OMPL ${OpenCV_LIBS}
+                      ${CMPFLOW_YAML_TARGET})
+# Object sets are data, found in the source tree unless a node's objects_dir param says otherwise.
+target_compile_definitions(cmpflow_scene_lib PRIVATE
+  CMPFLOW_SCENE_OBJECTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/objects")
+cmpflow_warnings(cmpflow_scene_lib)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes.cpp)
+  cmpflow_add_plugin(scene SOURCES src/nodes.cpp LIBS cmpflow_scene_lib)
+endif()
