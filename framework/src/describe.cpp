@@ -113,8 +113,12 @@ std::string describe_node_type(const NodeType& type) {
       s << ", required";
     }
     if (p.min || p.max) {
-      s << ", range [" << (p.min ? to_string(ParamValue(*p.min)) : "-inf") << ", "
-        << (p.max ? to_string(ParamValue(*p.max)) : "inf") << "]";
+      auto num = [&](double x) {
+        return p.kind == Param::kInt ? std::to_string(static_cast<long long>(x))
+                                     : to_string(ParamValue(x));
+      };
+      s << ", range [" << (p.min ? num(*p.min) : "-inf") << ", " << (p.max ? num(*p.max) : "inf")
+        << "]";
     }
     if (!p.choices.empty()) {
       s << ", one of";

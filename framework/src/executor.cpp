@@ -848,12 +848,13 @@ RunResult Run::execute() {
     for (std::size_t i = 0; i < g_.nodes.size(); ++i) advance(i);
     for (;;) {
       cv_.wait_for(l, std::chrono::milliseconds(50));
-      if (opt_.interrupt && opt_.interrupt->load() && !stop_) {
-        interrupted_ = true;
+      if (opt_.interrupt && opt_.interrupt->load()) {
+        interrupted_ = true;  // nodes may have seen the flag and stopped before this loop did
         stop_ = true;
       }
       if (active_ == 0) break;
     }
+    if (opt_.interrupt && opt_.interrupt->load()) interrupted_ = true;
   }
   for (auto& t : own_threads_) t.join();
   pool_.reset();

@@ -1,0 +1,41 @@
+# Framework tests: an in-process test plugin, plugins the loader must refuse, and gtest suites.
+set(test_plugin_root ${CMAKE_BINARY_DIR}/tests/plugins)
+
+add_library(cmpflow_test_plugin MODULE test_plugin.cpp)
+target_link_libraries(cmpflow_test_plugin PRIVATE cmpflow_framework)
+set_target_properties(cmpflow_test_plugin PROPERTIES PREFIX "lib" OUTPUT_NAME cmpflow_test
+  LIBRARY_OUTPUT_DIRECTORY ${test_plugin_root}/good CXX_VISIBILITY_PRESET hidden)
+cmpflow_warnings(cmpflow_test_plugin)
+
+foreach(bad BAD_ABI NO_ENTRY DUPLICATE)
+  string(TOLOWER ${bad} dir)
+  add_library(cmpflow_test_${dir} MODULE bad_plugins.cpp)
+  target_link_libraries(cmpflow_test_${dir} PRIVATE cmpflow_framework)
+  target_compile_definitions(cmpflow_test_${dir} PRIVATE CMPFLOW_TEST_${bad})
+  set_target_properties(cmpflow_test_${dir} PROPERTIES PREFIX "lib" OUTPUT_NAME cmpflow_${dir}
+    LIBRARY_OUTPUT_DIRECTORY ${test_plugin_root}/${dir} CXX_VISIBILITY_PRESET hidden)
+  cmpflow_warnings(cmpflow_test_${dir})
+endforeach()
+
+cmpflow_add_test(framework_tests
+  SOURCES test_validation.cpp test_overlays.cpp test_plugins.cpp test_executor.cpp test_cache.cpp
+          test_cli.cpp
+  LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET})
+target_compile_definitions(framework_tests PRIVATE
+  CMPFLOW_TEST_PLUGIN_ROOT="${test_plugin_root}"
+  CMPFLOW_BINARY="$<TARGET_FILE:cmpflow>"
+  CMPFLOW_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
+add_dependencies(framework_tests cmpflow_test_plugin cmpflow_test_bad_abi cmpflow_test_no_entry
+  cmpflow_test_duplicate cmpflow)
+
+# The committed JSON Schema must be what `cmpflow schema` prints with every plugin loaded.
+add_test(NAME schema_is_fresh COMMAND ${CMAKE_COMMAND}
+  -DCMPFLOW=$<TARGET_FILE:cmpflow> -DSCHEMA=${CMAKE_SOURCE_DIR}/schemas/graph.schema.json
+  -DOUT=${CMAKE_BINARY_DIR}/graph.schema.json -P ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.cmake)
+
+# Every graph in graphs/ must pass `cmpflow check`.
+file(GLOB_RECURSE cmpflow_graph_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/graphs/*.yaml)
+foreach(g ${cmpflow_graph_files})
+  file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${g})
+  add_test(NAME "check:${rel}" COMMAND cmpflow check ${g})
+endforeach()

@@ -1,0 +1,28 @@
+// Plugins the loader must refuse. Each is compiled into its own directory with one of the
+// macros below defined.
+#include <cmpflow/plugin.hpp>
+
+#if defined(CMPFLOW_TEST_BAD_ABI)
+namespace {
+void register_nothing(cmpflow::Registrar&) {}
+}  // namespace
+extern "C" __attribute__((visibility("default"))) const cmpflow::PluginDescriptor*
+cmpflow_plugin_entry() {
+  static const cmpflow::PluginDescriptor d{cmpflow::kAbiMajor + 1, 0, "future", "9.9",
+                                           CMPFLOW_COMPILER_ID, &register_nothing};
+  return &d;
+}
+#elif defined(CMPFLOW_TEST_NO_ENTRY)
+extern "C" __attribute__((visibility("default"))) int not_a_plugin() { return 42; }
+#elif defined(CMPFLOW_TEST_DUPLICATE)
+namespace {
+class Const : public cmpflow::Node {
+ public:
+  static cmpflow::Contract contract() {
+    return cmpflow::Contract("test.Const", "the same name as the test plugin's");
+  }
+  void process(cmpflow::Context&) override {}
+};
+}  // namespace
+CMPFLOW_PLUGIN("duplicate", "1.0.0", r) { r.add_node<Const>(); }
+#endif

@@ -1,0 +1,320 @@
+// The test plugin: small domain-free nodes that the framework tests wire into graphs.
+#include <chrono>
+#include <condition_variable>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <cmpflow/plugin.hpp>
+
+namespace {
+
+using cmpflow::Context;
+using cmpflow::Contract;
+using cmpflow::Port;
+
+// Appends the node id to $CMPFLOW_TEST_LOG, so tests can count what actually ran.
+void record(const Context& ctx) {
+  if (const char* f = std::getenv("CMPFLOW_TEST_LOG")) {
+    static std::mutex m;
+    std::lock_guard<std::mutex> l(m);
+    std::ofstream(f, std::ios::app) << ctx.node_id() << "\n";
+  }
+}
+
+class Const : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Const", "Emits an integer")
+        .output("out", "Int", Port::kValue, "the value")
+        .param_int("value", 0, -1000000, 1000000, "what to emit")
+        .param_float("scale", 1.0, 0.0, 10.0, "unused; a float param to validate")
+        .param_bool("flag", false, "unused; a bool param to validate")
+        .param_choice("mode", "fast", {"fast", "slow"}, "unused; a choice param")
+        .param_floats("list", {1.0, 2.0}, "unused; a list param");
+  }
+  void process(Context& ctx) override {
+    record(ctx);
+    ctx.out<std::int64_t>("out", ctx.params().get_int("value"));
+  }
+};
+
+class Add : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Add", "Adds two integers")
+        .input("a", "Int", Port::kValue, "left")
+        .optional_input("b", "Int", Port::kValue, "right (0 when unwired)")
+        .output("sum", "Int", Port::kValue, "a + b");
+  }
+  void process(Context& ctx) override {
+    record(ctx);
+    const std::int64_t b = ctx.has_input("b") ? ctx.in<std::int64_t>("b") : 0;
+    ctx.out<std::int64_t>("sum", ctx.in<std::int64_t>("a") + b);
+  }
+};
+
+class Text : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Text", "Emits a string")
+        .output("out", "String", Port::kValue, "the text")
+        .param_string("text", "hello", "what to emit");
+  }
+  void process(Context& ctx) override { ctx.out<std::string>("out", ctx.params().get_string("text")); }
+};
+
+class Upper : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Upper", "Upper-cases a string")
+        .input("text", "String", Port::kValue, "input")
+        .output("out", "String", Port::kValue, "upper case");
+  }
+  void process(Context& ctx) override {
+    std::string s = ctx.in<std::string>("text");
+    for (auto& c : s) c = static_cast<char>(std::toupper(c));
+    ctx.out<std::string>("out", s);
+  }
+};
+
+class Source : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Source", "Emits 0..count-1, one per tick")
+        .output("out", "Int", Port::kStream, "the tick index")
+        .param_int("count", 5, 0, 1000000, "ticks")
+        .reentrant();
+  }
+  void open(Context& ctx) override {
+    record(ctx);
+    ctx.set_ticks(ctx.params().get_int("count"));
+  }
+  void process(Context& ctx) override { ctx.out<std::int64_t>("out", ctx.tick()); }
+};
+
+class Map : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Map", "x -> 2x + offset")
+        .input("x", "Int", Port::kStream, "packets")
+        .optional_input("offset", "Int", Port::kStream, "added to every packet (a side input)")
+        .output("y", "Int", Port::kStream, "2x + offset")
+        .param_int("fail_at", -1, -1, 1000000, "throw on this tick (-1: never)")
+        .reentrant();
+  }
+  void process(Context& ctx) override {
+    if (ctx.tick() == ctx.params().get_int("fail_at")) throw cmpflow::Error("bad packet");
+    const std::int64_t off = ctx.has_input("offset") ? ctx.in<std::int64_t>("offset") : 0;
+    ctx.out<std::int64_t>("y", 2 * ctx.in<std::int64_t>("x") + off);
+  }
+};
+
+class Seeds : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Seeds", "Emits a random number per tick from the tick's seed")
+        .output("out", "Int", Port::kStream, "a draw")
+        .param_int("count", 8, 0, 100000, "ticks")
+        .reentrant();
+  }
+  void open(Context& ctx) override { ctx.set_ticks(ctx.params().get_int("count")); }
+  void process(Context& ctx) override {
+    auto rng = ctx.rng();
+    ctx.out<std::int64_t>("out", static_cast<std::int64_t>(rng() >> 2));
+  }
+};
+
+class Sum : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Sum", "Sums a stream (an aggregating node)")
+        .input("x", "Int", Port::kStream, "packets")
+        .output("sum", "Int", Port::kValue, "their sum")
+        .output("order", "String", Port::kValue, "the ticks in the order they were seen");
+  }
+  void process(Context& ctx) override {
+    record(ctx);
+    sum_ += ctx.in<std::int64_t>("x");
+    order_ += std::to_string(ctx.tick()) + " ";
+  }
+  void close(Context& ctx) override {
+    ctx.out<std::int64_t>("sum", sum_);
+    ctx.out<std::string>("order", order_);
+  }
+
+ private:
+  std::int64_t sum_ = 0;
+  std::string order_;
+};
+
+// Nodes that wait until `parties` of them have arrived: they can only all finish if they run at
+// the same time. Proves parallelism without timing.
+class Barrier : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Barrier", "Waits until `parties` barrier nodes run at once")
+        .output("out", "Int", Port::kValue, "1")
+        .param_string("name", "b", "barrier name")
+        .param_int("parties", 2, 1, 64, "how many must meet")
+        .param_float("timeout", 10.0, 0.0, 60.0, "seconds before giving up");
+  }
+  void process(Context& ctx) override {
+    static std::mutex m;
+    static std::condition_variable cv;
+    static std::map<std::string, int> arrived;
+    std::unique_lock<std::mutex> l(m);
+    const std::string name = ctx.params().get_string("name");
+    const int parties = static_cast<int>(ctx.params().get_int("parties"));
+    ++arrived[name];
+    cv.notify_all();
+    const auto timeout = std::chrono::duration<double>(ctx.params().get_float("timeout"));
+    if (!cv.wait_for(l, timeout, [&] { return arrived[name] >= parties; })) {
+      throw cmpflow::Error("barrier '" + name + "' timed out: the nodes did not run in parallel");
+    }
+    ctx.out<std::int64_t>("out", 1);
+  }
+};
+
+class Fail : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Fail", "Throws")
+        .optional_input("after", "Int", Port::kValue, "run after this")
+        .output("out", "Int", Port::kValue, "never")
+        .param_string("message", "boom", "the error");
+  }
+  void process(Context& ctx) override { throw cmpflow::Error(ctx.params().get_string("message")); }
+};
+
+// Runs until asked to stop. Used for first-error and SIGINT tests.
+class Stall : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Stall", "Waits until the run stops")
+        .output("out", "Int", Port::kValue, "never")
+        .param_float("max_seconds", 20.0, 0.0, 60.0, "safety limit");
+  }
+  void process(Context& ctx) override {
+    const auto start = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - start <
+           std::chrono::duration<double>(ctx.params().get_float("max_seconds"))) {
+      ctx.throw_if_stopped();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    ctx.out<std::int64_t>("out", 0);
+  }
+};
+
+class Spin : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Spin", "Burns CPU for about `ms` milliseconds (benchmarks)")
+        .output("out", "Int", Port::kValue, "a checksum")
+        .param_float("ms", 10.0, 0.0, 10000.0, "CPU time");
+  }
+  void process(Context& ctx) override {
+    const auto end = std::chrono::steady_clock::now() +
+                     std::chrono::duration<double, std::milli>(ctx.params().get_float("ms"));
+    std::uint64_t x = 1;
+    while (std::chrono::steady_clock::now() < end) {
+      for (int i = 0; i < 1000; ++i) x = x * 6364136223846793005ull + 1442695040888963407ull;
+    }
+    ctx.out<std::int64_t>("out", static_cast<std::int64_t>(x & 0xffff));
+  }
+};
+
+class Clock : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Clock", "Emits the time: never cached")
+        .output("out", "Int", Port::kValue, "nanoseconds")
+        .uncacheable();
+  }
+  void process(Context& ctx) override {
+    record(ctx);
+    ctx.out<std::int64_t>(
+        "out", std::chrono::steady_clock::now().time_since_epoch().count());
+  }
+};
+
+// A type without a serializer.
+struct Blob {
+  int x = 0;
+};
+class MakeBlob : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.MakeBlob", "Emits a Blob (a type that cannot be cached)")
+        .output("out", "Blob", Port::kValue, "a blob");
+  }
+  void process(Context& ctx) override {
+    record(ctx);
+    ctx.out<Blob>("out", Blob{7});
+  }
+};
+
+class ReadBlob : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.ReadBlob", "Reads a Blob")
+        .input("in", "Blob", Port::kValue, "a blob")
+        .output("out", "Int", Port::kValue, "its x");
+  }
+  void process(Context& ctx) override {
+    record(ctx);
+    ctx.out<std::int64_t>("out", ctx.in<Blob>("in").x);
+  }
+};
+
+class Ticks : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Ticks", "Checks its tick order is sequential (not reentrant)")
+        .input("x", "Int", Port::kStream, "packets")
+        .output("y", "Int", Port::kStream, "the same");
+  }
+  void process(Context& ctx) override {
+    if (ctx.tick() != expected_) throw cmpflow::Error("ticks out of order");
+    ++expected_;
+    ctx.out<std::int64_t>("y", ctx.in<std::int64_t>("x"));
+  }
+
+ private:
+  std::int64_t expected_ = 0;
+};
+
+class Own : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.OwnThread", "Reports whether it runs off the pool")
+        .output("out", "Int", Port::kValue, "1")
+        .own_thread();
+  }
+  void process(Context& ctx) override { ctx.out<std::int64_t>("out", 1); }
+};
+
+}  // namespace
+
+CMPFLOW_PLUGIN("test", "1.0.0", r) {
+  r.add_node<Const>();
+  r.add_node<Add>();
+  r.add_node<Text>();
+  r.add_node<Upper>();
+  r.add_node<Source>();
+  r.add_node<Map>();
+  r.add_node<Seeds>();
+  r.add_node<Sum>();
+  r.add_node<Barrier>();
+  r.add_node<Fail>();
+  r.add_node<Stall>();
+  r.add_node<Spin>();
+  r.add_node<Clock>();
+  r.add_node<MakeBlob>();
+  r.add_node<ReadBlob>();
+  r.add_node<Ticks>();
+  r.add_node<Own>();
+  r.add_type<Blob>("Blob", "a test type without a serializer");
+}
