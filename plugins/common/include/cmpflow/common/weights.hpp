@@ -24,7 +24,7 @@ inline const char* to_string(Space space) {
 // each of standard deviation width / (kernels - 1) in phase, repeated for `dims` dimensions.
 struct BasisSpec {
   int kernels = 15;
-  double width = 1.0;
+  double width = 1.5;
   int dims = 3;
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(kernels) * dims; }

@@ -1,0 +1,17 @@
+# plugins/primitives: RBF basis, ProMP fit / reconstruct / condition, DMP fit and integration.
+# cmpflow_primitives_lib is the pure numerics (Eigen + the plain common value headers, no
+# framework), so that tests and benchmarks link it alone; the plugin wraps it in nodes.
+add_library(cmpflow_primitives_lib STATIC
+  src/basis.cpp
+  src/derivative.cpp
+  src/position.cpp
+  src/dmp.cpp
+  src/promp.cpp
+  src/policies.cpp)
+set_target_properties(cmpflow_primitives_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(cmpflow_primitives_lib PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_SOURCE_DIR}/../common/include)
+target_link_libraries(cmpflow_primitives_lib PUBLIC Eigen3::Eigen)
+cmpflow_warnings(cmpflow_primitives_lib)
+
