@@ -43,7 +43,7 @@ TEST(RobotModel, ShippedUrdfHasTheLeftArm) {
   const char* arm[] = {"s0", "s1", "e0", "e1", "w0", "w1", "w2"};
   const double lower[] = {-1.70167993878, -2.147,         -3.05417993878, -0.05,
                           -3.059,         -1.57079632679, -3.059};
-  const double effort[] = {50, 50, 50, 50, 15, 15, 15};
+  const double effort[] = {50, 100, 50, 50, 15, 15, 15};  // s1: the flat URDF's 100
   for (int i = 0; i < 7; ++i) {
     const Joint& j = m.joint(std::string("left_") + arm[i]);
     EXPECT_EQ(j.type, Joint::Type::kRevolute) << arm[i];

@@ -76,7 +76,7 @@
     <child link="left_lower_shoulder"/>
     <origin xyz="0.069 0 0.27035" rpy="-1.57079632679 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.147" upper="1.047" effort="50" velocity="1.5"/>
+    <limit lower="-2.147" upper="1.047" effort="100" velocity="1.5"/>
     <dynamics damping="0.7" friction="0.0"/>
   </joint>
   <link name="left_upper_elbow">
