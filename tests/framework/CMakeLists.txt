@@ -39,3 +39,11 @@ foreach(g ${cmpflow_graph_files})
   file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${g})
   add_test(NAME "check:${rel}" COMMAND cmpflow check ${g})
 endforeach()
+
+# The README's plugin example must build and run as shown.
+add_library(cmpflow_hello_example MODULE ${CMAKE_SOURCE_DIR}/docs/examples/hello/hello.cpp)
+target_link_libraries(cmpflow_hello_example PRIVATE cmpflow_framework)
+set_target_properties(cmpflow_hello_example PROPERTIES PREFIX "lib" OUTPUT_NAME cmpflow_hello
+  LIBRARY_OUTPUT_DIRECTORY ${test_plugin_root}/hello CXX_VISIBILITY_PRESET hidden)
+cmpflow_warnings(cmpflow_hello_example)
+add_dependencies(framework_tests cmpflow_hello_example)

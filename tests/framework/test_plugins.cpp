@@ -72,3 +72,22 @@ TEST(Plugins, ContractsAreAvailableWithoutInstances) {
 
 }  // namespace
 }  // namespace cmpflow::test
+
+namespace cmpflow::test {
+namespace {
+
+TEST(Plugins, ReadmeExampleBuildsAndRuns) {
+  Session s({std::filesystem::path(CMPFLOW_TEST_PLUGIN_ROOT) / "hello"}, false);
+  const auto g = s.check_text(R"(cmpflow: 1
+name: hello
+nodes:
+  greet: {type: hello.Greet, params: {times: 2, style: loud}}
+outputs: {greeting: greet.greeting}
+)");
+  const auto r = s.run(g);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.outputs.at("greeting").value.get<std::string>(), "HELLO WORLD! HELLO WORLD! ");
+}
+
+}  // namespace
+}  // namespace cmpflow::test
