@@ -64,6 +64,9 @@ std::vector<std::string> cache_keys(const ResolvedGraph& g) {
 namespace {
 
 // ---- a small thread pool ----
+// A task posted by a worker while it runs a task is not announced at once: the worker takes the
+// next task itself when it finishes, and wakes others only for the tasks beyond that one. So a
+// chain of nodes runs on one warm thread, and a fan-out still spreads over all of them.
 class Pool {
  public:
   explicit Pool(int n) {
@@ -82,11 +85,16 @@ class Pool {
       std::lock_guard<std::mutex> l(m_);
       q_.push_back(std::move(f));
     }
-    cv_.notify_one();
+    if (current_ == this) {
+      ++posted_;
+    } else {
+      cv_.notify_one();
+    }
   }
 
  private:
   void loop() {
+    current_ = this;
     for (;;) {
       std::function<void()> f;
       {
@@ -96,15 +104,21 @@ class Pool {
         f = std::move(q_.front());
         q_.pop_front();
       }
+      posted_ = 0;
       f();
+      for (int k = 1; k < posted_ && k < static_cast<int>(workers_.size()); ++k) cv_.notify_one();
     }
   }
+  static thread_local Pool* current_;
+  static thread_local int posted_;
   std::mutex m_;
   std::condition_variable cv_;
   std::deque<std::function<void()>> q_;
   std::vector<std::thread> workers_;
   bool quit_ = false;
 };
+thread_local Pool* Pool::current_ = nullptr;
+thread_local int Pool::posted_ = 0;
 
 int thread_index() {
   static std::atomic<int> next{0};
@@ -320,7 +334,9 @@ void NodeContext::output(const std::string& port, Value value) {
   const std::size_t idx = static_cast<std::size_t>(out - c.outputs().data());
   NodeState& s = run_.st_[index_];
   if (out->kind == Port::kValue) {
-    std::lock_guard<std::mutex> l(run_.m_);
+    // A node without streams runs in one task; per-tick nodes may set values from any tick.
+    std::unique_lock<std::mutex> l(run_.m_, std::defer_lock);
+    if (s.per_tick) l.lock();
     if (!s.values[idx].empty()) throw Error("value output '" + port + "' was set twice");
     s.values[idx] = std::move(value);
     return;
@@ -589,11 +605,6 @@ void Run::do_single(std::size_t i) {
   NodeState& s = st_[i];
   const auto start = Clock::now();
   try {
-    {
-      std::lock_guard<std::mutex> l(m_);
-      s.values.resize(n.contract().outputs().size());
-      s.packets.resize(n.contract().outputs().size());
-    }
     s.node = n.type->factory();
     NodeContext ctx(*this, i, -1);
     s.node->open(ctx);
@@ -621,9 +632,6 @@ void Run::do_open(std::size_t i) {
     std::int64_t ticks = -1;
     {
       std::lock_guard<std::mutex> l(m_);
-      const std::size_t nout = n.contract().outputs().size();
-      s.values.resize(nout);
-      s.packets.resize(nout);
       for (const ResolvedInput* in : s.stream_fed) {
         const std::int64_t t = st_[in->producer].ticks;
         if (ticks >= 0 && t != ticks) {
@@ -835,8 +843,9 @@ RunResult Run::execute() {
     for (const auto& in : n.inputs) {
       if (in.out_port->kind == Port::kStream) s.stream_fed.push_back(&in);
     }
-    bool has_stream_port = n.contract().has_stream_output() || n.contract().has_stream_input();
-    s.per_tick = has_stream_port;
+    s.per_tick = n.contract().has_stream_output() || n.contract().has_stream_input();
+    s.values.resize(n.contract().outputs().size());
+    s.packets.resize(n.contract().outputs().size());
   }
 
   pool_ = std::make_unique<Pool>(threads_);

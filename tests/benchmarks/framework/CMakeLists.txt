@@ -1,0 +1,1 @@
+cmpflow_add_benchmark(bench_framework SOURCES bench_framework.cpp LIBS cmpflow_framework)
