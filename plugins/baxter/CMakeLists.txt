@@ -4,10 +4,10 @@
 file(GLOB baxter_lib_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(cmpflow_baxter_lib STATIC ${baxter_lib_sources})
 set_target_properties(cmpflow_baxter_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(cmpflow_baxter_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                           ${PROJECT_SOURCE_DIR}/framework/include)
-target_link_libraries(cmpflow_baxter_lib PUBLIC Eigen3::Eigen PkgConfig::BULLET
-                      PRIVATE PkgConfig::URDFDOM)
+target_include_directories(cmpflow_baxter_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# cmpflow_framework for cmpflow::Error; Bullet stays private (World hides it behind a pimpl).
+target_link_libraries(cmpflow_baxter_lib PUBLIC cmpflow_framework Eigen3::Eigen
+                      PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM)
 target_compile_definitions(cmpflow_baxter_lib PRIVATE
                            CMPFLOW_BAXTER_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/baxter.urdf")
 cmpflow_warnings(cmpflow_baxter_lib)
