@@ -4,3 +4,4 @@ cmpflow_add_test(baxter_kinematics_test SOURCES kinematics_test.cpp LIBS cmpflow
 cmpflow_add_test(baxter_ik_test SOURCES ik_test.cpp LIBS cmpflow_baxter_lib)
 cmpflow_add_test(baxter_reach_test SOURCES reach_test.cpp LIBS cmpflow_baxter_lib)
 cmpflow_add_test(baxter_world_test SOURCES world_test.cpp LIBS cmpflow_baxter_lib)
+cmpflow_add_test(baxter_execute_test SOURCES execute_test.cpp LIBS cmpflow_baxter_lib)

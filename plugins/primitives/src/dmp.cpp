@@ -97,13 +97,24 @@ Dmp::Dmp(const RbfBasis& basis, const Eigen::VectorXd& w, DmpGains gains, int ta
   const Eigen::Map<const Eigen::MatrixXd> wm(w_.data(), basis.kernels(), basis.dims());
   const Eigen::MatrixXd phi_w = basis.values(s) * wm;        // (N+1) x D
   const Eigen::MatrixXd dphi_w = basis.derivatives(s) * wm;  // (N+1) x D
-  table_f_.resize(basis.dims(), intervals_ + 1);
-  table_df_.resize(basis.dims(), intervals_ + 1);
-  for (int i = 0; i <= intervals_; ++i) {
-    // f = gamma Phi^T w, f' = gamma' Phi^T w + gamma dPhi^T w with gamma' = -1.
-    const double gamma = gate(s(i));
-    table_f_.col(i) = gamma * phi_w.row(i).transpose();
-    table_df_.col(i) = (gamma * dphi_w.row(i) - phi_w.row(i)).transpose();
+  // Hermite on [s_i, s_i+1] with h = 1 / N, values f0, f1 and slopes m = h f':
+  //   f = f0 + m0 t + (-3 f0 - 2 m0 + 3 f1 - m1) t^2 + (2 f0 + m0 - 2 f1 + m1) t^3.
+  // f = gamma Phi^T w and f' = gamma' Phi^T w + gamma dPhi^T w with gamma' = -1.
+  const int dims = basis.dims();
+  const double h = 1.0 / intervals_;
+  const Eigen::VectorXd gamma = s.unaryExpr([](double x) { return gate(x); });
+  const Eigen::MatrixXd f = phi_w.array().colwise() * gamma.array();
+  const Eigen::MatrixXd m = h * ((dphi_w.array().colwise() * gamma.array()).matrix() - phi_w);
+  coeffs_.resize(static_cast<Eigen::Index>(intervals_) * 4 * dims);
+  for (int i = 0; i < intervals_; ++i) {
+    double* c = coeffs_.data() + static_cast<Eigen::Index>(i) * 4 * dims;
+    for (int d = 0; d < dims; ++d) {
+      const double f0 = f(i, d), f1 = f(i + 1, d), m0 = m(i, d), m1 = m(i + 1, d);
+      c[d] = f0;
+      c[dims + d] = m0;
+      c[2 * dims + d] = -3.0 * f0 - 2.0 * m0 + 3.0 * f1 - m1;
+      c[3 * dims + d] = 2.0 * f0 + m0 - 2.0 * f1 + m1;
+    }
   }
 }
 
@@ -131,26 +142,29 @@ void Dmp::forcing_exact(double s, double* out) const {
   }
 }
 
-// Cubic Hermite interpolation on the table: exact at the nodes in value and slope.
-void Dmp::forcing(double s, double* out) const {
-  const int dims = basis_.dims();
+namespace {
+// Cubic Hermite interpolation on the table, by Horner: exact at the nodes in value and slope.
+// D > 0 fixes the number of dims at compile time (the loops unroll); D = 0 reads `dims`.
+template <int D>
+inline void table_lookup(const double* coeffs, int intervals, int dims, double s, double* out) {
+  if constexpr (D > 0) dims = D;
   if (s >= 1.0) {
     for (int d = 0; d < dims; ++d) out[d] = 0.0;
     return;
   }
-  if (s < 0.0) s = 0.0;
-  const double x = s * intervals_;
+  const double x = (s > 0.0 ? s : 0.0) * intervals;
   int i = static_cast<int>(x);
-  if (i >= intervals_) i = intervals_ - 1;
-  const double t = x - i, t2 = t * t, t3 = t2 * t;
-  const double h = 1.0 / intervals_;
-  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = (t3 - 2 * t2 + t) * h, h01 = -2 * t3 + 3 * t2,
-               h11 = (t3 - t2) * h;
-  const double* f0 = table_f_.data() + static_cast<Eigen::Index>(i) * dims;
-  const double* df0 = table_df_.data() + static_cast<Eigen::Index>(i) * dims;
+  if (i >= intervals) i = intervals - 1;
+  const double t = x - i;
+  const double* c = coeffs + static_cast<std::ptrdiff_t>(i) * 4 * dims;
   for (int d = 0; d < dims; ++d) {
-    out[d] = h00 * f0[d] + h10 * df0[d] + h01 * f0[d + dims] + h11 * df0[d + dims];
+    out[d] = c[d] + t * (c[dims + d] + t * (c[2 * dims + d] + t * c[3 * dims + d]));
   }
+}
+}  // namespace
+
+void Dmp::forcing(double s, double* out) const {
+  table_lookup<0>(coeffs_.data(), intervals_, basis_.dims(), s, out);
 }
 
 Rollout Dmp::rollout(const Eigen::VectorXd& x0, const Eigen::VectorXd& g,
@@ -200,8 +214,12 @@ Rollout Dmp::rollout(const Eigen::VectorXd& x0, const Eigen::VectorXd& g,
 }
 
 DmpStepper::DmpStepper(const Dmp& dmp, const Eigen::VectorXd& x0, const Eigen::VectorXd& goal,
-                       double duration, int substeps, Integrator integrator)
-    : dmp_(&dmp), duration_(duration), substeps_(substeps), integrator_(integrator) {
+                       double duration, int substeps, Integrator integrator, Forcing forcing)
+    : dmp_(&dmp),
+      duration_(duration),
+      substeps_(substeps),
+      integrator_(integrator),
+      forcing_(forcing) {
   const int dims = dmp.dims();
   check_point("start", x0, dims);
   check_point("goal", goal, dims);
@@ -213,8 +231,25 @@ DmpStepper::DmpStepper(const Dmp& dmp, const Eigen::VectorXd& x0, const Eigen::V
   x_ = x0;
   g_ = goal;
   v_ = Eigen::VectorXd::Zero(dims);
-  for (auto* b : {&kx_, &kv_, &tx_, &tv_, &a_, &sum_x_, &sum_v_, &f0_, &fh_, &f1_}) {
+  for (auto* b : {&a_, &f0_, &fh_, &f1_}) {
     b->setZero(dims);
+  }
+}
+
+void DmpStepper::reset(const Eigen::VectorXd& x0, const Eigen::VectorXd& goal) {
+  check_point("start", x0, dmp_->dims());
+  check_point("goal", goal, dmp_->dims());
+  x_ = x0;
+  g_ = goal;
+  v_.setZero();
+  u_ = 0.0;
+}
+
+void DmpStepper::forcing(double u, double* out) const {
+  if (forcing_ == Forcing::kTable) {
+    dmp_->forcing(u, out);
+  } else {
+    dmp_->forcing_exact(u, out);
   }
 }
 
@@ -248,15 +283,70 @@ void DmpStepper::accel(const double* f, const double* x, const double* v, double
   for (int d = 0; d < dims; ++d) a[d] = k * (g[d] - x[d]) - b * v[d] + f[d];
 }
 
+// RK4 on a linear system with a phase-dependent input: for y = (x - g, x'),
+// y' = A y + (0, f(u)) with A = [0 1; -K -B], so one classical RK4 step of size h is exactly
+//   y+ = M y + p0 f(u) + ph f(u + h/2) + p1 f(u + h),
+// with the 2 x 2 matrix M and the 2-vectors p found once per h by running the RK4 formula on
+// unit inputs. Same numbers as the four-stage loop (up to rounding), a fraction of the work.
+void DmpStepper::update_rk4(double h) {
+  const double k = dmp_->gains().stiffness, b = dmp_->gains().damping;
+  Eigen::Matrix2d a;
+  a << 0.0, 1.0, -k, -b;
+  auto rk4 = [&](const Eigen::Vector2d& y, double f0, double fh, double f1) {
+    const Eigen::Vector2d k1 = a * y + Eigen::Vector2d(0.0, f0);
+    const Eigen::Vector2d k2 = a * (y + 0.5 * h * k1) + Eigen::Vector2d(0.0, fh);
+    const Eigen::Vector2d k3 = a * (y + 0.5 * h * k2) + Eigen::Vector2d(0.0, fh);
+    const Eigen::Vector2d k4 = a * (y + h * k3) + Eigen::Vector2d(0.0, f1);
+    return Eigen::Vector2d(y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
+  };
+  const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
+  m_.col(0) = rk4(Eigen::Vector2d(1.0, 0.0), 0.0, 0.0, 0.0);
+  m_.col(1) = rk4(Eigen::Vector2d(0.0, 1.0), 0.0, 0.0, 0.0);
+  p0_ = rk4(zero, 1.0, 0.0, 0.0);
+  ph_ = rk4(zero, 0.0, 1.0, 0.0);
+  p1_ = rk4(zero, 0.0, 0.0, 1.0);
+  rk4_h_ = h;
+}
+
+namespace {
+struct Rk4Coefficients {
+  double m00, m01, m10, m11, p0x, p0v, phx, phv, p1x, p1v;
+};
+
+// `substeps` RK4 steps of y+ = M y + p0 f(u) + ph f(u + h/2) + p1 f(u + h) (see update_rk4);
+// f[0..2] are caller buffers of dims doubles, f[0] holding f(u) on entry.
+template <int D, class Lookup>
+inline void rk4_loop(const Rk4Coefficients& c, const Lookup& lookup, int dims, int substeps,
+                     double h, double& u, double* x, double* v, const double* g, double** f) {
+  if constexpr (D > 0) dims = D;
+  double* f0 = f[0];
+  double* fh = f[1];
+  double* f1 = f[2];
+  lookup(u, f0);
+  for (int i = 0; i < substeps; ++i) {
+    lookup(u + 0.5 * h, fh);
+    lookup(u + h, f1);
+    for (int d = 0; d < dims; ++d) {
+      const double e = x[d] - g[d], w = v[d];
+      x[d] = g[d] + c.m00 * e + c.m01 * w + c.p0x * f0[d] + c.phx * fh[d] + c.p1x * f1[d];
+      v[d] = c.m10 * e + c.m11 * w + c.p0v * f0[d] + c.phv * fh[d] + c.p1v * f1[d];
+    }
+    u += h;
+    std::swap(f0, f1);
+  }
+}
+}  // namespace
+
 void DmpStepper::step(double dt) {
   const int dims = dmp_->dims();
   const double h = dt / (duration_ * substeps_);
   double* x = x_.data();
   double* v = v_.data();
-  double* a = a_.data();
+  const double* g = g_.data();
   if (integrator_ == Integrator::kSemiImplicitEuler) {
+    double* a = a_.data();
     for (int i = 0; i < substeps_; ++i) {
-      dmp_->forcing(u_, f0_.data());
+      forcing(u_, f0_.data());
       accel(f0_.data(), x, v, a);
       for (int d = 0; d < dims; ++d) {
         v[d] += h * a[d];
@@ -266,47 +356,26 @@ void DmpStepper::step(double dt) {
     }
     return;
   }
-  // Classical RK4 on (x, x'); the stage at u + h is the next sub-step's first stage.
-  double* kx = kx_.data();
-  double* kv = kv_.data();
-  double* tx = tx_.data();
-  double* tv = tv_.data();
-  double* sx = sum_x_.data();
-  double* sv = sum_v_.data();
-  dmp_->forcing(u_, f0_.data());
-  for (int i = 0; i < substeps_; ++i) {
-    dmp_->forcing(u_ + 0.5 * h, fh_.data());
-    dmp_->forcing(u_ + h, f1_.data());
-    accel(f0_.data(), x, v, a);  // k1 = (v, a)
-    for (int d = 0; d < dims; ++d) {
-      sx[d] = v[d];
-      sv[d] = a[d];
-      tx[d] = x[d] + 0.5 * h * v[d];
-      tv[d] = v[d] + 0.5 * h * a[d];
-    }
-    accel(fh_.data(), tx, tv, kv);  // k2 = (tv, kv)
-    for (int d = 0; d < dims; ++d) {
-      kx[d] = tv[d];
-      sx[d] += 2.0 * kx[d];
-      sv[d] += 2.0 * kv[d];
-      tx[d] = x[d] + 0.5 * h * kx[d];
-      tv[d] = v[d] + 0.5 * h * kv[d];
-    }
-    accel(fh_.data(), tx, tv, kv);  // k3 = (tv, kv)
-    for (int d = 0; d < dims; ++d) {
-      kx[d] = tv[d];
-      sx[d] += 2.0 * kx[d];
-      sv[d] += 2.0 * kv[d];
-      tx[d] = x[d] + h * kx[d];
-      tv[d] = v[d] + h * kv[d];
-    }
-    accel(f1_.data(), tx, tv, kv);  // k4 = (tv, kv)
-    for (int d = 0; d < dims; ++d) {
-      x[d] += h / 6.0 * (sx[d] + tv[d]);
-      v[d] += h / 6.0 * (sv[d] + kv[d]);
-    }
-    u_ += h;
-    f0_.swap(f1_);
+  if (h != rk4_h_) update_rk4(h);
+  const Rk4Coefficients c{m_(0, 0), m_(0, 1), m_(1, 0), m_(1, 1), p0_(0),
+                          p0_(1),   ph_(0),   ph_(1),   p1_(0),   p1_(1)};
+  double* f[3] = {f0_.data(), fh_.data(), f1_.data()};
+  if (forcing_ == Forcing::kExact) {
+    rk4_loop<0>(
+        c, [this](double s, double* out) { dmp_->forcing_exact(s, out); }, dims, substeps_, h, u_,
+        x, v, g, f);
+  } else if (dims == 3) {
+    const double* table = dmp_->table();
+    const int n = dmp_->table_intervals();
+    rk4_loop<3>(
+        c, [=](double s, double* out) { table_lookup<3>(table, n, 3, s, out); }, 3, substeps_, h,
+        u_, x, v, g, f);
+  } else {
+    const double* table = dmp_->table();
+    const int n = dmp_->table_intervals();
+    rk4_loop<0>(
+        c, [=](double s, double* out) { table_lookup<0>(table, n, dims, s, out); }, dims, substeps_,
+        h, u_, x, v, g, f);
   }
 }
 

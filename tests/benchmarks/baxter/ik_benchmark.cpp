@@ -2,13 +2,13 @@
 // trac_ik_examples): FK of joint vectors drawn uniformly within the limits, every solve seeded at
 // mid-range, tolerance 1e-5. The same poses go to cmpflow's solver and, as the baseline, to KDL's
 // ChainIkSolverPos_LMA and ChainIkSolverPos_NR_JL (the latter looped one iteration at a time until
-// a 5 ms timeout, as TRAC-IK's "KDL" column). One criterion decides "solved" for all three: the
-// answer lies within the joint limits and its FK is within 1e-5 m and 1e-5 rad of the target.
-// Counters: solve_rate (%), mean_ms (over all poses, failures included), and for KDL's LMA, which
-// has no limits, rate_ignoring_limits, and rate_kdl_says (its own return code).
+// a 5 ms (CPU) timeout, as TRAC-IK's "KDL" column). One criterion decides "solved" for all three:
+// the answer lies within the joint limits and its FK is within 1e-5 m and 1e-5 rad of the target.
+// Counters: solve_rate (%), mean_ms (thread CPU time over all poses, failures included), and for
+// KDL's LMA, which has no limits, rate_ignoring_limits, and rate_kdl_says (its own return code).
 #include <benchmark/benchmark.h>
+#include <time.h>
 
-#include <chrono>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
@@ -44,6 +44,13 @@ const std::vector<Eigen::Isometry3d>& poses() {
     return v;
   }();
   return out;
+}
+
+// Thread CPU time: the machine is shared, and wall time would count other processes' slices.
+double cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 bool reaches(const JointVector& q, const Eigen::Isometry3d& target, bool check_limits = true) {
@@ -92,13 +99,13 @@ void BM_CmpflowIk(benchmark::State& state) {
   for (auto _ : state) {
     solved = 0;
     iterations = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_seconds();
     for (const auto& target : targets) {
       const IkResult r = ik.solve(target, seed);
       solved += r.ok && reaches(r.q, target);
       iterations += r.iterations;
     }
-    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds = cpu_seconds() - t0;
   }
   report(state, solved, seconds);
   state.counters["mean_iterations"] = static_cast<double>(iterations) / kPoses;
@@ -118,14 +125,14 @@ void BM_KdlLma(benchmark::State& state) {
   double seconds = 0.0;
   for (auto _ : state) {
     solved = solved_any = reported = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_seconds();
     for (const auto& target : poses()) {
       reported += solver.CartToJnt(seed, to_kdl(target), out) >= 0;
       const JointVector q = from_kdl(out);
       solved += reaches(q, target);
       solved_any += reaches(q, target, false);
     }
-    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds = cpu_seconds() - t0;
   }
   report(state, solved, seconds);
   state.counters["rate_ignoring_limits"] = 100.0 * solved_any / kPoses;
@@ -143,24 +150,24 @@ void BM_KdlNrJl(benchmark::State& state) {
   KDL::ChainFkSolverPos_recursive fk(c);
   KDL::ChainIkSolverVel_pinv vel(c);
   KDL::ChainIkSolverPos_NR_JL solver(c, lower, upper, fk, vel, 1, kTolerance);
-  const auto timeout = std::chrono::microseconds(5000);
+  const double timeout = 5e-3;
   int solved = 0;
   double seconds = 0.0;
   for (auto _ : state) {
     solved = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = cpu_seconds();
     for (const auto& target : poses()) {
       const KDL::Frame f = to_kdl(target);
-      const auto start = std::chrono::steady_clock::now();
+      const double start = cpu_seconds();
       out = seed;
       int rc;
       do {
         q = out;
         rc = solver.CartToJnt(q, f, out);
-      } while (rc < 0 && std::chrono::steady_clock::now() - start < timeout);
+      } while (rc < 0 && cpu_seconds() - start < timeout);
       solved += reaches(from_kdl(out), target);
     }
-    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds = cpu_seconds() - t0;
   }
   report(state, solved, seconds);
 }

@@ -63,6 +63,10 @@ class ForceFit {
 
 enum class Integrator { kRk4, kSemiImplicitEuler };
 
+// How the stepper evaluates f(s): the tabulated Hermite interpolant (default) or the exact
+// exponentials (the reference, and the benchmark's baseline).
+enum class Forcing { kTable, kExact };
+
 struct RolloutOptions {
   double duration = 1.0;  // s, the time the phase takes from 0 to 1
   double dt = 0.01;       // s, control (and output) period
@@ -94,6 +98,9 @@ class Dmp {
   // f(s) into out[0..D): exact (exponentials, allocation-free), and from the table.
   void forcing_exact(double s, double* out) const;
   void forcing(double s, double* out) const;
+  // The table itself (see coeffs_), for the stepper's unrolled loops.
+  const double* table() const { return coeffs_.data(); }
+  int table_intervals() const { return intervals_; }
 
   // Open-loop rollout from rest at x0 towards g (both D). Throws std::invalid_argument on
   // wrong sizes, non-finite values or bad options.
@@ -105,7 +112,9 @@ class Dmp {
   Eigen::VectorXd w_;
   DmpGains gains_;
   int intervals_;
-  Eigen::MatrixXd table_f_, table_df_;  // D x (intervals + 1): f and df/ds at s = i / intervals
+  // Per interval i of the phase grid, the cubic Hermite interpolant of f as polynomial
+  // coefficients in t = s N - i: coeffs_[(4 i + p) D + d] multiplies t^p in dimension d.
+  Eigen::VectorXd coeffs_;
 };
 
 // Step-wise closed-loop integration of a Dmp (which must outlive it). After construction,
@@ -113,7 +122,11 @@ class Dmp {
 class DmpStepper {
  public:
   DmpStepper(const Dmp& dmp, const Eigen::VectorXd& x0, const Eigen::VectorXd& goal,
-             double duration, int substeps = 10, Integrator integrator = Integrator::kRk4);
+             double duration, int substeps = 10, Integrator integrator = Integrator::kRk4,
+             Forcing forcing = Forcing::kTable);
+
+  // Start again from rest at x0 with the goal g, at phase 0; allocation-free.
+  void reset(const Eigen::VectorXd& x0, const Eigen::VectorXd& goal);
 
   // Replace the state with a measurement (position in m, velocity in m/s) or the goal.
   void set_position(const Eigen::VectorXd& x);
@@ -134,15 +147,20 @@ class DmpStepper {
 
  private:
   void accel(const double* f, const double* x, const double* v, double* a) const;
+  void forcing(double u, double* out) const;
+  void update_rk4(double h);
 
   const Dmp* dmp_;
   double duration_;
   int substeps_;
   Integrator integrator_;
+  Forcing forcing_;
   double u_ = 0.0;
-  Eigen::VectorXd x_, v_, g_;                     // position, phase velocity dx/du, goal
-  Eigen::VectorXd kx_, kv_, tx_, tv_, a_;         // RK4 scratch
-  Eigen::VectorXd sum_x_, sum_v_, f0_, fh_, f1_;  // RK4 sums; forcing at u, u + h/2, u + h
+  Eigen::VectorXd x_, v_, g_;         // position, phase velocity dx/du, goal
+  Eigen::VectorXd a_, f0_, fh_, f1_;  // acceleration; forcing at u, u + h/2, u + h
+  Eigen::Matrix2d m_;                 // RK4 step of the linear part, for the step rk4_h_
+  Eigen::Vector2d p0_, ph_, p1_;      // RK4 step's response to the forcing at its stages
+  double rk4_h_ = -1.0;
 };
 
 }  // namespace cmpflow::primitives

@@ -1,0 +1,67 @@
+// Executing an approach on the simulated Baxter and judging it, as in the paper's Table 2
+// (cmp-method.md, "Execution and its verdicts"):
+//   path of the tool frame -> IK per waypoint (each seeded by the previous) -> joint targets
+//   tracked by the joint motors at the world's fixed step -> scripted grasp (close the fingers;
+//   attach once both touch the target) -> lift -> return to the start.
+// Verdicts: unfeasible (a waypoint without IK solution, or a joint path breaking a joint or
+// velocity limit), wrong (the approach ends farther than the tolerance from the target, the robot
+// touches a non-target object, or the grasp fails), success (the target lifted and brought back).
+// Each verdict carries the reason a person needs: which waypoint, which object and link, how far.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "cmpflow/baxter/ik.hpp"
+#include "cmpflow/baxter/world.hpp"
+
+namespace cmpflow::baxter {
+
+// What the world is built from: the table and the objects, one of them the target.
+struct EpisodeScene {
+  Eigen::Vector3d table_centre = Eigen::Vector3d(0.65, 0.30, -0.155);  // top face centre
+  Eigen::Vector2d table_size = Eigen::Vector2d(0.90, 0.90);
+  std::vector<ObjectSpec> objects;
+  std::vector<std::string> names;  // per object, for reasons ("cube 7"); may be empty
+  int target = 0;                  // index into objects
+  Eigen::Vector3d grasp_point = Eigen::Vector3d::Zero();  // where the tool frame closes on it
+};
+
+struct ExecutionOptions {
+  double approach_duration = 4.0;  // s for the whole path (waypoints evenly spaced in time)
+  double goal_tolerance = 0.02;    // m between the approach's end and the grasp point
+  double lift = 0.10;              // m
+  double settle = 0.3;             // s held still after the approach, after closing, after lifting
+  double close_time = 0.6;         // s for the fingers to close
+  double lift_duration = 1.0;      // s
+  double return_duration = 2.0;    // s
+  double velocity_margin = 1.0;    // the joint path may use this fraction of the URDF velocities
+  int record_every = 4;            // steps between recorded samples of the executed path
+  IkOptions ik;
+  WorldOptions world;
+};
+
+enum class Verdict { kSuccess, kUnfeasible, kWrong };
+const char* to_string(Verdict verdict);
+
+struct EpisodeResult {
+  Verdict verdict = Verdict::kUnfeasible;
+  std::string reason;
+  std::vector<JointVector> planned_joints;     // IK per waypoint (up to the failing one)
+  std::vector<double> times;                   // s, of the recorded samples
+  std::vector<JointVector> executed_joints;    // recorded
+  std::vector<Eigen::Vector3d> executed_tool;  // tool frame positions, recorded
+  std::vector<std::string> touched;            // "<object> by <link> at t = ..", first each
+  double final_distance = -1.0;  // m, approach end to grasp point (-1 if not executed)
+  double lifted_by = 0.0;        // m the target rose
+  double simulated_seconds = 0.0;
+};
+
+// Runs one episode in a fresh world. Throws cmpflow::Error only for bad input (empty path, target
+// index out of range); everything the robot can get wrong is a verdict.
+EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
+                           const std::vector<Eigen::Vector3d>& path,
+                           const ExecutionOptions& options = {});
+
+}  // namespace cmpflow::baxter

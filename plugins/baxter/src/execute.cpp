@@ -1,0 +1,204 @@
+#include "cmpflow/baxter/execute.hpp"
+
+#include <cstdio>
+#include <set>
+
+#include "cmpflow/error.hpp"
+
+namespace cmpflow::baxter {
+namespace {
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, format, a, b, c);
+  return buf;
+}
+
+std::string object_name(const EpisodeScene& scene, int id) {
+  if (id == Contact::kTable) return "the table";
+  if (id >= 0 && id < static_cast<int>(scene.names.size()) && !scene.names[id].empty()) {
+    return "object " + std::to_string(id) + " (" + scene.names[id] + ")";
+  }
+  return "object " + std::to_string(id);
+}
+
+// Follows a joint-space path of `samples` evenly spaced over `duration`, with piecewise linear
+// position targets and their slopes as velocity targets, recording the executed path and the first
+// touch of every non-target object. Returns the contacts' descriptions in `touched`.
+class Tracker {
+ public:
+  Tracker(World& world, const EpisodeScene& scene, const ExecutionOptions& options,
+          EpisodeResult& result)
+      : world_(world), scene_(scene), options_(options), result_(result) {}
+
+  void follow(const std::vector<JointVector>& samples, double duration) {
+    const int steps = std::max(1, static_cast<int>(std::ceil(duration / world_.options().dt)));
+    const double segments = static_cast<double>(samples.size() - 1);
+    for (int s = 1; s <= steps; ++s) {
+      const double u = segments > 0 ? segments * s / steps : 0.0;
+      const int k = std::min(static_cast<int>(u), static_cast<int>(samples.size()) - 2);
+      if (samples.size() == 1) {
+        world_.set_arm_targets(samples[0]);
+      } else {
+        const double f = u - k;
+        const JointVector q = (1.0 - f) * samples[k] + f * samples[k + 1];
+        const JointVector qd = (samples[k + 1] - samples[k]) * (segments / duration);
+        world_.set_arm_targets(q, s == steps ? JointVector::Zero() : qd);
+      }
+      tick();
+    }
+  }
+
+  void hold(double duration) {
+    const int steps = static_cast<int>(std::ceil(duration / world_.options().dt));
+    for (int s = 0; s < steps; ++s) tick();
+  }
+
+  void tick() {
+    world_.step();
+    if (++count_ % options_.record_every == 0) {
+      result_.times.push_back(world_.time());
+      result_.executed_joints.push_back(world_.arm_positions());
+      result_.executed_tool.push_back(world_.link_pose(world_.arm().tip_link()).translation());
+    }
+    for (const Contact& c : world_.contacts()) {
+      if (c.robot_link.empty() || c.object < 0 || c.object == scene_.target) continue;
+      if (!seen_.insert({c.object, c.robot_link}).second) continue;
+      result_.touched.push_back(object_name(scene_, c.object) + " by " + c.robot_link +
+                                fmt(" at t = %.2f s", world_.time()));
+    }
+  }
+
+ private:
+  World& world_;
+  const EpisodeScene& scene_;
+  const ExecutionOptions& options_;
+  EpisodeResult& result_;
+  std::set<std::pair<int, std::string>> seen_;
+  long count_ = 0;
+};
+
+}  // namespace
+
+const char* to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kSuccess:
+      return "success";
+    case Verdict::kUnfeasible:
+      return "unfeasible";
+    case Verdict::kWrong:
+      return "wrong";
+  }
+  return "?";
+}
+
+EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
+                           const std::vector<Eigen::Vector3d>& path,
+                           const ExecutionOptions& options) {
+  if (path.empty()) throw Error("execute: the approach path has no waypoints");
+  if (scene.target < 0 || scene.target >= static_cast<int>(scene.objects.size())) {
+    throw Error("execute: target index " + std::to_string(scene.target) + " is not among the " +
+                std::to_string(scene.objects.size()) + " objects");
+  }
+  EpisodeResult result;
+  World world(model, options.world);
+  const ArmChain& arm = world.arm();
+  const IkSolver ik(arm, options.ik);
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+
+  // 1. IK per waypoint, seeded by the previous solution.
+  const std::vector<IkResult> solutions = ik.solve_path(path, down, neutral_pose());
+  for (const IkResult& r : solutions) result.planned_joints.push_back(r.q);
+  if (!solutions.back().ok) {
+    const std::size_t k = solutions.size() - 1;
+    result.verdict = Verdict::kUnfeasible;
+    result.reason =
+        "no IK solution for waypoint " + std::to_string(k) + " of " + std::to_string(path.size()) +
+        fmt(" at (%.3f, %.3f, %.3f) m", path[k].x(), path[k].y(), path[k].z()) +
+        fmt(": best attempt %.1f mm and %.2f deg away", 1e3 * solutions.back().position_error,
+            solutions.back().orientation_error * 180.0 / M_PI);
+    return result;
+  }
+  // 2. The joint path's speed, with the waypoints evenly spaced over the approach duration.
+  const double dt = options.approach_duration / std::max<double>(1.0, path.size() - 1.0);
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const JointVector v = (result.planned_joints[k] - result.planned_joints[k - 1]) / dt;
+    for (int i = 0; i < kArmDof; ++i) {
+      const double limit = options.velocity_margin * arm.velocity_limit()(i);
+      if (std::abs(v(i)) > limit) {
+        result.verdict = Verdict::kUnfeasible;
+        result.reason = "joint path breaks the velocity limit of " + arm.joint_names()[i] +
+                        " between waypoints " + std::to_string(k - 1) + " and " +
+                        std::to_string(k) + fmt(": %.2f rad/s > %.2f rad/s", std::abs(v(i)), limit);
+        return result;
+      }
+    }
+  }
+
+  // 3. The world; the arm starts at the first waypoint with the gripper open.
+  world.add_table(scene.table_centre, scene.table_size);
+  for (const ObjectSpec& o : scene.objects) world.add_object(o);
+  world.reset_arm(result.planned_joints.front());
+  world.set_gripper_target(world.max_opening());
+  Tracker tracker(world, scene, options, result);
+  tracker.hold(options.settle);
+
+  // 4. Approach.
+  tracker.follow(result.planned_joints, options.approach_duration);
+  tracker.hold(options.settle);
+  const Eigen::Vector3d end = world.link_pose(arm.tip_link()).translation();
+  result.final_distance = (end - scene.grasp_point).norm();
+  auto finish = [&](Verdict v, std::string reason) {
+    result.verdict = v;
+    result.reason = std::move(reason);
+    result.simulated_seconds = world.time();
+    return result;
+  };
+  if (!result.touched.empty()) {
+    return finish(Verdict::kWrong, "touched " + result.touched.front());
+  }
+  if (result.final_distance > options.goal_tolerance) {
+    return finish(Verdict::kWrong,
+                  fmt("approach ended %.1f cm from the target's grasp point (tolerance %.1f cm)",
+                      100.0 * result.final_distance, 100.0 * options.goal_tolerance));
+  }
+
+  // 5. Grasp: close; attach once both fingers touch the target.
+  world.set_gripper_target(0.0);
+  tracker.hold(options.close_time);
+  bool left = false, right = false;
+  for (const Contact& c : world.contacts()) {
+    if (c.object != scene.target) continue;
+    left |= c.robot_link.find("l_finger") != std::string::npos;
+    right |= c.robot_link.find("r_finger") != std::string::npos;
+  }
+  if (!left || !right) {
+    return finish(Verdict::kWrong, std::string("grasp failed: ") +
+                                       (left || right ? "only one finger" : "no finger") +
+                                       " touches the target after closing");
+  }
+  world.attach(scene.target);
+  const double z0 = world.object_pose(scene.target).translation().z();
+
+  // 6. Lift, then return to the start, holding the target.
+  const IkResult up =
+      ik.solve_axis(end + options.lift * Eigen::Vector3d::UnitZ(), down, world.arm_positions());
+  if (!up.ok) return finish(Verdict::kWrong, "grasp failed: no IK solution to lift the target");
+  tracker.follow({world.arm_positions(), up.q}, options.lift_duration);
+  tracker.hold(options.settle);
+  result.lifted_by = world.object_pose(scene.target).translation().z() - z0;
+  if (result.lifted_by < 0.8 * options.lift) {
+    return finish(Verdict::kWrong, fmt("grasp failed: the target rose %.1f cm of %.1f cm",
+                                       100.0 * result.lifted_by, 100.0 * options.lift));
+  }
+  tracker.follow({world.arm_positions(), result.planned_joints.front()}, options.return_duration);
+  tracker.hold(options.settle);
+  if (!result.touched.empty()) {
+    return finish(Verdict::kWrong, "touched " + result.touched.front());
+  }
+  return finish(Verdict::kSuccess, fmt("target lifted %.1f cm and brought back; approach ended "
+                                       "%.1f mm from the grasp point",
+                                       100.0 * result.lifted_by, 1e3 * result.final_distance));
+}
+
+}  // namespace cmpflow::baxter
