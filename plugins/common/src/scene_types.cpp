@@ -72,7 +72,7 @@ namespace {
 // Binary layout versions: bump when a serializer changes; loading another version is an error.
 constexpr std::int32_t kCameraVersion = 1;
 constexpr std::int32_t kSceneVersion = 1;
-constexpr std::int32_t kImageVersion = 1;
+constexpr std::int32_t kImageVersion = 2;
 constexpr std::int32_t kTaskVersion = 1;
 constexpr std::int32_t kDatasetVersion = 1;
 
@@ -194,6 +194,15 @@ void save_image(const Image& im, OutArchive& a) {
   a.write<std::int32_t>(rgb.cols);
   a.write<std::int32_t>(rgb.type());
   a.write_bytes(rgb.data, rgb.total() * rgb.elemSize());
+  const bool has_mask = im.has_target();
+  a.write<std::uint8_t>(has_mask ? 1 : 0);
+  if (has_mask) {
+    const cv::Mat m = im.target_mask.isContinuous() ? im.target_mask : im.target_mask.clone();
+    a.write<std::int32_t>(m.rows);
+    a.write<std::int32_t>(m.cols);
+    a.write_bytes(m.data, m.total());
+  }
+  write_matrix(a, im.target_box);
 }
 Image load_image(InArchive& a) {
   check_version(a, kImageVersion, "Image");
@@ -208,6 +217,14 @@ Image load_image(InArchive& a) {
   }
   im.rgb.create(rows, cols, CV_8UC3);
   a.read_bytes(im.rgb.data, im.rgb.total() * im.rgb.elemSize());
+  if (a.read<std::uint8_t>() != 0) {
+    const auto mr = a.read<std::int32_t>();
+    const auto mc = a.read<std::int32_t>();
+    if (mr != rows || mc != cols) throw Error("cached Image is corrupt: mask size differs");
+    im.target_mask.create(mr, mc, CV_8UC1);
+    a.read_bytes(im.target_mask.data, im.target_mask.total());
+  }
+  read_matrix(a, im.target_box);
   return im;
 }
 

@@ -354,6 +354,8 @@ Rendered render_scene(const common::Scene& scene, int target_class, const Render
       const Eigen::Vector2d c = cam.project(target->position);
       out.bbox = Eigen::Vector4d(std::round(c.x()), std::round(c.y()), std::round(c.x()), std::round(c.y()));
     }
+    out.image.target_mask = out.mask;
+    out.image.target_box = out.bbox;
   }
   return out;
 }
