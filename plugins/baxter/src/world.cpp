@@ -188,6 +188,8 @@ struct World::Impl {
                                                        solver.get(), config.get());
     world->setGravity(btVector3(0, 0, -options.gravity));
     world->getSolverInfo().m_numIterations = options.solver_iterations;
+    // pybullet's solverResidualThreshold: stop iterating once the rows have converged.
+    world->getSolverInfo().m_leastSquaresResidualThreshold = options.solver_residual;
   }
 
   btCompoundShape* make_compound(const RobotModel& model, int gi) {
@@ -436,10 +438,9 @@ int World::add_object(const ObjectSpec& spec) {
   btRigidBody::btRigidBodyConstructionInfo info(spec.mass, nullptr, shape.get(), inertia);
   info.m_startWorldTransform = bt(spec.pose);
   info.m_friction = spec.friction;
-  info.m_rollingFriction = 1e-3;
-  info.m_spinningFriction = 1e-3;
   auto rb = std::make_unique<btRigidBody>(info);
-  rb->setActivationState(DISABLE_DEACTIVATION);
+  // Objects at rest fall asleep (Bullet's islands) and cost nothing until the arm wakes them.
+  rb->setDeactivationTime(0.5);
   impl_->world->addRigidBody(rb.get());
   impl_->objects.push_back(std::move(rb));
   impl_->shapes.push_back(std::move(shape));

@@ -14,3 +14,5 @@ target_link_libraries(baxter_reach_map PRIVATE cmpflow_baxter_lib opencv_core op
                       opencv_imgcodecs)
 target_include_directories(baxter_reach_map SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 cmpflow_warnings(baxter_reach_map)
+
+cmpflow_add_benchmark(baxter_sim_benchmark SOURCES sim_benchmark.cpp LIBS cmpflow_baxter_lib)
