@@ -61,7 +61,15 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
     }
   }
   const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
-  if (best_word == nullptr || best > limit) return "";
+  if (best_word == nullptr || best > limit) {
+    // A truncated name ("out" for "outcome") is a likely slip too.
+    for (const auto& c : candidates) {
+      if (word.size() >= 2 && c.size() > word.size() && c.compare(0, word.size(), word) == 0) {
+        return " (did you mean '" + c + "'?)";
+      }
+    }
+    return "";
+  }
   return " (did you mean '" + *best_word + "'?)";
 }
 

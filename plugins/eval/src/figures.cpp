@@ -1,0 +1,214 @@
+// Figure nodes, drawn with OpenCV: grouped bars of a table (Table 2's outcome bars), and
+// trajectories drawn over scene images (the paper's figure 4).
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cmpflow/common/goal.hpp"
+#include "cmpflow/common/image.hpp"
+#include "cmpflow/common/trajectory.hpp"
+#include "eval.hpp"
+
+namespace cmpflow::eval {
+
+using common::Table;
+
+namespace {
+
+// OpenCV's Hershey fonts draw ASCII only.
+std::string ascii(const std::string& s) {
+  std::string o;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      o += static_cast<char>(c);
+    } else if (c == 0xE2 && i + 2 < s.size() && static_cast<unsigned char>(s[i + 1]) == 0x88 &&
+               static_cast<unsigned char>(s[i + 2]) == 0x92) {
+      o += '-';  // U+2212 minus
+      i += 2;
+    } else if ((c & 0xC0) == 0xC0) {
+      o += '?';
+      while (i + 1 < s.size() && (static_cast<unsigned char>(s[i + 1]) & 0xC0) == 0x80) ++i;
+    }
+  }
+  return o;
+}
+
+const std::vector<cv::Scalar>& palette() {  // BGR
+  static const std::vector<cv::Scalar> p = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44},
+                                            {40, 39, 214},  {189, 103, 148}, {75, 86, 140}};
+  return p;
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const auto comma = s.find(',', start);
+    std::string item = s.substr(start, comma == std::string::npos ? s.npos : comma - start);
+    item.erase(0, item.find_first_not_of(' '));
+    item.erase(item.find_last_not_of(' ') + 1);
+    if (!item.empty()) out.push_back(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+void write_png(const std::filesystem::path& path, const cv::Mat& bgr) {
+  const std::filesystem::path tmp = path.string() + ".tmp.png";
+  if (!cv::imwrite(tmp.string(), bgr)) throw Error("cannot write " + path.string());
+  std::filesystem::rename(tmp, path);
+}
+
+class BarChart : public Node {
+ public:
+  static Contract contract() {
+    return Contract("eval.BarChart", "Draws grouped bars of a table's numeric columns, one group per row")
+        .input("table", "Table", Port::kValue, "rows: groups; columns: bars")
+        .output("png", "String", Port::kValue, "path of the PNG")
+        .param_string("columns", "", "comma-separated columns to draw (empty: every numeric column)")
+        .param_string("file", "bars.png", "file name in the node's artifacts")
+        .param_float("max", 0.0, 0.0, 1e9, "top of the axis (0: the largest value)");
+  }
+  void process(Context& ctx) override {
+    const auto& t = ctx.in<Table>("table");
+    std::vector<std::size_t> cols;
+    const auto names = split_list(ctx.params().get_string("columns"));
+    if (names.empty()) {
+      for (std::size_t i = 1; i < t.columns().size(); ++i)
+        if (!t.rows().empty() && t.rows()[0][i].is_number()) cols.push_back(i);
+    } else {
+      for (const auto& n : names) cols.push_back(t.column(n));
+    }
+    if (cols.empty() || t.rows().empty()) throw Error("table '" + t.title() + "' has nothing to draw");
+    double top = ctx.params().get_float("max");
+    if (top <= 0) {
+      for (const auto& r : t.rows())
+        for (auto c : cols) top = std::max(top, r[c].is_number() ? r[c].number() : 0.0);
+      top = top > 0 ? top * 1.1 : 1.0;
+    }
+    const int group_w = 60 + 40 * static_cast<int>(cols.size());
+    const int W = 90 + group_w * static_cast<int>(t.rows().size()) + 30, H = 420, y0 = 340, x0 = 70;
+    cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::putText(img, ascii(t.title()), {x0, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.7, {0, 0, 0}, 2);
+    for (int k = 0; k <= 4; ++k) {  // axis ticks
+      const int y = y0 - (y0 - 60) * k / 4;
+      cv::line(img, {x0 - 5, y}, {W - 20, y}, {225, 225, 225}, 1);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.3g", top * k / 4);
+      cv::putText(img, buf, {5, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {60, 60, 60}, 1);
+    }
+    for (std::size_t g = 0; g < t.rows().size(); ++g) {
+      const auto& r = t.rows()[g];
+      const int gx = x0 + 20 + static_cast<int>(g) * group_w;
+      for (std::size_t b = 0; b < cols.size(); ++b) {
+        const auto& cell = r[cols[b]];
+        if (!cell.is_number()) continue;
+        const double v = std::clamp(cell.number(), 0.0, top);
+        const int h = static_cast<int>(std::lround((y0 - 60) * v / top));
+        const int x = gx + static_cast<int>(b) * 40;
+        cv::rectangle(img, {x, y0 - h}, {x + 32, y0}, palette()[b % palette().size()], cv::FILLED);
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.1f", cell.number());
+        cv::putText(img, buf, {x, y0 - h - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1);
+      }
+      cv::putText(img, ascii(r[0].str()), {gx, y0 + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1);
+    }
+    for (std::size_t b = 0; b < cols.size(); ++b) {  // legend
+      const int x = x0 + static_cast<int>(b) * 150;
+      cv::rectangle(img, {x, H - 40}, {x + 14, H - 26}, palette()[b % palette().size()], cv::FILLED);
+      cv::putText(img, ascii(t.columns()[cols[b]]), {x + 20, H - 28}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                  {0, 0, 0}, 1);
+    }
+    const auto path = ctx.artifacts_dir() / ctx.params().get_string("file");
+    write_png(path, img);
+    ctx.out<std::string>("png", path.string());
+  }
+};
+
+// The paper's figure 4: each model's trajectories drawn over held-out scene images.
+class TrajectoryFigure : public Node {
+ public:
+  static Contract contract() {
+    return Contract("eval.TrajectoryFigure",
+                    "Draws trajectories of up to three models over scene images, in a grid")
+        .input("image", "Image", Port::kStream, "the scene each trajectory was made for")
+        .input("a", "Trajectory", Port::kStream, "first model's trajectory")
+        .optional_input("b", "Trajectory", Port::kStream, "second model's trajectory")
+        .optional_input("c", "Trajectory", Port::kStream, "third model's trajectory")
+        .optional_input("goal", "Goal", Port::kStream, "a goal to mark (e.g. the localization's)")
+        .output("png", "String", Port::kValue, "path of the PNG")
+        .param_string("labels", "a,b,c", "comma-separated legend names of a, b, c")
+        .param_int("max_images", 8, 1, 64, "how many scenes to draw")
+        .param_int("columns", 4, 1, 16, "scenes per row")
+        .param_int("scale", 3, 1, 8, "pixel magnification")
+        .param_string("file", "trajectories.png", "file name in the node's artifacts");
+  }
+  void process(Context& ctx) override {
+    if (static_cast<std::int64_t>(tiles_.size()) >= ctx.params().get_int("max_images")) return;
+    const auto& im = ctx.in<common::Image>("image");
+    const int s = static_cast<int>(ctx.params().get_int("scale"));
+    cv::Mat bgr;
+    cv::cvtColor(im.rgb, bgr, cv::COLOR_RGB2BGR);
+    cv::resize(bgr, bgr, {}, s, s, cv::INTER_NEAREST);
+    auto to_px = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector2d uv = im.camera.project(p);
+      return cv::Point(static_cast<int>(std::lround(s * (uv.x() + 0.5))),
+                       static_cast<int>(std::lround(s * (uv.y() + 0.5))));
+    };
+    int k = 0;
+    for (const char* port : {"a", "b", "c"}) {
+      const cv::Scalar color = palette()[static_cast<std::size_t>(k++)];
+      if (!ctx.has_input(port)) continue;
+      const auto& tr = ctx.in<common::Trajectory>(port);
+      if (tr.dims() != 3) throw Error(std::string("input '") + port + "' is not a 3-D trajectory");
+      std::vector<cv::Point> pts;
+      for (Eigen::Index i = 0; i < tr.samples(); ++i) pts.push_back(to_px(tr.positions.row(i).transpose()));
+      cv::polylines(bgr, pts, false, color, 2, cv::LINE_AA);
+      if (!pts.empty()) cv::circle(bgr, pts.back(), 4, color, cv::FILLED);
+    }
+    if (ctx.has_input("goal")) {
+      const auto& g = ctx.in<common::Goal>("goal");
+      if (g.position.size() == 3) cv::drawMarker(bgr, to_px(g.position), {255, 255, 255}, cv::MARKER_CROSS, 14, 2);
+    }
+    tiles_.push_back(bgr);
+  }
+  void close(Context& ctx) override {
+    if (tiles_.empty()) throw Error("no images to draw");
+    const int cols = static_cast<int>(std::min<std::size_t>(ctx.params().get_int("columns"), tiles_.size()));
+    const int rows = static_cast<int>((tiles_.size() + cols - 1) / cols);
+    const int tw = tiles_[0].cols, th = tiles_[0].rows, pad = 6, legend = 30;
+    cv::Mat sheet(legend + rows * (th + pad), cols * (tw + pad), CV_8UC3, cv::Scalar(255, 255, 255));
+    for (std::size_t i = 0; i < tiles_.size(); ++i) {
+      const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
+      cv::Mat t = tiles_[i];
+      if (t.size() != tiles_[0].size()) cv::resize(t, t, tiles_[0].size());
+      t.copyTo(sheet(cv::Rect(c * (tw + pad), legend + r * (th + pad), tw, th)));
+    }
+    const auto labels = split_list(ctx.params().get_string("labels"));
+    int x = 8;
+    for (std::size_t i = 0; i < 3 && i < labels.size(); ++i) {
+      if (!ctx.has_input(std::string(1, static_cast<char>('a' + i)))) continue;
+      cv::line(sheet, {x, 15}, {x + 24, 15}, palette()[i], 3);
+      cv::putText(sheet, ascii(labels[i]), {x + 30, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1);
+      x += 40 + 10 * static_cast<int>(labels[i].size());
+    }
+    const auto path = ctx.artifacts_dir() / ctx.params().get_string("file");
+    write_png(path, sheet);
+    ctx.out<std::string>("png", path.string());
+  }
+
+ private:
+  std::vector<cv::Mat> tiles_;
+};
+
+}  // namespace
+
+void register_figures(Registrar& r) {
+  r.add_node<BarChart>();
+  r.add_node<TrajectoryFigure>();
+}
+
+}  // namespace cmpflow::eval

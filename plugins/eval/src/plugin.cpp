@@ -1,0 +1,7 @@
+#include "eval.hpp"
+
+CMPFLOW_PLUGIN("eval", "0.1.0", r) {
+  cmpflow::eval::register_tables(r);
+  cmpflow::eval::register_figures(r);
+  cmpflow::eval::register_report(r);
+}

@@ -1,0 +1,172 @@
+// The eval plugin's nodes, fed by small in-process nodes that make outcomes and tables.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmpflow/session.hpp>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cmpflow/common/image.hpp"
+#include "cmpflow/common/outcome.hpp"
+#include "cmpflow/common/table.hpp"
+#include "cmpflow/common/trajectory.hpp"
+
+namespace cmpflow::eval {
+namespace {
+
+using common::Cell;
+using common::Table;
+using ::testing::HasSubstr;
+
+// Emits `count` outcomes: verdict = success, success, success, unfeasible, wrong, repeating.
+class FakeOutcomes : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Outcomes", "outcomes for tests")
+        .output("outcome", "Outcome", Port::kStream, "episodes")
+        .param_int("count", 10, 0, 1000, "episodes")
+        .param_string("label", "CMP", "label");
+  }
+  void open(Context& ctx) override { ctx.set_ticks(ctx.params().get_int("count")); }
+  void process(Context& ctx) override {
+    common::Outcome o;
+    o.episode = ctx.tick();
+    o.label = ctx.params().get_string("label");
+    const int k = static_cast<int>(ctx.tick() % 5);
+    o.verdict = k < 3 ? common::Verdict::kSuccess : k == 3 ? common::Verdict::kUnfeasible : common::Verdict::kWrong;
+    ctx.out<common::Outcome>("outcome", o);
+  }
+};
+
+class FakeTable : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Table", "a table for tests")
+        .output("table", "Table", Port::kValue, "a table")
+        .param_string("column", "success %", "the numeric column's name");
+  }
+  void process(Context& ctx) override {
+    Table t("t", {"model", ctx.params().get_string("column")});
+    t.add_row({Cell::text("CMP"), Cell::num(91.0)});
+    t.add_row({Cell::text("NN"), Cell::num(40.0)});
+    ctx.out<Table>("table", t);
+  }
+};
+
+class FakeScene : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Scene", "an image and a trajectory per tick")
+        .output("image", "Image", Port::kStream, "a blue image")
+        .output("trajectory", "Trajectory", Port::kStream, "a line across the table");
+  }
+  void open(Context& ctx) override { ctx.set_ticks(3); }
+  void process(Context& ctx) override {
+    common::Image im;
+    im.camera.width = im.camera.height = 64;
+    im.rgb = cv::Mat(64, 64, CV_8UC3, cv::Scalar(30, 60, 200));
+    ctx.out<common::Image>("image", im);
+    common::Trajectory t;
+    t.phase = Eigen::VectorXd::LinSpaced(20, 0, 1);
+    t.positions.resize(20, 3);
+    for (int i = 0; i < 20; ++i) t.positions.row(i) << 0.5 + 0.01 * i, 0.2, -0.1;
+    ctx.out<common::Trajectory>("trajectory", t);
+  }
+};
+
+Session& session() {
+  static Session s;
+  static const bool registered = [] {
+    s.registry().register_in_process("fake", [](Registrar& r) {
+      r.add_node<FakeOutcomes>();
+      r.add_node<FakeTable>();
+      r.add_node<FakeScene>();
+    });
+    return true;
+  }();
+  (void)registered;
+  return s;
+}
+
+RunResult run(const std::string& yaml) {
+  RunOptions o;
+  o.run_dir = std::filesystem::temp_directory_path() / ("cmpflow-eval-" + std::to_string(::getpid()));
+  auto r = session().run(session().check_text(yaml), o);
+  EXPECT_TRUE(r.ok) << r.error;
+  return r;
+}
+
+TEST(Eval, OutcomeTableCountsVerdictsWithBinomialErrors) {
+  auto r = run(R"(cmpflow: 1
+name: outcomes
+nodes:
+  o: {type: fake.Outcomes, params: {count: 10}}
+  t: {type: eval.OutcomeTable, inputs: {outcome: o.outcome}}
+outputs: {table: t.table}
+)");
+  const auto& t = r.outputs.at("table").value.get<Table>();
+  const auto& row = t.row("CMP");
+  EXPECT_DOUBLE_EQ(row[t.column("episodes")].number(), 10);
+  EXPECT_DOUBLE_EQ(row[t.column("success %")].number(), 60);
+  EXPECT_DOUBLE_EQ(row[t.column("unfeasible %")].number(), 20);
+  EXPECT_DOUBLE_EQ(row[t.column("wrong %")].number(), 20);
+  EXPECT_NEAR(*row[t.column("success %")].stderr_, 100 * std::sqrt(0.6 * 0.4 / 10), 1e-9);
+}
+
+TEST(Eval, PaperNumbersStandBesideOurs) {
+  auto r = run(R"(cmpflow: 1
+name: paper
+nodes:
+  o: {type: fake.Outcomes}
+  t: {type: eval.OutcomeTable, inputs: {outcome: o.outcome}}
+  p: {type: eval.PaperComparison, inputs: {table: t.table}, params: {paper: table2}}
+outputs: {table: p.table}
+)");
+  const auto& t = r.outputs.at("table").value.get<Table>();
+  EXPECT_EQ(t.columns()[2], "success %");
+  EXPECT_EQ(t.columns()[3], "success % (paper)");
+  EXPECT_DOUBLE_EQ(t.row("CMP")[t.column("success % (paper)")].number(), 75.7);
+  EXPECT_FALSE(t.row("CMP")[t.column("episodes")].stderr_.has_value());
+}
+
+TEST(Eval, MergeRefusesTablesWithOtherColumns) {
+  auto r = session().run(session().check_text(R"(cmpflow: 1
+name: merge
+nodes:
+  a: {type: fake.Table}
+  b: {type: fake.Table, params: {column: other}}
+  m: {type: eval.MergeTables, inputs: {a: a.table, b: b.table}}
+)"));
+  ASSERT_FALSE(r.ok);
+  EXPECT_THAT(r.error, HasSubstr("table on input 'b' ('t') has other columns than the table on 'a'"));
+}
+
+TEST(Eval, FiguresAndReport) {
+  auto r = run(R"(cmpflow: 1
+name: report
+nodes:
+  a: {type: fake.Table}
+  bars: {type: eval.BarChart, inputs: {table: a.table}}
+  scene: {type: fake.Scene}
+  fig: {type: eval.TrajectoryFigure, inputs: {image: scene.image, a: scene.trajectory}, params: {labels: CMP}}
+  report: {type: eval.Report, inputs: {table_1: a.table, figure_1: bars.png, figure_2: fig.png},
+           params: {title: Test report, captions: "bars;trajectories"}}
+outputs: {report: report.path, bars: bars.png}
+)");
+  const std::string path = r.outputs.at("report").value.get<std::string>();
+  std::ifstream in(path);
+  const std::string md((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_THAT(md, HasSubstr("# Test report"));
+  EXPECT_THAT(md, HasSubstr("| CMP | 91.000 |"));
+  EXPECT_THAT(md, HasSubstr("![bars](figure_1.png)"));
+  const cv::Mat bars = cv::imread(r.outputs.at("bars").value.get<std::string>());
+  ASSERT_FALSE(bars.empty());
+  EXPECT_GT(bars.cols, 100);
+  const cv::Mat fig = cv::imread((std::filesystem::path(path).parent_path() / "figure_2.png").string());
+  ASSERT_FALSE(fig.empty());
+}
+
+}  // namespace
+}  // namespace cmpflow::eval
