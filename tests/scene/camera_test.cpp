@@ -71,8 +71,8 @@ TEST(Camera, BadPosesAreErrors) {
   EXPECT_THROW(Camera::look_at(eye, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), 200, 64, 64),
                cmpflow::Error);
   // A ray that meets the table behind the camera.
-  const Camera up = Camera::look_at(eye, Eigen::Vector3d(0, 0, 2), Eigen::Vector3d::UnitX(), 45,
-                                    64, 64);
+  const Camera up =
+      Camera::look_at(eye, Eigen::Vector3d(0, 0, 2), Eigen::Vector3d::UnitX(), 45, 64, 64);
   try {
     up.unproject({32, 32}, 0.0);
     FAIL();

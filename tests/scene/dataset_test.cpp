@@ -19,8 +19,8 @@ using namespace cmpflow::common;
 using namespace cmpflow::scene;
 
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("cmpflow_dataset_test_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("cmpflow_dataset_test_" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
 }
@@ -43,7 +43,8 @@ DatasetContents make_contents(std::uint64_t seed) {
   c.start = scfg.workspace.start;
   c.attributes["seed"] = std::to_string(seed);
   int tick = 0;
-  for (const auto& [name, n] : std::vector<std::pair<std::string, int>>{{"train", 4}, {"val", 2}, {"test", 3}}) {
+  for (const auto& [name, n] :
+       std::vector<std::pair<std::string, int>>{{"train", 4}, {"val", 2}, {"test", 3}}) {
     DatasetSplit s;
     s.name = name;
     s.phase = Eigen::VectorXd::LinSpaced(pcfg.samples, 0, 1);
@@ -106,7 +107,8 @@ TEST(Dataset, WrittenAndReadBackIdentical) {
     EXPECT_EQ(a.tasks, b.tasks);
     EXPECT_EQ(a.phase, b.phase);
     ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
-    for (std::size_t i = 0; i < a.trajectories.size(); ++i) EXPECT_EQ(a.trajectories[i], b.trajectories[i]);
+    for (std::size_t i = 0; i < a.trajectories.size(); ++i)
+      EXPECT_EQ(a.trajectories[i], b.trajectories[i]);
     EXPECT_EQ(a.weights_position.values, b.weights_position.values);
     EXPECT_EQ(b.weights_position.space, "position");
     EXPECT_EQ(b.weights_position.attributes.at("kernels"), 3.0);
@@ -134,9 +136,12 @@ TEST(Dataset, BadFilesAreClearErrors) {
   const fs::path dir = temp_dir();
   const fs::path file = dir / "good.h5";
   write_dataset(file, make_contents(4));
-  EXPECT_NE(error_of([&] { read_split(file, "validation"); }).find("has no split 'validation'; it has: train, val, test"),
+  EXPECT_NE(error_of([&] {
+              read_split(file, "validation");
+            }).find("has no split 'validation'; it has: train, val, test"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { open_dataset(dir / "nope.h5"); }).find("does not exist"), std::string::npos);
+  EXPECT_NE(error_of([&] { open_dataset(dir / "nope.h5"); }).find("does not exist"),
+            std::string::npos);
   // Truncated: the first half of a good file.
   const std::string all = bytes(file);
   {
@@ -149,7 +154,8 @@ TEST(Dataset, BadFilesAreClearErrors) {
     std::ofstream out(dir / "text.h5");
     out << "not a dataset\n";
   }
-  EXPECT_NE(error_of([&] { open_dataset(dir / "text.h5"); }).find("not an HDF5 file"), std::string::npos);
+  EXPECT_NE(error_of([&] { open_dataset(dir / "text.h5"); }).find("not an HDF5 file"),
+            std::string::npos);
   // Another format version.
   fs::copy_file(file, dir / "v2.h5", fs::copy_options::overwrite_existing);
   {
@@ -162,14 +168,17 @@ TEST(Dataset, BadFilesAreClearErrors) {
   EXPECT_NE(v2.find("format version 2, this build reads version 1"), std::string::npos) << v2;
   // A foreign HDF5 file.
   { H5::H5File f((dir / "foreign.h5").string(), H5F_ACC_TRUNC); }
-  EXPECT_NE(error_of([&] { open_dataset(dir / "foreign.h5"); }).find("not a cmpflow dataset"), std::string::npos);
+  EXPECT_NE(error_of([&] { open_dataset(dir / "foreign.h5"); }).find("not a cmpflow dataset"),
+            std::string::npos);
   // A split whose array went missing.
   fs::copy_file(file, dir / "hole.h5", fs::copy_options::overwrite_existing);
   {
     H5::H5File f((dir / "hole.h5").string(), H5F_ACC_RDWR);
     f.unlink("/test/goals");
   }
-  EXPECT_NE(error_of([&] { read_split(dir / "hole.h5", "test"); }).find("missing array 'test/goals'"), std::string::npos);
+  EXPECT_NE(
+      error_of([&] { read_split(dir / "hole.h5", "test"); }).find("missing array 'test/goals'"),
+      std::string::npos);
 }
 
 TEST(Dataset, InconsistentContentsAreRefusedAndNothingIsLeft) {
@@ -177,15 +186,17 @@ TEST(Dataset, InconsistentContentsAreRefusedAndNothingIsLeft) {
   fs::create_directories(dir);
   DatasetContents c = make_contents(5);
   c.splits[1].name = "train";
-  EXPECT_NE(error_of([&] { write_dataset(dir / "x.h5", c); }).find("given twice"), std::string::npos);
+  EXPECT_NE(error_of([&] { write_dataset(dir / "x.h5", c); }).find("given twice"),
+            std::string::npos);
   c = make_contents(5);
   c.splits[0].goals.conservativeResize(2, 3);
-  EXPECT_NE(error_of([&] { write_dataset(dir / "x.h5", c); }).find("goals must be N x 3"), std::string::npos);
+  EXPECT_NE(error_of([&] { write_dataset(dir / "x.h5", c); }).find("goals must be N x 3"),
+            std::string::npos);
   EXPECT_TRUE(fs::is_empty(dir));
   DatasetSplit s;
   EXPECT_NE(error_of([&] {
-              s.append(cv::Mat(8, 8, CV_8UC1), cv::Mat(8, 8, CV_8UC1), 0, Eigen::MatrixXd(3, 3),
-                       {}, {}, {}, {}, Scene());
+              s.append(cv::Mat(8, 8, CV_8UC1), cv::Mat(8, 8, CV_8UC1), 0, Eigen::MatrixXd(3, 3), {},
+                       {}, {}, {}, Scene());
             }).find("8-bit RGB"),
             std::string::npos);
 }

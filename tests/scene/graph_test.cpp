@@ -70,8 +70,8 @@ class SceneGraph : public ::testing::Test {
     return session().run(g, o);
   }
   fs::path tmp(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() /
-                       ("cmpflow_scene_graph_" + std::to_string(::getpid())) / name;
+    const fs::path d =
+        fs::temp_directory_path() / ("cmpflow_scene_graph_" + std::to_string(::getpid())) / name;
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
@@ -107,14 +107,16 @@ TEST_F(SceneGraph, BuildsASplitDatasetReproducibly) {
   other.replace(other.find("seed: 11"), 8, "seed: 12");
   const auto c = run(other, tmp("c"));
   ASSERT_TRUE(c.ok) << c.error;
-  EXPECT_NE(bytes(d.path), bytes(c.outputs.at("dataset").value.get<cmpflow::common::Dataset>().path));
+  EXPECT_NE(bytes(d.path),
+            bytes(c.outputs.at("dataset").value.get<cmpflow::common::Dataset>().path));
 }
 
 TEST_F(SceneGraph, WrongCountsAndBadParamsAreClearErrors) {
   if (session().registry().find_node("scene.SampleScenes") == nullptr) GTEST_SKIP();
   const auto r = run(kGraph, tmp("d"), {cmpflow::parse_override("data.test=4")});
   ASSERT_FALSE(r.ok);
-  EXPECT_NE(r.error.find("got 9 demonstrations, but train + val + test = 10"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("got 9 demonstrations, but train + val + test = 10"), std::string::npos)
+      << r.error;
   const auto bad = run(kGraph, tmp("e"), {cmpflow::parse_override("scenes.objects=cubez")});
   ASSERT_FALSE(bad.ok);
   EXPECT_NE(bad.error.find("did you mean 'cubes'"), std::string::npos) << bad.error;

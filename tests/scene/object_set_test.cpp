@@ -60,21 +60,27 @@ TEST(ObjectSet, UnknownSetNamesTheKnownOnes) {
 TEST(ObjectSet, BadFilesGiveLineAndWhat) {
   const std::string ok_head = "name: t\nclasses:\n";
   EXPECT_NE(message_of("name: t\nclases: []\n").find("did you mean 'classes'"), std::string::npos);
-  const auto bad_shape = message_of(ok_head + "  - {name: a, shape: cone, size: [1, 1, 1], colour: [1, 2, 3]}\n");
+  const auto bad_shape =
+      message_of(ok_head + "  - {name: a, shape: cone, size: [1, 1, 1], colour: [1, 2, 3]}\n");
   EXPECT_NE(bad_shape.find("set.yaml:3:"), std::string::npos) << bad_shape;
   EXPECT_NE(bad_shape.find("unknown shape 'cone'"), std::string::npos) << bad_shape;
-  const auto bad_size = message_of(ok_head + "  - {name: a, shape: box, size: [0.1, 0.1], colour: [1, 2, 3]}\n");
+  const auto bad_size =
+      message_of(ok_head + "  - {name: a, shape: box, size: [0.1, 0.1], colour: [1, 2, 3]}\n");
   EXPECT_NE(bad_size.find("list of 3 numbers"), std::string::npos) << bad_size;
-  const auto big = message_of(ok_head + "  - {name: a, shape: box, size: [0.1, 0.1, 9], colour: [1, 2, 3]}\n");
+  const auto big =
+      message_of(ok_head + "  - {name: a, shape: box, size: [0.1, 0.1, 9], colour: [1, 2, 3]}\n");
   EXPECT_NE(big.find("outside [0.005, 0.5]"), std::string::npos) << big;
-  const auto colour = message_of(ok_head + "  - {name: a, shape: box, size: [0.1, 0.1, 0.1], colour: [1, 2, 300]}\n");
+  const auto colour = message_of(
+      ok_head + "  - {name: a, shape: box, size: [0.1, 0.1, 0.1], colour: [1, 2, 300]}\n");
   EXPECT_NE(colour.find("colour value 300"), std::string::npos) << colour;
   const auto missing = message_of(ok_head + "  - {name: a, shape: box, size: [0.1, 0.1, 0.1]}\n");
   EXPECT_NE(missing.find("has no 'colour'"), std::string::npos) << missing;
-  const auto twice = message_of(ok_head + "  - {name: a, shape: box, size: [0.1, 0.1, 0.1], colour: [1, 2, 3]}\n" +
-                                "  - {name: a, shape: box, size: [0.1, 0.1, 0.1], colour: [1, 2, 3]}\n");
+  const auto twice =
+      message_of(ok_head + "  - {name: a, shape: box, size: [0.1, 0.1, 0.1], colour: [1, 2, 3]}\n" +
+                 "  - {name: a, shape: box, size: [0.1, 0.1, 0.1], colour: [1, 2, 3]}\n");
   EXPECT_NE(twice.find("given twice"), std::string::npos) << twice;
-  const auto cyl = message_of(ok_head + "  - {name: a, shape: cylinder, size: [0.1, 0.2, 0.1], colour: [1, 2, 3]}\n");
+  const auto cyl = message_of(
+      ok_head + "  - {name: a, shape: cylinder, size: [0.1, 0.2, 0.1], colour: [1, 2, 3]}\n");
   EXPECT_NE(cyl.find("equal x and y"), std::string::npos) << cyl;
   EXPECT_NE(message_of("name: [\n").find("invalid YAML"), std::string::npos);
   EXPECT_NE(message_of("name: t\nclasses: []\n").find("non-empty list"), std::string::npos);

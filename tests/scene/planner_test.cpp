@@ -75,7 +75,7 @@ TEST(Planner, NoiseIsZeroAtBothEndsAndShapedByACosine) {
   for (int k = 1; k + 1 < cfg.samples; ++k) {
     const double w = 0.5 * (1 - std::cos(2 * M_PI * d.phase[k]));
     EXPECT_NEAR((n.row(k) - w * n.row(cfg.samples / 2) /
-                                 (0.5 * (1 - std::cos(2 * M_PI * d.phase[cfg.samples / 2]))))
+                                (0.5 * (1 - std::cos(2 * M_PI * d.phase[cfg.samples / 2]))))
                     .norm(),
                 0.0, 1e-12);
   }
@@ -121,7 +121,8 @@ TEST(Planner, BadInputsAreErrors) {
     EXPECT_NE(std::string(e.what()).find("expected rrtconnect or prm"), std::string::npos);
   }
   cfg = PlannerConfig();
-  scene.objects[1].position.head<2>() = scene.objects[0].position.head<2>() + Eigen::Vector2d(0.052, 0);
+  scene.objects[1].position.head<2>() =
+      scene.objects[0].position.head<2>() + Eigen::Vector2d(0.052, 0);
   try {
     plan_demonstration(scene, 0, cfg, 0);
     FAIL();
@@ -134,7 +135,8 @@ TEST(Planner, BadInputsAreErrors) {
     auto o = scene.objects[1];
     o.id = 2 + k;
     const double a = k * M_PI / 6;
-    o.position.head<2>() = scene.objects[0].position.head<2>() + 0.09 * Eigen::Vector2d(std::cos(a), std::sin(a));
+    o.position.head<2>() =
+        scene.objects[0].position.head<2>() + 0.09 * Eigen::Vector2d(std::cos(a), std::sin(a));
     scene.objects.push_back(o);
   }
   scene.objects.erase(scene.objects.begin() + 1);

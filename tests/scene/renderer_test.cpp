@@ -59,8 +59,8 @@ TEST(Renderer, TableIsBlueAndJitterIsMildAndSeeded) {
   EXPECT_GT(diff, 0.5);   // jitter changes the picture...
   EXPECT_LT(diff, 30.0);  // ...mildly
   // A table pixel (a corner of the table, away from objects) is blue.
-  const Eigen::Vector2d px = s.scene.camera.project(
-      Eigen::Vector3d(s.scene.table.centre.x() + 0.4, s.scene.table.centre.y() - 0.4, s.scene.table.z));
+  const Eigen::Vector2d px = s.scene.camera.project(Eigen::Vector3d(
+      s.scene.table.centre.x() + 0.4, s.scene.table.centre.y() - 0.4, s.scene.table.z));
   const cv::Vec3b p = a.image.rgb.at<cv::Vec3b>(static_cast<int>(px.y()), static_cast<int>(px.x()));
   EXPECT_GT(p[2], p[0] + 40);
   EXPECT_GT(p[2], p[1] + 30);
@@ -72,7 +72,8 @@ TEST(Renderer, NearerObjectsHideFartherOnes) {
   auto scene = scene_test::blocked_scene();
   const auto alone = render_scene(scene, 0, RenderConfig(), 0);
   scene.objects[1].size = Eigen::Vector3d(0.05, 0.2, 0.4);
-  scene.objects[1].position = Eigen::Vector3d(0.67, scene.objects[0].position.y(), scene.table.z + 0.2);
+  scene.objects[1].position =
+      Eigen::Vector3d(0.67, scene.objects[0].position.y(), scene.table.z + 0.2);
   scene.objects[1].shape = cmpflow::common::Shape::kBox;
   const auto hidden = render_scene(scene, 0, RenderConfig(), 0);
   EXPECT_LT(cv::countNonZero(hidden.mask), cv::countNonZero(alone.mask));

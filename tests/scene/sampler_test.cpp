@@ -111,7 +111,8 @@ TEST(Sampler, BlockedTargetsAreRejectedAndCounted) {
     auto o = scene.objects[1];
     o.id = 2 + k;
     const double a = k * M_PI / 4;
-    o.position.head<2>() = target.position.head<2>() + 0.07 * Eigen::Vector2d(std::cos(a), std::sin(a));
+    o.position.head<2>() =
+        target.position.head<2>() + 0.07 * Eigen::Vector2d(std::cos(a), std::sin(a));
     scene.objects.push_back(o);
   }
   EXPECT_FALSE(target_approachable(scene, target, 0.03));

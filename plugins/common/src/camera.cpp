@@ -56,8 +56,8 @@ Eigen::Vector3d Camera::unproject(const Eigen::Vector2d& pixel, double plane_z) 
   const Eigen::Vector3d ray = rotation * ray_cam;
   if (std::abs(ray.z()) < 1e-12) {
     throw Error("camera: the ray through pixel (" + std::to_string(pixel.x()) + ", " +
-                std::to_string(pixel.y()) + ") is parallel to the plane z = " +
-                std::to_string(plane_z));
+                std::to_string(pixel.y()) +
+                ") is parallel to the plane z = " + std::to_string(plane_z));
   }
   const double t = (plane_z - position.z()) / ray.z();
   if (t <= 0.0) {

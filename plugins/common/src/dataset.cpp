@@ -3,13 +3,13 @@
 
 #include <H5Cpp.h>
 
+#include <unistd.h>
 #include <atomic>
 #include <cmpflow/error.hpp>
 #include <cstring>
 #include <fstream>
 #include <mutex>
 #include <sstream>
-#include <unistd.h>
 
 namespace cmpflow::common {
 namespace fs = std::filesystem;
@@ -33,8 +33,8 @@ std::string Dataset::summary() const {
   for (std::size_t i = 0; i < splits.size(); ++i) {
     s << (i ? ", " : " ") << splits[i] << " " << counts[i];
   }
-  s << "; " << image_width << "x" << image_height << " px; T=" << samples << "; "
-    << num_classes << " classes";
+  s << "; " << image_width << "x" << image_height << " px; T=" << samples << "; " << num_classes
+    << " classes";
   return s.str();
 }
 
@@ -128,9 +128,9 @@ std::mutex& hdf5_mutex() {
 }
 
 // Object-column layout of the per-split scene table (documented in docs/datasets.md).
-const std::vector<std::string> kObjectColumns = {
-    "scene", "id", "class", "shape", "size_x", "size_y", "size_z", "x",
-    "y",     "z",  "yaw",   "r",     "g",      "b",      "mass"};
+const std::vector<std::string> kObjectColumns = {"scene",  "id",     "class", "shape", "size_x",
+                                                 "size_y", "size_z", "x",     "y",     "z",
+                                                 "yaw",    "r",      "g",     "b",     "mass"};
 
 H5::DSetCreatPropList plain_dcpl() {
   H5::DSetCreatPropList p;
@@ -255,9 +255,8 @@ struct Reader {
     if (!o.attrExists(name)) fail("missing attribute '" + name + "'");
     H5::Attribute a = o.openAttribute(name);
     if (static_cast<std::size_t>(a.getSpace().getSimpleExtentNpoints()) != n) {
-      fail("attribute '" + name + "' has " +
-           std::to_string(a.getSpace().getSimpleExtentNpoints()) + " values, expected " +
-           std::to_string(n));
+      fail("attribute '" + name + "' has " + std::to_string(a.getSpace().getSimpleExtentNpoints()) +
+           " values, expected " + std::to_string(n));
     }
     std::vector<double> v(n);
     a.read(H5::PredType::NATIVE_DOUBLE, v.data());
@@ -365,16 +364,15 @@ void check_contents(const DatasetContents& c) {
            "trajectory " + std::to_string(i) + " is not T x 3");
       need(s.tasks[i] >= 0 && s.tasks[i] < static_cast<int>(c.class_names.size()),
            "task " + std::to_string(i) + " is not a class index");
-      need(s.scenes[i].camera == c.camera, "scene " + std::to_string(i) +
-                                               " has another camera than the dataset's");
-      need(s.scenes[i].table == c.table, "scene " + std::to_string(i) +
-                                             " has another table than the dataset's");
+      need(s.scenes[i].camera == c.camera,
+           "scene " + std::to_string(i) + " has another camera than the dataset's");
+      need(s.scenes[i].table == c.table,
+           "scene " + std::to_string(i) + " has another table than the dataset's");
     }
   }
 }
 
-void write_weights(H5::Group& g, const std::string& name, const WeightsTable& w,
-                   std::int64_t n) {
+void write_weights(H5::Group& g, const std::string& name, const WeightsTable& w, std::int64_t n) {
   const std::vector<hsize_t> dims = {static_cast<hsize_t>(n),
                                      static_cast<hsize_t>(w.values.cols())};
   const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rm = w.values;
@@ -448,11 +446,20 @@ void write_split(H5::H5File& file, const DatasetContents& c, const DatasetSplit&
   for (std::size_t i = 0; i < s.scenes.size(); ++i) {
     const Scene& sc = s.scenes[i];
     for (const auto& o : sc.objects) {
-      const double row[] = {static_cast<double>(i), static_cast<double>(o.id),
+      const double row[] = {static_cast<double>(i),
+                            static_cast<double>(o.id),
                             static_cast<double>(o.class_index),
                             static_cast<double>(static_cast<int>(o.shape)),
-                            o.size.x(), o.size.y(), o.size.z(), o.position.x(), o.position.y(),
-                            o.position.z(), o.yaw, o.colour.x(), o.colour.y(), o.colour.z(),
+                            o.size.x(),
+                            o.size.y(),
+                            o.size.z(),
+                            o.position.x(),
+                            o.position.y(),
+                            o.position.z(),
+                            o.yaw,
+                            o.colour.x(),
+                            o.colour.y(),
+                            o.colour.z(),
                             o.mass};
       objects.insert(objects.end(), std::begin(row), std::end(row));
     }
@@ -464,8 +471,8 @@ void write_split(H5::H5File& file, const DatasetContents& c, const DatasetSplit&
   make_group(file, sg);
   H5::Group scenes = file.openGroup(sg);
   const auto m = static_cast<hsize_t>(start.back());
-  H5::DataSet ods = write_array<double>(scenes, "objects", {m, kObjectColumns.size()},
-                                        objects.data());
+  H5::DataSet ods =
+      write_array<double>(scenes, "objects", {m, kObjectColumns.size()}, objects.data());
   std::string cols;
   for (const auto& col : kObjectColumns) cols += (cols.empty() ? "" : ",") + col;
   attr_string(ods, "columns", cols);
@@ -510,8 +517,7 @@ Reader open_reader(const fs::path& path) {
   try {
     r.file.openFile(path.string(), H5F_ACC_RDONLY);
   } catch (const H5::Exception& e) {
-    throw Error("dataset " + path.string() + " cannot be opened (truncated?): " +
-                e.getDetailMsg());
+    throw Error("dataset " + path.string() + " cannot be opened (truncated?): " + e.getDetailMsg());
   }
   H5::Group root = r.file.openGroup("/");
   if (!root.attrExists("format") || r.get_string(root, "format") != kDatasetFormatName) {
@@ -564,9 +570,8 @@ DatasetSplit read_split_locked(const Reader& r, const std::string& name,
   const auto traj = r.read<double>(g, name, "trajectories", {n, T, 3});
   s.trajectories.resize(n);
   for (hsize_t i = 0; i < n; ++i) {
-    s.trajectories[i] =
-        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
-            traj.data() + i * T * 3, static_cast<Eigen::Index>(T), 3);
+    s.trajectories[i] = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
+        traj.data() + i * T * 3, static_cast<Eigen::Index>(T), 3);
   }
   s.weights_position = read_weights(r, g, name, "weights_position", n);
   s.weights_force = read_weights(r, g, name, "weights_force", n);
@@ -604,8 +609,8 @@ DatasetSplit read_split_locked(const Reader& r, const std::string& name,
       o.class_index = static_cast<int>(row[2]);
       if (o.class_index < 0 || o.class_index >= sc.num_classes) {
         r.fail("object of scene " + std::to_string(i) + " has class " +
-               std::to_string(o.class_index) + " outside [0, " +
-               std::to_string(sc.num_classes) + ")");
+               std::to_string(o.class_index) + " outside [0, " + std::to_string(sc.num_classes) +
+               ")");
       }
       o.class_name = header.class_names[o.class_index];
       o.label = header.class_labels[o.class_index];
@@ -706,8 +711,8 @@ Dataset write_dataset(const fs::path& path, const DatasetContents& c) {
     });
     std::error_code ec;
     fs::rename(tmp, path, ec);
-    if (ec) throw Error("dataset: cannot rename " + tmp + " to " + path.string() + ": " +
-                        ec.message());
+    if (ec)
+      throw Error("dataset: cannot rename " + tmp + " to " + path.string() + ": " + ec.message());
   } catch (...) {
     std::error_code ec;
     fs::remove(tmp, ec);

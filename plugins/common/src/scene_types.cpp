@@ -169,8 +169,8 @@ Scene load_scene(InArchive& a) {
     o.class_index = a.read<std::int32_t>();
     o.class_name = a.read_string();
     const auto shape = a.read<std::int32_t>();
-    if (shape < 0 || shape > 2) throw Error("cached Scene is corrupt: shape code " +
-                                            std::to_string(shape));
+    if (shape < 0 || shape > 2)
+      throw Error("cached Scene is corrupt: shape code " + std::to_string(shape));
     o.shape = static_cast<Shape>(shape);
     read_matrix(a, o.size);
     read_matrix(a, o.position);

@@ -49,8 +49,10 @@ class SampleScenes : public Node {
                     "reachable poses) and the target of each demonstration")
         .output("scene", "Scene", Port::kStream, "the scene: table, objects, camera, start")
         .output("task", "Task", Port::kStream, "the target's class (approach object k)")
-        .param_string("objects", "cubes", "object set: a name in the objects directory or a .yaml path")
-        .param_string("objects_dir", "", "where object sets are looked up (empty: the plugin's own)")
+        .param_string("objects", "cubes",
+                      "object set: a name in the objects directory or a .yaml path")
+        .param_string("objects_dir", "",
+                      "where object sets are looked up (empty: the plugin's own)")
         .param_int("count", 100, 1, 10000000, "ticks: demonstrations to emit")
         .param_int("demos_per_scene", 1, 1, 1000,
                    "consecutive ticks that share a scene and target (demos then differ by the "
@@ -58,8 +60,9 @@ class SampleScenes : public Node {
         .param_int("min_objects", 3, 1, 50, "fewest objects in a scene")
         .param_int("max_objects", 7, 1, 50, "most objects in a scene (at most the set's classes)")
         .param_float("gap", 0.02, 0.0, 0.5, "least free distance between two objects (m)")
-        .param_float("margin", 0.03, 0.0, 0.5,
-                     "obstacle inflation of the planner: the target must be approachable with it (m)")
+        .param_float(
+            "margin", 0.03, 0.0, 0.5,
+            "obstacle inflation of the planner: the target must be approachable with it (m)")
         .param_floats("region", {0.45, -0.15, 0.85, 0.75},
                       "placement box of object centres: x_min, y_min, x_max, y_max (base frame, m)")
         .param_floats("start", {0.40, 0.30, 0.145}, "gripper start of the demonstrations (m)")
@@ -158,16 +161,18 @@ class Render : public Node {
 class PlanDemonstration : public Node {
  public:
   static Contract contract() {
-    return Contract("scene.PlanDemonstration",
-                    "A demonstration: OMPL path from the start to the target's grasp point around "
-                    "the other objects, smoothed, resampled by arc length, with cosine-shaped noise")
+    return Contract(
+               "scene.PlanDemonstration",
+               "A demonstration: OMPL path from the start to the target's grasp point around "
+               "the other objects, smoothed, resampled by arc length, with cosine-shaped noise")
         .input("scene", "Scene", Port::kStream, "the scene")
         .input("task", "Task", Port::kStream, "the target to approach")
         .output("trajectory", "Trajectory", Port::kStream, "T x 3 gripper positions (base frame)")
         .output("goal", "Goal", Port::kStream, "the target's grasp point (ground truth)")
         .param_choice("planner", "rrtconnect", {"rrtconnect", "prm"}, "OMPL planner")
         .param_float("margin", 0.03, 0.0, 0.5, "inflation of the other objects' footprints (m)")
-        .param_float("approach_height", 0.05, 0.0, 0.5, "final straight descent onto the target (m)")
+        .param_float("approach_height", 0.05, 0.0, 0.5,
+                     "final straight descent onto the target (m)")
         .param_int("samples", 100, 2, 100000, "T, phase samples by arc length")
         .param_float("noise", 0.01, 0.0, 1.0, "sd of the cosine-shaped noise at mid-phase (m)")
         .param_int("max_iterations", 20000, 10, 10000000, "planner iterations (PRM: milestones)")
@@ -209,7 +214,8 @@ class PlanDemonstration : public Node {
         ctx.out<Goal>("goal", std::move(g));
         return;
       } catch (const Error& e) {
-        if (attempt >= retries_ || std::string(e.what()).find("found no path") == std::string::npos) {
+        if (attempt >= retries_ ||
+            std::string(e.what()).find("found no path") == std::string::npos) {
           throw;
         }
       }
@@ -245,7 +251,8 @@ class BuildDataset : public Node {
 
   void open(Context& ctx) override {
     const Params& p = ctx.params();
-    sizes_ = {{"train", p.get_int("train")}, {"val", p.get_int("val")}, {"test", p.get_int("test")}};
+    sizes_ = {
+        {"train", p.get_int("train")}, {"val", p.get_int("val")}, {"test", p.get_int("test")}};
     name_ = p.get_string("name");
     seed_ = ctx.seed();
   }
@@ -291,7 +298,8 @@ class BuildDataset : public Node {
         const Image& image = r.image.get<Image>();
         const Trajectory& t = r.trajectory.get<Trajectory>();
         const common::SceneObject* target = scene.find_class(task.target_class);
-        if (target == nullptr) throw Error("tick " + std::to_string(it->first) + ": target not in scene");
+        if (target == nullptr)
+          throw Error("tick " + std::to_string(it->first) + ": target not in scene");
         if (!image.has_target()) {
           throw Error("tick " + std::to_string(it->first) +
                       ": the image has no target mask; wire scene.Render's task input");
@@ -300,8 +308,9 @@ class BuildDataset : public Node {
           throw Error("tick " + std::to_string(it->first) + ": trajectory has " +
                       std::to_string(t.positions.cols()) + " dims, expected 3 (xyz)");
         }
-        const Eigen::Vector3d goal = r.goal.empty() ? common::grasp_point(*target)
-                                                    : Eigen::Vector3d(r.goal.get<Goal>().position.head<3>());
+        const Eigen::Vector3d goal = r.goal.empty()
+                                         ? common::grasp_point(*target)
+                                         : Eigen::Vector3d(r.goal.get<Goal>().position.head<3>());
         const Eigen::VectorXd wp = r.wp.empty() ? Eigen::VectorXd() : r.wp.get<Weights>().w;
         const Eigen::VectorXd wf = r.wf.empty() ? Eigen::VectorXd() : r.wf.get<Weights>().w;
         if (s.size() == 0) {
@@ -361,8 +370,10 @@ class BuildDataset : public Node {
   static common::WeightsTable table_of(const Weights& w) {
     common::WeightsTable t;
     t.space = common::to_string(w.space);
-    t.attributes = {{"kernels", w.basis.kernels},  {"width", w.basis.width},
-                    {"dims", w.basis.dims},        {"stiffness", w.stiffness},
+    t.attributes = {{"kernels", w.basis.kernels},
+                    {"width", w.basis.width},
+                    {"dims", w.basis.dims},
+                    {"stiffness", w.stiffness},
                     {"damping", w.damping}};
     return t;
   }
@@ -378,7 +389,8 @@ class BuildDataset : public Node {
 class LoadDataset : public Node {
  public:
   static Contract contract() {
-    return Contract("scene.LoadDataset", "A dataset from an HDF5 file written by scene.BuildDataset")
+    return Contract("scene.LoadDataset",
+                    "A dataset from an HDF5 file written by scene.BuildDataset")
         .output("dataset", "Dataset", Port::kValue, "handle to the file (checked: format, version)")
         .param_required("path", Param::kString, "the .h5 file")
         .uncacheable();

@@ -83,8 +83,7 @@ ObjectSet parse_object_set(const std::string& yaml_text, const std::string& file
   for (const auto& kv : root) {
     const auto key = kv.first.as<std::string>();
     if (!kTop.contains(key)) {
-      p.fail(kv.first, "unknown key '" + key + "'" +
-                           did_you_mean(key, {kTop.begin(), kTop.end()}) +
+      p.fail(kv.first, "unknown key '" + key + "'" + did_you_mean(key, {kTop.begin(), kTop.end()}) +
                            "; expected name, doc, classes");
     }
   }
@@ -139,8 +138,8 @@ ObjectSet parse_object_set(const std::string& yaml_text, const std::string& file
 ObjectSet load_object_set(const std::string& name_or_path, const fs::path& dir_in) {
   if (name_or_path.empty()) throw Error("object set: no name given; expected e.g. cubes or ycb");
   fs::path file;
-  const bool is_path = name_or_path.find('/') != std::string::npos ||
-                       fs::path(name_or_path).extension() == ".yaml";
+  const bool is_path =
+      name_or_path.find('/') != std::string::npos || fs::path(name_or_path).extension() == ".yaml";
   const fs::path dir = dir_in.empty() ? default_objects_dir() : dir_in;
   file = is_path ? fs::path(name_or_path) : dir / (name_or_path + ".yaml");
   std::ifstream in(file);

@@ -152,7 +152,8 @@ class SeededPRM : public og::PRM {
     rng_.setLocalSeed(seed);
     setNearestNeighbors<ompl::NearestNeighborsLinear>();
     // PRM::setup only sets the distance of the structure it allocates itself.
-    nn_->setDistanceFunction([this](const Vertex a, const Vertex b) { return distanceFunction(a, b); });
+    nn_->setDistanceFunction(
+        [this](const Vertex a, const Vertex b) { return distanceFunction(a, b); });
   }
   std::shared_ptr<og::PathGeometric> solve_rounds(const ob::State* start, const ob::State* goal,
                                                   int milestones, int per_round) {
@@ -210,8 +211,7 @@ Demonstration plan_demonstration(const common::Scene& scene, int target_class,
   quiet_ompl();
   const common::SceneObject* target = scene.find_class(target_class);
   if (target == nullptr) {
-    throw Error("plan: the target class " + std::to_string(target_class) +
-                " is not in the scene");
+    throw Error("plan: the target class " + std::to_string(target_class) + " is not in the scene");
   }
   if (cfg.planner != "rrtconnect" && cfg.planner != "prm") {
     throw Error("plan: unknown planner '" + cfg.planner + "'; expected rrtconnect or prm");
@@ -230,8 +230,10 @@ Demonstration plan_demonstration(const common::Scene& scene, int target_class,
 
   auto space = std::make_shared<ob::RealVectorStateSpace>(3);
   ob::RealVectorBounds bounds(3);
-  const Eigen::Vector2d lo = (scene.table.centre - 0.5 * scene.table.size).cwiseMin(scene.start.head<2>());
-  const Eigen::Vector2d hi = (scene.table.centre + 0.5 * scene.table.size).cwiseMax(scene.start.head<2>());
+  const Eigen::Vector2d lo =
+      (scene.table.centre - 0.5 * scene.table.size).cwiseMin(scene.start.head<2>());
+  const Eigen::Vector2d hi =
+      (scene.table.centre + 0.5 * scene.table.size).cwiseMax(scene.start.head<2>());
   bounds.setLow(0, lo.x());
   bounds.setHigh(0, hi.x());
   bounds.setLow(1, lo.y());
@@ -297,7 +299,8 @@ Demonstration plan_demonstration(const common::Scene& scene, int target_class,
   demo.clean = resample(full, cfg.samples, &demo.length);
   // Noise: a Gaussian vector per demonstration times the raised cosine (1 - cos 2πs) / 2.
   Random rng(derive_seed(seed, 4));
-  const Eigen::Vector3d eps(rng.normal(0, cfg.noise), rng.normal(0, cfg.noise), rng.normal(0, cfg.noise));
+  const Eigen::Vector3d eps(rng.normal(0, cfg.noise), rng.normal(0, cfg.noise),
+                            rng.normal(0, cfg.noise));
   demo.positions = demo.clean;
   for (int k = 0; k < cfg.samples; ++k) {
     const double w = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * demo.phase[k]));

@@ -111,7 +111,8 @@ void draw_label(cv::Mat& rgb, const Camera& cam, const SceneObject& o, const cv:
     for (int x = 0; x < roi.width; ++x) {
       if (w[x] == 0) continue;
       const int a = w[x];
-      for (int c = 0; c < 3; ++c) out[x][c] = static_cast<std::uint8_t>((in[x][c] * a + out[x][c] * (255 - a) + 127) / 255);
+      for (int c = 0; c < 3; ++c)
+        out[x][c] = static_cast<std::uint8_t>((in[x][c] * a + out[x][c] * (255 - a) + 127) / 255);
     }
   }
 }
@@ -119,17 +120,22 @@ void draw_label(cv::Mat& rgb, const Camera& cam, const SceneObject& o, const cv:
 void draw_box(Canvas& cv, const SceneObject& o, const Eigen::Vector3d& colour, const Light& light) {
   const Eigen::Vector3d h = 0.5 * o.size;
   auto corner = [&](double sx, double sy, double sz) {
-    return Eigen::Vector3d(o.position + rotate_yaw(Eigen::Vector3d(sx * h.x(), sy * h.y(), sz * h.z()), o.yaw));
+    return Eigen::Vector3d(o.position +
+                           rotate_yaw(Eigen::Vector3d(sx * h.x(), sy * h.y(), sz * h.z()), o.yaw));
   };
   struct F {
     Eigen::Vector3d n;
     std::vector<Eigen::Vector3d> p;
   };
   const std::vector<F> faces = {
-      {rotate_yaw({1, 0, 0}, o.yaw), {corner(1, 1, 1), corner(1, -1, 1), corner(1, -1, -1), corner(1, 1, -1)}},
-      {rotate_yaw({-1, 0, 0}, o.yaw), {corner(-1, 1, 1), corner(-1, -1, 1), corner(-1, -1, -1), corner(-1, 1, -1)}},
-      {rotate_yaw({0, 1, 0}, o.yaw), {corner(1, 1, 1), corner(-1, 1, 1), corner(-1, 1, -1), corner(1, 1, -1)}},
-      {rotate_yaw({0, -1, 0}, o.yaw), {corner(1, -1, 1), corner(-1, -1, 1), corner(-1, -1, -1), corner(1, -1, -1)}},
+      {rotate_yaw({1, 0, 0}, o.yaw),
+       {corner(1, 1, 1), corner(1, -1, 1), corner(1, -1, -1), corner(1, 1, -1)}},
+      {rotate_yaw({-1, 0, 0}, o.yaw),
+       {corner(-1, 1, 1), corner(-1, -1, 1), corner(-1, -1, -1), corner(-1, 1, -1)}},
+      {rotate_yaw({0, 1, 0}, o.yaw),
+       {corner(1, 1, 1), corner(-1, 1, 1), corner(-1, 1, -1), corner(1, 1, -1)}},
+      {rotate_yaw({0, -1, 0}, o.yaw),
+       {corner(1, -1, 1), corner(-1, -1, 1), corner(-1, -1, -1), corner(1, -1, -1)}},
   };
   for (const auto& f : faces) {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -160,8 +166,7 @@ void draw_cylinder(Canvas& cv, const SceneObject& o, const Eigen::Vector3d& colo
     const Eigen::Vector3d n(std::cos(a), std::sin(a), 0.0);
     const Eigen::Vector3d centre = 0.25 * (top[i] + top[j] + bottom[i] + bottom[j]);
     if (!cv.facing(n, centre)) continue;
-    cv.face({top[i], top[j], bottom[j], bottom[i]}, to_scalar(colour, light.shade(n)), o.id,
-            false);
+    cv.face({top[i], top[j], bottom[j], bottom[i]}, to_scalar(colour, light.shade(n)), o.id, false);
   }
   const cv::Scalar tc = to_scalar(colour, light.shade(Eigen::Vector3d::UnitZ()));
   cv.face(top, tc, o.id, false);
@@ -176,14 +181,16 @@ void draw_sphere(Canvas& cv, const SceneObject& o, const Eigen::Vector3d& colour
   const double r = 0.5 * o.size.x();
   double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
   for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d p = o.position + r * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
+    const Eigen::Vector3d p =
+        o.position + r * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
     const Eigen::Vector2d q = cam.project(p);
     u0 = std::min(u0, q.x());
     v0 = std::min(v0, q.y());
     u1 = std::max(u1, q.x());
     v1 = std::max(v1, q.y());
   }
-  const int x0 = std::max(0, static_cast<int>(std::floor(u0))), y0 = std::max(0, static_cast<int>(std::floor(v0)));
+  const int x0 = std::max(0, static_cast<int>(std::floor(u0))),
+            y0 = std::max(0, static_cast<int>(std::floor(v0)));
   const int x1 = std::min(cv.rgb_.cols - 1, static_cast<int>(std::ceil(u1)));
   const int y1 = std::min(cv.rgb_.rows - 1, static_cast<int>(std::ceil(v1)));
   const Eigen::Vector3d oc = cam.position - o.position;
@@ -199,7 +206,10 @@ void draw_sphere(Canvas& cv, const SceneObject& o, const Eigen::Vector3d& colour
       if (disc < 0.0) continue;
       const double t = -b - std::sqrt(disc);
       const Eigen::Vector3d n = (oc + t * d) / r;
-      const cv::Scalar c = to_scalar(colour, light.shade(n) + 0.25 * std::pow(std::max(0.0, n.dot((light.direction - d).normalized())), 20));
+      const cv::Scalar c = to_scalar(
+          colour,
+          light.shade(n) +
+              0.25 * std::pow(std::max(0.0, n.dot((light.direction - d).normalized())), 20));
       out[x] = cv::Vec3b(static_cast<std::uint8_t>(c[0]), static_cast<std::uint8_t>(c[1]),
                          static_cast<std::uint8_t>(c[2]));
       id[x] = static_cast<std::uint8_t>(o.id + 1);
@@ -213,10 +223,10 @@ std::vector<Eigen::Vector3d> outline(const SceneObject& o) {
   const Eigen::Vector3d h = 0.5 * o.size;
   if (o.shape == Shape::kBox) {
     for (int k = 0; k < 8; ++k) {
-      pts.push_back(o.position + rotate_yaw(Eigen::Vector3d(k & 1 ? h.x() : -h.x(),
-                                                             k & 2 ? h.y() : -h.y(),
-                                                             k & 4 ? h.z() : -h.z()),
-                                            o.yaw));
+      pts.push_back(o.position +
+                    rotate_yaw(Eigen::Vector3d(k & 1 ? h.x() : -h.x(), k & 2 ? h.y() : -h.y(),
+                                               k & 4 ? h.z() : -h.z()),
+                               o.yaw));
     }
   } else {
     for (int i = 0; i < 16; ++i) {
@@ -262,21 +272,30 @@ Rendered render_scene(const common::Scene& scene, int target_class, const Render
                                     0.45 + cfg.light_jitter * rng.normal(), 1.0)
                         .normalized();
 
-  cv::Mat rgb(cs.height, cs.width, CV_8UC3);
-  cv::Mat ids(cs.height, cs.width, CV_8UC1, cv::Scalar(0));
+  // Per-thread canvases, reused between calls: fresh large buffers cost more in page faults
+  // than the drawing itself.
+  thread_local cv::Mat rgb_buffer, ids_buffer;
+  rgb_buffer.create(cs.height, cs.width, CV_8UC3);
+  ids_buffer.create(cs.height, cs.width, CV_8UC1);
+  cv::Mat& rgb = rgb_buffer;
+  cv::Mat& ids = ids_buffer;
+  ids.setTo(cv::Scalar(0));
   rgb.setTo(to_scalar(Eigen::Vector3d(0.42, 0.40, 0.37), light.brightness));
   Canvas canvas(cs, rgb, ids);
 
   const common::Table& t = scene.table;
   const Eigen::Vector2d h = 0.5 * t.size;
-  const std::vector<Eigen::Vector3d> table = {
-      {t.centre.x() + h.x(), t.centre.y() + h.y(), t.z}, {t.centre.x() + h.x(), t.centre.y() - h.y(), t.z},
-      {t.centre.x() - h.x(), t.centre.y() - h.y(), t.z}, {t.centre.x() - h.x(), t.centre.y() + h.y(), t.z}};
+  const std::vector<Eigen::Vector3d> table = {{t.centre.x() + h.x(), t.centre.y() + h.y(), t.z},
+                                              {t.centre.x() + h.x(), t.centre.y() - h.y(), t.z},
+                                              {t.centre.x() - h.x(), t.centre.y() - h.y(), t.z},
+                                              {t.centre.x() - h.x(), t.centre.y() + h.y(), t.z}};
   const cv::Scalar table_colour = to_scalar(t.colour, light.shade(Eigen::Vector3d::UnitZ()));
   cv::fillConvexPoly(rgb, canvas.project(table), table_colour, cv::LINE_AA, kShift);
 
   if (cfg.shadows) {
-    cv::Mat shadow(cs.height, cs.width, CV_8UC1, cv::Scalar(0));
+    // Shadows are drawn, blurred and applied only inside their bounding box.
+    std::vector<std::vector<cv::Point>> hulls;
+    cv::Rect box;
     for (const auto& o : scene.objects) {
       std::vector<cv::Point> px;
       for (const auto& p : outline(o)) {
@@ -285,16 +304,33 @@ Rendered render_scene(const common::Scene& scene, int target_class, const Render
       }
       std::vector<cv::Point> hull;
       cv::convexHull(px, hull);
-      cv::fillConvexPoly(shadow, hull, cv::Scalar(255), cv::LINE_AA, kShift);
+      const cv::Rect r = cv::boundingRect(hull);
+      const cv::Rect pr(r.x >> kShift, r.y >> kShift, (r.width >> kShift) + 2,
+                        (r.height >> kShift) + 2);
+      box = hulls.empty() ? pr : (box | pr);
+      hulls.push_back(std::move(hull));
     }
-    cv::GaussianBlur(shadow, shadow, cv::Size(0, 0), 1.2 * cfg.supersample);
-    for (int y = 0; y < rgb.rows; ++y) {
-      auto* p = rgb.ptr<cv::Vec3b>(y);
-      const auto* s = shadow.ptr<std::uint8_t>(y);
-      for (int x = 0; x < rgb.cols; ++x) {
-        if (s[x] == 0) continue;
-        const int k = 255 * 255 - 100 * s[x];
-        for (int c = 0; c < 3; ++c) p[x][c] = static_cast<std::uint8_t>(p[x][c] * k / (255 * 255));
+    const int pad = 4 * cfg.supersample;
+    box = cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+          cv::Rect(0, 0, cs.width, cs.height);
+    if (!hulls.empty() && box.area() > 0) {
+      cv::Mat shadow(box.size(), CV_8UC1, cv::Scalar(0));
+      const cv::Point offset(-box.x * static_cast<int>(kOne), -box.y * static_cast<int>(kOne));
+      for (auto& hull : hulls) {
+        for (auto& p : hull) p += offset;
+        cv::fillConvexPoly(shadow, hull, cv::Scalar(255), cv::LINE_AA, kShift);
+      }
+      cv::GaussianBlur(shadow, shadow, cv::Size(0, 0), 1.2 * cfg.supersample);
+      cv::Mat region = rgb(box);
+      for (int y = 0; y < region.rows; ++y) {
+        auto* p = region.ptr<cv::Vec3b>(y);
+        const auto* sh = shadow.ptr<std::uint8_t>(y);
+        for (int x = 0; x < region.cols; ++x) {
+          if (sh[x] == 0) continue;
+          const int k = 255 * 255 - 100 * sh[x];
+          for (int c = 0; c < 3; ++c)
+            p[x][c] = static_cast<std::uint8_t>(p[x][c] * k / (255 * 255));
+        }
       }
     }
   }
@@ -307,8 +343,9 @@ Rendered render_scene(const common::Scene& scene, int target_class, const Render
   });
   std::vector<Eigen::Vector3d> jitter(scene.objects.size());
   for (auto& j : jitter) {
-    j = Eigen::Vector3d::Constant(1.0) +
-        cfg.colour_jitter * Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    j = Eigen::Vector3d::Constant(1.0) + cfg.colour_jitter * Eigen::Vector3d(rng.uniform(-1, 1),
+                                                                             rng.uniform(-1, 1),
+                                                                             rng.uniform(-1, 1));
   }
   for (const SceneObject* o : order) {
     const Eigen::Vector3d colour = o->colour.cwiseProduct(jitter[o->id % jitter.size()]);
@@ -329,13 +366,13 @@ Rendered render_scene(const common::Scene& scene, int target_class, const Render
   out.image.camera = cam;
   cv::resize(rgb, out.image.rgb, cv::Size(cam.width, cam.height), 0, 0, cv::INTER_AREA);
   if (cfg.noise > 0.0) {
-    cv::Mat& im = out.image.rgb;
-    for (int y = 0; y < im.rows; ++y) {
-      auto* p = im.ptr<std::uint8_t>(y);
-      for (int x = 0; x < im.cols * 3; ++x) {
-        p[x] = static_cast<std::uint8_t>(std::clamp(std::lround(p[x] + cfg.noise * rng.normal()), 0L, 255L));
-      }
-    }
+    // OpenCV's RNG (multiply-with-carry, Ziggurat normals) seeded from ours: fast and fixed.
+    cv::Mat f, n(out.image.rgb.size(), CV_32FC3);
+    cv::RNG cvrng(rng.bits());
+    cvrng.fill(n, cv::RNG::NORMAL, 0.0, cfg.noise);
+    out.image.rgb.convertTo(f, CV_32FC3);
+    f += n;
+    f.convertTo(out.image.rgb, CV_8UC3);
   }
   out.mask = cv::Mat::zeros(cam.height, cam.width, CV_8UC1);
   if (target != nullptr) {
@@ -352,7 +389,8 @@ Rendered render_scene(const common::Scene& scene, int target_class, const Render
     } else {
       // Fully hidden or below a pixel: the box of its centre's projection.
       const Eigen::Vector2d c = cam.project(target->position);
-      out.bbox = Eigen::Vector4d(std::round(c.x()), std::round(c.y()), std::round(c.x()), std::round(c.y()));
+      out.bbox = Eigen::Vector4d(std::round(c.x()), std::round(c.y()), std::round(c.x()),
+                                 std::round(c.y()));
     }
     out.image.target_mask = out.mask;
     out.image.target_box = out.bbox;
@@ -370,8 +408,10 @@ void draw_trajectory(cv::Mat& rgb, const Camera& camera, const Eigen::MatrixXd& 
     pts.push_back(to_fixed(c.project(positions.row(i).transpose())));
   }
   cv::polylines(rgb, pts, false, colour, thickness, cv::LINE_AA, kShift);
-  cv::circle(rgb, pts.front(), static_cast<int>(2 * thickness * kOne), colour, cv::FILLED, cv::LINE_AA, kShift);
-  cv::circle(rgb, pts.back(), static_cast<int>(3 * thickness * kOne), colour, thickness, cv::LINE_AA, kShift);
+  cv::circle(rgb, pts.front(), static_cast<int>(2 * thickness * kOne), colour, cv::FILLED,
+             cv::LINE_AA, kShift);
+  cv::circle(rgb, pts.back(), static_cast<int>(3 * thickness * kOne), colour, thickness,
+             cv::LINE_AA, kShift);
 }
 
 }  // namespace cmpflow::scene

@@ -38,12 +38,13 @@ bool target_approachable(const common::Scene& scene, const common::SceneObject& 
   const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / kCell)) + 1;
   const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / kCell)) + 1;
   auto cell = [&](const Eigen::Vector2d& p) {
-    return Eigen::Vector2i(std::clamp(static_cast<int>(std::lround((p.x() - lo.x()) / kCell)), 0,
-                                      nx - 1),
-                           std::clamp(static_cast<int>(std::lround((p.y() - lo.y()) / kCell)), 0,
-                                      ny - 1));
+    return Eigen::Vector2i(
+        std::clamp(static_cast<int>(std::lround((p.x() - lo.x()) / kCell)), 0, nx - 1),
+        std::clamp(static_cast<int>(std::lround((p.y() - lo.y()) / kCell)), 0, ny - 1));
   };
-  auto centre = [&](int i, int j) { return Eigen::Vector2d(lo.x() + i * kCell, lo.y() + j * kCell); };
+  auto centre = [&](int i, int j) {
+    return Eigen::Vector2d(lo.x() + i * kCell, lo.y() + j * kCell);
+  };
   std::vector<char> seen(static_cast<std::size_t>(nx) * ny, 0);
   const Eigen::Vector2i s = cell(start), g = cell(goal);
   std::queue<Eigen::Vector2i> q;

@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
   try {
     const int size = argc > 2 ? std::stoi(argv[2]) : 128;
     constexpr int kZoom = 2;
-    const std::vector<cv::Scalar> colours = {{255, 255, 255}, {255, 60, 60}, {255, 230, 0}, {0, 255, 120}};
+    const std::vector<cv::Scalar> colours = {
+        {255, 255, 255}, {255, 60, 60}, {255, 230, 0}, {0, 255, 120}};
     std::vector<cv::Mat> tiles;
     for (const std::string set_name : {"cubes", "ycb"}) {
       const ObjectSet set = load_object_set(set_name);
@@ -29,11 +30,14 @@ int main(int argc, char** argv) {
         cv::Mat big;
         cv::resize(r.image.rgb, big, cv::Size(), kZoom, kZoom, cv::INTER_NEAREST);
         const auto& b = r.bbox;
-        cv::rectangle(big, cv::Point(static_cast<int>(b[0] * kZoom), static_cast<int>(b[1] * kZoom)),
-                      cv::Point(static_cast<int>((b[2] + 1) * kZoom - 1), static_cast<int>((b[3] + 1) * kZoom - 1)),
+        cv::rectangle(big,
+                      cv::Point(static_cast<int>(b[0] * kZoom), static_cast<int>(b[1] * kZoom)),
+                      cv::Point(static_cast<int>((b[2] + 1) * kZoom - 1),
+                                static_cast<int>((b[3] + 1) * kZoom - 1)),
                       cv::Scalar(0, 255, 255), 1);
         for (int k = 0; k < 4; ++k) {
-          const auto d = plan_demonstration(s.scene, s.task.target_class, PlannerConfig(), seed * 10 + k);
+          const auto d =
+              plan_demonstration(s.scene, s.task.target_class, PlannerConfig(), seed * 10 + k);
           draw_trajectory(big, r.image.camera, d.positions, colours[k], 1);
         }
         cv::putText(big, set_name + " target " + s.task.target_name, cv::Point(4, 12),
@@ -50,7 +54,8 @@ int main(int argc, char** argv) {
     cv::Mat sheet, bgr;
     cv::vconcat(rows, sheet);
     cv::cvtColor(sheet, bgr, cv::COLOR_RGB2BGR);
-    if (!cv::imwrite(argv[1], bgr)) throw std::runtime_error(std::string("cannot write ") + argv[1]);
+    if (!cv::imwrite(argv[1], bgr))
+      throw std::runtime_error(std::string("cannot write ") + argv[1]);
     std::cout << "wrote " << argv[1] << " (" << sheet.cols << "x" << sheet.rows << ")\n";
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -5,15 +5,18 @@
 //   scene_benchmark --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
 #include <atomic>
 #include <cmpflow/common/dataset.hpp>
+#include <cmpflow/common/goal.hpp>
+#include <cmpflow/common/trajectory.hpp>
 #include <cmpflow/scene/planner.hpp>
 #include <cmpflow/scene/random.hpp>
 #include <cmpflow/scene/renderer.hpp>
 #include <cmpflow/scene/sampler.hpp>
+#include <cmpflow/session.hpp>
 #include <filesystem>
 #include <thread>
-#include <unistd.h>
 
 namespace {
 
@@ -32,7 +35,8 @@ double one(const ObjectSet& set, std::uint64_t seed) {
   const SamplerConfig scfg;
   const auto s = sample_scene(set, scfg, derive_seed(seed, 0));
   const auto r = render_scene(s.scene, s.task.target_class, RenderConfig(), derive_seed(seed, 1));
-  const auto d = plan_demonstration(s.scene, s.task.target_class, PlannerConfig(), derive_seed(seed, 2));
+  const auto d =
+      plan_demonstration(s.scene, s.task.target_class, PlannerConfig(), derive_seed(seed, 2));
   return d.positions(0, 0) + r.image.rgb.data[0];
 }
 
@@ -77,7 +81,8 @@ void BM_Stage(benchmark::State& state) {
         benchmark::DoNotOptimize(sample_scene(set, SamplerConfig(), seed).scene.objects.size());
         break;
       case 1:
-        benchmark::DoNotOptimize(render_scene(s.scene, s.task.target_class, RenderConfig(), seed).bbox);
+        benchmark::DoNotOptimize(
+            render_scene(s.scene, s.task.target_class, RenderConfig(), seed).bbox);
         break;
       case 2:
         benchmark::DoNotOptimize(
@@ -123,6 +128,58 @@ void BM_WriteDataset(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 1000);
 }
 BENCHMARK(BM_WriteDataset)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The whole pipeline as a graph (sample -> render -> plan -> BuildDataset writing HDF5), 5,000
+// demonstrations of cubes, through the framework's executor on 1 and on 2 threads.
+void BM_Graph5000(benchmark::State& state) {
+  static cmpflow::Session* session = [] {
+    auto* s = new cmpflow::Session;
+    if (s->registry().find_type("Trajectory") == nullptr) {  // until common registers them
+      s->registry().register_in_process("bench-types", [](cmpflow::Registrar& r) {
+        r.add_type<cmpflow::common::Trajectory>("Trajectory", "stand-in");
+        r.add_type<cmpflow::common::Goal>("Goal", "stand-in");
+      });
+    }
+    return s;
+  }();
+  if (session->registry().find_node("scene.SampleScenes") == nullptr) {
+    state.SkipWithError("scene plugin not found (set CMPFLOW_PLUGIN_PATH=<build>/lib/cmpflow)");
+    return;
+  }
+  const std::string yaml = R"(cmpflow: 1
+name: bench-5000
+seed: 1
+nodes:
+  scenes: {type: scene.SampleScenes, params: {objects: cubes, count: 5000}}
+  render: {type: scene.Render, inputs: {scene: scenes.scene, task: scenes.task}}
+  plan: {type: scene.PlanDemonstration, inputs: {scene: scenes.scene, task: scenes.task}}
+  data:
+    type: scene.BuildDataset
+    inputs: {scene: scenes.scene, task: scenes.task, image: render.image, trajectory: plan.trajectory}
+    params: {train: 4000, val: 500, test: 500}
+outputs: {dataset: data.dataset}
+)";
+  const auto graph = session->check_text(yaml);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("cmpflow_bench_graph_" + std::to_string(::getpid()));
+  for (auto _ : state) {
+    cmpflow::RunOptions o;
+    o.threads = static_cast<int>(state.range(0));
+    o.run_dir = dir;
+    o.use_cache = false;
+    const auto r = session->run(graph, o);
+    if (!r.ok) state.SkipWithError(r.error.c_str());
+  }
+  std::filesystem::remove_all(dir);
+  state.SetItemsProcessed(state.iterations() * 5000);
+}
+BENCHMARK(BM_Graph5000)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 

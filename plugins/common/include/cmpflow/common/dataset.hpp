@@ -46,9 +46,9 @@ struct Dataset {
 // RBF weights of one space for every demonstration of a split, with the basis they belong to
 // (copied from the primitives plugin's Weights so that a reader can rebuild the trajectories).
 struct WeightsTable {
-  Eigen::MatrixXd values;                     // N × W, one row per demonstration; 0 cols: absent
-  std::string space;                          // "position" or "force"
-  std::map<std::string, double> attributes;   // basis: kernels, width, dims, ... (free form)
+  Eigen::MatrixXd values;                    // N × W, one row per demonstration; 0 cols: absent
+  std::string space;                         // "position" or "force"
+  std::map<std::string, double> attributes;  // basis: kernels, width, dims, ... (free form)
   bool empty() const { return values.cols() == 0; }
 };
 
@@ -61,8 +61,8 @@ struct DatasetSplit {
   Eigen::VectorXd phase;             // T phase samples in [0, 1] (shared by all demonstrations)
   std::vector<Eigen::MatrixXd> trajectories;  // N of T × 3 gripper positions, base frame
   WeightsTable weights_position, weights_force;
-  Eigen::MatrixXd goals;   // N × 3 grasp points, base frame
-  Eigen::MatrixXd bboxes;  // N × 4 target boxes (u0, v0, u1, v1) in pixels, inclusive
+  Eigen::MatrixXd goals;      // N × 3 grasp points, base frame
+  Eigen::MatrixXd bboxes;     // N × 4 target boxes (u0, v0, u1, v1) in pixels, inclusive
   std::vector<Scene> scenes;  // N scene descriptions
 
   std::int64_t size() const { return static_cast<std::int64_t>(tasks.size()); }

@@ -19,18 +19,18 @@ const char* to_string(Shape shape);
 Shape shape_from_string(const std::string& name);
 
 struct SceneObject {
-  int id = 0;                  // index in Scene::objects
-  int class_index = 0;         // in the object set
-  std::string class_name;      // e.g. "7", "tomato_soup_can"
+  int id = 0;              // index in Scene::objects
+  int class_index = 0;     // in the object set
+  std::string class_name;  // e.g. "7", "tomato_soup_can"
   Shape shape = Shape::kBox;
   // Box: extents along the object's x, y, z. Cylinder: (diameter, diameter, height), axis
   // vertical. Sphere: (diameter, diameter, diameter).
   Eigen::Vector3d size = Eigen::Vector3d::Constant(0.05);
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // centre of the solid, base frame
-  double yaw = 0.0;                                    // about base z, radians
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();       // centre of the solid, base frame
+  double yaw = 0.0;                                         // about base z, radians
   Eigen::Vector3d colour = Eigen::Vector3d::Constant(0.5);  // RGB in [0, 1]
-  std::string label;           // text printed on the top face ("1".."9" for cubes), may be empty
-  double mass = 0.1;           // kg, for physics
+  std::string label;  // text printed on the top face ("1".."9" for cubes), may be empty
+  double mass = 0.1;  // kg, for physics
 
   double half_height() const { return 0.5 * size.z(); }
   // Radius of the circle around the footprint (for quick rejection tests).
@@ -39,9 +39,9 @@ struct SceneObject {
 };
 
 struct Table {
-  Eigen::Vector2d centre = Eigen::Vector2d(0.65, 0.30);  // base frame
-  Eigen::Vector2d size = Eigen::Vector2d(0.90, 0.90);    // along base x, y
-  double z = -0.155;                                     // top surface height in base
+  Eigen::Vector2d centre = Eigen::Vector2d(0.65, 0.30);        // base frame
+  Eigen::Vector2d size = Eigen::Vector2d(0.90, 0.90);          // along base x, y
+  double z = -0.155;                                           // top surface height in base
   Eigen::Vector3d colour = Eigen::Vector3d(0.13, 0.25, 0.62);  // blue cloth
   bool operator==(const Table& o) const;
 };
@@ -53,8 +53,8 @@ struct Scene {
   std::vector<SceneObject> objects;
   Camera camera;
   Eigen::Vector3d start = Eigen::Vector3d::Zero();  // fixed start of the demonstrations (gripper)
-  std::uint64_t seed = 0;  // the seed the scene was sampled with
-  int rejected = 0;        // candidate scenes discarded (unreachable / blocked) before this one
+  std::uint64_t seed = 0;                           // the seed the scene was sampled with
+  int rejected = 0;  // candidate scenes discarded (unreachable / blocked) before this one
 
   // The object of class `class_index`, or nullptr (classes are unique within a scene).
   const SceneObject* find_class(int class_index) const;

@@ -25,22 +25,22 @@ namespace cmpflow::scene {
 
 struct PlannerConfig {
   std::string planner = "rrtconnect";  // "rrtconnect" or "prm"
-  double margin = 0.03;          // obstacle inflation (m): the gripper's half width + clearance
+  double margin = 0.03;           // obstacle inflation (m): the gripper's half width + clearance
   double approach_height = 0.05;  // final vertical descent (m); 0: plan to the grasp point
-  int samples = 100;             // T
-  double noise = 0.01;           // sd of the noise's peak (m), at s = 0.5
-  int max_iterations = 20000;    // planner iterations (RRT-Connect) or milestones (PRM)
-  double range = 0.0;            // RRT-Connect step (m); 0: OMPL's default
-  int simplify_rounds = 3;       // shortcut + reduce-vertices rounds
-  bool bspline = true;           // round the corners after shortcutting
+  int samples = 100;              // T
+  double noise = 0.01;            // sd of the noise's peak (m), at s = 0.5
+  int max_iterations = 20000;     // planner iterations (RRT-Connect) or milestones (PRM)
+  double range = 0.0;             // RRT-Connect step (m); 0: OMPL's default
+  int simplify_rounds = 3;        // shortcut + reduce-vertices rounds
+  bool bspline = true;            // round the corners after shortcutting
 };
 
 struct Demonstration {
-  Eigen::VectorXd phase;      // T samples, linspace(0, 1)
-  Eigen::MatrixXd positions;  // T x 3, with noise
-  Eigen::MatrixXd clean;      // T x 3, before the noise
-  std::vector<Eigen::Vector3d> raw_path;       // the planner's path
-  std::vector<Eigen::Vector3d> smoothed_path;  // after smoothing, before the descent is added
+  Eigen::VectorXd phase;                           // T samples, linspace(0, 1)
+  Eigen::MatrixXd positions;                       // T x 3, with noise
+  Eigen::MatrixXd clean;                           // T x 3, before the noise
+  std::vector<Eigen::Vector3d> raw_path;           // the planner's path
+  std::vector<Eigen::Vector3d> smoothed_path;      // after smoothing, before the descent is added
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // the grasp point
   double length = 0.0;                             // of the clean path (m)
 };

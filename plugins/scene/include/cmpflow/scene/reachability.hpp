@@ -11,15 +11,15 @@
 namespace cmpflow::scene {
 
 struct ReachModel {
-  Eigen::Vector2d s0_axis{0.0640, 0.2590};  // s0 joint, base frame (left arm)
-  double s1_height = 0.4000;                // s1 joint height
-  double shoulder_offset = 0.069;           // s0 axis -> s1 joint
-  double mount_yaw = 0.7854;                // left mount yaw (rad)
-  double s0_limit = 1.70167993878;          // |s0| (rad)
-  double chain = 0.3709 + 0.3744;           // s1 -> e1 -> w1, offsets included (m)
+  Eigen::Vector2d s0_axis{0.0640, 0.2590};     // s0 joint, base frame (left arm)
+  double s1_height = 0.4000;                   // s1 joint height
+  double shoulder_offset = 0.069;              // s0 axis -> s1 joint
+  double mount_yaw = 0.7854;                   // left mount yaw (rad)
+  double s0_limit = 1.70167993878;             // |s0| (rad)
+  double chain = 0.3709 + 0.3744;              // s1 -> e1 -> w1, offsets included (m)
   double wrist_above_grasp = 0.13 + 0.229525;  // w1 above the grasp point when pointing down
-  double max_fraction = 0.97;               // stay off the stretched-arm singularity
-  double min_reach = 0.25;                  // elbow folding limit (m)
+  double max_fraction = 0.97;                  // stay off the stretched-arm singularity
+  double min_reach = 0.25;                     // elbow folding limit (m)
 };
 
 // True when p (a grasp point in the base frame) is reachable top-down by the left arm.

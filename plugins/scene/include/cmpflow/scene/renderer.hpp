@@ -25,7 +25,7 @@ struct RenderConfig {
 
 struct Rendered {
   common::Image image;
-  cv::Mat mask;                               // CV_8UC1, 1 on the target's visible pixels
+  cv::Mat mask;                                    // CV_8UC1, 1 on the target's visible pixels
   Eigen::Vector4d bbox = Eigen::Vector4d::Zero();  // (u0, v0, u1, v1), inclusive pixels
 };
 

@@ -43,8 +43,8 @@ struct SamplerConfig {
 };
 
 struct SamplerStats {
-  int scenes_rejected_crowded = 0;    // an object found no free reachable place
-  int scenes_rejected_blocked = 0;    // the target could not be approached
+  int scenes_rejected_crowded = 0;  // an object found no free reachable place
+  int scenes_rejected_blocked = 0;  // the target could not be approached
   int placements_rejected_overlap = 0;
   int placements_rejected_reach = 0;
   int scenes_rejected() const { return scenes_rejected_crowded + scenes_rejected_blocked; }

@@ -1,0 +1,197 @@
+cmpflow: 1
+name: datasets
+doc: >-
+  The paper's datasets: numbered cubes (simulation) and YCB proxies, at 1000, 2000 and 5000
+  training demonstrations, each with a validation split (a fifth of the training size) and a test
+  split as large as the training split. Scenes are sampled, rendered, planned with OMPL
+  RRT-Connect, fitted in position and force space, and written to one HDF5 file per set and size.
+seed: 2024
+args: {image_size: 128, samples: 100, kernels: 15, noise: 0.01, planner: rrtconnect}
+nodes:
+  # ---- cubes, 1000 training demonstrations ----
+  cubes_1000_scenes:
+    type: scene.SampleScenes
+    params: {objects: cubes, count: 2200, image_size: "${image_size}"}
+  cubes_1000_render:
+    type: scene.Render
+    inputs: {scene: cubes_1000_scenes.scene, task: cubes_1000_scenes.task}
+  cubes_1000_plan:
+    type: scene.PlanDemonstration
+    inputs: {scene: cubes_1000_scenes.scene, task: cubes_1000_scenes.task}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+  cubes_1000_fit_position:
+    type: primitives.FitWeights
+    inputs: {trajectory: cubes_1000_plan.trajectory}
+    params: {kernels: "${kernels}", space: position}
+  cubes_1000_fit_force:
+    type: primitives.FitWeights
+    inputs: {trajectory: cubes_1000_plan.trajectory}
+    params: {kernels: "${kernels}", space: force}
+  cubes_1000:
+    type: scene.BuildDataset
+    inputs:
+      scene: cubes_1000_scenes.scene
+      task: cubes_1000_scenes.task
+      image: cubes_1000_render.image
+      trajectory: cubes_1000_plan.trajectory
+      goal: cubes_1000_plan.goal
+      weights_position: cubes_1000_fit_position.weights
+      weights_force: cubes_1000_fit_force.weights
+    params: {train: 1000, val: 200, test: 1000, name: cubes-1000}
+  # ---- cubes, 2000 training demonstrations ----
+  cubes_2000_scenes:
+    type: scene.SampleScenes
+    params: {objects: cubes, count: 4400, image_size: "${image_size}"}
+  cubes_2000_render:
+    type: scene.Render
+    inputs: {scene: cubes_2000_scenes.scene, task: cubes_2000_scenes.task}
+  cubes_2000_plan:
+    type: scene.PlanDemonstration
+    inputs: {scene: cubes_2000_scenes.scene, task: cubes_2000_scenes.task}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+  cubes_2000_fit_position:
+    type: primitives.FitWeights
+    inputs: {trajectory: cubes_2000_plan.trajectory}
+    params: {kernels: "${kernels}", space: position}
+  cubes_2000_fit_force:
+    type: primitives.FitWeights
+    inputs: {trajectory: cubes_2000_plan.trajectory}
+    params: {kernels: "${kernels}", space: force}
+  cubes_2000:
+    type: scene.BuildDataset
+    inputs:
+      scene: cubes_2000_scenes.scene
+      task: cubes_2000_scenes.task
+      image: cubes_2000_render.image
+      trajectory: cubes_2000_plan.trajectory
+      goal: cubes_2000_plan.goal
+      weights_position: cubes_2000_fit_position.weights
+      weights_force: cubes_2000_fit_force.weights
+    params: {train: 2000, val: 400, test: 2000, name: cubes-2000}
+  # ---- cubes, 5000 training demonstrations ----
+  cubes_5000_scenes:
+    type: scene.SampleScenes
+    params: {objects: cubes, count: 11000, image_size: "${image_size}"}
+  cubes_5000_render:
+    type: scene.Render
+    inputs: {scene: cubes_5000_scenes.scene, task: cubes_5000_scenes.task}
+  cubes_5000_plan:
+    type: scene.PlanDemonstration
+    inputs: {scene: cubes_5000_scenes.scene, task: cubes_5000_scenes.task}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+  cubes_5000_fit_position:
+    type: primitives.FitWeights
+    inputs: {trajectory: cubes_5000_plan.trajectory}
+    params: {kernels: "${kernels}", space: position}
+  cubes_5000_fit_force:
+    type: primitives.FitWeights
+    inputs: {trajectory: cubes_5000_plan.trajectory}
+    params: {kernels: "${kernels}", space: force}
+  cubes_5000:
+    type: scene.BuildDataset
+    inputs:
+      scene: cubes_5000_scenes.scene
+      task: cubes_5000_scenes.task
+      image: cubes_5000_render.image
+      trajectory: cubes_5000_plan.trajectory
+      goal: cubes_5000_plan.goal
+      weights_position: cubes_5000_fit_position.weights
+      weights_force: cubes_5000_fit_force.weights
+    params: {train: 5000, val: 1000, test: 5000, name: cubes-5000}
+  # ---- ycb, 1000 training demonstrations ----
+  ycb_1000_scenes:
+    type: scene.SampleScenes
+    params: {objects: ycb, count: 2200, image_size: "${image_size}"}
+  ycb_1000_render:
+    type: scene.Render
+    inputs: {scene: ycb_1000_scenes.scene, task: ycb_1000_scenes.task}
+  ycb_1000_plan:
+    type: scene.PlanDemonstration
+    inputs: {scene: ycb_1000_scenes.scene, task: ycb_1000_scenes.task}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+  ycb_1000_fit_position:
+    type: primitives.FitWeights
+    inputs: {trajectory: ycb_1000_plan.trajectory}
+    params: {kernels: "${kernels}", space: position}
+  ycb_1000_fit_force:
+    type: primitives.FitWeights
+    inputs: {trajectory: ycb_1000_plan.trajectory}
+    params: {kernels: "${kernels}", space: force}
+  ycb_1000:
+    type: scene.BuildDataset
+    inputs:
+      scene: ycb_1000_scenes.scene
+      task: ycb_1000_scenes.task
+      image: ycb_1000_render.image
+      trajectory: ycb_1000_plan.trajectory
+      goal: ycb_1000_plan.goal
+      weights_position: ycb_1000_fit_position.weights
+      weights_force: ycb_1000_fit_force.weights
+    params: {train: 1000, val: 200, test: 1000, name: ycb-1000}
+  # ---- ycb, 2000 training demonstrations ----
+  ycb_2000_scenes:
+    type: scene.SampleScenes
+    params: {objects: ycb, count: 4400, image_size: "${image_size}"}
+  ycb_2000_render:
+    type: scene.Render
+    inputs: {scene: ycb_2000_scenes.scene, task: ycb_2000_scenes.task}
+  ycb_2000_plan:
+    type: scene.PlanDemonstration
+    inputs: {scene: ycb_2000_scenes.scene, task: ycb_2000_scenes.task}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+  ycb_2000_fit_position:
+    type: primitives.FitWeights
+    inputs: {trajectory: ycb_2000_plan.trajectory}
+    params: {kernels: "${kernels}", space: position}
+  ycb_2000_fit_force:
+    type: primitives.FitWeights
+    inputs: {trajectory: ycb_2000_plan.trajectory}
+    params: {kernels: "${kernels}", space: force}
+  ycb_2000:
+    type: scene.BuildDataset
+    inputs:
+      scene: ycb_2000_scenes.scene
+      task: ycb_2000_scenes.task
+      image: ycb_2000_render.image
+      trajectory: ycb_2000_plan.trajectory
+      goal: ycb_2000_plan.goal
+      weights_position: ycb_2000_fit_position.weights
+      weights_force: ycb_2000_fit_force.weights
+    params: {train: 2000, val: 400, test: 2000, name: ycb-2000}
+  # ---- ycb, 5000 training demonstrations ----
+  ycb_5000_scenes:
+    type: scene.SampleScenes
+    params: {objects: ycb, count: 11000, image_size: "${image_size}"}
+  ycb_5000_render:
+    type: scene.Render
+    inputs: {scene: ycb_5000_scenes.scene, task: ycb_5000_scenes.task}
+  ycb_5000_plan:
+    type: scene.PlanDemonstration
+    inputs: {scene: ycb_5000_scenes.scene, task: ycb_5000_scenes.task}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+  ycb_5000_fit_position:
+    type: primitives.FitWeights
+    inputs: {trajectory: ycb_5000_plan.trajectory}
+    params: {kernels: "${kernels}", space: position}
+  ycb_5000_fit_force:
+    type: primitives.FitWeights
+    inputs: {trajectory: ycb_5000_plan.trajectory}
+    params: {kernels: "${kernels}", space: force}
+  ycb_5000:
+    type: scene.BuildDataset
+    inputs:
+      scene: ycb_5000_scenes.scene
+      task: ycb_5000_scenes.task
+      image: ycb_5000_render.image
+      trajectory: ycb_5000_plan.trajectory
+      goal: ycb_5000_plan.goal
+      weights_position: ycb_5000_fit_position.weights
+      weights_force: ycb_5000_fit_force.weights
+    params: {train: 5000, val: 1000, test: 5000, name: ycb-5000}
+outputs:
+  cubes_1000: cubes_1000.dataset
+  cubes_2000: cubes_2000.dataset
+  cubes_5000: cubes_5000.dataset
+  ycb_1000: ycb_1000.dataset
+  ycb_2000: ycb_2000.dataset
+  ycb_5000: ycb_5000.dataset
