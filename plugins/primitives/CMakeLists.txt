@@ -15,3 +15,8 @@ target_include_directories(cmpflow_primitives_lib PUBLIC
 target_link_libraries(cmpflow_primitives_lib PUBLIC Eigen3::Eigen)
 cmpflow_warnings(cmpflow_primitives_lib)
 
+
+cmpflow_add_plugin(primitives
+  SOURCES src/plugin.cpp src/fit_nodes.cpp src/rollout_nodes.cpp src/promp_nodes.cpp
+          src/demo_nodes.cpp
+  LIBS cmpflow_primitives_lib cmpflow_common)
