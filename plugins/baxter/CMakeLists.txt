@@ -11,3 +11,5 @@ target_link_libraries(cmpflow_baxter_lib PUBLIC cmpflow_framework Eigen3::Eigen
 target_compile_definitions(cmpflow_baxter_lib PRIVATE
                            CMPFLOW_BAXTER_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/baxter.urdf")
 cmpflow_warnings(cmpflow_baxter_lib)
+
+cmpflow_add_plugin(baxter SOURCES plugin/nodes.cpp LIBS cmpflow_baxter_lib cmpflow_common)

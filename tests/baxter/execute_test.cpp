@@ -80,6 +80,8 @@ TEST(ExecutePath, TargetOutOfReachIsUnfeasible) {
   EXPECT_EQ(r.verdict, Verdict::kUnfeasible) << r.reason;
   EXPECT_NE(r.reason.find("no IK solution for waypoint"), std::string::npos) << r.reason;
   EXPECT_LT(r.planned_joints.size(), 49u);  // stopped at the first unreachable waypoint
+  EXPECT_EQ(r.failed_waypoint, static_cast<int>(r.planned_joints.size()) - 1);
+  EXPECT_GT(r.failed_waypoint, 0);
 }
 
 TEST(ExecutePath, TooFastForTheJointsIsUnfeasible) {

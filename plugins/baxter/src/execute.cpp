@@ -112,6 +112,7 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
   if (!solutions.back().ok) {
     const std::size_t k = solutions.size() - 1;
     result.verdict = Verdict::kUnfeasible;
+    result.failed_waypoint = static_cast<int>(k);
     result.reason =
         "no IK solution for waypoint " + std::to_string(k) + " of " + std::to_string(path.size()) +
         fmt(" at (%.3f, %.3f, %.3f) m", path[k].x(), path[k].y(), path[k].z()) +

@@ -48,6 +48,7 @@ const char* to_string(Verdict verdict);
 struct EpisodeResult {
   Verdict verdict = Verdict::kUnfeasible;
   std::string reason;
+  int failed_waypoint = -1;                    // unfeasible by IK: the first such waypoint
   std::vector<JointVector> planned_joints;     // IK per waypoint (up to the failing one)
   std::vector<double> times;                   // s, of the recorded samples
   std::vector<JointVector> executed_joints;    // recorded

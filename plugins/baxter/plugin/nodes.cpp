@@ -1,0 +1,153 @@
+// The baxter plugin's nodes. baxter.ExecuteEpisode runs a planned or generated approach on the
+// simulated Baxter and judges it (docs/baxter.md); the work is cmpflow_baxter_lib's execute_path,
+// this file only converts the common types and declares the contract.
+#include <cmath>
+#include <cmpflow/common/outcome.hpp>
+#include <cmpflow/common/scene.hpp>
+#include <cmpflow/common/task.hpp>
+#include <cmpflow/common/trajectory.hpp>
+#include <cmpflow/plugin.hpp>
+
+#include "cmpflow/baxter/execute.hpp"
+
+namespace cmpflow::baxter {
+namespace {
+
+ObjectSpec to_spec(const common::SceneObject& o) {
+  ObjectSpec s;
+  switch (o.shape) {
+    case common::Shape::kBox:
+      s.kind = ObjectSpec::Kind::kBox;
+      break;
+    case common::Shape::kCylinder:
+      s.kind = ObjectSpec::Kind::kCylinder;
+      break;
+    case common::Shape::kSphere:
+      s.kind = ObjectSpec::Kind::kSphere;
+      break;
+  }
+  s.size = o.size;
+  s.pose = Eigen::Isometry3d::Identity();
+  s.pose.translation() = o.position;
+  s.pose.linear() = Eigen::AngleAxisd(o.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.mass = o.mass;
+  return s;
+}
+
+common::Verdict to_common(Verdict v) {
+  switch (v) {
+    case Verdict::kSuccess:
+      return common::Verdict::kSuccess;
+    case Verdict::kUnfeasible:
+      return common::Verdict::kUnfeasible;
+    case Verdict::kWrong:
+      return common::Verdict::kWrong;
+  }
+  return common::Verdict::kWrong;
+}
+
+template <class Rows>
+Eigen::MatrixXd stack(const std::vector<Rows>& rows, int cols) {
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(rows.size()), cols);
+  for (std::size_t i = 0; i < rows.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = rows[i];
+  return m;
+}
+
+class ExecuteEpisode : public Node {
+ public:
+  static Contract contract() {
+    return Contract("baxter.ExecuteEpisode",
+                    "Execute an approach trajectory on the simulated Baxter (IK per waypoint, "
+                    "joint motors, grasp, lift, return) and judge it: success, unfeasible, wrong")
+        .input("scene", "Scene", Port::kStream, "the table and objects (base frame)")
+        .input("task", "Task", Port::kStream, "which object is the target")
+        .input("trajectory", "Trajectory", Port::kStream,
+               "the gripper's approach path, xyz of the tool frame in the base frame")
+        .output("outcome", "Outcome", Port::kStream, "verdict, reason, planned and executed paths")
+        .param_string("urdf", "", "robot description (empty: the plugin's own baxter.urdf)")
+        .param_string("label", "", "the model or variant being evaluated (for tables)")
+        .param_float("approach_duration", 4.0, 0.1, 120.0, "seconds for the whole approach")
+        .param_float("goal_tolerance", 0.02, 0.0, 1.0,
+                     "largest distance from the approach's end to the grasp point (m)")
+        .param_float("lift", 0.10, 0.0, 0.5, "how high the target is lifted (m)")
+        .param_float("velocity_margin", 1.0, 0.01, 10.0,
+                     "fraction of the URDF joint velocities the joint path may use")
+        .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
+        .param_float("dt", 1.0 / 240.0, 1e-4, 0.1, "simulation step (s)")
+        .reentrant()
+        .version(1);
+  }
+
+  void open(Context& ctx) override {
+    const Params& p = ctx.params();
+    const std::string path =
+        p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf");
+    model_ = std::make_unique<RobotModel>(RobotModel::from_file(path));
+    ArmChain::from_model(*model_);  // a model without the left arm fails here, not on tick 0
+    label_ = p.get_string("label");
+    options_.approach_duration = p.get_float("approach_duration");
+    options_.goal_tolerance = p.get_float("goal_tolerance");
+    options_.lift = p.get_float("lift");
+    options_.velocity_margin = p.get_float("velocity_margin");
+    options_.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
+    options_.world.dt = p.get_float("dt");
+  }
+
+  void process(Context& ctx) override {
+    const auto& scene = ctx.in<common::Scene>("scene");
+    const auto& task = ctx.in<common::Task>("task");
+    const auto& trajectory = ctx.in<common::Trajectory>("trajectory");
+    if (trajectory.dims() != 3 || trajectory.samples() < 1) {
+      throw Error("baxter.ExecuteEpisode: the trajectory must be T x 3 (xyz), found " +
+                  std::to_string(trajectory.samples()) + " x " + std::to_string(trajectory.dims()));
+    }
+    const common::SceneObject* target = scene.find_class(task.target_class);
+    if (!target) {
+      throw Error("baxter.ExecuteEpisode: the scene has no object of the task's class " +
+                  std::to_string(task.target_class) + " ('" + task.target_name + "')");
+    }
+    EpisodeScene es;
+    es.table_centre =
+        Eigen::Vector3d(scene.table.centre.x(), scene.table.centre.y(), scene.table.z);
+    es.table_size = scene.table.size;
+    for (const common::SceneObject& o : scene.objects) {
+      es.objects.push_back(to_spec(o));
+      es.names.push_back(o.class_name);
+    }
+    es.target = static_cast<int>(target - scene.objects.data());
+    es.grasp_point = common::grasp_point(*target);
+    std::vector<Eigen::Vector3d> path;
+    for (Eigen::Index t = 0; t < trajectory.samples(); ++t) {
+      path.emplace_back(trajectory.positions.row(t).transpose());
+    }
+    const EpisodeResult r = execute_path(*model_, es, path, options_);
+
+    common::Outcome o;
+    o.episode = ctx.tick();
+    o.label = label_;
+    o.target_class = task.target_class;
+    o.verdict = to_common(r.verdict);
+    o.reason = r.reason;
+    o.failed_waypoint = r.failed_waypoint;
+    o.touched = r.touched;
+    o.approach_error_m = r.final_distance;
+    o.lifted = r.verdict == Verdict::kSuccess;
+    o.planned = trajectory.positions;
+    o.executed = stack(r.executed_tool, 3);
+    o.joints = stack(r.executed_joints, kArmDof);
+    o.sim_seconds = r.simulated_seconds;
+    ctx.out<common::Outcome>("outcome", std::move(o));
+  }
+
+ private:
+  std::unique_ptr<RobotModel> model_;
+  std::string label_;
+  ExecutionOptions options_;
+};
+
+}  // namespace
+}  // namespace cmpflow::baxter
+
+CMPFLOW_PLUGIN("baxter", "0.1.0", registrar) {
+  registrar.add_node<cmpflow::baxter::ExecuteEpisode>();
+}

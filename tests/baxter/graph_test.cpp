@@ -1,0 +1,71 @@
+// baxter.ExecuteEpisode in a graph, in-process through the built plugins: scenes sampled and
+// demonstrations planned by the scene plugin are executed and judged. Planned demonstrations go
+// around the other objects to the target's grasp point, so most should succeed; every outcome must
+// carry its reason and paths. A trajectory of the wrong shape is a clear error naming the node.
+#include <gtest/gtest.h>
+
+#include <cmpflow/common/outcome.hpp>
+#include <cmpflow/session.hpp>
+
+namespace {
+
+const char* kGraph = R"(cmpflow: 1
+name: baxter-graph-test
+doc: plan and execute a few cube demonstrations
+seed: 5
+nodes:
+  scenes:
+    type: scene.SampleScenes
+    params: {objects: cubes, count: 4, image_size: 32, min_objects: 3, max_objects: 4}
+  plan:
+    type: scene.PlanDemonstration
+    inputs: {scene: scenes.scene, task: scenes.task}
+    params: {samples: 40}
+  execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: plan.trajectory}
+    params: {label: planned}
+outputs:
+  outcome: execute.outcome
+)";
+
+cmpflow::Session& session() {
+  static cmpflow::Session* s = new cmpflow::Session;  // lives for the whole test program
+  return *s;
+}
+
+TEST(BaxterGraph, PlannedDemonstrationsAreExecutedAndJudged) {
+  if (session().registry().find_node("baxter.ExecuteEpisode") == nullptr ||
+      session().registry().find_node("scene.PlanDemonstration") == nullptr) {
+    GTEST_SKIP() << "baxter or scene plugin not found next to the build";
+  }
+  const auto g = session().check_text(kGraph);
+  cmpflow::RunOptions o;
+  o.threads = 2;
+  o.use_cache = false;
+  const auto r = session().run(g, o);
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto& out = r.outputs.at("outcome");
+  ASSERT_TRUE(out.stream);
+  ASSERT_EQ(out.packets.size(), 4u);
+  int success = 0;
+  for (std::size_t i = 0; i < out.packets.size(); ++i) {
+    const auto& oc = out.packets[i].get<cmpflow::common::Outcome>();
+    EXPECT_EQ(oc.episode, static_cast<std::int64_t>(i));
+    EXPECT_EQ(oc.label, "planned");
+    EXPECT_FALSE(oc.reason.empty());
+    EXPECT_EQ(oc.planned.rows(), 40);
+    std::printf("episode %zu: %s: %s\n", i, cmpflow::common::to_string(oc.verdict),
+                oc.reason.c_str());
+    if (oc.verdict == cmpflow::common::Verdict::kSuccess) {
+      ++success;
+      EXPECT_TRUE(oc.lifted);
+      EXPECT_LT(oc.approach_error_m, 0.02);
+      EXPECT_EQ(oc.joints.cols(), 7);
+      EXPECT_EQ(oc.executed.rows(), oc.joints.rows());
+    }
+  }
+  EXPECT_GE(success, 3);
+}
+
+}  // namespace
