@@ -38,6 +38,20 @@ outputs:
   dataset: data.dataset
 )";
 
+fs::path root() {
+  return fs::temp_directory_path() / ("cmpflow_scene_graph_" + std::to_string(::getpid()));
+}
+
+// Removes the test's temp directory when the program ends.
+class CleanUp : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(root(), ec);
+  }
+};
+[[maybe_unused]] const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+
 std::string bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
@@ -70,8 +84,7 @@ class SceneGraph : public ::testing::Test {
     return session().run(g, o);
   }
   fs::path tmp(const std::string& name) {
-    const fs::path d =
-        fs::temp_directory_path() / ("cmpflow_scene_graph_" + std::to_string(::getpid())) / name;
+    const fs::path d = root() / name;
     fs::remove_all(d);
     fs::create_directories(d);
     return d;

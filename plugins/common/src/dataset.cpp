@@ -378,7 +378,10 @@ void write_weights(H5::Group& g, const std::string& name, const WeightsTable& w,
   const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rm = w.values;
   H5::DataSet ds = write_array<double>(g, name, dims, rm.data());
   attr_string(ds, "space", w.space);
-  for (const auto& [k, v] : w.attributes) attr_doubles(ds, k, {v});
+  for (const auto& [k, v] : w.attributes) {
+    H5::Attribute a = ds.createAttribute(k, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
+    a.write(H5::PredType::NATIVE_DOUBLE, &v);
+  }
 }
 
 WeightsTable read_weights(const Reader& r, const H5::Group& g, const std::string& gname,
