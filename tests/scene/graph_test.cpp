@@ -7,6 +7,7 @@
 #include <cmpflow/common/trajectory.hpp>
 #include <cmpflow/common/weights.hpp>
 #include <cmpflow/session.hpp>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -93,7 +94,9 @@ class SceneGraph : public ::testing::Test {
 
 TEST_F(SceneGraph, BuildsASplitDatasetReproducibly) {
   if (session().registry().find_node("scene.SampleScenes") == nullptr) {
-    GTEST_SKIP() << "scene plugin not found next to the build";
+    // Under CTest (CMPFLOW_BUILD_DIR set) the plugin must be there; run by hand, say how.
+    ASSERT_EQ(std::getenv("CMPFLOW_BUILD_DIR"), nullptr) << "scene plugin not in the build tree";
+    GTEST_SKIP() << "scene plugin not found: set CMPFLOW_BUILD_DIR=<build dir>";
   }
   const auto a = run(kGraph, tmp("a"));
   ASSERT_TRUE(a.ok) << a.error;
