@@ -1,6 +1,8 @@
 #include "cmpflow/baxter/execute.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <memory>
 #include <set>
 
 #include "cmpflow/error.hpp"
@@ -31,7 +33,9 @@ class Tracker {
           EpisodeResult& result)
       : world_(world), scene_(scene), options_(options), result_(result) {}
 
-  void follow(const std::vector<JointVector>& samples, double duration) {
+  // A push applied while following, from fraction push->phase of the duration on.
+  void follow(const std::vector<JointVector>& samples, double duration,
+              const Push* push = nullptr) {
     const int steps = std::max(1, static_cast<int>(std::ceil(duration / world_.options().dt)));
     const double segments = static_cast<double>(samples.size() - 1);
     for (int s = 1; s <= steps; ++s) {
@@ -44,6 +48,10 @@ class Tracker {
         const JointVector q = (1.0 - f) * samples[k] + f * samples[k + 1];
         const JointVector qd = (samples[k + 1] - samples[k]) * (segments / duration);
         world_.set_arm_targets(q, s == steps ? JointVector::Zero() : qd);
+      }
+      const double t = duration * s / steps;
+      if (push && t >= push->phase * duration && t < push->phase * duration + push->duration) {
+        world_.push(push->link, push->force);
       }
       tick();
     }
@@ -78,6 +86,68 @@ class Tracker {
   long count_ = 0;
 };
 
+// Steps 4b-6, shared by both executions: judge the approach's end, grasp, lift, return to `home`.
+// `result` is the one the tracker records into; the verdict is written there and a copy returned.
+EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& ik,
+                                const EpisodeScene& scene, const ExecutionOptions& options,
+                                const JointVector home, EpisodeResult& result) {
+  const ArmChain& arm = world.arm();
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d end = world.link_pose(arm.tip_link()).translation();
+  result.final_distance = (end - scene.grasp_point).norm();
+  auto finish = [&](Verdict v, std::string reason) {
+    result.verdict = v;
+    result.reason = std::move(reason);
+    result.simulated_seconds = world.time();
+    return result;
+  };
+  if (!result.touched.empty()) {
+    return finish(Verdict::kWrong, "touched " + result.touched.front());
+  }
+  if (result.final_distance > options.goal_tolerance) {
+    return finish(Verdict::kWrong,
+                  fmt("approach ended %.1f cm from the target's grasp point (tolerance %.1f cm)",
+                      100.0 * result.final_distance, 100.0 * options.goal_tolerance));
+  }
+
+  // 5. Grasp: close; attach once both fingers touch the target.
+  world.set_gripper_target(0.0);
+  tracker.hold(options.close_time);
+  bool left = false, right = false;
+  for (const Contact& c : world.contacts()) {
+    if (c.object != scene.target) continue;
+    left |= c.robot_link.find("l_finger") != std::string::npos;
+    right |= c.robot_link.find("r_finger") != std::string::npos;
+  }
+  if (!left || !right) {
+    return finish(Verdict::kWrong, std::string("grasp failed: ") +
+                                       (left || right ? "only one finger" : "no finger") +
+                                       " touches the target after closing");
+  }
+  world.attach(scene.target);
+  const double z0 = world.object_pose(scene.target).translation().z();
+
+  // 6. Lift, then return to the start, holding the target.
+  const IkResult up =
+      ik.solve_axis(end + options.lift * Eigen::Vector3d::UnitZ(), down, world.arm_positions());
+  if (!up.ok) return finish(Verdict::kWrong, "grasp failed: no IK solution to lift the target");
+  tracker.follow({world.arm_positions(), up.q}, options.lift_duration);
+  tracker.hold(options.settle);
+  result.lifted_by = world.object_pose(scene.target).translation().z() - z0;
+  if (result.lifted_by < 0.8 * options.lift) {
+    return finish(Verdict::kWrong, fmt("grasp failed: the target rose %.1f cm of %.1f cm",
+                                       100.0 * result.lifted_by, 100.0 * options.lift));
+  }
+  tracker.follow({world.arm_positions(), home}, options.return_duration);
+  tracker.hold(options.settle);
+  if (!result.touched.empty()) {
+    return finish(Verdict::kWrong, "touched " + result.touched.front());
+  }
+  return finish(Verdict::kSuccess, fmt("target lifted %.1f cm and brought back; approach ended "
+                                       "%.1f mm from the grasp point",
+                                       100.0 * result.lifted_by, 1e3 * result.final_distance));
+}
+
 }  // namespace
 
 const char* to_string(Verdict verdict) {
@@ -94,7 +164,7 @@ const char* to_string(Verdict verdict) {
 
 EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
                            const std::vector<Eigen::Vector3d>& path,
-                           const ExecutionOptions& options) {
+                           const ExecutionOptions& options, const Push* push) {
   if (path.empty()) throw Error("execute: the approach path has no waypoints");
   if (scene.target < 0 || scene.target >= static_cast<int>(scene.objects.size())) {
     throw Error("execute: target index " + std::to_string(scene.target) + " is not among the " +
@@ -145,61 +215,90 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
   tracker.hold(options.settle);
 
   // 4. Approach.
-  tracker.follow(result.planned_joints, options.approach_duration);
+  tracker.follow(result.planned_joints, options.approach_duration, push);
   tracker.hold(options.settle);
-  const Eigen::Vector3d end = world.link_pose(arm.tip_link()).translation();
-  result.final_distance = (end - scene.grasp_point).norm();
-  auto finish = [&](Verdict v, std::string reason) {
-    result.verdict = v;
-    result.reason = std::move(reason);
-    result.simulated_seconds = world.time();
+  return grasp_lift_return(world, tracker, ik, scene, options, result.planned_joints.front(),
+                           result);
+}
+
+EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
+                             const common::Policy& policy, const Eigen::Vector3d& start,
+                             const Eigen::Vector3d& goal, double duration,
+                             const ExecutionOptions& options, const Push* push) {
+  if (scene.target < 0 || scene.target >= static_cast<int>(scene.objects.size())) {
+    throw Error("execute: target index " + std::to_string(scene.target) + " is not among the " +
+                std::to_string(scene.objects.size()) + " objects");
+  }
+  if (policy.dims() != 3) {
+    throw Error("execute: the policy moves " + std::to_string(policy.dims()) +
+                " dimensions; the gripper needs 3 (xyz)");
+  }
+  EpisodeResult result;
+  World world(model, options.world);
+  const ArmChain& arm = world.arm();
+  const IkSolver ik(arm, options.ik);
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  const IkResult home = ik.solve_axis(start, down, neutral_pose());
+  result.planned_joints.push_back(home.q);
+  if (!home.ok) {
+    result.verdict = Verdict::kUnfeasible;
+    result.failed_waypoint = 0;
+    result.reason = "no IK solution for the start" +
+                    fmt(" (%.3f, %.3f, %.3f) m", start.x(), start.y(), start.z());
     return result;
-  };
-  if (!result.touched.empty()) {
-    return finish(Verdict::kWrong, "touched " + result.touched.front());
   }
-  if (result.final_distance > options.goal_tolerance) {
-    return finish(Verdict::kWrong,
-                  fmt("approach ended %.1f cm from the target's grasp point (tolerance %.1f cm)",
-                      100.0 * result.final_distance, 100.0 * options.goal_tolerance));
-  }
-
-  // 5. Grasp: close; attach once both fingers touch the target.
-  world.set_gripper_target(0.0);
-  tracker.hold(options.close_time);
-  bool left = false, right = false;
-  for (const Contact& c : world.contacts()) {
-    if (c.object != scene.target) continue;
-    left |= c.robot_link.find("l_finger") != std::string::npos;
-    right |= c.robot_link.find("r_finger") != std::string::npos;
-  }
-  if (!left || !right) {
-    return finish(Verdict::kWrong, std::string("grasp failed: ") +
-                                       (left || right ? "only one finger" : "no finger") +
-                                       " touches the target after closing");
-  }
-  world.attach(scene.target);
-  const double z0 = world.object_pose(scene.target).translation().z();
-
-  // 6. Lift, then return to the start, holding the target.
-  const IkResult up =
-      ik.solve_axis(end + options.lift * Eigen::Vector3d::UnitZ(), down, world.arm_positions());
-  if (!up.ok) return finish(Verdict::kWrong, "grasp failed: no IK solution to lift the target");
-  tracker.follow({world.arm_positions(), up.q}, options.lift_duration);
+  world.add_table(scene.table_centre, scene.table_size);
+  for (const ObjectSpec& o : scene.objects) world.add_object(o);
+  world.reset_arm(home.q);
+  world.set_gripper_target(world.max_opening());
+  Tracker tracker(world, scene, options, result);
   tracker.hold(options.settle);
-  result.lifted_by = world.object_pose(scene.target).translation().z() - z0;
-  if (result.lifted_by < 0.8 * options.lift) {
-    return finish(Verdict::kWrong, fmt("grasp failed: the target rose %.1f cm of %.1f cm",
-                                       100.0 * result.lifted_by, 100.0 * options.lift));
+
+  const double dt = world.options().dt;
+  std::unique_ptr<common::PolicyRun> run = policy.start(start, goal, duration);
+  Eigen::VectorXd target(3), target_vel(3), measured(3), measured_vel(3);
+  Eigen::Vector3d last_target = start;
+  JointVector q_target = home.q;
+  const long max_steps = static_cast<long>(std::ceil((duration + 3.0) / dt));
+  double push_until = -1.0;
+  bool pushed = false;
+  for (long k = 0; k < max_steps; ++k) {
+    // The measured tool state goes back to a closed-loop policy only when it has left the
+    // commanded one by more than the feedback threshold (a perturbation): otherwise the motors'
+    // tracking lag would be fed back every step and slow the primitive down.
+    Eigen::Isometry3d tip;
+    Jacobian j;
+    arm.fk_jacobian(world.arm_positions(), tip, j);
+    measured = tip.translation();
+    measured_vel = j.topRows<3>() * world.arm_velocities();
+    const bool feedback = policy.closed_loop() &&
+                          (tip.translation() - last_target).norm() > options.feedback_threshold;
+    const bool more = run->step(dt, feedback ? &measured : nullptr,
+                                feedback ? &measured_vel : nullptr, nullptr, target, target_vel);
+    const IkResult r = ik.solve_axis(target.head<3>(), down, q_target);
+    if (!r.ok) {
+      result.verdict = Verdict::kUnfeasible;
+      result.failed_waypoint = static_cast<int>(k);
+      result.reason = "no IK solution for control step " + std::to_string(k) +
+                      fmt(" at (%.3f, %.3f, %.3f) m", target(0), target(1), target(2));
+      result.simulated_seconds = world.time();
+      return result;
+    }
+    const JointVector qd = (r.q - q_target) / dt;
+    q_target = r.q;
+    last_target = target.head<3>();
+    result.planned_joints.push_back(q_target);
+    world.set_arm_targets(q_target, more ? qd : JointVector::Zero());
+    if (push && !pushed && run->phase() >= push->phase) {
+      pushed = true;
+      push_until = world.time() + push->duration;
+    }
+    if (world.time() < push_until) world.push(push->link, push->force);
+    tracker.tick();
+    if (!more) break;
   }
-  tracker.follow({world.arm_positions(), result.planned_joints.front()}, options.return_duration);
   tracker.hold(options.settle);
-  if (!result.touched.empty()) {
-    return finish(Verdict::kWrong, "touched " + result.touched.front());
-  }
-  return finish(Verdict::kSuccess, fmt("target lifted %.1f cm and brought back; approach ended "
-                                       "%.1f mm from the grasp point",
-                                       100.0 * result.lifted_by, 1e3 * result.final_distance));
+  return grasp_lift_return(world, tracker, ik, scene, options, home.q, result);
 }
 
 }  // namespace cmpflow::baxter

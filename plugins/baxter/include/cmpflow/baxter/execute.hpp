@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmpflow/common/policy.hpp>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,7 @@ struct ExecutionOptions {
   double return_duration = 2.0;    // s
   double velocity_margin = 1.0;    // the joint path may use this fraction of the URDF velocities
   int record_every = 4;            // steps between recorded samples of the executed path
+  double feedback_threshold = 0.01;  // m: execute_policy feeds the measured state back beyond it
   IkOptions ik;
   WorldOptions world;
 };
@@ -59,10 +61,33 @@ struct EpisodeResult {
   double simulated_seconds = 0.0;
 };
 
+// A push on the arm during a policy's run: `force` (N, base frame) on `link`'s centre of mass from
+// the moment the run's phase reaches `phase`, for `duration` seconds.
+struct Push {
+  double phase = 0.5;
+  double duration = 0.3;
+  Eigen::Vector3d force = Eigen::Vector3d(0, -100, 0);
+  std::string link = "left_lower_forearm";
+};
+
 // Runs one episode in a fresh world. Throws cmpflow::Error only for bad input (empty path, target
 // index out of range); everything the robot can get wrong is a verdict.
+// `push`, when given, perturbs the arm at that fraction of the approach.
 EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
                            const std::vector<Eigen::Vector3d>& path,
-                           const ExecutionOptions& options = {});
+                           const ExecutionOptions& options = {}, const Push* push = nullptr);
+
+// Closed-loop execution of a movement primitive (the force-space MCS): the arm starts at IK(start);
+// every step, the policy gets the measured tool position and velocity (when it is closed-loop) and
+// returns the next target, which IK (seeded by the previous target's solution) turns into joint
+// targets with velocities J+ v. The run ends when the policy says so, or after `duration` + 3 s.
+// Then the same grasp, lift and return as execute_path, and the same verdicts (IK failure at
+// control step k is "unfeasible at waypoint k"; the joint velocities are capped by the motors, not
+// judged, because a fed-back perturbation legitimately jumps the target). `push`, when given,
+// perturbs the arm mid-run.
+EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
+                             const common::Policy& policy, const Eigen::Vector3d& start,
+                             const Eigen::Vector3d& goal, double duration,
+                             const ExecutionOptions& options = {}, const Push* push = nullptr);
 
 }  // namespace cmpflow::baxter

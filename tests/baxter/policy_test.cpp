@@ -1,0 +1,148 @@
+// Closed-loop execution of a goal-directed primitive (the force-space system) against the
+// position-space tracker, both pushed sideways mid-approach. The policy here is a test double with
+// the DMP's transformation system (K = 64, B = 24 in phase time, no forcing term): what matters is
+// that it takes the measured state and converges to its goal from wherever the push left it.
+#include <gtest/gtest.h>
+
+#include "cmpflow/baxter/execute.hpp"
+#include "cmpflow/error.hpp"
+
+namespace cmpflow::baxter {
+namespace {
+
+class SpringRun : public common::PolicyRun {
+ public:
+  SpringRun(Eigen::VectorXd x0, Eigen::VectorXd goal, double tau)
+      : x_(std::move(x0)), v_(Eigen::VectorXd::Zero(x_.size())), g_(std::move(goal)), tau_(tau) {}
+  bool step(double dt, const Eigen::VectorXd* pos, const Eigen::VectorXd* vel,
+            const Eigen::VectorXd* goal, Eigen::VectorXd& target,
+            Eigen::VectorXd& target_vel) override {
+    if (pos) x_ = *pos;
+    if (vel) v_ = *vel;
+    if (goal) g_ = *goal;
+    const Eigen::VectorXd a = (64.0 * (g_ - x_) - 24.0 * tau_ * v_) / (tau_ * tau_);
+    v_ += dt * a;  // semi-implicit Euler
+    x_ += dt * v_;
+    t_ += dt;
+    target = x_;
+    target_vel = v_;
+    return t_ < tau_ || (g_ - x_).norm() > 1e-3;
+  }
+  double phase() const override { return std::min(1.0, t_ / tau_); }
+
+ private:
+  Eigen::VectorXd x_, v_, g_;
+  double tau_, t_ = 0.0;
+};
+
+class Spring : public common::Policy {
+ public:
+  explicit Spring(bool closed) : closed_(closed) {}
+  std::unique_ptr<common::PolicyRun> start(const Eigen::VectorXd& x0, const Eigen::VectorXd& goal,
+                                           double duration_s) const override {
+    return std::make_unique<SpringRun>(x0, goal, duration_s);
+  }
+  std::string describe() const override { return "spring"; }
+  bool closed_loop() const override { return closed_; }
+  Eigen::Index dims() const override { return 3; }
+
+ private:
+  bool closed_;
+};
+
+const RobotModel& model() {
+  static const RobotModel m = RobotModel::from_file(default_urdf_path());
+  return m;
+}
+
+EpisodeScene one_cube() {
+  EpisodeScene s;
+  ObjectSpec c;
+  c.pose.translation() << 0.70, 0.20, -0.13;
+  c.mass = 0.2;
+  s.objects = {c};
+  s.grasp_point = c.pose.translation();
+  return s;
+}
+
+const Eigen::Vector3d kStart(0.70, 0.20, 0.12);  // 25 cm above the cube: a straight descent
+
+TEST(ExecutePolicy, UnpushedSpringReachesAndLifts) {
+  const EpisodeScene scene = one_cube();
+  const EpisodeResult r =
+      execute_policy(model(), scene, Spring(true), kStart, scene.grasp_point, 3.0);
+  EXPECT_EQ(r.verdict, Verdict::kSuccess) << r.reason;
+  EXPECT_LT(r.final_distance, 0.005);
+}
+
+double largest_deviation(const EpisodeResult& r) {
+  double off_line = 0.0;
+  for (const Eigen::Vector3d& p : r.executed_tool) {
+    off_line = std::max(off_line, (p.head<2>() - kStart.head<2>()).norm());
+  }
+  return off_line;
+}
+
+// A 100 N sideways push on the forearm for 0.3 s at 40 % of the approach: beyond what the joint
+// motors' efforts resist, so the arm is displaced by decimetres.
+Push strong_push() {
+  Push push;
+  push.phase = 0.4;
+  push.duration = 0.3;
+  push.force = Eigen::Vector3d(0, -100, 0);
+  return push;
+}
+
+TEST(ExecutePolicy, PushedClosedLoopStillConvergesToTheGoal) {
+  const EpisodeScene scene = one_cube();
+  const Push push = strong_push();
+  const EpisodeResult r =
+      execute_policy(model(), scene, Spring(true), kStart, scene.grasp_point, 3.0, {}, &push);
+  std::printf("closed loop: %s (%s), largest deviation %.1f cm\n", to_string(r.verdict),
+              r.reason.c_str(), 100 * largest_deviation(r));
+  // The push moved the arm far off the straight descent, and the system still ended at its goal.
+  EXPECT_GT(largest_deviation(r), 0.10);
+  EXPECT_NE(r.verdict, Verdict::kUnfeasible) << r.reason;
+  EXPECT_GE(r.final_distance, 0.0);
+  EXPECT_LT(r.final_distance, 0.02) << r.reason;
+}
+
+TEST(ExecutePolicy, WeakPushIsResistedByTheMotors) {
+  // 30 N on the forearm stays inside the motors' efforts: under 1 cm of deviation, a success.
+  const EpisodeScene scene = one_cube();
+  Push push = strong_push();
+  push.force = Eigen::Vector3d(0, -30, 0);
+  const EpisodeResult r =
+      execute_policy(model(), scene, Spring(true), kStart, scene.grasp_point, 3.0, {}, &push);
+  EXPECT_EQ(r.verdict, Verdict::kSuccess) << r.reason;
+  EXPECT_LT(largest_deviation(r), 0.01);
+}
+
+TEST(ExecutePolicy, PushedPositionTrackerForComparison) {
+  // The time-indexed joint path, pushed the same way: the joint motors pull the arm back onto the
+  // planned path (stiff position control), so here it recovers too (see docs/baxter.md).
+  const EpisodeScene scene = one_cube();
+  std::vector<Eigen::Vector3d> path;
+  for (int i = 0; i <= 60; ++i) path.push_back(kStart + (scene.grasp_point - kStart) * i / 60.0);
+  ExecutionOptions o;
+  o.approach_duration = 3.0;
+  const Push push = strong_push();
+  const EpisodeResult r = execute_path(model(), scene, path, o, &push);
+  std::printf("position tracker: %s (%s), largest deviation %.1f cm\n", to_string(r.verdict),
+              r.reason.c_str(), 100 * largest_deviation(r));
+  EXPECT_GT(largest_deviation(r), 0.05);
+  EXPECT_LT(r.final_distance, 0.02) << r.reason;
+}
+
+TEST(ExecutePolicy, WrongDimensionsAreAnError) {
+  class Planar : public Spring {
+   public:
+    Planar() : Spring(true) {}
+    Eigen::Index dims() const override { return 2; }
+  };
+  const EpisodeScene scene = one_cube();
+  EXPECT_THROW(execute_policy(model(), scene, Planar(), kStart, scene.grasp_point, 3.0), Error);
+}
+
+}  // namespace
+}  // namespace cmpflow::baxter
