@@ -7,6 +7,7 @@ set_target_properties(cmpflow_baxter_lib PROPERTIES POSITION_INDEPENDENT_CODE ON
 target_include_directories(cmpflow_baxter_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # cmpflow_framework for cmpflow::Error, cmpflow_common for Policy; Bullet stays private (World hides it behind a pimpl).
 target_link_libraries(cmpflow_baxter_lib PUBLIC cmpflow_framework cmpflow_common Eigen3::Eigen
+                      ${OpenCV_LIBS}
                       PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM)
 target_compile_definitions(cmpflow_baxter_lib PRIVATE
                            CMPFLOW_BAXTER_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/baxter.urdf")

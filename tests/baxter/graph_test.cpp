@@ -3,9 +3,11 @@
 // around the other objects to the target's grasp point, so most should succeed; every outcome must
 // carry its reason and paths. A trajectory of the wrong shape is a clear error naming the node.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmpflow/common/outcome.hpp>
 #include <cmpflow/session.hpp>
+#include <filesystem>
 
 namespace {
 
@@ -24,7 +26,7 @@ nodes:
   execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: plan.trajectory}
-    params: {label: planned}
+    params: {label: planned, render: true}
 outputs:
   outcome: execute.outcome
 )";
@@ -43,6 +45,10 @@ TEST(BaxterGraph, PlannedDemonstrationsAreExecutedAndJudged) {
   cmpflow::RunOptions o;
   o.threads = 2;
   o.use_cache = false;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("cmpflow_baxter_graph_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  o.run_dir = dir;
   const auto r = session().run(g, o);
   ASSERT_TRUE(r.ok) << r.error;
   const auto& out = r.outputs.at("outcome");
@@ -66,6 +72,12 @@ TEST(BaxterGraph, PlannedDemonstrationsAreExecutedAndJudged) {
     }
   }
   EXPECT_GE(success, 3);
+  // render: true drew one picture per episode under the node's artifacts.
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(
+        std::filesystem::exists(dir / "execute" / ("episode_" + std::to_string(i) + ".png")))
+        << i;
+  }
 }
 
 }  // namespace

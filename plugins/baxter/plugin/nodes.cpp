@@ -7,8 +7,10 @@
 #include <cmpflow/common/task.hpp>
 #include <cmpflow/common/trajectory.hpp>
 #include <cmpflow/plugin.hpp>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
-#include "cmpflow/baxter/execute.hpp"
+#include "cmpflow/baxter/render.hpp"
 
 namespace cmpflow::baxter {
 namespace {
@@ -74,6 +76,8 @@ class ExecuteEpisode : public Node {
                      "fraction of the URDF joint velocities the joint path may use")
         .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
         .param_float("dt", 1.0 / 240.0, 1e-4, 0.1, "simulation step (s)")
+        .param_bool("render", false,
+                    "also draw each episode as <artifacts>/episode_<tick>.png (top and side view)")
         .reentrant()
         .version(1);
   }
@@ -91,6 +95,7 @@ class ExecuteEpisode : public Node {
     options_.velocity_margin = p.get_float("velocity_margin");
     options_.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
     options_.world.dt = p.get_float("dt");
+    render_ = p.get_bool("render");
   }
 
   void process(Context& ctx) override {
@@ -121,6 +126,12 @@ class ExecuteEpisode : public Node {
       path.emplace_back(trajectory.positions.row(t).transpose());
     }
     const EpisodeResult r = execute_path(*model_, es, path, options_);
+    if (render_) {
+      const auto file = ctx.artifacts_dir() / ("episode_" + std::to_string(ctx.tick()) + ".png");
+      const auto tmp = file.string() + ".tmp.png";
+      cv::imwrite(tmp, render_episode(ArmChain::from_model(*model_), es, path, r));
+      std::filesystem::rename(tmp, file);  // atomic: no half-written picture
+    }
 
     common::Outcome o;
     o.episode = ctx.tick();
@@ -143,6 +154,7 @@ class ExecuteEpisode : public Node {
   std::unique_ptr<RobotModel> model_;
   std::string label_;
   ExecutionOptions options_;
+  bool render_ = false;
 };
 
 }  // namespace
