@@ -134,6 +134,30 @@ TEST(ExecutePolicy, PushedPositionTrackerForComparison) {
   EXPECT_LT(r.final_distance, 0.02) << r.reason;
 }
 
+// The target moves 6 cm mid-approach: the closed-loop system takes the new grasp point as its goal
+// and still succeeds; the planned path ends where the target was and is judged wrong by 6 cm.
+TEST(ExecutePolicy, MovedTargetSeparatesClosedLoopFromThePlannedPath) {
+  const EpisodeScene scene = one_cube();
+  TargetMove move;
+  move.phase = 0.3;
+  move.offset = Eigen::Vector3d(0, 0.06, 0);
+  const EpisodeResult closed = execute_policy(model(), scene, Spring(true), kStart,
+                                              scene.grasp_point, 3.0, {}, nullptr, &move);
+  EXPECT_EQ(closed.verdict, Verdict::kSuccess) << closed.reason;
+  EXPECT_LT(closed.final_distance, 0.01);
+
+  std::vector<Eigen::Vector3d> path;
+  for (int i = 0; i <= 60; ++i) path.push_back(kStart + (scene.grasp_point - kStart) * i / 60.0);
+  ExecutionOptions o;
+  o.approach_duration = 3.0;
+  const EpisodeResult planned = execute_path(model(), scene, path, o, nullptr, &move);
+  EXPECT_EQ(planned.verdict, Verdict::kWrong) << planned.reason;
+  EXPECT_NEAR(planned.final_distance, 0.06, 0.005);
+  std::printf("moved target: closed loop %s (%s); planned path %s (%s)\n",
+              to_string(closed.verdict), closed.reason.c_str(), to_string(planned.verdict),
+              planned.reason.c_str());
+}
+
 TEST(ExecutePolicy, WrongDimensionsAreAnError) {
   class Planar : public Spring {
    public:

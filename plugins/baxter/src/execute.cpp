@@ -33,9 +33,11 @@ class Tracker {
           EpisodeResult& result)
       : world_(world), scene_(scene), options_(options), result_(result) {}
 
-  // A push applied while following, from fraction push->phase of the duration on.
-  void follow(const std::vector<JointVector>& samples, double duration,
-              const Push* push = nullptr) {
+  // A push applied while following, from fraction push->phase of the duration on; a target
+  // moved at fraction move->phase.
+  void follow(const std::vector<JointVector>& samples, double duration, const Push* push = nullptr,
+              const TargetMove* move = nullptr, EpisodeScene* moved = nullptr) {
+    bool done_move = false;
     const int steps = std::max(1, static_cast<int>(std::ceil(duration / world_.options().dt)));
     const double segments = static_cast<double>(samples.size() - 1);
     for (int s = 1; s <= steps; ++s) {
@@ -53,8 +55,19 @@ class Tracker {
       if (push && t >= push->phase * duration && t < push->phase * duration + push->duration) {
         world_.push(push->link, push->force);
       }
+      if (move && moved && !done_move && t >= move->phase * duration) {
+        done_move = true;
+        move_target(*move, *moved);
+      }
       tick();
     }
+  }
+
+  void move_target(const TargetMove& move, EpisodeScene& moved) {
+    Eigen::Isometry3d pose = world_.object_pose(moved.target);
+    pose.translation() += move.offset;
+    world_.set_object_pose(moved.target, pose);
+    moved.grasp_point += move.offset;
   }
 
   void hold(double duration) {
@@ -164,7 +177,8 @@ const char* to_string(Verdict verdict) {
 
 EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
                            const std::vector<Eigen::Vector3d>& path,
-                           const ExecutionOptions& options, const Push* push) {
+                           const ExecutionOptions& options, const Push* push,
+                           const TargetMove* move) {
   if (path.empty()) throw Error("execute: the approach path has no waypoints");
   if (scene.target < 0 || scene.target >= static_cast<int>(scene.objects.size())) {
     throw Error("execute: target index " + std::to_string(scene.target) + " is not among the " +
@@ -211,20 +225,22 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
   for (const ObjectSpec& o : scene.objects) world.add_object(o);
   world.reset_arm(result.planned_joints.front());
   world.set_gripper_target(world.max_opening());
-  Tracker tracker(world, scene, options, result);
+  EpisodeScene current = scene;  // the grasp point follows a moved target
+  Tracker tracker(world, current, options, result);
   tracker.hold(options.settle);
 
   // 4. Approach.
-  tracker.follow(result.planned_joints, options.approach_duration, push);
+  tracker.follow(result.planned_joints, options.approach_duration, push, move, &current);
   tracker.hold(options.settle);
-  return grasp_lift_return(world, tracker, ik, scene, options, result.planned_joints.front(),
+  return grasp_lift_return(world, tracker, ik, current, options, result.planned_joints.front(),
                            result);
 }
 
 EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
                              const common::Policy& policy, const Eigen::Vector3d& start,
                              const Eigen::Vector3d& goal, double duration,
-                             const ExecutionOptions& options, const Push* push) {
+                             const ExecutionOptions& options, const Push* push,
+                             const TargetMove* move) {
   if (scene.target < 0 || scene.target >= static_cast<int>(scene.objects.size())) {
     throw Error("execute: target index " + std::to_string(scene.target) + " is not among the " +
                 std::to_string(scene.objects.size()) + " objects");
@@ -251,10 +267,13 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
   for (const ObjectSpec& o : scene.objects) world.add_object(o);
   world.reset_arm(home.q);
   world.set_gripper_target(world.max_opening());
-  Tracker tracker(world, scene, options, result);
+  EpisodeScene current = scene;  // the grasp point follows a moved target
+  Tracker tracker(world, current, options, result);
   tracker.hold(options.settle);
 
   const double dt = world.options().dt;
+  bool moved = false;
+  Eigen::VectorXd new_goal;
   std::unique_ptr<common::PolicyRun> run = policy.start(start, goal, duration);
   Eigen::VectorXd target(3), target_vel(3), measured(3), measured_vel(3);
   Eigen::Vector3d last_target = start;
@@ -273,8 +292,15 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     measured_vel = j.topRows<3>() * world.arm_velocities();
     const bool feedback = policy.closed_loop() &&
                           (tip.translation() - last_target).norm() > options.feedback_threshold;
+    const Eigen::VectorXd* goal_now = nullptr;
+    if (move && !moved && run->phase() >= move->phase) {
+      moved = true;
+      tracker.move_target(*move, current);
+      new_goal = goal + move->offset;
+      goal_now = &new_goal;
+    }
     const bool more = run->step(dt, feedback ? &measured : nullptr,
-                                feedback ? &measured_vel : nullptr, nullptr, target, target_vel);
+                                feedback ? &measured_vel : nullptr, goal_now, target, target_vel);
     const IkResult r = ik.solve_axis(target.head<3>(), down, q_target);
     if (!r.ok) {
       result.verdict = Verdict::kUnfeasible;
@@ -298,7 +324,7 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     if (!more) break;
   }
   tracker.hold(options.settle);
-  return grasp_lift_return(world, tracker, ik, scene, options, home.q, result);
+  return grasp_lift_return(world, tracker, ik, current, options, home.q, result);
 }
 
 }  // namespace cmpflow::baxter

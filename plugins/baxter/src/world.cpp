@@ -457,6 +457,14 @@ Eigen::Vector3d World::object_velocity(int id) const {
   return eig(impl_->objects.at(id)->getLinearVelocity());
 }
 
+void World::set_object_pose(int id, const Eigen::Isometry3d& pose) {
+  btRigidBody* rb = impl_->objects.at(id).get();
+  rb->setWorldTransform(bt(pose));
+  rb->setLinearVelocity(btVector3(0, 0, 0));
+  rb->setAngularVelocity(btVector3(0, 0, 0));
+  rb->activate(true);
+}
+
 void World::attach(int id) {
   detach();
   btRigidBody* rb = impl_->objects.at(id).get();

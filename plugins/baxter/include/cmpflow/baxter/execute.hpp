@@ -70,12 +70,21 @@ struct Push {
   std::string link = "left_lower_forearm";
 };
 
+// The target moved by `offset` (base frame) once the approach reaches `phase`: the scene changed
+// under a plan. A closed-loop policy is handed the new grasp point as its goal; a planned path is
+// not.
+struct TargetMove {
+  double phase = 0.5;
+  Eigen::Vector3d offset = Eigen::Vector3d(0, 0.06, 0);
+};
+
 // Runs one episode in a fresh world. Throws cmpflow::Error only for bad input (empty path, target
 // index out of range); everything the robot can get wrong is a verdict.
 // `push`, when given, perturbs the arm at that fraction of the approach.
 EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
                            const std::vector<Eigen::Vector3d>& path,
-                           const ExecutionOptions& options = {}, const Push* push = nullptr);
+                           const ExecutionOptions& options = {}, const Push* push = nullptr,
+                           const TargetMove* move = nullptr);
 
 // Closed-loop execution of a movement primitive (the force-space MCS): the arm starts at IK(start);
 // every step, the policy gets the measured tool position and velocity (when it is closed-loop) and
@@ -88,6 +97,7 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
 EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
                              const common::Policy& policy, const Eigen::Vector3d& start,
                              const Eigen::Vector3d& goal, double duration,
-                             const ExecutionOptions& options = {}, const Push* push = nullptr);
+                             const ExecutionOptions& options = {}, const Push* push = nullptr,
+                             const TargetMove* move = nullptr);
 
 }  // namespace cmpflow::baxter

@@ -21,14 +21,14 @@
 namespace cmpflow::baxter {
 
 struct WorldOptions {
-  double dt = 1.0 / 240.0;       // s, fixed step
-  int solver_iterations = 25;    // pybullet uses 50; 25 holds neutral to 1e-4 rad at 2x the speed
+  double dt = 1.0 / 240.0;        // s, fixed step
+  int solver_iterations = 25;     // pybullet uses 50; 25 holds neutral to 1e-4 rad at 2x the speed
   double solver_residual = 1e-7;  // pybullet's default early stop of the solver iterations
-  double gravity = 9.81;         // m/s^2 along -z
-  double position_gain = 0.3;    // motor kp: fraction of the position error corrected per step
-  double velocity_gain = 1.0;    // motor kd
-  double robot_friction = 0.8;   // the arm's colliders
-  double finger_friction = 1.5;  // the fingers' pads
+  double gravity = 9.81;          // m/s^2 along -z
+  double position_gain = 0.3;     // motor kp: fraction of the position error corrected per step
+  double velocity_gain = 1.0;     // motor kd
+  double robot_friction = 0.8;    // the arm's colliders
+  double finger_friction = 1.5;   // the fingers' pads
   std::string left_finger = "left_gripper_l_finger_joint";
   std::string right_finger = "left_gripper_r_finger_joint";
 };
@@ -87,6 +87,8 @@ class World {
   int num_objects() const;
   Eigen::Isometry3d object_pose(int id) const;
   Eigen::Vector3d object_velocity(int id) const;
+  // Teleports an object (at rest) — a target moved during an episode.
+  void set_object_pose(int id, const Eigen::Isometry3d& pose);
 
   // Rigidly attaches an object to the gripper at their current relative pose (the grasp, once both
   // fingers touch it); detach() releases it.
