@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -78,6 +79,32 @@ TEST(ForceFit, BatchEqualsOneByOneAndTargetIsEq9) {
   EXPECT_LT((f - target).norm() / target.norm(), 0.02);
   // At rest at the goal, the target vanishes.
   EXPECT_LT(target.bottomRows(1).norm(), 1e-3 * target.norm());
+}
+
+// Demonstrations sampled at constant speed (the scene's planner resamples by arc length) do not
+// start at rest; a DMP does. Re-timed rest-to-rest along the same path, they are reproduced.
+TEST(ForceFit, ConstantSpeedDemonstrationsNeedARestToRestTimeLaw) {
+  const Eigen::VectorXd s = RbfBasis::uniform_phase(100);
+  Eigen::MatrixXd path(100, 3);
+  for (int t = 0; t < 100; ++t) {
+    const double u = s(t), b = std::sin(std::numbers::pi * u);
+    path.row(t) << 0.6 + 0.8 * u - 0.1 * b, 0.2 + 0.6 * u + 0.12 * b, 0.3 - 0.2 * u + 0.05 * b;
+  }
+  const RbfBasis basis(kKernels, kWidth, 3);
+  const Eigen::VectorXd x0 = path.row(0).transpose(), g = path.row(99).transpose();
+  auto rollout_error = [&](const Eigen::MatrixXd& demo) {
+    const Dmp dmp(basis, ForceFit(basis, s).fit(demo));
+    return path_error(dmp.rollout(x0, g, on_demo_grid()).position.topRows(100), demo).max;
+  };
+  EXPECT_GT(rollout_error(path), 0.01);  // measured: 37 mm
+  const Eigen::MatrixXd retimed = retime_min_jerk(s, path);
+  EXPECT_LT(rollout_error(retimed), 1e-3);
+  // Same end points, same point at s = 0.5 (m(0.5) = 0.5), at rest at both ends.
+  EXPECT_EQ(retimed.row(0), path.row(0));
+  EXPECT_EQ(retimed.row(99), path.row(99));
+  EXPECT_LT((retimed.row(1) - retimed.row(0)).norm(), 1e-4);
+  EXPECT_LT((retimed.row(99) - retimed.row(98)).norm(), 1e-4);
+  EXPECT_GT((path.row(1) - path.row(0)).norm(), 1e-2);
 }
 
 TEST(Dmp, TableMatchesExactForcing) {

@@ -31,9 +31,9 @@ struct Panel {
   bool log_y = false;
 
   cv::Point map(double x, double y) const {
-    const double fy = log_y ? (std::log10(std::max(y, y0)) - std::log10(y0)) /
-                                  (std::log10(y1) - std::log10(y0))
-                            : (y - y0) / (y1 - y0);
+    const double fy =
+        log_y ? (std::log10(std::max(y, y0)) - std::log10(y0)) / (std::log10(y1) - std::log10(y0))
+              : (y - y0) / (y1 - y0);
     return {px.x + static_cast<int>(std::lround((x - x0) / (x1 - x0) * px.width)),
             px.y + px.height - static_cast<int>(std::lround(fy * px.height))};
   }

@@ -59,6 +59,24 @@ TEST(FitWeightsNode, FitsBothSpacesAndEmitsTheLastPointAsGoal) {
   EXPECT_EQ(fitted("force").damping, 24.0);
 }
 
+TEST(FitWeightsNode, MinJerkTimeLawRetimesBeforeFitting) {
+  common::Trajectory t = demo();
+  t.positions = testing::min_jerk_path(t.phase, {0.5, 0.0, 0.3}, {1.3, 0.6, 0.1});
+  // A straight path at constant speed: retimed, it is the minimum-jerk path.
+  common::Trajectory constant = t;
+  for (Eigen::Index i = 0; i < 100; ++i) {
+    constant.positions.row(i) =
+        (Eigen::RowVector3d(0.5, 0.0, 0.3) + t.phase(i) * Eigen::RowVector3d(0.8, 0.6, -0.2));
+  }
+  FakeContext ctx("primitives.FitWeights", {{"time_law", std::string("min_jerk")}});
+  ctx.set("trajectory", "Trajectory", constant);
+  ASSERT_EQ(run_once(ctx), "");
+  const auto& w = ctx.out<common::Weights>("weights");
+  const RbfBasis basis(15, 1.5, 3);
+  EXPECT_LT(path_error(basis.evaluate(w.w, t.phase), t.positions).max, 1e-3);
+  EXPECT_GT(path_error(constant.positions, t.positions).max, 0.05);
+}
+
 TEST(FitWeightsNode, BadTrajectoriesAreRefusedWithSizes) {
   auto error = [](common::Trajectory t, std::vector<std::pair<std::string, ParamValue>> p = {}) {
     FakeContext ctx("primitives.FitWeights", std::move(p), 4);

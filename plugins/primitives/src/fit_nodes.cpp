@@ -28,6 +28,9 @@ class FitWeights : public Node {
         .param_float("ridge", 1e-6, 0.0, 1e3, "ridge regularisation lambda")
         .param_float("stiffness", 64.0, 1e-3, 1e6, "force space: K, in phase time")
         .param_float("damping", 24.0, 1e-3, 1e4, "force space: B (critical: 2 sqrt(K))")
+        .param_choice("time_law", "as_given", {"as_given", "min_jerk"},
+                      "as_given: fit the samples at their phases; min_jerk: re-time the path "
+                      "rest-to-rest first (for constant-speed demonstrations, e.g. by arc length)")
         .param_int("derivative_window", 3, 1, 50,
                    "force space: half-window of the Savitzky-Golay derivatives (cubic)")
         .reentrant();
@@ -42,6 +45,7 @@ class FitWeights : public Node {
     ridge_ = p.get_float("ridge");
     gains_ = {p.get_float("stiffness"), p.get_float("damping")};
     window_ = static_cast<int>(p.get_int("derivative_window"));
+    retime_ = p.get_string("time_law") == "min_jerk";
   }
 
   void process(Context& ctx) override {
@@ -63,12 +67,15 @@ class FitWeights : public Node {
     w.basis = {kernels_, width_, dims};
     w.space = force_ ? common::Space::kForce : common::Space::kPosition;
     guarded(ctx, kType, [&] {
+      const Eigen::MatrixXd retimed =
+          retime_ ? retime_min_jerk(t.phase, t.positions) : Eigen::MatrixXd();
+      const Eigen::MatrixXd& y = retime_ ? retimed : t.positions;
       if (force_) {
-        w.w = force_fit(t.phase, dims)->fit(t.positions);
+        w.w = force_fit(t.phase, dims)->fit(y);
         w.stiffness = gains_.stiffness;
         w.damping = gains_.damping;
       } else {
-        w.w = position_fit(t.phase, dims)->fit(t.positions);
+        w.w = position_fit(t.phase, dims)->fit(y);
       }
       return 0;
     });
@@ -107,7 +114,7 @@ class FitWeights : public Node {
     });
   }
 
-  bool force_ = false;
+  bool force_ = false, retime_ = false;
   int kernels_ = 15, window_ = 3;
   double width_ = 1.5, ridge_ = 1e-6;
   DmpGains gains_;

@@ -1,6 +1,7 @@
 #include "cmpflow/primitives/position.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -70,6 +71,32 @@ Eigen::VectorXd PositionFit::fit(const Eigen::MatrixXd& positions) const {
                                 std::to_string(basis_.dims()));
   }
   return (projection_ * positions).reshaped();
+}
+
+Eigen::MatrixXd retime_min_jerk(const Eigen::VectorXd& phase, const Eigen::MatrixXd& positions) {
+  if (phase.size() != positions.rows() || phase.size() < 2) {
+    throw std::invalid_argument("retime: " + std::to_string(phase.size()) + " phases for " +
+                                std::to_string(positions.rows()) + " positions");
+  }
+  for (Eigen::Index t = 0; t < phase.size(); ++t) {
+    if (!(phase(t) >= 0.0 && phase(t) <= 1.0) || (t > 0 && phase(t) < phase(t - 1))) {
+      throw std::invalid_argument("phase must be non-decreasing within [0, 1]; sample " +
+                                  std::to_string(t) + " is " + std::to_string(phase(t)));
+    }
+  }
+  // Phases are mapped through m relative to the input's own phase range [s_0, s_T-1].
+  const double first = phase(0), span = phase(phase.size() - 1) - phase(0);
+  Eigen::MatrixXd out(positions.rows(), positions.cols());
+  Eigen::Index j = 0;
+  for (Eigen::Index t = 0; t < phase.size(); ++t) {
+    const double x = span > 0.0 ? (phase(t) - first) / span : 0.0;
+    const double m = first + span * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+    while (j + 2 < phase.size() && phase(j + 1) < m) ++j;
+    const double gap = phase(j + 1) - phase(j);
+    const double a = gap > 0.0 ? std::clamp((m - phase(j)) / gap, 0.0, 1.0) : 0.0;
+    out.row(t) = (1.0 - a) * positions.row(j) + a * positions.row(j + 1);
+  }
+  return out;
 }
 
 ReconstructionError path_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {

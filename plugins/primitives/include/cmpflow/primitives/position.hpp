@@ -40,6 +40,13 @@ class PositionFit {
   Eigen::MatrixXd projection_;
 };
 
+// The same path re-timed rest-to-rest: sample t takes the position the input had at phase
+// m(s_t), m(s) = 10 s^3 - 15 s^4 + 6 s^5 (minimum jerk), by linear interpolation in the input's
+// phase. For demonstrations sampled at constant speed (e.g. by arc length), whose start and end
+// velocities are not zero: a DMP starts and ends at rest and cannot follow them otherwise.
+// Throws std::invalid_argument on mismatched sizes or a phase not non-decreasing in [0, 1].
+Eigen::MatrixXd retime_min_jerk(const Eigen::VectorXd& phase, const Eigen::MatrixXd& positions);
+
 struct ReconstructionError {
   double max = 0.0;  // largest Euclidean distance over the samples
   double rms = 0.0;  // root mean square Euclidean distance
