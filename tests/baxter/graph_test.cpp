@@ -80,4 +80,56 @@ TEST(BaxterGraph, PlannedDemonstrationsAreExecutedAndJudged) {
   }
 }
 
+const char* kPolicyGraph = R"(cmpflow: 1
+name: baxter-policy-graph-test
+doc: fit force-space weights to planned demonstrations and run them in closed loop
+seed: 5
+nodes:
+  scenes:
+    type: scene.SampleScenes
+    params: {objects: cubes, count: 2, image_size: 32, min_objects: 3, max_objects: 4}
+  plan:
+    type: scene.PlanDemonstration
+    inputs: {scene: scenes.scene, task: scenes.task}
+    params: {samples: 60, noise: 0.0}
+  fit:
+    type: primitives.FitWeights
+    inputs: {trajectory: plan.trajectory}
+    params: {space: force}
+  policy:
+    type: primitives.MakePolicy
+    inputs: {weights: fit.weights, goal: fit.goal}
+  execute:
+    type: baxter.ExecutePolicy
+    inputs: {scene: scenes.scene, task: scenes.task, policy: policy.policy, goal: plan.goal}
+    params: {label: dmp}
+outputs:
+  outcome: execute.outcome
+)";
+
+TEST(BaxterGraph, ForceSpacePoliciesRunInClosedLoop) {
+  for (const char* type :
+       {"baxter.ExecutePolicy", "scene.PlanDemonstration", "primitives.MakePolicy"}) {
+    if (session().registry().find_node(type) == nullptr) GTEST_SKIP() << type << " not found";
+  }
+  const auto g = session().check_text(kPolicyGraph);
+  cmpflow::RunOptions o;
+  o.threads = 2;
+  o.use_cache = false;
+  const auto r = session().run(g, o);
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto& out = r.outputs.at("outcome");
+  ASSERT_EQ(out.packets.size(), 2u);
+  for (const auto& packet : out.packets) {
+    const auto& oc = packet.get<cmpflow::common::Outcome>();
+    std::printf("policy episode %lld: %s: %s\n", static_cast<long long>(oc.episode),
+                cmpflow::common::to_string(oc.verdict), oc.reason.c_str());
+    EXPECT_EQ(oc.label, "dmp");
+    // The DMP converges to the goal it was given: the approach ends at the grasp point.
+    EXPECT_NE(oc.verdict, cmpflow::common::Verdict::kUnfeasible) << oc.reason;
+    EXPECT_GE(oc.approach_error_m, 0.0);
+    EXPECT_LT(oc.approach_error_m, 0.02) << oc.reason;
+  }
+}
+
 }  // namespace

@@ -2,13 +2,16 @@
 // simulated Baxter and judges it (docs/baxter.md); the work is cmpflow_baxter_lib's execute_path,
 // this file only converts the common types and declares the contract.
 #include <cmath>
+#include <cmpflow/common/goal.hpp>
 #include <cmpflow/common/outcome.hpp>
+#include <cmpflow/common/policy.hpp>
 #include <cmpflow/common/scene.hpp>
 #include <cmpflow/common/task.hpp>
 #include <cmpflow/common/trajectory.hpp>
 #include <cmpflow/plugin.hpp>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "cmpflow/baxter/render.hpp"
 
@@ -53,6 +56,53 @@ Eigen::MatrixXd stack(const std::vector<Rows>& rows, int cols) {
   Eigen::MatrixXd m(static_cast<Eigen::Index>(rows.size()), cols);
   for (std::size_t i = 0; i < rows.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = rows[i];
   return m;
+}
+
+// The episode scene of a common::Scene and the task's target; throws when the class is absent.
+EpisodeScene episode_scene(const common::Scene& scene, const common::Task& task,
+                           const std::string& node) {
+  const common::SceneObject* target = scene.find_class(task.target_class);
+  if (!target) {
+    throw Error(node + ": the scene has no object of the task's class " +
+                std::to_string(task.target_class) + " ('" + task.target_name + "')");
+  }
+  EpisodeScene es;
+  es.table_centre = Eigen::Vector3d(scene.table.centre.x(), scene.table.centre.y(), scene.table.z);
+  es.table_size = scene.table.size;
+  for (const common::SceneObject& o : scene.objects) {
+    es.objects.push_back(to_spec(o));
+    es.names.push_back(o.class_name);
+  }
+  es.target = static_cast<int>(target - scene.objects.data());
+  es.grasp_point = common::grasp_point(*target);
+  return es;
+}
+
+common::Outcome to_outcome(const EpisodeResult& r, std::int64_t tick, const std::string& label,
+                           int target_class, Eigen::MatrixXd planned) {
+  common::Outcome o;
+  o.episode = tick;
+  o.label = label;
+  o.target_class = target_class;
+  o.verdict = to_common(r.verdict);
+  o.reason = r.reason;
+  o.failed_waypoint = r.failed_waypoint;
+  o.touched = r.touched;
+  o.approach_error_m = r.final_distance;
+  o.lifted = r.verdict == Verdict::kSuccess;
+  o.planned = std::move(planned);
+  o.executed = stack(r.executed_tool, 3);
+  o.joints = stack(r.executed_joints, kArmDof);
+  o.sim_seconds = r.simulated_seconds;
+  return o;
+}
+
+void write_picture(Context& ctx, const RobotModel& model, const EpisodeScene& es,
+                   const std::vector<Eigen::Vector3d>& planned, const EpisodeResult& r) {
+  const auto file = ctx.artifacts_dir() / ("episode_" + std::to_string(ctx.tick()) + ".png");
+  const auto tmp = file.string() + ".tmp.png";
+  cv::imwrite(tmp, render_episode(ArmChain::from_model(model), es, planned, r));
+  std::filesystem::rename(tmp, file);  // atomic: no half-written picture
 }
 
 class ExecuteEpisode : public Node {
@@ -106,48 +156,15 @@ class ExecuteEpisode : public Node {
       throw Error("baxter.ExecuteEpisode: the trajectory must be T x 3 (xyz), found " +
                   std::to_string(trajectory.samples()) + " x " + std::to_string(trajectory.dims()));
     }
-    const common::SceneObject* target = scene.find_class(task.target_class);
-    if (!target) {
-      throw Error("baxter.ExecuteEpisode: the scene has no object of the task's class " +
-                  std::to_string(task.target_class) + " ('" + task.target_name + "')");
-    }
-    EpisodeScene es;
-    es.table_centre =
-        Eigen::Vector3d(scene.table.centre.x(), scene.table.centre.y(), scene.table.z);
-    es.table_size = scene.table.size;
-    for (const common::SceneObject& o : scene.objects) {
-      es.objects.push_back(to_spec(o));
-      es.names.push_back(o.class_name);
-    }
-    es.target = static_cast<int>(target - scene.objects.data());
-    es.grasp_point = common::grasp_point(*target);
+    const EpisodeScene es = episode_scene(scene, task, "baxter.ExecuteEpisode");
     std::vector<Eigen::Vector3d> path;
     for (Eigen::Index t = 0; t < trajectory.samples(); ++t) {
       path.emplace_back(trajectory.positions.row(t).transpose());
     }
     const EpisodeResult r = execute_path(*model_, es, path, options_);
-    if (render_) {
-      const auto file = ctx.artifacts_dir() / ("episode_" + std::to_string(ctx.tick()) + ".png");
-      const auto tmp = file.string() + ".tmp.png";
-      cv::imwrite(tmp, render_episode(ArmChain::from_model(*model_), es, path, r));
-      std::filesystem::rename(tmp, file);  // atomic: no half-written picture
-    }
-
-    common::Outcome o;
-    o.episode = ctx.tick();
-    o.label = label_;
-    o.target_class = task.target_class;
-    o.verdict = to_common(r.verdict);
-    o.reason = r.reason;
-    o.failed_waypoint = r.failed_waypoint;
-    o.touched = r.touched;
-    o.approach_error_m = r.final_distance;
-    o.lifted = r.verdict == Verdict::kSuccess;
-    o.planned = trajectory.positions;
-    o.executed = stack(r.executed_tool, 3);
-    o.joints = stack(r.executed_joints, kArmDof);
-    o.sim_seconds = r.simulated_seconds;
-    ctx.out<common::Outcome>("outcome", std::move(o));
+    if (render_) write_picture(ctx, *model_, es, path, r);
+    ctx.out<common::Outcome>(
+        "outcome", to_outcome(r, ctx.tick(), label_, task.target_class, trajectory.positions));
   }
 
  private:
@@ -157,9 +174,113 @@ class ExecuteEpisode : public Node {
   bool render_ = false;
 };
 
+class ExecutePolicy : public Node {
+ public:
+  static Contract contract() {
+    return Contract("baxter.ExecutePolicy",
+                    "Run a movement primitive in closed loop on the simulated Baxter (the "
+                    "force-space MCS: measured state fed back after a perturbation), then grasp, "
+                    "lift, return, and judge it")
+        .input("scene", "Scene", Port::kStream, "the table and objects; its start is x0")
+        .input("task", "Task", Port::kStream, "which object is the target")
+        .input("policy", "Policy", Port::kStream, "the primitive (primitives.MakePolicy)")
+        .optional_input("goal", "Goal", Port::kStream,
+                        "the goal (default: the target's ground-truth grasp point)")
+        .output("outcome", "Outcome", Port::kStream, "verdict, reason, executed paths")
+        .param_string("urdf", "", "robot description (empty: the plugin's own baxter.urdf)")
+        .param_string("label", "", "the model or variant being evaluated (for tables)")
+        .param_float("duration", 4.0, 0.1, 120.0, "the primitive's duration (s)")
+        .param_float("goal_tolerance", 0.02, 0.0, 1.0,
+                     "largest distance from the approach's end to the grasp point (m)")
+        .param_float("lift", 0.10, 0.0, 0.5, "how high the target is lifted (m)")
+        .param_float("feedback_threshold", 0.01, 0.0, 1.0,
+                     "the measured state is fed back beyond this distance from the command (m)")
+        .param_float("push_phase", -1.0, -1.0, 1.0, "phase of a push on the arm (-1: none)")
+        .param_float("push_duration", 0.3, 0.0, 10.0, "how long the push lasts (s)")
+        .param_floats("push_force", {0.0, -100.0, 0.0}, "push force, base frame (N)")
+        .param_string("push_link", "left_lower_forearm", "the pushed link")
+        .param_float("move_phase", -1.0, -1.0, 1.0,
+                     "phase at which the target moves (-1: never); the policy gets the new goal")
+        .param_floats("move_offset", {0.0, 0.06, 0.0}, "how far the target moves (m)")
+        .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
+        .param_bool("render", false, "also draw each episode as <artifacts>/episode_<tick>.png")
+        .reentrant()
+        .uncacheable()
+        .version(1);
+  }
+
+  void open(Context& ctx) override {
+    const Params& p = ctx.params();
+    const std::string path =
+        p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf");
+    model_ = std::make_unique<RobotModel>(RobotModel::from_file(path));
+    ArmChain::from_model(*model_);
+    label_ = p.get_string("label");
+    duration_ = p.get_float("duration");
+    options_.goal_tolerance = p.get_float("goal_tolerance");
+    options_.lift = p.get_float("lift");
+    options_.feedback_threshold = p.get_float("feedback_threshold");
+    options_.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
+    render_ = p.get_bool("render");
+    auto vec3 = [&](const std::string& name) {
+      const auto& v = p.get_floats(name);
+      if (v.size() != 3) {
+        throw Error("param '" + name + "' needs 3 numbers (x, y, z), found " +
+                    std::to_string(v.size()));
+      }
+      return Eigen::Vector3d(v[0], v[1], v[2]);
+    };
+    if (p.get_float("push_phase") >= 0.0) {
+      push_ = Push{p.get_float("push_phase"), p.get_float("push_duration"), vec3("push_force"),
+                   p.get_string("push_link")};
+      World probe(*model_);
+      probe.link_pose(push_->link);  // an unknown link is an error now, not on tick 0
+    }
+    if (p.get_float("move_phase") >= 0.0) {
+      move_ = TargetMove{p.get_float("move_phase"), vec3("move_offset")};
+    }
+  }
+
+  void process(Context& ctx) override {
+    const auto& scene = ctx.in<common::Scene>("scene");
+    const auto& task = ctx.in<common::Task>("task");
+    const auto& handle = ctx.in<common::PolicyHandle>("policy");
+    if (!handle.policy) throw Error("baxter.ExecutePolicy: the policy input is empty");
+    const EpisodeScene es = episode_scene(scene, task, "baxter.ExecutePolicy");
+    Eigen::Vector3d goal = es.grasp_point;
+    if (ctx.has_input("goal")) {
+      const auto& g = ctx.in<common::Goal>("goal");
+      if (g.position.size() != 3) {
+        throw Error("baxter.ExecutePolicy: the goal must have 3 entries (xyz), found " +
+                    std::to_string(g.position.size()));
+      }
+      goal = g.position;
+    }
+    const EpisodeResult r =
+        execute_policy(*model_, es, *handle.policy, scene.start, goal, duration_, options_,
+                       push_ ? &*push_ : nullptr, move_ ? &*move_ : nullptr);
+    if (render_) write_picture(ctx, *model_, es, {scene.start, goal}, r);
+    Eigen::MatrixXd planned(2, 3);
+    planned.row(0) = scene.start.transpose();
+    planned.row(1) = goal.transpose();
+    ctx.out<common::Outcome>("outcome",
+                             to_outcome(r, ctx.tick(), label_, task.target_class, planned));
+  }
+
+ private:
+  std::unique_ptr<RobotModel> model_;
+  std::string label_;
+  double duration_ = 4.0;
+  ExecutionOptions options_;
+  std::optional<Push> push_;
+  std::optional<TargetMove> move_;
+  bool render_ = false;
+};
+
 }  // namespace
 }  // namespace cmpflow::baxter
 
 CMPFLOW_PLUGIN("baxter", "0.1.0", registrar) {
   registrar.add_node<cmpflow::baxter::ExecuteEpisode>();
+  registrar.add_node<cmpflow::baxter::ExecutePolicy>();
 }
