@@ -1,0 +1,17 @@
+# plugins/learning: context encoder with spatial soft-argmax, CMP (conditional VAE), NN baseline,
+# localization network (libtorch). cmpflow_learning_lib is the plain library (tested and
+# benchmarked on its own); the learning plugin adds the nodes. Torch is included by three .cpp
+# files only (networks, training, inference): each takes ~25 s to compile.
+add_library(cmpflow_learning_lib STATIC
+  src/networks.cpp
+  src/training.cpp
+  src/inference.cpp
+  src/data.cpp)
+set_target_properties(cmpflow_learning_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(cmpflow_learning_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Torch's headers are third-party: SYSTEM, so -Werror applies to our code only.
+target_include_directories(cmpflow_learning_lib SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+target_link_libraries(cmpflow_learning_lib PUBLIC cmpflow_common ${TORCH_LIBRARIES} ${OpenCV_LIBS})
+cmpflow_warnings(cmpflow_learning_lib)
+
+cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp LIBS cmpflow_learning_lib)

@@ -1,0 +1,182 @@
+// The learning plugin's torch-free API: data in the networks' format, training, the CLL
+// estimate, and a loaded model for sampling and localization. The networks themselves (libtorch
+// modules) are in networks.hpp, which only the plugin's own .cpp files and its tests include, so
+// that this header (and the nodes) compile in seconds.
+//
+// Three kinds of model (cmp-method.md, "The generative model"):
+//   cmp  the CMP conditional VAE: encoder q(z|w,c,t), prior p(z|c,t) (or N(0, I)), decoder
+//        p(w|z,c,t), one shared context embedding;
+//   nn   the NN baseline: the same context network regressing w, a Gaussian of per-dimension σ
+//        fitted on the validation split around its prediction;
+//   ln   the localization network: a task-conditioned objectness map whose spatial soft-argmax
+//        is the goal pixel, lifted to the table plane through the camera.
+// Weights are normalised per dimension with the train split's mean and std (kept in the
+// checkpoint); every likelihood reported here is in the ORIGINAL w-space (the log-Jacobian of the
+// normalisation is added), so CMP and NN numbers compare.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "cmpflow/common/camera.hpp"
+#include "cmpflow/common/dataset.hpp"
+#include "cmpflow/common/model.hpp"
+
+namespace cmpflow::learning {
+
+// The checkpoint layout written by this build; another version is refused on load.
+inline constexpr int kCheckpointVersion = 1;
+inline constexpr const char* kCheckpointFormat = "cmpflow-learning-checkpoint";
+
+// One split in the networks' format: images resized to width × height, the chosen weights.
+struct Examples {
+  int width = 0, height = 0;                // network input size
+  int source_width = 0, source_height = 0;  // the dataset's image size (pixel mapping)
+  int num_classes = 0;
+  std::vector<std::uint8_t> images;  // N·height·width·3, RGB, row-major
+  std::vector<std::uint8_t> masks;   // N·height·width, target box mask (0..255, area-resized)
+  std::vector<int> tasks;            // N target classes
+  Eigen::MatrixXf weights;           // N × W, in w-space (empty for LN data)
+  Eigen::MatrixXd goals;             // N × 3 grasp points, base frame
+  Eigen::MatrixXd boxes;             // N × 4 target boxes (u0, v0, u1, v1), source pixels
+  common::Camera camera;
+  // space, and the dataset's basis attributes as basis_kernels, basis_width, basis_dims, ...
+  std::map<std::string, std::string> basis;
+
+  std::int64_t size() const { return static_cast<std::int64_t>(tasks.size()); }
+};
+
+// Reads a split of a dataset file and resizes its images (area interpolation) to `width`
+// pixels wide, keeping the aspect ratio. space: "position", "force" or "" (no weights: LN).
+// Throws cmpflow::Error when the split or the weights of that space are missing.
+Examples load_examples(const common::Dataset& dataset, const std::string& split, int width,
+                       const std::string& space);
+// The same from a split in memory (tests, benchmarks).
+Examples make_examples(const common::DatasetSplit& split, const common::Camera& camera,
+                       int num_classes, int width, const std::string& space);
+
+// The network's shape: what a checkpoint must agree with.
+struct NetConfig {
+  std::string kind = "cmp";     // cmp | nn | ln
+  int width = 64, height = 64;  // input image size
+  int channels = 32;            // feature maps of every convolution
+  bool spatial_softmax = true;  // false: flattened last feature map (ablation "- SAS")
+  int hidden = 128;             // MLP width
+  int latent = 16;              // cmp: dimension of z
+  bool learned_prior = true;    // cmp: false = z ~ N(0, I) in training and inference
+  int num_classes = 1;
+  int weight_dim = 0;  // W (cmp, nn)
+
+  std::map<std::string, std::string> to_map() const;
+  // Throws cmpflow::Error naming a missing or malformed entry.
+  static NetConfig from_map(const std::map<std::string, std::string>& m);
+};
+
+struct TrainOptions {
+  int epochs = 100;
+  int batch = 64;
+  double lr = 1e-3;
+  double weight_decay = 0.0;
+  int patience = 10;       // epochs without a better validation score before stopping
+  int val_samples = 20;    // cmp: importance samples per validation demonstration
+  int kl_warmup = 0;       // cmp: epochs over which the KL weight rises linearly to 1
+  double min_sigma = 0.1;  // cmp: floor of the decoder σ in the loss (normalised w-space)
+  double coord_weight = 1.0;  // ln: weight of the soft-argmax coordinate term
+  int threads = 1;
+  std::uint64_t seed = 0;
+  std::int64_t max_steps = 0;  // > 0: stop after that many steps (benchmarks)
+};
+
+struct TrainCallbacks {
+  std::function<void(double done, double total, const std::string& message)> progress;
+  std::function<void(const std::string& message)> log;
+  std::function<bool()> stop;  // true: stop now, keep the best checkpoint, throw Cancelled
+};
+
+struct EpochRecord {
+  int epoch = 0;
+  double train_loss = 0;  // per weight dimension (cmp: negative ELBO; nn: MSE; ln: BCE + coord)
+  double train_kl = 0;    // cmp: KL per dimension
+  double val_score = 0;   // cmp, nn: CLL per dimension in w-space; ln: goal error in pixels
+  double seconds = 0;     // wall time of the epoch
+};
+
+struct TrainReport {
+  common::Model model;  // the best checkpoint
+  std::vector<EpochRecord> curve;
+  int best_epoch = -1;
+  double best_score = 0;
+  std::int64_t steps = 0;
+  double seconds = 0;
+  double examples_per_second = 0;
+};
+
+// Trains a network of `net.kind` on `train`, validates on `val` every epoch, keeps the best
+// checkpoint (highest validation CLL; ln: lowest goal error) as <out_dir>/model.pt and writes
+// <out_dir>/curves.csv and <out_dir>/curves.png. Non-finite losses throw cmpflow::Error naming
+// the epoch and step. The same seed and threads give the same checkpoint, bit for bit.
+TrainReport train(NetConfig net, const Examples& train, const Examples& val,
+                  const TrainOptions& options, const std::filesystem::path& out_dir,
+                  const TrainCallbacks& callbacks = {});
+
+// log p(w | c, t) of every demonstration of `data`, in w-space.
+struct CllResult {
+  std::vector<double> per_demo;  // nats per demonstration (sum over the W dimensions)
+  int dims = 0;
+  double mean = 0, stderr_ = 0;                  // per demonstration
+  double mean_per_dim = 0, stderr_per_dim = 0;   // per weight dimension
+};
+// cmp: importance sampling with `samples` draws from q per demonstration; nn: its Gaussian.
+CllResult evaluate_cll(const common::Model& model, const Examples& data, int samples,
+                       std::uint64_t seed, int threads = 1);
+
+// Localization error of an ln model on `data`: per demonstration, in metres and pixels.
+struct LocalizationResult {
+  std::vector<double> error_m, error_px;
+  double mean_cm = 0, stderr_cm = 0, median_cm = 0, mean_px = 0;
+};
+LocalizationResult evaluate_localization(const common::Model& model, const Examples& data);
+
+// A loaded model, for inference. const methods are thread-safe (no grad, eval mode).
+class Predictor {
+ public:
+  // Loads the checkpoint of `model` and checks it: format, version, kind (== expected_kind
+  // unless empty), and that the file's config and tensors match the Model's config.
+  // Throws cmpflow::Error naming the file, what was expected and what was found.
+  static std::shared_ptr<const Predictor> load(const common::Model& model,
+                                               const std::string& expected_kind = "");
+  ~Predictor();
+
+  const NetConfig& config() const;
+  const common::Model& model() const;
+
+  // cmp, nn: n weight vectors (rows, w-space) for each (image, task), batched: rows
+  // [i·n, (i+1)·n) belong to image i. cmp: z from the prior (mean: its mean), w = decoder mean;
+  // nn: its prediction (n copies). Images: CV_8UC3 RGB of any size (resized here).
+  Eigen::MatrixXd sample(const std::vector<cv::Mat>& images, const std::vector<int>& tasks,
+                         int n, bool mean, std::uint64_t seed) const;
+  // ln: the goal pixel (u, v) in each image's own pixel coordinates.
+  Eigen::MatrixX2d localize_pixels(const std::vector<cv::Mat>& images,
+                                   const std::vector<int>& tasks) const;
+  // ln: the goal in the base frame: the pixel lifted to the plane of the class's grasp height.
+  Eigen::Vector3d localize(const cv::Mat& image, const common::Camera& camera, int task) const;
+
+  struct Impl;
+
+ private:
+  explicit Predictor(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Writes the curves as CSV and as a PNG plot (OpenCV): training loss and validation score.
+void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind,
+                  const std::filesystem::path& csv, const std::filesystem::path& png);
+
+}  // namespace cmpflow::learning

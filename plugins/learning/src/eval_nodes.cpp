@@ -1,0 +1,100 @@
+// The evaluation nodes, which output report Tables: CLL (Table 1's metric) and the localization
+// error. The numbers come from nodes.cpp (run_cll, run_localization).
+#include <cmpflow/common/table.hpp>
+#include <cmpflow/error.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "node_support.hpp"
+
+namespace cmpflow::learning {
+namespace {
+
+using common::Cell;
+
+std::string model_label(const CllSummary& s) {
+  if (s.kind == "nn") return std::string("NN") + (s.spatial_softmax ? "" : " - SAS");
+  const std::string minus_sas = s.spatial_softmax ? "" : " - SAS";
+  return s.learned_prior ? "CMP" + minus_sas + " (learned prior)"
+                         : "CMP" + minus_sas + " (z ~ N(0, I))";
+}
+
+class EvaluateCLL : public Node {
+ public:
+  static Contract contract() {
+    return Contract("learning.EvaluateCLL",
+                    "CLL log p(w | c, t) of a split's demonstrations in w-space: importance "
+                    "sampling for CMP, the fitted Gaussian for NN; mean and standard error")
+        .input("model", "Model", Port::kValue, "a cmp or nn model")
+        .input("dataset", "Dataset", Port::kValue, "the demonstrations to score")
+        .output("table", "Table", Port::kValue,
+                "one row: model, dataset, split, n, W, samples, CLL per dim, CLL per "
+                "demonstration")
+        .param_string("split", "test", "the split scored")
+        .param_int("samples", 100, 1, 100000, "S, importance samples per demonstration (cmp)")
+        .param_string("label", "", "row label (empty: from the model, e.g. 'CMP (learned prior)')")
+        .own_thread()
+        .version(1);
+  }
+
+  void process(Context& ctx) override {
+    const CllSummary s = run_cll(ctx);
+    std::string label = ctx.params().get_string("label");
+    if (label.empty()) label = model_label(s);
+    common::Table t("CLL log p(w | c, t), w-space (" + s.space + " weights)",
+                    {"model", "dataset", "split", "n", "W", "samples", "CLL per dim",
+                     "CLL per demonstration"});
+    t.add_row({Cell::text(label), Cell::text(s.dataset), Cell::text(s.split),
+               Cell::num(static_cast<double>(s.per_demo.size())), Cell::num(s.dims),
+               Cell::num(s.samples), Cell::num(s.mean_per_dim, s.stderr_per_dim),
+               Cell::num(s.mean, s.stderr_)});
+    t.set_note("nats; mean ± standard error over the split; w in the dataset's units (" +
+               s.space + " weights), the normalisation's log-Jacobian included");
+    const auto dir = ctx.artifacts_dir();
+    std::filesystem::create_directories(dir);
+    t.write_markdown(dir / "cll.md");
+    t.write_csv(dir / "cll.csv");
+    std::ofstream per(dir / "cll_per_demo.csv");
+    per.precision(9);
+    per << "index,task,cll\n";
+    for (std::size_t i = 0; i < s.per_demo.size(); ++i)
+      per << i << "," << s.tasks[i] << "," << s.per_demo[i] << "\n";
+    ctx.out<common::Table>("table", std::move(t));
+  }
+};
+
+class EvaluateLocalization : public Node {
+ public:
+  static Contract contract() {
+    return Contract("learning.EvaluateLocalization",
+                    "Goal error of a localization network on a split: pixels, and cm in the base "
+                    "frame against the ground-truth grasp points")
+        .input("model", "Model", Port::kValue, "an ln model")
+        .input("dataset", "Dataset", Port::kValue, "the demonstrations")
+        .output("table", "Table", Port::kValue,
+                "one row: model, dataset, split, n, error cm, median cm, error px")
+        .param_string("split", "test", "the split evaluated")
+        .own_thread()
+        .version(1);
+  }
+
+  void process(Context& ctx) override {
+    const LocalizationSummary s = run_localization(ctx);
+    common::Table t("Localization error of the goal",
+                    {"model", "dataset", "split", "n", "error cm", "median cm", "error px"});
+    t.add_row({Cell::text("LN"), Cell::text(s.dataset), Cell::text(s.split),
+               Cell::num(static_cast<double>(s.n)), Cell::num(s.mean_cm, s.stderr_cm),
+               Cell::num(s.median_cm), Cell::num(s.mean_px)});
+    t.set_note("distance from the lifted soft-argmax pixel to the ground-truth grasp point");
+    ctx.out<common::Table>("table", std::move(t));
+  }
+};
+
+}  // namespace
+
+void register_evaluation_nodes(Registrar& r) {
+  r.add_node<EvaluateCLL>();
+  r.add_node<EvaluateLocalization>();
+}
+
+}  // namespace cmpflow::learning

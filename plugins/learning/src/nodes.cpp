@@ -1,0 +1,334 @@
+// The learning plugin's nodes: train CMP / NN / LN, evaluate CLL and localization, sample
+// weights, localize goals. Torch stays in the library behind learning.hpp.
+#include <cmpflow/common/dataset.hpp>
+#include <cmpflow/common/goal.hpp>
+#include <cmpflow/common/image.hpp>
+#include <cmpflow/common/model.hpp>
+#include <cmpflow/common/task.hpp>
+#include <cmpflow/common/weights.hpp>
+#include <cmpflow/error.hpp>
+#include <cmpflow/plugin.hpp>
+#include <fstream>
+
+#include "cmpflow/learning/learning.hpp"
+#include "node_support.hpp"
+
+namespace cmpflow::learning {
+namespace {
+
+using common::Dataset;
+using common::Model;
+
+// Params every training node shares.
+Contract& training_params(Contract& c, int default_epochs) {
+  return c.param_int("image_size", 64, 16, 512, "network input width in pixels (aspect kept)")
+      .param_int("channels", 32, 4, 256, "feature maps of every convolution")
+      .param_int("epochs", default_epochs, 1, 100000, "maximum epochs")
+      .param_int("batch", 64, 1, 4096, "minibatch size")
+      .param_float("lr", 1e-3, 1e-7, 1.0, "Adam learning rate")
+      .param_float("weight_decay", 0.0, 0.0, 1.0, "Adam weight decay")
+      .param_int("patience", 10, 1, 100000, "early stopping: epochs without a better validation "
+                                            "score")
+      .param_string("val_split", "val", "split validated on every epoch")
+      .own_thread();
+}
+
+TrainOptions training_options(const Context& ctx) {
+  const Params& p = ctx.params();
+  TrainOptions o;
+  o.epochs = static_cast<int>(p.get_int("epochs"));
+  o.batch = static_cast<int>(p.get_int("batch"));
+  o.lr = p.get_float("lr");
+  o.weight_decay = p.get_float("weight_decay");
+  o.patience = static_cast<int>(p.get_int("patience"));
+  o.threads = ctx.threads();
+  o.seed = ctx.seed();
+  return o;
+}
+
+TrainCallbacks callbacks(Context& ctx) {
+  TrainCallbacks cb;
+  cb.progress = [&ctx](double d, double t, const std::string& m) { ctx.progress(d, t, m); };
+  cb.log = [&ctx](const std::string& m) { ctx.log(m); };
+  cb.stop = [&ctx] { return ctx.stop_requested(); };
+  return cb;
+}
+
+void run_training(Context& ctx, NetConfig net, const std::string& space, TrainOptions o) {
+  const Dataset& d = ctx.in<Dataset>("dataset");
+  const int size = static_cast<int>(ctx.params().get_int("image_size"));
+  const Examples train = load_examples(d, "train", size, space);
+  const Examples val = load_examples(d, ctx.params().get_string("val_split"), size, space);
+  net.channels = static_cast<int>(ctx.params().get_int("channels"));
+  ctx.log("training " + net.kind + " on " + d.summary() + ", " + std::to_string(o.threads) +
+          " threads");
+  TrainReport r = learning::train(net, train, val, o, ctx.artifacts_dir(), callbacks(ctx));
+  ctx.log("best epoch " + std::to_string(r.best_epoch) + " of " + std::to_string(r.curve.size()) +
+          ", " + std::to_string(r.examples_per_second) + " demonstrations/s; " + r.model.summary());
+  ctx.out<Model>("model", r.model);
+}
+
+// ---------------------------------------------------------------------------------------------
+class TrainCMP : public Node {
+ public:
+  static Contract contract() {
+    Contract c("learning.TrainCMP",
+               "Train the CMP conditional VAE p(w | c, t) on a dataset's train split (negative "
+               "ELBO, Adam, early stopping on the validation CLL, best checkpoint kept)");
+    c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
+        .output("model", "Model", Port::kValue, "the best checkpoint (kind cmp)")
+        .param_choice("space", "position", {"position", "force"}, "which weights are modelled")
+        .param_int("latent", 16, 1, 256, "dimension of z")
+        .param_choice("prior", "learned", {"learned", "standard_normal"},
+                      "p(z | c, t) from the prior network, or fixed to N(0, I)")
+        .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened "
+                                             "feature map, the ablation '- SAS')")
+        .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
+        .param_int("val_samples", 20, 1, 10000, "importance samples per validation demonstration")
+        .param_int("kl_warmup", 0, 0, 10000, "epochs over which the KL weight rises to 1")
+        .version(1);
+    return training_params(c, 100);
+  }
+
+  void process(Context& ctx) override {
+    const Params& p = ctx.params();
+    NetConfig net;
+    net.kind = "cmp";
+    net.latent = static_cast<int>(p.get_int("latent"));
+    net.learned_prior = p.get_string("prior") == "learned";
+    net.spatial_softmax = p.get_bool("spatial_softmax");
+    net.hidden = static_cast<int>(p.get_int("hidden"));
+    TrainOptions o = training_options(ctx);
+    o.val_samples = static_cast<int>(p.get_int("val_samples"));
+    o.kl_warmup = static_cast<int>(p.get_int("kl_warmup"));
+    run_training(ctx, net, p.get_string("space"), o);
+  }
+};
+
+class TrainNN : public Node {
+ public:
+  static Contract contract() {
+    Contract c("learning.TrainNN",
+               "Train the NN baseline: the context network regresses w (MSE); its Gaussian's σ "
+               "per dimension is fitted on the validation split");
+    c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
+        .output("model", "Model", Port::kValue, "the best checkpoint (kind nn)")
+        .param_choice("space", "position", {"position", "force"}, "which weights are regressed")
+        .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened)")
+        .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
+        .version(1);
+    return training_params(c, 100);
+  }
+
+  void process(Context& ctx) override {
+    const Params& p = ctx.params();
+    NetConfig net;
+    net.kind = "nn";
+    net.spatial_softmax = p.get_bool("spatial_softmax");
+    net.hidden = static_cast<int>(p.get_int("hidden"));
+    run_training(ctx, net, p.get_string("space"), training_options(ctx));
+  }
+};
+
+class TrainLN : public Node {
+ public:
+  static Contract contract() {
+    Contract c("learning.TrainLN",
+               "Train the localization network: a task-conditioned objectness map (per-pixel BCE "
+               "against the target's box mask) whose spatial soft-argmax is the goal pixel");
+    c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and target boxes")
+        .output("model", "Model", Port::kValue, "the best checkpoint (kind ln)")
+        .param_float("coord_weight", 1.0, 0.0, 1000.0,
+                     "weight of the squared soft-argmax error to the box centre ([-1, 1] units)")
+        .version(1);
+    return training_params(c, 40);
+  }
+
+  void process(Context& ctx) override {
+    NetConfig net;
+    net.kind = "ln";
+    TrainOptions o = training_options(ctx);
+    o.coord_weight = ctx.params().get_float("coord_weight");
+    run_training(ctx, net, "", o);
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Evaluation: the numbers here; the Table-making nodes in eval_nodes.cpp (common's report Table
+// and its scene Table share a name, so no file can include both table.hpp and dataset.hpp).
+int image_width_of(const Model& m) {
+  try {
+    return std::stoi(m.get("width"));
+  } catch (const std::invalid_argument&) {
+    throw Error("model " + m.path.string() + " has a malformed width '" + m.get("width") + "'");
+  }
+}
+
+}  // namespace
+
+CllSummary run_cll(Context& ctx) {
+  const Model& m = ctx.in<Model>("model");
+  const Dataset& d = ctx.in<Dataset>("dataset");
+  if (m.kind != "cmp" && m.kind != "nn") {
+    throw Error("learning.EvaluateCLL scores cmp or nn models; got a '" + m.kind +
+                "' model (use learning.EvaluateLocalization for ln)");
+  }
+  CllSummary s;
+  s.split = ctx.params().get_string("split");
+  const Examples data = load_examples(d, s.split, image_width_of(m), m.get("space"));
+  s.samples = m.kind == "cmp" ? static_cast<int>(ctx.params().get_int("samples")) : 1;
+  ctx.progress(0, 1, "scoring " + std::to_string(data.size()) + " demonstrations");
+  const CllResult r = evaluate_cll(m, data, s.samples, ctx.seed(), ctx.threads());
+  s.mean = r.mean;
+  s.stderr_ = r.stderr_;
+  s.mean_per_dim = r.mean_per_dim;
+  s.stderr_per_dim = r.stderr_per_dim;
+  s.dims = r.dims;
+  s.per_demo = r.per_demo;
+  s.tasks = data.tasks;
+  s.dataset = d.object_set + "-" + std::to_string(d.count("train"));
+  s.space = m.get("space");
+  s.kind = m.kind;
+  const auto lp = m.config.find("learned_prior");
+  s.learned_prior = lp == m.config.end() || lp->second == "true";
+  const auto sas = m.config.find("spatial_softmax");
+  s.spatial_softmax = sas == m.config.end() || sas->second == "true";
+  ctx.progress(1, 1, "CLL per dim " + std::to_string(s.mean_per_dim));
+  return s;
+}
+
+LocalizationSummary run_localization(Context& ctx) {
+  const Model& m = ctx.in<Model>("model");
+  const Dataset& d = ctx.in<Dataset>("dataset");
+  LocalizationSummary s;
+  s.split = ctx.params().get_string("split");
+  const Examples data = load_examples(d, s.split, image_width_of(m), "");
+  const LocalizationResult r = evaluate_localization(m, data);
+  s.n = r.error_m.size();
+  s.mean_cm = r.mean_cm;
+  s.stderr_cm = r.stderr_cm;
+  s.median_cm = r.median_cm;
+  s.mean_px = r.mean_px;
+  s.dataset = d.object_set + "-" + std::to_string(d.count("train"));
+  return s;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+double config_number(const Model& m, const std::string& key, double fallback) {
+  const auto it = m.config.find(key);
+  if (it == m.config.end()) return fallback;
+  try {
+    return std::stod(it->second);
+  } catch (const std::exception&) {
+    throw Error("model " + m.path.string() + ": malformed " + key + " '" + it->second + "'");
+  }
+}
+
+void check_task(const common::Task& task, const NetConfig& c) {
+  if (task.num_classes != c.num_classes || task.target_class < 0 ||
+      task.target_class >= c.num_classes) {
+    throw Error("task: class " + std::to_string(task.target_class) + " of " +
+                std::to_string(task.num_classes) + " classes, but the model was trained on " +
+                std::to_string(c.num_classes) + " classes");
+  }
+}
+
+class SampleWeights : public Node {
+ public:
+  static Contract contract() {
+    return Contract("learning.SampleWeights",
+                    "Weights for an image and a task from a CMP (z from the prior, or its mean) "
+                    "or NN model; one draw per tick, seeded by the tick")
+        .input("image", "Image", Port::kStream, "the scene image")
+        .input("task", "Task", Port::kStream, "the target")
+        .input("model", "Model", Port::kValue, "a cmp or nn model (side input)")
+        .output("weights", "Weights", Port::kStream, "w in the model's space, with its basis")
+        .param_choice("mode", "sample", {"sample", "mean"},
+                      "z ~ p(z | c, t), or z = its mean (cmp; nn always predicts its mean)")
+        .reentrant()
+        .version(1);
+  }
+
+  void open(Context& ctx) override {
+    const Model& m = ctx.in<Model>("model");
+    if (m.kind != "cmp" && m.kind != "nn") {
+      throw Error("learning.SampleWeights needs a cmp or nn model; got a '" + m.kind + "' model");
+    }
+    predictor_ = Predictor::load(m);
+    mean_ = ctx.params().get_string("mode") == "mean";
+    basis_.kernels = static_cast<int>(config_number(m, "basis_kernels", basis_.kernels));
+    basis_.width = config_number(m, "basis_width", basis_.width);
+    basis_.dims = static_cast<int>(config_number(m, "basis_dims", basis_.dims));
+    space_ = m.get("space") == "force" ? common::Space::kForce : common::Space::kPosition;
+    stiffness_ = config_number(m, "basis_stiffness", 0);
+    damping_ = config_number(m, "basis_damping", 0);
+  }
+
+  void process(Context& ctx) override {
+    const auto& image = ctx.in<common::Image>("image");
+    const auto& task = ctx.in<common::Task>("task");
+    check_task(task, predictor_->config());
+    const Eigen::MatrixXd w =
+        predictor_->sample({image.rgb}, {task.target_class}, 1, mean_, ctx.seed());
+    common::Weights out;
+    out.w = w.row(0).transpose();
+    out.basis = basis_;
+    out.space = space_;
+    out.stiffness = stiffness_;
+    out.damping = damping_;
+    ctx.out<common::Weights>("weights", std::move(out));
+  }
+
+ private:
+  std::shared_ptr<const Predictor> predictor_;
+  bool mean_ = false;
+  common::BasisSpec basis_;
+  common::Space space_ = common::Space::kPosition;
+  double stiffness_ = 0, damping_ = 0;
+};
+
+class Localize : public Node {
+ public:
+  static Contract contract() {
+    return Contract("learning.Localize",
+                    "The goal from the localization network: soft-argmax pixel of the objectness "
+                    "map, lifted through the image's camera to the class's grasp height")
+        .input("image", "Image", Port::kStream, "the scene image (with its camera)")
+        .input("task", "Task", Port::kStream, "the target")
+        .input("model", "Model", Port::kValue, "an ln model (side input)")
+        .output("goal", "Goal", Port::kStream, "grasp point in the base frame (source: "
+                                               "localization)")
+        .reentrant()
+        .version(1);
+  }
+
+  void open(Context& ctx) override { predictor_ = Predictor::load(ctx.in<Model>("model"), "ln"); }
+
+  void process(Context& ctx) override {
+    const auto& image = ctx.in<common::Image>("image");
+    const auto& task = ctx.in<common::Task>("task");
+    check_task(task, predictor_->config());
+    common::Goal g;
+    g.position = predictor_->localize(image.rgb, image.camera, task.target_class);
+    g.source = common::GoalSource::kLocalization;
+    ctx.out<common::Goal>("goal", std::move(g));
+  }
+
+ private:
+  std::shared_ptr<const Predictor> predictor_;
+};
+
+}  // namespace
+}  // namespace cmpflow::learning
+
+CMPFLOW_PLUGIN("learning", "0.1.0", r) {
+  using namespace cmpflow::learning;
+  r.add_node<TrainCMP>();
+  r.add_node<TrainNN>();
+  r.add_node<TrainLN>();
+  register_evaluation_nodes(r);
+  r.add_node<SampleWeights>();
+  r.add_node<Localize>();
+}

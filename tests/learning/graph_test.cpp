@@ -1,0 +1,201 @@
+// The learning nodes in a graph, in-process: train CMP, NN and LN briefly on a small synthetic
+// dataset, score them (Tables with the right columns), sample weights and localize goals on a
+// stream of images; a model of the wrong kind is a clear error naming the node.
+#include <gtest/gtest.h>
+
+#include <cmpflow/common/dataset.hpp>
+#include <cmpflow/common/goal.hpp>
+#include <cmpflow/common/image.hpp>
+#include <cmpflow/common/model.hpp>
+#include <cmpflow/common/task.hpp>
+#include <cmpflow/common/weights.hpp>
+#include <cmpflow/plugin.hpp>
+#include <cmpflow/session.hpp>
+#include <filesystem>
+
+#include "synthetic.hpp"
+#include "table_access.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using cmpflow::Context;
+using cmpflow::Contract;
+using cmpflow::Port;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("cmpflow_learning_graph_" + std::to_string(::getpid())) / name;
+  fs::create_directories(d);
+  return d;
+}
+
+// A dataset value from a file (the scene plugin's LoadDataset, without needing that plugin).
+class TestData : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("learningtest.Data", "dataset from a file")
+        .output("dataset", "Dataset", Port::kValue, "")
+        .param_required("path", cmpflow::Param::kString, "")
+        .uncacheable();
+  }
+  void process(Context& ctx) override {
+    ctx.out<cmpflow::common::Dataset>("dataset",
+                                      cmpflow::common::open_dataset(ctx.params().get_string("path")));
+  }
+};
+
+// A stream of the test split's images and tasks.
+class TestImages : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("learningtest.Images", "images and tasks of a split")
+        .output("image", "Image", Port::kStream, "")
+        .output("task", "Task", Port::kStream, "")
+        .param_required("path", cmpflow::Param::kString, "");
+  }
+  void open(Context& ctx) override {
+    split_ = cmpflow::common::read_split(ctx.params().get_string("path"), "test");
+    ctx.set_ticks(split_.size());
+  }
+  void process(Context& ctx) override {
+    cmpflow::common::Image im;
+    im.rgb = split_.image(ctx.tick());
+    im.camera = learning_test::test_camera(split_.width);
+    ctx.out<cmpflow::common::Image>("image", im);
+    cmpflow::common::Task t;
+    t.target_class = split_.tasks[ctx.tick()];
+    t.num_classes = 3;
+    ctx.out<cmpflow::common::Task>("task", t);
+  }
+
+ private:
+  cmpflow::common::DatasetSplit split_;
+};
+
+cmpflow::Session& session() {
+  static cmpflow::Session* s = [] {
+    auto* s = new cmpflow::Session;
+    s->registry().register_in_process("learning-test", [](cmpflow::Registrar& r) {
+      r.add_node<TestData>();
+      r.add_node<TestImages>();
+    });
+    return s;
+  }();
+  return *s;
+}
+
+std::string graph(const fs::path& data) {
+  return R"(cmpflow: 1
+name: learning-graph-test
+doc: tiny training, scoring, sampling and localization
+seed: 3
+nodes:
+  data:
+    type: learningtest.Data
+    params: {path: ")" + data.string() + R"("}
+  images:
+    type: learningtest.Images
+    params: {path: ")" + data.string() + R"("}
+  cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: data.dataset}
+    params: {image_size: 32, channels: 8, hidden: 32, latent: 4, epochs: 2, batch: 32}
+  nn:
+    type: learning.TrainNN
+    inputs: {dataset: data.dataset}
+    params: {image_size: 32, channels: 8, hidden: 32, epochs: 2, batch: 32, space: force}
+  ln:
+    type: learning.TrainLN
+    inputs: {dataset: data.dataset}
+    params: {image_size: 32, channels: 8, epochs: 2, batch: 32}
+  cll_cmp:
+    type: learning.EvaluateCLL
+    inputs: {model: cmp.model, dataset: data.dataset}
+    params: {samples: 10}
+  cll_nn:
+    type: learning.EvaluateCLL
+    inputs: {model: nn.model, dataset: data.dataset}
+  loc:
+    type: learning.EvaluateLocalization
+    inputs: {model: ln.model, dataset: data.dataset}
+  sample:
+    type: learning.SampleWeights
+    inputs: {image: images.image, task: images.task, model: cmp.model}
+  goal:
+    type: learning.Localize
+    inputs: {image: images.image, task: images.task, model: ln.model}
+outputs:
+  cll_cmp: cll_cmp.table
+  cll_nn: cll_nn.table
+  loc: loc.table
+  weights: sample.weights
+  goals: goal.goal
+  model: cmp.model
+)";
+}
+
+cmpflow::RunResult run(const std::string& yaml, const fs::path& dir) {
+  const auto g = session().check_text(yaml);
+  cmpflow::RunOptions o;
+  o.threads = 2;
+  o.run_dir = dir;
+  o.use_cache = false;
+  return session().run(g, o);
+}
+
+TEST(LearningGraph, TrainsScoresSamplesAndLocalizes) {
+  if (session().registry().find_node("learning.TrainCMP") == nullptr) {
+    GTEST_SKIP() << "learning plugin not found next to the build";
+  }
+  const fs::path data = temp_dir("data") / "squares.h5";
+  learning_test::write_synthetic_dataset(data, 96, 32, 12, 32, 3, 5);
+  const auto r = run(graph(data), temp_dir("run"));
+  ASSERT_TRUE(r.ok) << r.error;
+  using namespace learning_test;
+  const auto& cmp = r.outputs.at("cll_cmp").value;
+  EXPECT_EQ(table_columns(cmp), (std::vector<std::string>{"model", "dataset", "split", "n", "W",
+                                                          "samples", "CLL per dim",
+                                                          "CLL per demonstration"}));
+  ASSERT_EQ(table_rows(cmp), 1u);
+  EXPECT_EQ(table_text(cmp, 0, 0), "CMP (learned prior)");
+  EXPECT_EQ(table_number(cmp, 0, 3), 12);
+  EXPECT_EQ(table_number(cmp, 0, 4), 6);
+  EXPECT_TRUE(std::isfinite(table_number(cmp, 0, 6)));
+  EXPECT_EQ(table_text(r.outputs.at("cll_nn").value, 0, 0), "NN");
+  EXPECT_EQ(table_columns(r.outputs.at("loc").value).at(4), "error cm");
+  EXPECT_LT(table_number(r.outputs.at("loc").value, 0, 4), 50.0);
+  const auto& weights = r.outputs.at("weights").packets;
+  ASSERT_EQ(weights.size(), 12u);
+  const auto& w0 = weights[0].get<cmpflow::common::Weights>();
+  EXPECT_EQ(w0.w.size(), 6);
+  EXPECT_EQ(w0.basis.kernels, 2);
+  EXPECT_EQ(w0.basis.dims, 3);
+  EXPECT_NE(w0.w, weights[1].get<cmpflow::common::Weights>().w);
+  const auto& goals = r.outputs.at("goals").packets;
+  ASSERT_EQ(goals.size(), 12u);
+  const auto& g = goals[0].get<cmpflow::common::Goal>();
+  EXPECT_EQ(g.source, cmpflow::common::GoalSource::kLocalization);
+  EXPECT_NEAR(g.position.z(), learning_test::kGraspHeight, 1e-9);
+  const auto& model = r.outputs.at("model").value.get<cmpflow::common::Model>();
+  EXPECT_EQ(model.kind, "cmp");
+  EXPECT_TRUE(fs::exists(model.path));
+  EXPECT_TRUE(fs::exists(r.run_dir / "cmp" / "curves.png"));
+  EXPECT_TRUE(fs::exists(r.run_dir / "cll_cmp" / "cll.csv"));
+}
+
+TEST(LearningGraph, WrongModelKindIsAClearError) {
+  if (session().registry().find_node("learning.TrainCMP") == nullptr) GTEST_SKIP();
+  const fs::path data = temp_dir("data2") / "squares.h5";
+  learning_test::write_synthetic_dataset(data, 40, 16, 8, 32, 3, 6);
+  std::string yaml = graph(data);
+  const std::string from = "model: cmp.model, dataset";
+  yaml.replace(yaml.find(from), from.size(), "model: ln.model, dataset");
+  const auto r = run(yaml, temp_dir("run2"));
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("cll_cmp"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("scores cmp or nn models; got a 'ln' model"), std::string::npos)
+      << r.error;
+}
+
+}  // namespace
