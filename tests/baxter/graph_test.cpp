@@ -5,7 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmpflow/baxter/reach.hpp>
 #include <cmpflow/common/outcome.hpp>
+#include <cmpflow/common/reach_map.hpp>
+#include <cmpflow/common/scene.hpp>
+#include <cmpflow/common/task.hpp>
 #include <cmpflow/session.hpp>
 #include <filesystem>
 
@@ -129,6 +133,51 @@ TEST(BaxterGraph, ForceSpacePoliciesRunInClosedLoop) {
     EXPECT_NE(oc.verdict, cmpflow::common::Verdict::kUnfeasible) << oc.reason;
     EXPECT_GE(oc.approach_error_m, 0.0);
     EXPECT_LT(oc.approach_error_m, 0.02) << oc.reason;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// baxter.ReachMap feeds scene.SampleScenes: the two plugins meet through a ReachMap value, and
+// every sampled target is then one the arm's own IK reaches (and lifts) top-down.
+TEST(BaxterGraph, ReachMapConstrainsSampledTargets) {
+  if (session().registry().find_node("baxter.ReachMap") == nullptr ||
+      session().registry().find_node("scene.SampleScenes") == nullptr) {
+    FAIL() << "baxter or scene plugin not found next to the build";
+  }
+  const auto g = session().check_text(R"(cmpflow: 1
+name: reach-map-test
+seed: 3
+nodes:
+  reach: {type: baxter.ReachMap, params: {step: 0.04, min: [0.30, -0.30, -0.14], max: [1.0, 0.9, -0.10]}}
+  scenes:
+    type: scene.SampleScenes
+    inputs: {reach: reach.reach}
+    params: {objects: cubes, count: 12, image_size: 32, region: [0.3, -0.3, 1.0, 0.9]}
+outputs: {scene: scenes.scene, task: scenes.task, reach: reach.reach}
+)");
+  cmpflow::RunOptions o;
+  o.threads = 2;
+  const auto r = session().run(g, o);
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto& map = r.outputs.at("reach").value.get<cmpflow::common::ReachMap>();
+  EXPECT_GT(map.reachable_fraction(), 0.1);
+  EXPECT_LT(map.reachable_fraction(), 0.9);  // the region is larger than the arm's reach
+  const auto& scenes = r.outputs.at("scene").packets;
+  const auto& tasks = r.outputs.at("task").packets;
+  ASSERT_EQ(scenes.size(), 12u);
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const auto& scene = scenes[i].get<cmpflow::common::Scene>();
+    const auto& task = tasks[i].get<cmpflow::common::Task>();
+    for (const auto& o : scene.objects) {
+      const Eigen::Vector3d p = cmpflow::common::grasp_point(o);
+      EXPECT_TRUE(map.reachable_at(p)) << "object " << o.id << " of scene " << i;
+      if (o.class_index == task.target_class) {
+        EXPECT_TRUE(cmpflow::baxter::reachable_top_down(p, map.lift)) << "target of scene " << i;
+      }
+    }
   }
 }
 

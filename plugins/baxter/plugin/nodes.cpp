@@ -5,6 +5,7 @@
 #include <cmpflow/common/goal.hpp>
 #include <cmpflow/common/outcome.hpp>
 #include <cmpflow/common/policy.hpp>
+#include <cmpflow/common/reach_map.hpp>
 #include <cmpflow/common/scene.hpp>
 #include <cmpflow/common/task.hpp>
 #include <cmpflow/common/trajectory.hpp>
@@ -12,7 +13,11 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
+#include <atomic>
+#include <thread>
+#include <vector>
 
+#include "cmpflow/baxter/reach.hpp"
 #include "cmpflow/baxter/render.hpp"
 
 namespace cmpflow::baxter {
@@ -278,9 +283,60 @@ class ExecutePolicy : public Node {
 };
 
 }  // namespace
+
+// The left arm's top-down reach on a grid, by the plugin's own IK: what scene.SampleScenes takes on
+// its `reach` port so that every sampled target is one this arm can grasp and lift.
+class ReachMapNode : public Node {
+ public:
+  static Contract contract() {
+    return Contract("baxter.ReachMap",
+                    "Where the left arm reaches with the gripper pointing down, on a grid (IK)")
+        .output("reach", "ReachMap", Port::kValue, "the grid of reachable grasp points")
+        .param_floats("min", {0.30, -0.30, -0.16}, "grid corner x, y, z (base frame, m)")
+        .param_floats("max", {1.00, 0.90, 0.12}, "opposite grid corner (m)")
+        .param_float("step", 0.02, 0.005, 0.2, "grid spacing (m)")
+        .param_float("lift", 0.10, 0.0, 0.5, "each point must also be reachable this much higher (m)");
+  }
+  void process(Context& ctx) override {
+    const Params& p = ctx.params();
+    const auto& lo = p.get_floats("min");
+    const auto& hi = p.get_floats("max");
+    if (lo.size() != 3 || hi.size() != 3) throw Error("params 'min' and 'max' need 3 numbers each");
+    common::ReachMap m;
+    m.origin = Eigen::Vector3d(lo[0], lo[1], lo[2]);
+    m.step = Eigen::Vector3d::Constant(p.get_float("step"));
+    const Eigen::Vector3d extent = Eigen::Vector3d(hi[0], hi[1], hi[2]) - m.origin;
+    if ((extent.array() < 0).any()) throw Error("param 'max' must not be below 'min' on any axis");
+    m.nx = static_cast<int>(std::floor(extent.x() / m.step.x() + 1e-9)) + 1;
+    m.ny = static_cast<int>(std::floor(extent.y() / m.step.y() + 1e-9)) + 1;
+    m.nz = static_cast<int>(std::floor(extent.z() / m.step.z() + 1e-9)) + 1;
+    m.lift = p.get_float("lift");
+    m.robot = "baxter left arm, top-down IK (reachable_top_down)";
+    m.reachable.assign(static_cast<std::size_t>(m.nx) * m.ny * m.nz, 0);
+    // Planes of constant z in parallel; reachable_top_down is thread-safe.
+    std::atomic<int> next{0}, done{0};
+    auto work = [&] {
+      for (int iz; (iz = next++) < m.nz;) {
+        for (int iy = 0; iy < m.ny; ++iy)
+          for (int ix = 0; ix < m.nx; ++ix)
+            m.reachable[m.index(ix, iy, iz)] = reachable_top_down(m.point(ix, iy, iz), m.lift) ? 1 : 0;
+        ++done;
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < ctx.threads(); ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    ctx.log(std::to_string(m.reachable.size()) + " grid points, " +
+            std::to_string(static_cast<int>(100 * m.reachable_fraction())) + " % reachable");
+    ctx.out<common::ReachMap>("reach", std::move(m));
+  }
+};
+
 }  // namespace cmpflow::baxter
 
 CMPFLOW_PLUGIN("baxter", "0.1.0", registrar) {
   registrar.add_node<cmpflow::baxter::ExecuteEpisode>();
   registrar.add_node<cmpflow::baxter::ExecutePolicy>();
+  registrar.add_node<cmpflow::baxter::ReachMapNode>();
 }

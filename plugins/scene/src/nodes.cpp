@@ -47,6 +47,8 @@ class SampleScenes : public Node {
     return Contract("scene.SampleScenes",
                     "Random table scenes (objects of distinct classes at non-overlapping, "
                     "reachable poses) and the target of each demonstration")
+        .optional_input("reach", "ReachMap", Port::kValue,
+                        "the executing arm's reach (baxter.ReachMap); default: a kinematic check")
         .output("scene", "Scene", Port::kStream, "the scene: table, objects, camera, start")
         .output("task", "Task", Port::kStream, "the target's class (approach object k)")
         .param_string("objects", "cubes",
@@ -95,6 +97,7 @@ class SampleScenes : public Node {
                   " classes; objects in a scene have distinct classes");
     }
     (void)cfg_.workspace.camera();  // a degenerate camera is an error now, not on tick 0
+    if (ctx.has_input("reach")) cfg_.reach_map = &ctx.in<common::ReachMap>("reach");
     per_scene_ = p.get_int("demos_per_scene");
     seed_ = ctx.seed();
     ctx.set_ticks(p.get_int("count"));

@@ -115,7 +115,9 @@ SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& cfg, std::u
                                      rng.uniform(ws.region_min.y(), ws.region_max.y()),
                                      ws.table.z + 0.5 * oc.size.z());
         o.yaw = o.shape == common::Shape::kBox ? rng.uniform(-0.5, 0.5) * std::numbers::pi : 0.0;
-        if (!reachable_top_down(common::grasp_point(o), cfg.reach)) {
+        const Eigen::Vector3d grasp = common::grasp_point(o);
+        if (cfg.reach_map ? !cfg.reach_map->reachable_at(grasp)
+                          : !reachable_top_down(grasp, cfg.reach)) {
           ++stats.placements_rejected_reach;
           continue;
         }

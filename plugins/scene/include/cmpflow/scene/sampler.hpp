@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "cmpflow/common/reach_map.hpp"
 #include "cmpflow/common/scene.hpp"
 #include "cmpflow/common/task.hpp"
 #include "cmpflow/scene/object_set.hpp"
@@ -40,6 +41,8 @@ struct SamplerConfig {
   int placement_tries = 200;  // per object, before the scene is redrawn
   int max_scenes = 1000;      // redraws before giving up with an error
   ReachModel reach;
+  // When set, the executing robot's own reach (e.g. baxter.ReachMap, by IK) replaces `reach`.
+  const common::ReachMap* reach_map = nullptr;
 };
 
 struct SamplerStats {
