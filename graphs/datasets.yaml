@@ -6,7 +6,9 @@ doc: >-
   split as large as the training split. Scenes are sampled, rendered, planned with OMPL
   RRT-Connect, fitted in position and force space, and written to one HDF5 file per set and size.
 seed: 2024
-args: {image_size: 128, samples: 100, kernels: 15, noise: 0.01, planner: rrtconnect}
+# time_law: the planner's paths are resampled by arc length (constant speed, not at rest at the
+# ends); re-timed rest-to-rest (min_jerk) a DMP reproduces them within 0.2 mm (docs/primitives.md).
+args: {image_size: 128, samples: 100, kernels: 15, noise: 0.01, planner: rrtconnect, time_law: min_jerk}
 nodes:
   # ---- cubes, 1000 training demonstrations ----
   cubes_1000_scenes:
@@ -22,11 +24,11 @@ nodes:
   cubes_1000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_1000_plan.trajectory}
-    params: {kernels: "${kernels}", space: position}
+    params: {kernels: "${kernels}", space: position, time_law: "${time_law}"}
   cubes_1000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_1000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
   cubes_1000:
     type: scene.BuildDataset
     inputs:
@@ -52,11 +54,11 @@ nodes:
   cubes_2000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_2000_plan.trajectory}
-    params: {kernels: "${kernels}", space: position}
+    params: {kernels: "${kernels}", space: position, time_law: "${time_law}"}
   cubes_2000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_2000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
   cubes_2000:
     type: scene.BuildDataset
     inputs:
@@ -82,11 +84,11 @@ nodes:
   cubes_5000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_5000_plan.trajectory}
-    params: {kernels: "${kernels}", space: position}
+    params: {kernels: "${kernels}", space: position, time_law: "${time_law}"}
   cubes_5000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_5000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
   cubes_5000:
     type: scene.BuildDataset
     inputs:
@@ -112,11 +114,11 @@ nodes:
   ycb_1000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_1000_plan.trajectory}
-    params: {kernels: "${kernels}", space: position}
+    params: {kernels: "${kernels}", space: position, time_law: "${time_law}"}
   ycb_1000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_1000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
   ycb_1000:
     type: scene.BuildDataset
     inputs:
@@ -142,11 +144,11 @@ nodes:
   ycb_2000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_2000_plan.trajectory}
-    params: {kernels: "${kernels}", space: position}
+    params: {kernels: "${kernels}", space: position, time_law: "${time_law}"}
   ycb_2000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_2000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
   ycb_2000:
     type: scene.BuildDataset
     inputs:
@@ -172,11 +174,11 @@ nodes:
   ycb_5000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_5000_plan.trajectory}
-    params: {kernels: "${kernels}", space: position}
+    params: {kernels: "${kernels}", space: position, time_law: "${time_law}"}
   ycb_5000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_5000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
   ycb_5000:
     type: scene.BuildDataset
     inputs:
