@@ -61,7 +61,7 @@ void BM_TrainCmp(benchmark::State& state) {
   double rate = 0;
   const fs::path dir = fs::temp_directory_path() / "cmpflow_learning_bench";
   for (auto _ : state) {
-    const TrainReport r = train(net, train, val, o, dir);
+    const TrainReport r = cmpflow::learning::train(net, train, val, o, dir);
     rate = r.examples_per_second;
   }
   state.counters["demos/s"] = rate;
@@ -79,7 +79,7 @@ std::shared_ptr<const Predictor> predictor() {
     o.epochs = 1;
     o.max_steps = 1;
     const fs::path dir = fs::temp_directory_path() / "cmpflow_learning_bench_model";
-    const TrainReport r = train(net, synthetic(64, 3), synthetic(16, 4), o, dir);
+    const TrainReport r = cmpflow::learning::train(net, synthetic(64, 3), synthetic(16, 4), o, dir);
     return Predictor::load(r.model);
   }();
   return p;
