@@ -1,12 +1,16 @@
 cmpflow: 1
 name: demo
 doc: >-
-  The main job, small enough for two cores: a cube dataset is sampled, rendered, planned with
-  OMPL and fitted; held-out scenes (a different sampler, so a different seed) are planned, their
-  demonstrations fitted and reconstructed from RBF weights and executed on the simulated Baxter;
-  a report shows the trajectories over the scene images and the verdicts.
+  The main job, small enough for two cores: a small cube dataset (sampled, rendered, planned with
+  OMPL, fitted in position and force space); NN, CMP with z ~ N(0, I), CMP and the localization
+  network trained briefly; trajectories generated for held-out scenes (their own sampler, so their
+  own seed) and executed on the simulated Baxter: NN and CMP − LN execute their position-space
+  trajectory, CMP runs its force-space sample in closed loop towards the localization network's
+  goal, and the planner's own demonstration is the reference. The report has the outcomes beside the paper's
+  Table 2, the CLL of the test split, the trajectories over the scene images and the verdict bars.
 seed: 2024
-args: {demos: 520, train: 400, val: 80, test: 40, episodes: 12, image_size: 64, kernels: 15}
+args: {demos: 520, train: 400, val: 80, test: 40, episodes: 12, image_size: 64, kernels: 15,
+       epochs: 10, patience: 5}
 nodes:
   # ---- the training data: a small cube dataset (demos = train + val + test) ----
   data_scenes:
@@ -62,32 +66,142 @@ nodes:
   demo_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: demo_execute.outcome}
+  # ---- the models, trained briefly ----
+  train_nn:
+    type: learning.TrainNN
+    inputs: {dataset: data.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  train_cmp_n01:
+    type: learning.TrainCMP
+    inputs: {dataset: data.dataset}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+  train_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: data.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  train_cmp_force:
+    type: learning.TrainCMP
+    inputs: {dataset: data.dataset}
+    params: {space: force, epochs: "${epochs}", patience: "${patience}"}
+  train_ln:
+    type: learning.TrainLN
+    inputs: {dataset: data.dataset}
+    params: {epochs: "${epochs}", patience: "${patience}"}
+  # ---- CLL of the test split (Table 1's metric) ----
+  nn_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: train_nn.model, dataset: data.dataset}
+    params: {label: "NN"}
+  cmp_n01_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: train_cmp_n01.model, dataset: data.dataset}
+    params: {label: "CMP, z ~ N(0, I)"}
+  cmp_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: train_cmp.model, dataset: data.dataset}
+    params: {label: "CMP, learned prior"}
+  cll:
+    type: eval.MergeTables
+    inputs: {a: nn_cll.table, b: cmp_n01_cll.table, c: cmp_cll.table}
+    params: {title: "CLL log p(w | c, t) of the test demonstrations (position weights)"}
+  # ---- NN: its prediction executed as the trajectory ----
+  nn_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: train_nn.model}
+  nn_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: nn_sample.weights}
+  nn_execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
+    params: {label: NN}
+  nn_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: nn_execute.outcome}
+    params: {label: NN}
+  # ---- CMP with z ~ N(0, I): for the figure ----
+  n01_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: train_cmp_n01.model}
+  n01_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: n01_sample.weights}
+  # ---- CMP − LN: a position-space sample executed as the trajectory ----
+  noln_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: train_cmp.model}
+  noln_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: noln_sample.weights}
+  noln_execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
+    params: {label: "CMP − LN"}
+  noln_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: noln_execute.outcome}
+    params: {label: "CMP − LN"}
+  # ---- CMP: force-space sample, localization-network goal, DMP in closed loop on the Baxter ----
+  cmp_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: train_cmp_force.model}
+  cmp_localize:
+    type: learning.Localize
+    inputs: {image: render.image, task: scenes.task, model: train_ln.model}
+  cmp_integrate:  # the same sample rolled out open loop, for the figure
+    type: primitives.Integrate
+    inputs: {weights: cmp_sample.weights, goal: cmp_localize.goal}
+    params: {start: [0.40, 0.30, 0.145]}
+  cmp_policy:
+    type: primitives.MakePolicy
+    inputs: {weights: cmp_sample.weights, goal: cmp_localize.goal}
+  cmp_execute:
+    type: baxter.ExecutePolicy
+    inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
+             goal: cmp_localize.goal}
+    params: {label: CMP}
+  cmp_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: cmp_execute.outcome}
+    params: {label: CMP}
   # ---- the report ----
   outcome_table:
     type: eval.MergeTables
-    inputs: {a: demo_outcomes.table}
+    inputs: {a: nn_outcomes.table, b: noln_outcomes.table, c: cmp_outcomes.table,
+             d: demo_outcomes.table}
     params: {title: "Outcomes on held-out scenes (simulated Baxter)"}
+  comparison:
+    type: eval.PaperComparison
+    inputs: {table: outcome_table.table}
+    params: {paper: table2, title: "Outcomes on held-out scenes: ours (simulated) and the paper's (real Baxter)"}
   outcome_bars:
     type: eval.BarChart
     inputs: {table: outcome_table.table}
     params: {columns: "success %,unfeasible %,wrong %", max: 100, file: outcomes.png}
   trajectories:
     type: eval.TrajectoryFigure
-    inputs: {image: render.image, a: demo_plan.trajectory, b: demo_reconstruct.trajectory}
-    params: {labels: "planned (OMPL),RBF reconstruction", max_images: 8, columns: 4}
+    inputs: {image: render.image, a: nn_reconstruct.trajectory, b: n01_reconstruct.trajectory,
+             c: cmp_integrate.trajectory, goal: cmp_localize.goal}
+    params: {labels: "NN,CMP z~N(0;I),CMP", max_images: 8, columns: 4}
   report:
     type: eval.Report
     inputs:
-      table_1: outcome_table.table
+      table_1: comparison.table
+      table_2: cll.table
       figure_1: trajectories.png
       figure_2: outcome_bars.png
     params:
       title: cmpflow demo
       intro: >-
-        Held-out cube scenes; trajectories drawn over the scene images, then executed on the
-        simulated Baxter (IK, joint motors, grasp, lift, return) and judged.
-      captions: "Trajectories over held-out scene images;Verdicts of the executed episodes (%)"
+        A small cube dataset (${train} training demonstrations), models trained for at most
+        ${epochs} epochs, ${episodes} held-out scenes executed on the simulated Baxter (IK, joint
+        motors, grasp, lift, return) and judged. "Demonstration (RBF fit)" is the planner's own
+        path for the same scene, through its RBF weights: what the executor does with a perfect
+        model. At this size the numbers are a smoke test, not the paper's experiment (see
+        docs/results.md).
+      captions: "Trajectories over held-out scene images: NN, CMP with z ~ N(0, I), CMP (to the localization network's goal, marked);Verdicts of the executed episodes (%)"
 outputs:
   dataset: data.dataset
-  outcomes: outcome_table.table
+  outcomes: comparison.table
+  cll: cll.table
   report: report.path

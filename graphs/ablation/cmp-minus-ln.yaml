@@ -1,0 +1,31 @@
+cmpflow: 1
+extends: ../deploy.yaml
+name: ablation-cmp-minus-ln
+doc: >-
+  Table 2, row "CMP − LN": no localization network, so no goal for the force-space MCS. CMP is
+  trained on position-space weights and its sample is executed as the trajectory itself (the MCS
+  as trajectory solver, tau = Phi^T w); the goal is wherever the generated path ends.
+remove: [cubes_5000_cmp_force, cubes_5000_ln, cmp_sample, cmp_localize, cmp_policy,
+         cmp_execute, cmp_outcomes]
+nodes:
+  cubes_5000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  noln_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp.model}
+    params: {mode: sample}
+  noln_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: noln_sample.weights}
+  noln_execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
+    params: {label: "CMP − LN"}
+  noln_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: noln_execute.outcome}
+    params: {label: "CMP − LN", title: "Outcomes on held-out scenes, simulated Baxter"}
+  comparison:
+    inputs: {table: noln_outcomes.table}

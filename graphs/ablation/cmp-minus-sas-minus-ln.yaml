@@ -1,0 +1,31 @@
+cmpflow: 1
+extends: ../deploy.yaml
+name: ablation-cmp-minus-sas-minus-ln
+doc: >-
+  Table 2, row "CMP − SAS − LN": as "CMP − LN" (position-space weights executed as the
+  trajectory, no localization network), and the context embedding without Spatial Soft-Argmax
+  (the last feature map, flattened).
+remove: [cubes_5000_cmp_force, cubes_5000_ln, cmp_sample, cmp_localize, cmp_policy,
+         cmp_execute, cmp_outcomes]
+nodes:
+  cubes_5000_cmp_nosas:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, spatial_softmax: false, epochs: "${epochs}", patience: "${patience}"}
+  nosas_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_nosas.model}
+    params: {mode: sample}
+  nosas_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: nosas_sample.weights}
+  nosas_execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
+    params: {label: "CMP − SAS − LN"}
+  nosas_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: nosas_execute.outcome}
+    params: {label: "CMP − SAS − LN", title: "Outcomes on held-out scenes, simulated Baxter"}
+  comparison:
+    inputs: {table: nosas_outcomes.table}

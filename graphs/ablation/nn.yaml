@@ -1,0 +1,30 @@
+cmpflow: 1
+extends: ../deploy.yaml
+name: ablation-nn
+doc: >-
+  Table 2, row "NN" (Pervez et al. 2017): the same context network regresses position-space
+  weights directly (MSE); its prediction is executed as the trajectory. No latent, no
+  localization network.
+remove: [cubes_5000_cmp_force, cubes_5000_ln, cmp_sample, cmp_localize, cmp_policy,
+         cmp_execute, cmp_outcomes]
+nodes:
+  cubes_5000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  nn_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_nn.model}
+  nn_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: nn_sample.weights}
+  nn_execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
+    params: {label: NN}
+  nn_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: nn_execute.outcome}
+    params: {label: NN, title: "Outcomes on held-out scenes, simulated Baxter"}
+  comparison:
+    inputs: {table: nn_outcomes.table}

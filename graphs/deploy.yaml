@@ -1,0 +1,94 @@
+cmpflow: 1
+extends: datasets.yaml
+name: deploy
+doc: >-
+  CMP deployed (the paper's Table 2 row "CMP"): trained on the 5000-demonstration cube dataset of
+  datasets.yaml (same node ids and seed, so the dataset is built once for both graphs), then a
+  stream of episodes on held-out scenes: render -> CMP sample (force-space weights) ->
+  localization network goal -> force-space MCS run in closed loop on the Baxter in Bullet (the
+  DMP steps on the measured state, towards the localization network's goal) -> verdict ->
+  outcome table beside the paper's. 50 scene configurations, each tried
+  `tries` times with a fresh CMP sample: 300 episodes, as the paper's Table 2. The ablations in
+  graphs/ablation/ overlay this file; graphs/table2-ablation.yaml runs all four at once.
+seed: 2024
+# demos/train/val/test default to datasets.yaml's cubes_5000 values, so that the dataset's cache
+# entry is shared with it; smaller values (e.g. --set demos=2200 --set train=1000 --set val=200
+# --set test=1000) make a quicker, separate dataset.
+args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
+       patience: 5}
+remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_position,
+         cubes_1000_fit_force, cubes_1000, cubes_2000_scenes, cubes_2000_render, cubes_2000_plan,
+         cubes_2000_fit_position, cubes_2000_fit_force, cubes_2000, ycb_1000_scenes,
+         ycb_1000_render, ycb_1000_plan, ycb_1000_fit_position, ycb_1000_fit_force, ycb_1000,
+         ycb_2000_scenes, ycb_2000_render, ycb_2000_plan, ycb_2000_fit_position,
+         ycb_2000_fit_force, ycb_2000, ycb_5000_scenes, ycb_5000_render, ycb_5000_plan,
+         ycb_5000_fit_position, ycb_5000_fit_force, ycb_5000]
+nodes:
+  cubes_5000_scenes:
+    params: {count: "${demos}"}
+  cubes_5000:
+    params: {train: "${train}", val: "${val}", test: "${test}", name: "cubes-${train}"}
+  # ---- training (ids shared with table1-cll.yaml and table2-ablation.yaml: one cache entry) ----
+  cubes_5000_cmp_force:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: force, epochs: "${epochs}", patience: "${patience}"}
+  cubes_5000_ln:
+    type: learning.TrainLN
+    inputs: {dataset: cubes_5000.dataset}
+    params: {epochs: "${epochs}", patience: "${patience}"}
+  # ---- held-out scenes (their own sampler id, so their own seed) ----
+  scenes:
+    type: scene.SampleScenes
+    params: {objects: cubes, count: "${episodes}", demos_per_scene: "${tries}",
+             image_size: "${image_size}"}
+  render:
+    type: scene.Render
+    inputs: {scene: scenes.scene, task: scenes.task}
+  # ---- CMP: sample, localize, force-space MCS in closed loop on the Baxter ----
+  cmp_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_force.model}
+    params: {mode: sample}
+  cmp_localize:
+    type: learning.Localize
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_ln.model}
+  cmp_policy:
+    type: primitives.MakePolicy
+    inputs: {weights: cmp_sample.weights, goal: cmp_localize.goal}
+  cmp_execute:
+    type: baxter.ExecutePolicy
+    inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
+             goal: cmp_localize.goal}
+    params: {label: CMP}
+  cmp_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: cmp_execute.outcome}
+    params: {label: CMP, title: "Outcomes on held-out scenes, simulated Baxter"}
+  # ---- report: the ablations rewire comparison.table to their own outcomes ----
+  comparison:
+    type: eval.PaperComparison
+    inputs: {table: cmp_outcomes.table}
+    params: {paper: table2, title: "Table 2: outcomes (ours, simulated Baxter; paper, real Baxter)"}
+  bars:
+    type: eval.BarChart
+    inputs: {table: comparison.table}
+    params: {columns: "success %,success % (paper),unfeasible %,unfeasible % (paper),wrong %,wrong % (paper)",
+             max: 100, file: outcomes.png}
+  report:
+    type: eval.Report
+    inputs: {table_1: comparison.table, figure_1: bars.png}
+    params:
+      title: "cmpflow: deployment on held-out scenes"
+      intro: >-
+        Trained on 5000 cube demonstrations; 50 held-out scene configurations, each tried with
+        fresh samples; executed on the simulated Baxter and judged success / unfeasible / wrong.
+      captions: "Verdicts (%)"
+outputs:
+  cubes_1000: ~
+  cubes_2000: ~
+  ycb_1000: ~
+  ycb_2000: ~
+  ycb_5000: ~
+  outcomes: comparison.table
+  report: report.path

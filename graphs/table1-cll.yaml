@@ -1,0 +1,210 @@
+cmpflow: 1
+extends: datasets.yaml
+name: table1-cll
+doc: >-
+  The paper's Table 1: conditional log-likelihood log p(w | c, t) of the test demonstrations'
+  position-space RBF weights, for NN, CMP with z ~ N(0, I) and CMP with the learned prior, trained
+  on each dataset of datasets.yaml (cubes = the paper's "sim", ycb = its "YCB"; 1000, 2000, 5000
+  demonstrations) with early stopping on the validation CLL, and scored on the test split (as
+  large as the training split) with S importance samples. The training nodes of cubes_5000 have
+  the ids and params of deploy.yaml's / table2-ablation.yaml's, so the models are shared.
+seed: 2024
+args: {epochs: 30, patience: 5, cll_samples: 100}
+nodes:
+  # ---- cubes_1000 ("D=1000 sim") ----
+  cubes_1000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: cubes_1000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  cubes_1000_cmp_n01:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_1000.dataset}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+  cubes_1000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_1000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  cubes_1000_nn_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_1000_nn.model, dataset: cubes_1000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "NN"}
+  cubes_1000_cmp_n01_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_1000_cmp_n01.model, dataset: cubes_1000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, z ~ N(0, I)"}
+  cubes_1000_cmp_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_1000_cmp.model, dataset: cubes_1000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
+  cubes_1000_cll:
+    type: eval.MergeTables
+    inputs: {a: cubes_1000_nn_cll.table, b: cubes_1000_cmp_n01_cll.table, c: cubes_1000_cmp_cll.table}
+    params: {title: "CLL, cubes_1000"}
+  # ---- cubes_2000 ("D=2000 sim") ----
+  cubes_2000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: cubes_2000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  cubes_2000_cmp_n01:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_2000.dataset}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+  cubes_2000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_2000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  cubes_2000_nn_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_2000_nn.model, dataset: cubes_2000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "NN"}
+  cubes_2000_cmp_n01_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_2000_cmp_n01.model, dataset: cubes_2000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, z ~ N(0, I)"}
+  cubes_2000_cmp_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_2000_cmp.model, dataset: cubes_2000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
+  cubes_2000_cll:
+    type: eval.MergeTables
+    inputs: {a: cubes_2000_nn_cll.table, b: cubes_2000_cmp_n01_cll.table, c: cubes_2000_cmp_cll.table}
+    params: {title: "CLL, cubes_2000"}
+  # ---- cubes_5000 ("D=5000 sim") ----
+  cubes_5000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  cubes_5000_cmp_n01:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+  cubes_5000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  cubes_5000_nn_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_5000_nn.model, dataset: cubes_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "NN"}
+  cubes_5000_cmp_n01_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_5000_cmp_n01.model, dataset: cubes_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, z ~ N(0, I)"}
+  cubes_5000_cmp_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_5000_cmp.model, dataset: cubes_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
+  cubes_5000_cll:
+    type: eval.MergeTables
+    inputs: {a: cubes_5000_nn_cll.table, b: cubes_5000_cmp_n01_cll.table, c: cubes_5000_cmp_cll.table}
+    params: {title: "CLL, cubes_5000"}
+  # ---- ycb_1000 ("D=1000 YCB") ----
+  ycb_1000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: ycb_1000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  ycb_1000_cmp_n01:
+    type: learning.TrainCMP
+    inputs: {dataset: ycb_1000.dataset}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+  ycb_1000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: ycb_1000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  ycb_1000_nn_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_1000_nn.model, dataset: ycb_1000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "NN"}
+  ycb_1000_cmp_n01_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_1000_cmp_n01.model, dataset: ycb_1000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, z ~ N(0, I)"}
+  ycb_1000_cmp_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_1000_cmp.model, dataset: ycb_1000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
+  ycb_1000_cll:
+    type: eval.MergeTables
+    inputs: {a: ycb_1000_nn_cll.table, b: ycb_1000_cmp_n01_cll.table, c: ycb_1000_cmp_cll.table}
+    params: {title: "CLL, ycb_1000"}
+  # ---- ycb_2000 ("D=2000 YCB") ----
+  ycb_2000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: ycb_2000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  ycb_2000_cmp_n01:
+    type: learning.TrainCMP
+    inputs: {dataset: ycb_2000.dataset}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+  ycb_2000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: ycb_2000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  ycb_2000_nn_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_2000_nn.model, dataset: ycb_2000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "NN"}
+  ycb_2000_cmp_n01_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_2000_cmp_n01.model, dataset: ycb_2000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, z ~ N(0, I)"}
+  ycb_2000_cmp_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_2000_cmp.model, dataset: ycb_2000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
+  ycb_2000_cll:
+    type: eval.MergeTables
+    inputs: {a: ycb_2000_nn_cll.table, b: ycb_2000_cmp_n01_cll.table, c: ycb_2000_cmp_cll.table}
+    params: {title: "CLL, ycb_2000"}
+  # ---- ycb_5000 ("D=5000 YCB") ----
+  ycb_5000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: ycb_5000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  ycb_5000_cmp_n01:
+    type: learning.TrainCMP
+    inputs: {dataset: ycb_5000.dataset}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+  ycb_5000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: ycb_5000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  ycb_5000_nn_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_5000_nn.model, dataset: ycb_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "NN"}
+  ycb_5000_cmp_n01_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_5000_cmp_n01.model, dataset: ycb_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, z ~ N(0, I)"}
+  ycb_5000_cmp_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: ycb_5000_cmp.model, dataset: ycb_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
+  ycb_5000_cll:
+    type: eval.MergeTables
+    inputs: {a: ycb_5000_nn_cll.table, b: ycb_5000_cmp_n01_cll.table, c: ycb_5000_cmp_cll.table}
+    params: {title: "CLL, ycb_5000"}
+  # ---- Table 1: every (model, dataset) row ----
+  table1:
+    type: eval.MergeTables
+    inputs: {a: cubes_1000_cll.table, b: cubes_2000_cll.table, c: cubes_5000_cll.table, d: ycb_1000_cll.table, e: ycb_2000_cll.table, f: ycb_5000_cll.table}
+    params: {title: "Table 1: CLL log p(w | c, t) of the test demonstrations (position weights)"}
+  report:
+    type: eval.Report
+    inputs: {table_1: table1.table}
+    params:
+      title: "cmpflow: Table 1, conditional log-likelihood"
+      intro: >-
+        CLL of the test split's position-space weights, nats per weight dimension and per
+        demonstration (mean ± standard error). The paper's values are in docs/results.md.
+      precision: 3
+outputs:
+  cubes_1000: ~
+  cubes_2000: ~
+  cubes_5000: ~
+  ycb_1000: ~
+  ycb_2000: ~
+  ycb_5000: ~
+  table1: table1.table
+  report: report.path

@@ -1,0 +1,88 @@
+cmpflow: 1
+extends: deploy.yaml
+name: table2-ablation
+doc: >-
+  The paper's Table 2 in one run: the four models of graphs/ablation/ side by side on the same
+  held-out episodes (deploy.yaml's `scenes`, so every model sees the same 50 configurations and
+  the same targets). Every branch uses the node ids and params of its ablation file, so a run of
+  an ablation file and a run of this graph share their cache entries (datasets, models, episodes).
+  Rows: NN, CMP − SAS − LN, CMP − LN, CMP; columns: success / unfeasible / wrong in %, the
+  paper's (real Baxter) beside ours (simulated Baxter).
+nodes:
+  # ---- NN (graphs/ablation/nn.yaml) ----
+  cubes_5000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  nn_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_nn.model}
+  nn_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: nn_sample.weights}
+  nn_execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
+    params: {label: NN}
+  nn_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: nn_execute.outcome}
+    params: {label: NN, title: "Outcomes on held-out scenes, simulated Baxter"}
+  # ---- CMP − SAS − LN (graphs/ablation/cmp-minus-sas-minus-ln.yaml) ----
+  cubes_5000_cmp_nosas:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, spatial_softmax: false, epochs: "${epochs}", patience: "${patience}"}
+  nosas_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_nosas.model}
+    params: {mode: sample}
+  nosas_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: nosas_sample.weights}
+  nosas_execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
+    params: {label: "CMP − SAS − LN"}
+  nosas_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: nosas_execute.outcome}
+    params: {label: "CMP − SAS − LN", title: "Outcomes on held-out scenes, simulated Baxter"}
+  # ---- CMP − LN (graphs/ablation/cmp-minus-ln.yaml) ----
+  cubes_5000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+  noln_sample:
+    type: learning.SampleWeights
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp.model}
+    params: {mode: sample}
+  noln_reconstruct:
+    type: primitives.Reconstruct
+    inputs: {weights: noln_sample.weights}
+  noln_execute:
+    type: baxter.ExecuteEpisode
+    inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
+    params: {label: "CMP − LN"}
+  noln_outcomes:
+    type: eval.OutcomeTable
+    inputs: {outcome: noln_execute.outcome}
+    params: {label: "CMP − LN", title: "Outcomes on held-out scenes, simulated Baxter"}
+  # ---- CMP: deploy.yaml's own branch (cmp_*) ----
+  # ---- Table 2 ----
+  table2:
+    type: eval.MergeTables
+    inputs: {a: nn_outcomes.table, b: nosas_outcomes.table, c: noln_outcomes.table,
+             d: cmp_outcomes.table}
+    params: {title: "Table 2: outcomes on held-out scenes"}
+  comparison:
+    inputs: {table: table2.table}
+  report:
+    params:
+      title: "cmpflow: Table 2, ablation on the simulated Baxter"
+      intro: >-
+        Four models trained on the same 5000 cube demonstrations, each deployed on the same 50
+        held-out scene configurations (each tried with fresh samples) and judged success /
+        unfeasible / wrong. Ours: simulated Baxter; the paper's: the real robot.
+outputs:
+  table2: comparison.table
