@@ -44,7 +44,7 @@ bool SceneObject::operator==(const SceneObject& o) const {
          colour == o.colour && label == o.label && mass == o.mass;
 }
 
-bool Table::operator==(const Table& o) const {
+bool TableTop::operator==(const TableTop& o) const {
   return centre == o.centre && size == o.size && z == o.z && colour == o.colour;
 }
 

@@ -283,7 +283,7 @@ Rendered render_scene(const common::Scene& scene, int target_class, const Render
   rgb.setTo(to_scalar(Eigen::Vector3d(0.42, 0.40, 0.37), light.brightness));
   Canvas canvas(cs, rgb, ids);
 
-  const common::Table& t = scene.table;
+  const common::TableTop& t = scene.table;
   const Eigen::Vector2d h = 0.5 * t.size;
   const std::vector<Eigen::Vector3d> table = {{t.centre.x() + h.x(), t.centre.y() + h.y(), t.z},
                                               {t.centre.x() + h.x(), t.centre.y() - h.y(), t.z},

@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
       if (!row.empty()) std::printf("  x %.3f:%s\n", x, row.c_str());
     }
   }
-  // Overlays per panel: the default table (common::Table, centre (0.65, 0.30), 0.9 x 0.9 m) in
+  // Overlays per panel: the default table (common::TableTop, centre (0.65, 0.30), 0.9 x 0.9 m) in
   // blue, the S0 joint as a red dot, and the height in the corner.
   const auto to_px = [&](std::size_t h, double x, double y) {
     return cv::Point(static_cast<int>(h) * (ny * cell + 20) +

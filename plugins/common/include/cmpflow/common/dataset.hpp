@@ -81,7 +81,7 @@ struct DatasetContents {
   std::vector<std::string> class_names;   // per class index
   std::vector<std::string> class_labels;  // text on the objects' tops, per class index
   Camera camera;
-  Table table;
+  TableTop table;
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   std::map<std::string, std::string> attributes;  // provenance: seed, planner, rejections, ...
   std::vector<DatasetSplit> splits;

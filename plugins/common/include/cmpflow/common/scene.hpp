@@ -38,16 +38,16 @@ struct SceneObject {
   bool operator==(const SceneObject& o) const;
 };
 
-struct Table {
+struct TableTop {  // the table the objects stand on (not common::Table, the report table)
   Eigen::Vector2d centre = Eigen::Vector2d(0.65, 0.30);        // base frame
   Eigen::Vector2d size = Eigen::Vector2d(0.90, 0.90);          // along base x, y
   double z = -0.155;                                           // top surface height in base
   Eigen::Vector3d colour = Eigen::Vector3d(0.13, 0.25, 0.62);  // blue cloth
-  bool operator==(const Table& o) const;
+  bool operator==(const TableTop& o) const;
 };
 
 struct Scene {
-  Table table;
+  TableTop table;
   std::string object_set;  // e.g. "cubes"
   int num_classes = 0;     // classes in the object set
   std::vector<SceneObject> objects;

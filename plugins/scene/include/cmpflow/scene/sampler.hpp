@@ -18,7 +18,7 @@ namespace cmpflow::scene {
 
 // Where things are: the table, the camera over it, the region objects go in, the start.
 struct Workspace {
-  common::Table table;  // 90 x 90 cm, centre (0.65, 0.30), top at z = -0.155 (baxter-arm.md)
+  common::TableTop table;  // 90 x 90 cm, centre (0.65, 0.30), top at z = -0.155 (baxter-arm.md)
   Eigen::Vector2d region_min{0.45, -0.15};  // object centres (x, y) are drawn in this box
   Eigen::Vector2d region_max{0.85, 0.75};
   Eigen::Vector3d start{0.40, 0.30, 0.145};  // gripper start: 30 cm over the table, near side
