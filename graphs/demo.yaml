@@ -9,8 +9,10 @@ doc: >-
   goal, and the planner's own demonstration is the reference. The report has the outcomes beside the paper's
   Table 2, the CLL of the test split, the trajectories over the scene images and the verdict bars.
 seed: 2024
-args: {demos: 520, train: 400, val: 80, test: 40, episodes: 12, image_size: 64, kernels: 15,
-       epochs: 10, patience: 5}
+# time_law as in datasets.yaml: the planner's constant-speed paths re-timed rest-to-rest.
+# The localization network gets more epochs: its goal is what CMP's success hangs on.
+args: {demos: 1300, train: 1000, val: 200, test: 100, episodes: 24, image_size: 64, kernels: 15,
+       time_law: min_jerk, epochs: 20, ln_epochs: 40, patience: 5}
 nodes:
   # ---- the training data: a small cube dataset (demos = train + val + test) ----
   data_scenes:
@@ -25,11 +27,11 @@ nodes:
   data_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: data_plan.trajectory}
-    params: {kernels: "${kernels}", space: position}
+    params: {kernels: "${kernels}", space: position, time_law: "${time_law}"}
   data_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: data_plan.trajectory}
-    params: {kernels: "${kernels}", space: force}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
   data:
     type: scene.BuildDataset
     inputs:
@@ -55,7 +57,7 @@ nodes:
   demo_fit:
     type: primitives.FitWeights
     inputs: {trajectory: demo_plan.trajectory}
-    params: {kernels: "${kernels}", space: position}
+    params: {kernels: "${kernels}", space: position, time_law: "${time_law}"}
   demo_reconstruct:
     type: primitives.Reconstruct
     inputs: {weights: demo_fit.weights}
@@ -86,7 +88,7 @@ nodes:
   train_ln:
     type: learning.TrainLN
     inputs: {dataset: data.dataset}
-    params: {epochs: "${epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
   # ---- CLL of the test split (Table 1's metric) ----
   nn_cll:
     type: learning.EvaluateCLL
@@ -194,7 +196,7 @@ nodes:
       title: cmpflow demo
       intro: >-
         A small cube dataset (${train} training demonstrations), models trained for at most
-        ${epochs} epochs, ${episodes} held-out scenes executed on the simulated Baxter (IK, joint
+        ${epochs} epochs (the localization network ${ln_epochs}), ${episodes} held-out scenes executed on the simulated Baxter (IK, joint
         motors, grasp, lift, return) and judged. "Demonstration (RBF fit)" is the planner's own
         path for the same scene, through its RBF weights: what the executor does with a perfect
         model. At this size the numbers are a smoke test, not the paper's experiment (see

@@ -38,7 +38,8 @@ nodes:
     params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
   cubes_1000_cll:
     type: eval.MergeTables
-    inputs: {a: cubes_1000_nn_cll.table, b: cubes_1000_cmp_n01_cll.table, c: cubes_1000_cmp_cll.table}
+    inputs: {a: cubes_1000_nn_cll.table, b: cubes_1000_cmp_n01_cll.table,
+             c: cubes_1000_cmp_cll.table}
     params: {title: "CLL, cubes_1000"}
   # ---- cubes_2000 ("D=2000 sim") ----
   cubes_2000_nn:
@@ -67,7 +68,8 @@ nodes:
     params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
   cubes_2000_cll:
     type: eval.MergeTables
-    inputs: {a: cubes_2000_nn_cll.table, b: cubes_2000_cmp_n01_cll.table, c: cubes_2000_cmp_cll.table}
+    inputs: {a: cubes_2000_nn_cll.table, b: cubes_2000_cmp_n01_cll.table,
+             c: cubes_2000_cmp_cll.table}
     params: {title: "CLL, cubes_2000"}
   # ---- cubes_5000 ("D=5000 sim") ----
   cubes_5000_nn:
@@ -96,7 +98,8 @@ nodes:
     params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
   cubes_5000_cll:
     type: eval.MergeTables
-    inputs: {a: cubes_5000_nn_cll.table, b: cubes_5000_cmp_n01_cll.table, c: cubes_5000_cmp_cll.table}
+    inputs: {a: cubes_5000_nn_cll.table, b: cubes_5000_cmp_n01_cll.table,
+             c: cubes_5000_cmp_cll.table}
     params: {title: "CLL, cubes_5000"}
   # ---- ycb_1000 ("D=1000 YCB") ----
   ycb_1000_nn:
@@ -188,7 +191,8 @@ nodes:
   # ---- Table 1: every (model, dataset) row ----
   table1:
     type: eval.MergeTables
-    inputs: {a: cubes_1000_cll.table, b: cubes_2000_cll.table, c: cubes_5000_cll.table, d: ycb_1000_cll.table, e: ycb_2000_cll.table, f: ycb_5000_cll.table}
+    inputs: {a: cubes_1000_cll.table, b: cubes_2000_cll.table, c: cubes_5000_cll.table,
+             d: ycb_1000_cll.table, e: ycb_2000_cll.table, f: ycb_5000_cll.table}
     params: {title: "Table 1: CLL log p(w | c, t) of the test demonstrations (position weights)"}
   report:
     type: eval.Report
