@@ -14,8 +14,9 @@ seed: 2024
 # demos/train/val/test default to datasets.yaml's cubes_5000 values, so that the dataset's cache
 # entry is shared with it; smaller values (e.g. --set demos=2200 --set train=1000 --set val=200
 # --set test=1000) make a quicker, separate dataset.
+# The localization network has its own epoch budget (its goal is what CMP's success hangs on).
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
-       patience: 5}
+       ln_epochs: 40, patience: 5}
 remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_position,
          cubes_1000_fit_force, cubes_1000, cubes_2000_scenes, cubes_2000_render, cubes_2000_plan,
          cubes_2000_fit_position, cubes_2000_fit_force, cubes_2000, ycb_1000_scenes,
@@ -36,7 +37,7 @@ nodes:
   cubes_5000_ln:
     type: learning.TrainLN
     inputs: {dataset: cubes_5000.dataset}
-    params: {epochs: "${epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
   # ---- held-out scenes (their own sampler id, so their own seed) ----
   scenes:
     type: scene.SampleScenes

@@ -8,7 +8,7 @@ doc: >-
   CLL rows for this dataset and the trajectory figure. The numbers mean nothing; the wiring,
   the tables' rows and columns, the report and the cache are what it checks.
 args: {demos: 40, train: 24, val: 8, test: 8, image_size: 32, samples: 40, episodes: 3, tries: 1,
-       epochs: 1, patience: 1, cll_samples: 4}
+       epochs: 1, ln_epochs: 1, patience: 1, cll_samples: 4}
 nodes:
   cubes_5000_cmp_force:
     params: {image_size: 32, channels: 8, hidden: 32, latent: 4, batch: 8, val_samples: 2}
