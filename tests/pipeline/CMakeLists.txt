@@ -12,4 +12,8 @@ if(cmpflow_pipeline_complete)
   cmpflow_add_test(pipeline_tiny_e2e_test SOURCES tiny_e2e_test.cpp LIBS cmpflow_common
                    LABELS pipeline TIMEOUT 240)
   add_dependencies(pipeline_tiny_e2e_test ${cmpflow_pipeline_plugins})
+  # The graphs of the paper's experiments share their stages through the cache (keys compared).
+  cmpflow_add_test(pipeline_shared_stages_test SOURCES shared_stages_test.cpp LIBS cmpflow_framework
+                   LABELS pipeline)
+  add_dependencies(pipeline_shared_stages_test ${cmpflow_pipeline_plugins})
 endif()

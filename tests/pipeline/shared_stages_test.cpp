@@ -1,0 +1,69 @@
+// The paper's experiments are several graph files that must share their expensive stages through
+// the cache: deploy.yaml builds datasets.yaml's cubes_5000 dataset, Table 1 and Table 2 train the
+// same cubes_5000 models, each ablation overlay and table2-ablation.yaml run the same branch. A
+// stage is shared exactly when its cache key (type, version, params, seed, producers' keys) is
+// the same in both graphs, so these tests compare keys; nothing runs.
+#include <gtest/gtest.h>
+
+#include <cmpflow/executor.hpp>
+#include <cmpflow/session.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path graphs_dir() {
+  const char* s = std::getenv("CMPFLOW_SOURCE_DIR");  // set by CTest (cmpflow_add_test)
+  return (s != nullptr ? fs::path(s) : fs::current_path()) / "graphs";
+}
+
+cmpflow::Session& session() {
+  static cmpflow::Session* s = new cmpflow::Session;  // lives for the whole test program
+  return *s;
+}
+
+// The cache key of node `id` in graph `file` (relative to graphs/).
+std::string key(const std::string& file, const std::string& id) {
+  const auto g = session().check_file(graphs_dir() / file);
+  const auto keys = cmpflow::cache_keys(g);
+  return keys.at(g.index_of(id));
+}
+
+void expect_shared(const std::string& a, const std::string& b, const std::string& id) {
+  const std::string ka = key(a, id);
+  EXPECT_FALSE(ka.empty()) << id << " in " << a << " is not cacheable";
+  EXPECT_EQ(ka, key(b, id)) << "node '" << id << "' differs between " << a << " and " << b;
+}
+
+TEST(SharedStages, DeployBuildsTheDatasetOfDatasetsYaml) {
+  expect_shared("datasets.yaml", "deploy.yaml", "cubes_5000");
+}
+
+TEST(SharedStages, TableOneAndTableTwoTrainTheSameModels) {
+  for (const char* id : {"cubes_5000", "cubes_5000_nn", "cubes_5000_cmp"}) {
+    expect_shared("table1-cll.yaml", "table2-ablation.yaml", id);
+  }
+  expect_shared("table1-cll.yaml", "table1-cll-d1000.yaml", "ycb_1000_cmp_n01");
+}
+
+TEST(SharedStages, EachAblationRunsTheBranchOfTableTwo) {
+  expect_shared("ablation/nn.yaml", "table2-ablation.yaml", "nn_outcomes");
+  expect_shared("ablation/cmp-minus-ln.yaml", "table2-ablation.yaml", "noln_outcomes");
+  expect_shared("ablation/cmp-minus-sas-minus-ln.yaml", "table2-ablation.yaml", "nosas_outcomes");
+  // The CMP branch executes a closed-loop policy (never cached): its models are what is shared.
+  expect_shared("ablation/cmp.yaml", "table2-ablation.yaml", "cubes_5000_cmp_force");
+  expect_shared("ablation/cmp.yaml", "table2-ablation.yaml", "cubes_5000_ln");
+  expect_shared("deploy.yaml", "table2-ablation.yaml", "render");
+}
+
+TEST(SharedStages, AChangedParamIsNotShared) {
+  const auto g = session().check_file(graphs_dir() / "deploy.yaml", {{"epochs", "31"}});
+  const auto k = cmpflow::cache_keys(g).at(g.index_of("cubes_5000_cmp_force"));
+  EXPECT_NE(k, key("deploy.yaml", "cubes_5000_cmp_force"));
+  EXPECT_EQ(cmpflow::cache_keys(g).at(g.index_of("cubes_5000")), key("deploy.yaml", "cubes_5000"));
+}
+
+}  // namespace
