@@ -6,6 +6,7 @@
 #include <cmpflow/error.hpp>
 #include <cmpflow/learning/learning.hpp>
 #include <filesystem>
+#include <cstdio>
 #include <random>
 
 #include "synthetic.hpp"
@@ -73,35 +74,43 @@ TrainOptions quick(int epochs, double lr = 3e-3) {
   return o;
 }
 
-// DISABLED: the CVAE still collapses to one Gaussian on this toy (KL -> 0 after ~8 epochs, CLL
-// at NN's level); see docs/learning.md, "Known problems", and issue 5.
-TEST(Training, DISABLED_CvaeLearnsBothModesWhileNnAveragesThem) {
+// The toy of docs/learning.md, "Posterior collapse": the context (the task) sets w0, a fair coin
+// sets w1, so p(w1 | c, t) has two modes the CVAE must carry in z. Samples from the prior land
+// near both modes while NN lands between them, and CMP's CLL beats NN's.
+TEST(Training, CvaeLearnsBothModesWhileNnAveragesThem) {
   const Examples train = bimodal(512, 1), val = bimodal(128, 2);
-  TrainOptions o = quick(30);
-  o.kl_warmup = 5;
-  const TrainReport cmp = cmpflow::learning::train(tiny("cmp"), train, val, o, temp_dir("cmp"));
+  const TrainReport cmp = cmpflow::learning::train(tiny("cmp"), train, val, quick(30), temp_dir("cmp"));
   const TrainReport nn = cmpflow::learning::train(tiny("nn"), train, val, quick(30), temp_dir("nn"));
   const auto pc = Predictor::load(cmp.model, "cmp");
   const auto pn = Predictor::load(nn.model, "nn");
   const cv::Mat grey(16, 16, CV_8UC3, cv::Scalar(128, 128, 128));
   for (int task : {0, 1}) {
     const Eigen::MatrixXd s = pc->sample({grey}, {task}, 400, false, 3);
-    int up = 0, down = 0;
+    int up = 0, down = 0, on_w0 = 0;
     for (int i = 0; i < s.rows(); ++i) {
-      up += s(i, 1) > 0.9;
-      down += s(i, 1) < -0.9;
-      EXPECT_NEAR(s(i, 0), task ? 2.0 : -2.0, 0.6);
+      up += std::abs(s(i, 1) - 1.5) < 0.6;
+      down += std::abs(s(i, 1) + 1.5) < 0.6;
+      on_w0 += std::abs(s(i, 0) - (task ? 2.0 : -2.0)) < 0.6;
     }
-    EXPECT_GT(up, 100) << "task " << task << ": samples near +1.5";
-    EXPECT_GT(down, 100) << "task " << task << ": samples near -1.5";
+    std::printf("task %d: %d of 400 samples near w1 = +1.5, %d near -1.5, %d near w0\n", task, up,
+                down, on_w0);
+    EXPECT_GT(up, 120) << "task " << task << ": samples near +1.5";
+    EXPECT_GT(down, 120) << "task " << task << ": samples near -1.5";
+    EXPECT_GT(up + down, 300) << "task " << task << ": most samples on a mode, not between";
+    EXPECT_GT(on_w0, 380) << "task " << task << ": w0 follows the task";
     const Eigen::MatrixXd p = pn->sample({grey}, {task}, 1, true, 0);
     EXPECT_LT(std::abs(p(0, 1)), 0.5) << "NN lands between the modes";
     EXPECT_NEAR(p(0, 0), task ? 2.0 : -2.0, 0.3);
   }
-  // Both modes are likely under CMP; NN's one wide Gaussian is not.
+  // Both modes are likely under CMP; NN's one wide Gaussian is not. The ideal gap is about
+  // 2 nats per demonstration (NN: -0.95; two Gaussians of σ 0.1: +1.07).
   const CllResult lc = evaluate_cll(cmp.model, val, 100, 1);
   const CllResult ln = evaluate_cll(nn.model, val, 1, 1);
-  EXPECT_GT(lc.mean, ln.mean + 0.5) << lc.mean << " vs " << ln.mean;
+  std::printf("CLL per demonstration: CMP %.3f +- %.3f, NN %.3f +- %.3f; CMP KL %.3f nats per w "
+              "dimension (last epoch)\n",
+              lc.mean, lc.stderr_, ln.mean, ln.stderr_, cmp.curve.back().train_kl);
+  EXPECT_GT(lc.mean, ln.mean + 0.8) << lc.mean << " vs " << ln.mean;
+  EXPECT_GT(cmp.curve.back().train_kl, 0.2) << "the KL did not collapse";
   EXPECT_EQ(lc.per_demo.size(), 128u);
   EXPECT_GT(lc.stderr_, 0.0);
   EXPECT_TRUE(fs::exists(temp_dir("cmp") / "curves.csv"));

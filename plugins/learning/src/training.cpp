@@ -179,6 +179,9 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
   net.weight_dim = net.kind == "ln" ? 0 : static_cast<int>(train.weights.cols());
   if (net.kind != "ln" && net.weight_dim == 0) throw Error("the weights have no dimensions");
 
+  if (net.kind == "cmp" && !(o.train_sigma > 0 && std::isfinite(o.train_sigma))) {
+    throw Error("train_sigma must be a positive number, got " + std::to_string(o.train_sigma));
+  }
   torch::set_num_threads(std::max(1, o.threads));
   at::globalContext().setDeterministicAlgorithms(true, false);
   Network n;
@@ -277,10 +280,15 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
         const auto eps = torch::randn(q.mean.sizes(), gen, q.mean.options());
         const auto z = q.mean + (0.5 * q.logvar).exp() * eps;
         const auto dec = n.cmp->decode(h, z);
-        // Calibrated decoder (σ-VAE): the per-dimension σ² that maximises this batch's
-        // likelihood, E[(w - dec)²], detached; the buffer keeps its running average for
-        // validation and inference. A learned log σ moves by ~lr per Adam step, far too slowly
-        // for dimensions whose σ is orders of magnitude below 1.
+        // The decoder σ in the loss is one fixed σ_train for every dimension (normalised
+        // w-space). It used to be calibrated per dimension to the batch MSE (σ-VAE), floored at
+        // 0.1, and that is what made the posterior collapse (docs/learning.md, "Posterior
+        // collapse"): dimensions the context already predicts got weight 1/0.1² = 100, the
+        // multimodal ones that only z can explain got 1/MSE ≈ 1, so the still-noisy z only
+        // hurt the heavy dimensions and the decoder learned to ignore it, even at KL weight 0;
+        // and a calibrated σ of an unexplained dimension pays ≈ 1 nat per nat of KL, so nothing
+        // pulls the encoder out. The maximum-likelihood σ (the running average of the batch
+        // RMS residual) is still kept, for validation, the CLL and inference.
         const auto sq = (w - dec).pow(2).mean(0).detach().clamp_min(1e-6);
         {
           torch::NoGradGuard g;
@@ -291,11 +299,8 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
             n.cmp->dec_log_sigma.mul_(0.9).add_(0.1 * log_sigma);
           }
         }
-        // In the loss σ is floored at train_min_sigma: without it the 1/σ² weight of nearly
-        // deterministic dimensions drowns the others' gradients in the shared layers, and the
-        // encoder never learns to carry the modes (posterior collapse). The stored σ is not.
-        const auto sq_loss = sq.clamp_min(o.min_sigma * o.min_sigma);
-        const auto nll = -gaussian_log_density(w, dec, sq_loss.log().expand_as(dec));
+        const auto logvar = torch::full_like(dec, 2.0 * std::log(o.train_sigma));
+        const auto nll = -gaussian_log_density(w, dec, logvar);
         kl = gaussian_kl(q, n.cmp->prior(h));
         const double progress = (epoch - 1) + double(step) / steps_per_epoch;
         const double beta = o.kl_warmup > 0 ? std::min(1.0, progress / o.kl_warmup) : 1.0;

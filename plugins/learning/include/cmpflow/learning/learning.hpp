@@ -87,7 +87,10 @@ struct TrainOptions {
   int patience = 10;       // epochs without a better validation score before stopping
   int val_samples = 20;    // cmp: importance samples per validation demonstration
   int kl_warmup = 0;       // cmp: epochs over which the KL weight rises linearly to 1
-  double min_sigma = 0.1;  // cmp: floor of the decoder σ in the loss (normalised w-space)
+  // cmp: the decoder σ in the training loss, one for all dimensions, in normalised w-space (the
+  // reconstruction weight, 1/σ²). The likelihoods (validation, CLL) use the fitted σ per
+  // dimension instead. See docs/learning.md, "Posterior collapse".
+  double train_sigma = 0.2;
   double coord_weight = 1.0;  // ln: weight of the soft-argmax coordinate term
   int threads = 1;
   std::uint64_t seed = 0;
