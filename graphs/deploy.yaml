@@ -7,8 +7,8 @@ doc: >-
   stream of episodes on held-out scenes: render -> CMP sample (force-space weights) ->
   localization network goal -> force-space MCS run in closed loop on the Baxter in Bullet (the
   DMP steps on the measured state, towards the localization network's goal) -> verdict ->
-  outcome table beside the paper's. 50 scene configurations, each tried
-  `tries` times with a fresh CMP sample: 300 episodes, as the paper's Table 2. The ablations in
+  outcome table beside the paper's. By default 50 scene configurations, each tried `tries` = 6
+  times with a fresh CMP sample: 300 episodes, as the paper's Table 2. The ablations in
   graphs/ablation/ overlay this file; graphs/table2-ablation.yaml runs all four at once.
 seed: 2024
 # demos/train/val/test default to datasets.yaml's cubes_5000 values, so that the dataset's cache
@@ -82,8 +82,10 @@ nodes:
     params:
       title: "cmpflow: deployment on held-out scenes"
       intro: >-
-        Trained on 5000 cube demonstrations; 50 held-out scene configurations, each tried with
-        fresh samples; executed on the simulated Baxter and judged success / unfeasible / wrong.
+        Trained on ${train} cube demonstrations (at most ${epochs} epochs, the localization
+        network ${ln_epochs}); ${episodes} episodes on held-out scenes, each scene configuration
+        tried ${tries} times with fresh samples; executed on the simulated Baxter and judged
+        success / unfeasible / wrong.
       captions: "Verdicts (%)"
 outputs:
   cubes_1000: ~

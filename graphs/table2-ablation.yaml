@@ -81,8 +81,10 @@ nodes:
     params:
       title: "cmpflow: Table 2, ablation on the simulated Baxter"
       intro: >-
-        Four models trained on the same 5000 cube demonstrations, each deployed on the same 50
-        held-out scene configurations (each tried with fresh samples) and judged success /
-        unfeasible / wrong. Ours: simulated Baxter; the paper's: the real robot.
+        Four models trained on the same ${train} cube demonstrations (at most ${epochs} epochs,
+        the localization network ${ln_epochs}), each deployed on the same ${episodes} held-out
+        episodes (each scene configuration tried ${tries} times with fresh samples) and judged
+        success / unfeasible / wrong. Ours: simulated Baxter; the paper's: the real robot (5000
+        demonstrations, 300 episodes).
 outputs:
   table2: comparison.table
