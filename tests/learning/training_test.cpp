@@ -181,7 +181,7 @@ TEST(Training, LocalizationNetworkFindsTheTarget) {
   NetConfig c;
   c.kind = "ln";
   c.channels = 16;
-  TrainOptions o = quick(10, 3e-3);
+  TrainOptions o = quick(40, 3e-3);
   o.batch = 32;
   const TrainReport r = cmpflow::learning::train(c, train, val, o, temp_dir("ln"));
   const LocalizationResult e = evaluate_localization(r.model, val);
