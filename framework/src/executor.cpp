@@ -51,6 +51,7 @@ std::vector<std::string> cache_keys(const ResolvedGraph& g) {
     Sha256 h;
     h.field("cmpflow-node-key-1").field(c.type()).field(std::to_string(c.node_version()));
     h.field(n.type->plugin ? n.type->plugin->version : "");
+    h.field(n.type->plugin ? n.type->plugin->build_hash : "");
     for (const auto& [k, v] : n.params.all()) h.field(k).field(to_string(v));
     h.field(std::to_string(n.seed));
     for (const auto& in : n.inputs) {

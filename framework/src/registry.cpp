@@ -4,7 +4,11 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
 #include <set>
+#include <sstream>
+
+#include "cmpflow/hash.hpp"
 
 namespace cmpflow {
 namespace fs = std::filesystem;
@@ -31,7 +35,7 @@ class Registry::Scope : public Registrar {
 };
 
 Registry::Registry() {
-  run_registration(add_plugin_info({"builtin", "framework", CMPFLOW_COMPILER_ID, {}}),
+  run_registration(add_plugin_info({"builtin", "framework", CMPFLOW_COMPILER_ID, {}, {}}),
                    [](Registrar& r) {
                      r.add_type<bool>(
                          "Bool", "true or false", [](const bool& b, OutArchive& a) { a.write(b); },
@@ -171,7 +175,12 @@ void load_plugin_file(Registry& registry, const fs::path& file) {
                 CMPFLOW_COMPILER_ID + " (rebuild the plugin with the framework's compiler)");
   }
   // The handle stays open for the life of the process: node types and values point into it.
-  registry.register_plugin({d->name, d->version, d->compiler, fs::absolute(file)}, d->register_all);
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  registry.register_plugin(
+      {d->name, d->version, d->compiler, fs::absolute(file), sha256_hex(bytes.str())},
+      d->register_all);
 }
 
 void load_plugins(Registry& registry, const PluginSearch& search) {

@@ -170,3 +170,27 @@ TEST_F(CacheTest, CorruptEntryIsAClearError) {
 
 }  // namespace
 }  // namespace cmpflow::test
+
+namespace cmpflow::test {
+namespace {
+
+// A rebuilt plugin (other bytes) gives its nodes other keys: cached outputs of old code are not
+// restored as if the new code had made them.
+TEST(CacheKeys, ChangeWithThePluginFile) {
+  TempDir dir;
+  const auto original = std::filesystem::path(CMPFLOW_TEST_PLUGIN_ROOT) / "good" / "libcmpflow_test.so";
+  std::filesystem::create_directories(dir.path() / "rebuilt");
+  const auto copy = dir.path() / "rebuilt" / "libcmpflow_test.so";
+  std::filesystem::copy_file(original, copy);
+  std::ofstream(copy, std::ios::app) << "another build";
+  Session rebuilt({dir.path() / "rebuilt"}, false);
+  const std::string yaml = chain(1, 3);
+  const auto a = cache_keys(session().check_text(yaml));
+  const auto b = cache_keys(rebuilt.check_text(yaml));
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NE(a[i], b[i]) << i;
+  EXPECT_EQ(a, cache_keys(session().check_text(yaml)));  // and stable for the same file
+}
+
+}  // namespace
+}  // namespace cmpflow::test

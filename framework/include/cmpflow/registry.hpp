@@ -18,6 +18,9 @@ struct PluginInfo {
   std::string version;
   std::string compiler;
   std::filesystem::path file;  // empty for the framework's built-ins and in-process registrations
+  // SHA-256 of the plugin file's bytes: part of every cache key of its nodes, so that rebuilding a
+  // plugin with changed code invalidates what its nodes computed before ("" when in-process).
+  std::string build_hash;
 };
 
 struct NodeType {
@@ -65,7 +68,7 @@ class Registry {
 
 template <class F>
 void Registry::register_in_process(const std::string& plugin_name, F&& fn) {
-  PluginInfo info{plugin_name, "in-process", CMPFLOW_COMPILER_ID, {}};
+  PluginInfo info{plugin_name, "in-process", CMPFLOW_COMPILER_ID, {}, {}};
   run_registration(add_plugin_info(info), std::function<void(Registrar&)>(std::forward<F>(fn)));
 }
 
