@@ -408,7 +408,8 @@ const TypeInfo& NodeContext::type(const std::string& name) const { return run_.r
 // ---- Run ----
 
 void Run::plan(std::vector<std::string>& keys, std::vector<NodeReport>& reports) {
-  keys = cache_keys(g_);
+  // Keys are only worth hashing when there is a cache to look them up in.
+  keys = opt_.cache_dir.empty() ? std::vector<std::string>(g_.nodes.size()) : cache_keys(g_);
   const bool cache_on = opt_.use_cache && !opt_.cache_dir.empty();
   std::vector<char> is_output(g_.nodes.size(), 0);
   for (const auto& o : g_.outputs) is_output[o.node] = 1;
@@ -421,6 +422,7 @@ void Run::plan(std::vector<std::string>& keys, std::vector<NodeReport>& reports)
     NodeReport& r = reports[i];
     r.id = n.id;
     r.type = n.contract().type();
+    if (opt_.cache_dir.empty()) continue;  // no cache: nothing to look up, no reason to give
     bool serializable = true;
     for (const auto& p : n.contract().outputs()) {
       const TypeInfo* t = reg_.find_type(p.type);
@@ -438,8 +440,6 @@ void Run::plan(std::vector<std::string>& keys, std::vector<NodeReport>& reports)
       r.reason = "--rerun " + n.id;
     } else if (!opt_.use_cache) {
       r.reason = "--no-cache";
-    } else if (opt_.cache_dir.empty()) {
-      r.reason = "no cache directory";
     } else if (cache::has_entry(opt_.cache_dir, keys[i])) {
       cached[i] = 1;
       r.reason = "restored from the cache (key " + keys[i].substr(0, 12) + ")";

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include "cmpflow/graph.hpp"
 
@@ -262,16 +263,17 @@ void load_into(GraphSpec& spec, const std::string& text, const std::string& file
     }
   }
   if (const YAML::Node nodes = root["nodes"]; nodes && r.expect_map(nodes, "'nodes'")) {
+    std::unordered_map<std::string, std::size_t> by_id;  // the parent's nodes, for merge by id
+    for (std::size_t i = 0; i < spec.nodes.size(); ++i) by_id.emplace(spec.nodes[i].id, i);
     r.each_key(nodes, "'nodes'", [&](const std::string& id, const YAML::Node& key, const YAML::Node& body) {
-      auto it = std::find_if(spec.nodes.begin(), spec.nodes.end(),
-                             [&](const NodeSpec& n) { return n.id == id; });
       NodeSpec* node = nullptr;
-      if (it == spec.nodes.end()) {
+      if (auto it = by_id.find(id); it != by_id.end()) {
+        node = &spec.nodes[it->second];  // merge by id
+      } else {
+        by_id.emplace(id, spec.nodes.size());
         spec.nodes.push_back(NodeSpec{});
         node = &spec.nodes.back();
         node->id = id;
-      } else {
-        node = &*it;  // merge by id
       }
       node->where = loc(file, key);
       if (id.find('.') != std::string::npos || id.empty()) {
