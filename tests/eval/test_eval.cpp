@@ -168,5 +168,44 @@ outputs: {report: report.path, bars: bars.png}
   ASSERT_FALSE(fig.empty());
 }
 
+
+class FakeLong : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Long", "a long CLL table").output("table", "Table", Port::kValue, "rows");
+  }
+  void process(Context& ctx) override {
+    Table t("cll", {"model", "dataset", "CLL per dim"});
+    t.add_row({Cell::text("NN"), Cell::text("cubes-1000"), Cell::num(-0.2, 0.05)});
+    t.add_row({Cell::text("NN"), Cell::text("ycb-1000"), Cell::num(-0.3)});
+    t.add_row({Cell::text("CMP, learned prior"), Cell::text("cubes-1000"), Cell::num(0.5)});
+    ctx.out<Table>("table", t);
+  }
+};
+
+TEST(Eval, PivotMakesThePapersLayoutAndThePaperStandsBeside) {
+  static const bool once = [] {
+    session().registry().register_in_process("fake_long", [](Registrar& r) { r.add_node<FakeLong>(); });
+    return true;
+  }();
+  (void)once;
+  auto r = run(R"(cmpflow: 1
+name: pivot
+nodes:
+  long: {type: fake.Long}
+  pivot: {type: eval.Pivot, inputs: {table: long.table},
+          params: {rename: "cubes-1000=D=1000 sim;ycb-1000=D=1000 YCB"}}
+  paper: {type: eval.PaperComparison, inputs: {table: pivot.table}, params: {paper: table1}}
+outputs: {pivot: pivot.table, paper: paper.table}
+)");
+  const auto& p = r.outputs.at("pivot").value.get<Table>();
+  EXPECT_EQ(p.columns(), (std::vector<std::string>{"model", "D=1000 sim", "D=1000 YCB"}));
+  EXPECT_DOUBLE_EQ(p.row("NN")[1].number(), -0.2);
+  EXPECT_DOUBLE_EQ(*p.row("NN")[1].stderr_, 0.05);
+  EXPECT_FALSE(p.row("CMP, learned prior")[2].is_number());  // no such run: an empty cell
+  const auto& t = r.outputs.at("paper").value.get<Table>();
+  EXPECT_DOUBLE_EQ(t.row("CMP, learned prior")[t.column("D=1000 sim (paper)")].number(), 1.704);
+}
+
 }  // namespace
 }  // namespace cmpflow::eval

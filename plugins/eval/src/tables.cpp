@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "cmpflow/common/outcome.hpp"
 #include "eval.hpp"
@@ -163,12 +164,74 @@ class PaperComparison : public Node {
   }
 };
 
+
+// Reshapes a long table (one row per model and dataset) into the paper's layout: one row per
+// model, one column per dataset — what eval.PaperComparison (paper: table1) expects.
+class Pivot : public Node {
+ public:
+  static Contract contract() {
+    return Contract("eval.Pivot", "Reshapes rows (key, column, value) into a key × column grid")
+        .input("table", "Table", Port::kValue, "a long table, e.g. merged learning.EvaluateCLL rows")
+        .output("table", "Table", Port::kValue, "one row per key, one column per distinct column value")
+        .param_string("rows", "model", "the column whose values become rows")
+        .param_string("columns", "dataset", "the column whose values become columns")
+        .param_string("value", "CLL per dim", "the column whose cells fill the grid")
+        .param_string("rename", "",
+                      "';'-separated old=new names for the new columns, e.g. "
+                      "'cubes-1000=D=1000 sim;ycb-1000=D=1000 YCB'")
+        .param_string("title", "", "title (empty: the input's)");
+  }
+  void process(Context& ctx) override {
+    const auto& in = ctx.in<Table>("table");
+    const std::size_t rk = in.column(ctx.params().get_string("rows"));
+    const std::size_t ck = in.column(ctx.params().get_string("columns"));
+    const std::size_t vk = in.column(ctx.params().get_string("value"));
+    std::map<std::string, std::string> rename;
+    {
+      std::stringstream ss(ctx.params().get_string("rename"));
+      for (std::string item; std::getline(ss, item, ';');) {
+        // The new name may contain '=' itself ("D=1000 sim"): split at the first one.
+        const auto eq = item.find('=');
+        if (eq == std::string::npos) throw Error("param 'rename': '" + item + "' is not old=new");
+        rename[item.substr(0, eq)] = item.substr(eq + 1);
+      }
+    }
+    std::vector<std::string> keys, cols;
+    std::map<std::pair<std::string, std::string>, Cell> cells;
+    for (const auto& r : in.rows()) {
+      const std::string key = r[rk].str(), raw = r[ck].str();
+      const std::string col = rename.count(raw) ? rename[raw] : raw;
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+      if (std::find(cols.begin(), cols.end(), col) == cols.end()) cols.push_back(col);
+      if (!cells.emplace(std::make_pair(key, col), r[vk]).second) {
+        throw Error("two rows for (" + key + ", " + col + ")");
+      }
+    }
+    std::vector<std::string> header = {in.columns()[rk]};
+    header.insert(header.end(), cols.begin(), cols.end());
+    const std::string title = ctx.params().get_string("title");
+    Table t(title.empty() ? in.title() : title, header);
+    for (const auto& key : keys) {
+      std::vector<Cell> row = {Cell::text(key)};
+      for (const auto& col : cols) {
+        auto it = cells.find({key, col});
+        row.push_back(it == cells.end() ? Cell::empty() : it->second);
+      }
+      t.add_row(std::move(row));
+    }
+    t.set_note(in.note());
+    write_table_files(t, ctx.artifacts_dir(), "pivot");
+    ctx.out<Table>("table", std::move(t));
+  }
+};
+
 }  // namespace
 
 void register_tables(Registrar& r) {
   r.add_node<OutcomeTable>();
   r.add_node<MergeTables>();
   r.add_node<PaperComparison>();
+  r.add_node<Pivot>();
 }
 
 }  // namespace cmpflow::eval
