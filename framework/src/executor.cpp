@@ -410,7 +410,6 @@ const TypeInfo& NodeContext::type(const std::string& name) const { return run_.r
 void Run::plan(std::vector<std::string>& keys, std::vector<NodeReport>& reports) {
   // Keys are only worth hashing when there is a cache to look them up in.
   keys = opt_.cache_dir.empty() ? std::vector<std::string>(g_.nodes.size()) : cache_keys(g_);
-  const bool cache_on = opt_.use_cache && !opt_.cache_dir.empty();
   std::vector<char> is_output(g_.nodes.size(), 0);
   for (const auto& o : g_.outputs) is_output[o.node] = 1;
   std::set<std::string> rerun(opt_.rerun.begin(), opt_.rerun.end());
@@ -458,7 +457,6 @@ void Run::plan(std::vector<std::string>& keys, std::vector<NodeReport>& reports)
       }
     }
   }
-  (void)cache_on;
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) st_[i].run = !cached[i];
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
     if (!cached[i]) continue;
