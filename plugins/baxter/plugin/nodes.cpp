@@ -102,6 +102,15 @@ common::Outcome to_outcome(const EpisodeResult& r, std::int64_t tick, const std:
   return o;
 }
 
+// The robot of the `urdf` param (empty: the plugin's own), checked to have the executing arm, so
+// that a model without it fails in open(), not on tick 0.
+std::unique_ptr<RobotModel> load_model(const Params& p) {
+  const std::string path = p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf");
+  auto model = std::make_unique<RobotModel>(RobotModel::from_file(path));
+  ArmChain::from_model(*model);
+  return model;
+}
+
 void write_picture(Context& ctx, const RobotModel& model, const EpisodeScene& es,
                    const std::vector<Eigen::Vector3d>& planned, const EpisodeResult& r) {
   const auto file = ctx.artifacts_dir() / ("episode_" + std::to_string(ctx.tick()) + ".png");
@@ -139,10 +148,7 @@ class ExecuteEpisode : public Node {
 
   void open(Context& ctx) override {
     const Params& p = ctx.params();
-    const std::string path =
-        p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf");
-    model_ = std::make_unique<RobotModel>(RobotModel::from_file(path));
-    ArmChain::from_model(*model_);  // a model without the left arm fails here, not on tick 0
+    model_ = load_model(p);
     label_ = p.get_string("label");
     options_.approach_duration = p.get_float("approach_duration");
     options_.goal_tolerance = p.get_float("goal_tolerance");
@@ -216,10 +222,7 @@ class ExecutePolicy : public Node {
 
   void open(Context& ctx) override {
     const Params& p = ctx.params();
-    const std::string path =
-        p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf");
-    model_ = std::make_unique<RobotModel>(RobotModel::from_file(path));
-    ArmChain::from_model(*model_);
+    model_ = load_model(p);
     label_ = p.get_string("label");
     duration_ = p.get_float("duration");
     options_.goal_tolerance = p.get_float("goal_tolerance");
