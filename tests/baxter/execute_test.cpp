@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "cmpflow/error.hpp"
 
 namespace cmpflow::baxter {
@@ -53,6 +55,40 @@ TEST(ExecutePath, CleanApproachIsASuccess) {
   EXPECT_FALSE(r.executed_tool.empty());
   // Brought back: the last recorded tool position is the start again.
   EXPECT_LT((r.executed_tool.back() - kStart).norm(), 0.01);
+}
+
+// The scripted grasp's wrist (ExecutionOptions::align_yaw): the fingers (the tool's y axis,
+// (sin yaw, -cos yaw)) close across the narrower side; the nearest of the equivalent yaws.
+TEST(GraspYaw, FingersCloseAcrossTheNarrowerSide) {
+  ObjectSpec box;
+  box.size << 0.03, 0.09, 0.1;  // narrow along its own x
+  const double theta = 0.4;
+  box.pose.linear() = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double yaw = grasp_yaw(box, 0.0);
+  const Eigen::Vector2d fingers(std::sin(yaw), -std::cos(yaw));
+  const Eigen::Vector2d narrow(std::cos(theta), std::sin(theta));
+  EXPECT_NEAR(std::abs(fingers.dot(narrow)), 1.0, 1e-12);
+  EXPECT_LE(std::abs(yaw), M_PI / 2 + 1e-12);
+  // Equal sides: every 90 degrees is a grasp; the one nearest the current yaw is chosen.
+  ObjectSpec cube = cube_at(0.7, 0.2);
+  cube.pose.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_NEAR(grasp_yaw(cube, 1.5), 0.3 + M_PI / 2, 1e-12);
+  EXPECT_NEAR(grasp_yaw(cube, 0.0), 0.3, 1e-12);
+  // Round solids: any yaw; the current one is kept.
+  ObjectSpec can;
+  can.kind = ObjectSpec::Kind::kCylinder;
+  EXPECT_EQ(grasp_yaw(can, 0.7), 0.7);
+}
+
+TEST(ExecutePath, TurnedCubeIsGraspedWithTheWristTurned) {
+  EpisodeScene scene = two_cubes();
+  scene.objects[0].pose.linear() =
+      Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  ExecutionOptions options;
+  options.align_yaw = true;
+  const EpisodeResult r =
+      execute_path(model(), scene, approach(kStart, scene.grasp_point), options);
+  EXPECT_EQ(r.verdict, Verdict::kSuccess) << r.reason;
 }
 
 TEST(ExecutePath, PathThroughAnotherObjectIsWrong) {

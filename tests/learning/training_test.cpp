@@ -218,3 +218,41 @@ TEST(Training, LocalizationNetworkFindsTheTarget) {
 }
 
 }  // namespace
+
+// The context network's first convolutions from a localization network (TrainOptions::
+// trunk_from): a matching LN is taken, another kind of model or another shape is refused by name.
+TEST(Training, TrunkFromALocalizationNetwork) {
+  const auto camera = learning_test::test_camera(32);
+  const auto train_split = learning_test::synthetic_split("train", 64, 32, 3, 1);
+  const auto val_split = learning_test::synthetic_split("val", 32, 32, 3, 2);
+  const Examples ln_train = make_examples(train_split, camera, 3, 32, "");
+  const Examples ln_val = make_examples(val_split, camera, 3, 32, "");
+  NetConfig ln = tiny("ln");
+  const TrainReport l = cmpflow::learning::train(ln, ln_train, ln_val, quick(1), temp_dir("trunk_ln"));
+
+  const Examples train = make_examples(train_split, camera, 3, 32, "position");
+  const Examples val = make_examples(val_split, camera, 3, 32, "position");
+  TrainOptions o = quick(2);
+  o.trunk_from = l.model.path;
+  const TrainReport n = cmpflow::learning::train(tiny("nn"), train, val, o, temp_dir("trunk_nn"));
+  EXPECT_EQ(n.curve.size(), 2u);
+
+  o.trunk_from = n.model.path;  // an nn model has no trunk to give
+  try {
+    cmpflow::learning::train(tiny("cmp"), train, val, o, temp_dir("trunk_bad_kind"));
+    ADD_FAILURE() << "no error";
+  } catch (const cmpflow::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is a 'nn' model"), std::string::npos) << e.what();
+  }
+  NetConfig wide = tiny("nn");
+  wide.channels = 16;  // the LN has 8
+  o.trunk_from = l.model.path;
+  try {
+    cmpflow::learning::train(wide, train, val, o, temp_dir("trunk_bad_shape"));
+    ADD_FAILURE() << "no error";
+  } catch (const cmpflow::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has 8 channels at 32x32 px; this model needs 16"),
+              std::string::npos)
+        << e.what();
+  }
+}

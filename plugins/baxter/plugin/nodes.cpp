@@ -136,6 +136,9 @@ class ExecuteEpisode : public Node {
         .param_float("goal_tolerance", 0.02, 0.0, 1.0,
                      "largest distance from the approach's end to the grasp point (m)")
         .param_float("lift", 0.10, 0.0, 0.5, "how high the target is lifted (m)")
+        .param_bool("align_yaw", false,
+                    "turn the wrist during the approach so that the fingers close across the "
+                    "target's narrower side (its yaw from the scene); false: the IK's free yaw")
         .param_float("velocity_margin", 1.0, 0.01, 10.0,
                      "fraction of the URDF joint velocities the joint path may use")
         .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
@@ -153,6 +156,7 @@ class ExecuteEpisode : public Node {
     options_.approach_duration = p.get_float("approach_duration");
     options_.goal_tolerance = p.get_float("goal_tolerance");
     options_.lift = p.get_float("lift");
+    options_.align_yaw = p.get_bool("align_yaw");
     options_.velocity_margin = p.get_float("velocity_margin");
     options_.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
     options_.world.dt = p.get_float("dt");
@@ -204,6 +208,9 @@ class ExecutePolicy : public Node {
         .param_float("goal_tolerance", 0.02, 0.0, 1.0,
                      "largest distance from the approach's end to the grasp point (m)")
         .param_float("lift", 0.10, 0.0, 0.5, "how high the target is lifted (m)")
+        .param_bool("align_yaw", false,
+                    "turn the wrist during the approach so that the fingers close across the "
+                    "target's narrower side (its yaw from the scene); false: the IK's free yaw")
         .param_float("feedback_threshold", 0.01, 0.0, 1.0,
                      "the measured state is fed back beyond this distance from the command (m)")
         .param_float("push_phase", -1.0, -1.0, 1.0, "phase of a push on the arm (-1: none)")
@@ -227,6 +234,7 @@ class ExecutePolicy : public Node {
     duration_ = p.get_float("duration");
     options_.goal_tolerance = p.get_float("goal_tolerance");
     options_.lift = p.get_float("lift");
+    options_.align_yaw = p.get_bool("align_yaw");
     options_.feedback_threshold = p.get_float("feedback_threshold");
     options_.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
     render_ = p.get_bool("render");

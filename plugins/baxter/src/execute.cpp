@@ -1,5 +1,6 @@
 #include "cmpflow/baxter/execute.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -133,9 +134,19 @@ EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& 
     right |= c.robot_link.find("r_finger") != std::string::npos;
   }
   if (!left || !right) {
-    return finish(Verdict::kWrong, std::string("grasp failed: ") +
-                                       (left || right ? "only one finger" : "no finger") +
-                                       " touches the target after closing");
+    // Say where the target is against where it was put and against the tool: a target pushed
+    // away during the approach and a tool beside or above it are different faults.
+    const Eigen::Vector3d now = world.object_pose(scene.target).translation();
+    const Eigen::Vector3d placed = scene.objects[scene.target].pose.translation();
+    const Eigen::Vector3d off = end - (now + (scene.grasp_point - placed));
+    return finish(Verdict::kWrong,
+                  std::string("grasp failed: ") +
+                      (left || right ? "only one finger" : "no finger") +
+                      " touches the target after closing" +
+                      fmt(" (the target moved %.1f cm from where it was placed; the tool is "
+                          "%.1f cm beside and %.1f cm above its grasp point)",
+                          100.0 * (now - placed).norm(), 100.0 * off.head<2>().norm(),
+                          100.0 * off.z()));
   }
   world.attach(scene.target);
   const double z0 = world.object_pose(scene.target).translation().z();
@@ -161,7 +172,30 @@ EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& 
                                        100.0 * result.lifted_by, 1e3 * result.final_distance));
 }
 
+// The yaw of a tool rotation whose z axis points down (the angle of its x axis in the base's xy).
+double tool_yaw(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
+
+// The yaw at phase u in [0, 1] of a turn from `from` to `to`.
+double yaw_at(double from, double to, double u) { return from + std::clamp(u, 0.0, 1.0) * (to - from); }
+
 }  // namespace
+
+double grasp_yaw(const ObjectSpec& object, double current) {
+  const Eigen::Matrix3d r = object.pose.rotation();
+  const double theta = std::atan2(r(1, 0), r(0, 0));  // the object's x axis in the base's xy
+  // The tool's y axis is (sin yaw, -cos yaw): along the object's x axis at yaw = theta + 90 deg,
+  // along its y axis at yaw = theta.
+  double base = theta, period = M_PI;
+  const bool round = object.kind != ObjectSpec::Kind::kBox;
+  if (round || std::abs(object.size.x() - object.size.y()) < 1e-6) {
+    period = 0.5 * M_PI;
+  } else if (object.size.x() < object.size.y()) {
+    base = theta + 0.5 * M_PI;
+  }
+  if (round) return current;  // any yaw closes across a cylinder or a sphere
+  const double k = std::round((current - base) / period);
+  return base + k * period;
+}
 
 const char* to_string(Verdict verdict) {
   switch (verdict) {
@@ -190,8 +224,23 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
   const IkSolver ik(arm, options.ik);
   const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
 
-  // 1. IK per waypoint, seeded by the previous solution.
-  const std::vector<IkResult> solutions = ik.solve_path(path, down, neutral_pose());
+  // 1. IK per waypoint, seeded by the previous solution; with align_yaw the wrist turns from the
+  //    first waypoint's free yaw to the grasp's, evenly over the waypoints.
+  std::vector<IkResult> solutions = ik.solve_path(path, down, neutral_pose());
+  if (options.align_yaw && solutions.back().ok && path.size() > 1) {
+    const double from = tool_yaw(arm.fk(solutions.front().q).rotation());
+    const double to = grasp_yaw(scene.objects[scene.target], from);
+    std::vector<IkResult> turned{solutions.front()};
+    for (std::size_t k = 1; k < path.size(); ++k) {
+      const double u = static_cast<double>(k) / static_cast<double>(path.size() - 1);
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = top_down_rotation(yaw_at(from, to, u));
+      pose.translation() = path[k];
+      turned.push_back(ik.solve(pose, turned.back().q));
+      if (!turned.back().ok) break;
+    }
+    solutions = std::move(turned);
+  }
   for (const IkResult& r : solutions) result.planned_joints.push_back(r.q);
   if (!solutions.back().ok) {
     const std::size_t k = solutions.size() - 1;
@@ -272,6 +321,8 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
   tracker.hold(options.settle);
 
   const double dt = world.options().dt;
+  const double yaw_from = tool_yaw(arm.fk(home.q).rotation());
+  const double yaw_to = grasp_yaw(scene.objects[scene.target], yaw_from);
   bool moved = false;
   Eigen::VectorXd new_goal;
   std::unique_ptr<common::PolicyRun> run = policy.start(start, goal, duration);
@@ -301,7 +352,15 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     }
     const bool more = run->step(dt, feedback ? &measured : nullptr,
                                 feedback ? &measured_vel : nullptr, goal_now, target, target_vel);
-    const IkResult r = ik.solve_axis(target.head<3>(), down, q_target);
+    IkResult r;
+    if (options.align_yaw) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = top_down_rotation(yaw_at(yaw_from, yaw_to, run->phase()));
+      pose.translation() = target.head<3>();
+      r = ik.solve(pose, q_target);
+    } else {
+      r = ik.solve_axis(target.head<3>(), down, q_target);
+    }
     if (!r.ok) {
       result.verdict = Verdict::kUnfeasible;
       result.failed_waypoint = static_cast<int>(k);

@@ -61,7 +61,7 @@ ContextEmbeddingImpl::ContextEmbeddingImpl(const NetConfig& c) {
   conv4_ = register_module("conv4", nn::Conv2d(nn::Conv2dOptions(ch, ch, 3).padding(1)));
   std::int64_t features = 2 * ch;
   if (c.spatial_softmax) {
-    sas_ = register_module("sas", SpatialSoftArgmax(1.0, true));
+    sas_ = register_module("sas", SpatialSoftArgmax(c.sas_temperature, true));
   } else {
     features = static_cast<std::int64_t>(ch) * map_size(c.height) * map_size(c.width);
   }

@@ -60,6 +60,10 @@ void run_training(Context& ctx, NetConfig net, const std::string& space, TrainOp
   const Examples train = load_examples(d, "train", size, space);
   const Examples val = load_examples(d, ctx.params().get_string("val_split"), size, space);
   net.channels = static_cast<int>(ctx.params().get_int("channels"));
+  if (ctx.has_input("trunk")) {
+    o.trunk_from = ctx.in<Model>("trunk").path;
+    o.freeze_trunk = ctx.params().get_bool("freeze_trunk");
+  }
   ctx.log("training " + net.kind + " on " + d.summary() + ", " + std::to_string(o.threads) +
           " threads");
   TrainReport r = learning::train(net, train, val, o, ctx.artifacts_dir(), callbacks(ctx));
@@ -76,7 +80,11 @@ class TrainCMP : public Node {
                "Train the CMP conditional VAE p(w | c, t) on a dataset's train split (negative "
                "ELBO, Adam, early stopping on the validation CLL, best checkpoint kept)");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
+        .optional_input("trunk", "Model", Port::kValue,
+                        "a localization network (learning.TrainLN) whose first convolutions "
+                        "initialise the context network's (the layers the method shares)")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind cmp)")
+        .param_bool("freeze_trunk", true, "with a trunk input: keep those layers fixed")
         .param_choice("space", "position", {"position", "force"}, "which weights are modelled")
         .param_int("latent", 16, 1, 256, "dimension of z")
         .param_choice("prior", "learned", {"learned", "standard_normal"},
@@ -84,6 +92,8 @@ class TrainCMP : public Node {
         .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened "
                                              "feature map, the ablation '- SAS')")
         .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
+        .param_float("sas_temperature", 1.0, 1e-4, 100.0,
+                     "initial temperature of the context network's soft-argmax (learned)")
         .param_int("val_samples", 20, 1, 10000, "importance samples per validation demonstration")
         .param_int("kl_warmup", 0, 0, 10000, "epochs over which the KL weight rises to 1")
         .version(1);
@@ -98,6 +108,7 @@ class TrainCMP : public Node {
     net.learned_prior = p.get_string("prior") == "learned";
     net.spatial_softmax = p.get_bool("spatial_softmax");
     net.hidden = static_cast<int>(p.get_int("hidden"));
+    net.sas_temperature = p.get_float("sas_temperature");
     TrainOptions o = training_options(ctx);
     o.val_samples = static_cast<int>(p.get_int("val_samples"));
     o.kl_warmup = static_cast<int>(p.get_int("kl_warmup"));
@@ -112,10 +123,16 @@ class TrainNN : public Node {
                "Train the NN baseline: the context network regresses w (MSE); its Gaussian's σ "
                "per dimension is fitted on the validation split");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
+        .optional_input("trunk", "Model", Port::kValue,
+                        "a localization network (learning.TrainLN) whose first convolutions "
+                        "initialise the context network's (the layers the method shares)")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind nn)")
+        .param_bool("freeze_trunk", true, "with a trunk input: keep those layers fixed")
         .param_choice("space", "position", {"position", "force"}, "which weights are regressed")
         .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened)")
         .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
+        .param_float("sas_temperature", 1.0, 1e-4, 100.0,
+                     "initial temperature of the context network's soft-argmax (learned)")
         .version(1);
     return training_params(c, 100);
   }
@@ -126,6 +143,7 @@ class TrainNN : public Node {
     net.kind = "nn";
     net.spatial_softmax = p.get_bool("spatial_softmax");
     net.hidden = static_cast<int>(p.get_int("hidden"));
+    net.sas_temperature = p.get_float("sas_temperature");
     run_training(ctx, net, p.get_string("space"), training_options(ctx));
   }
 };

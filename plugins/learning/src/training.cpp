@@ -100,15 +100,23 @@ void fit_nn_sigma(Network& net, const Examples& data) {
   net.module().train();
 }
 
-// LN: box centre of each demonstration in the network's [-1, 1] coordinates.
-torch::Tensor box_centres(const Examples& data) {
+// LN: the pixel (source image) the goal is read from: the camera's projection of the
+// demonstration's grasp point. Not the box centre: the camera looks down at an angle, so a box
+// around the solid's silhouette (top and visible sides) is centred up to a centimetre away from
+// the grasp point's ray, and lifting that pixel to the grasp height carried the offset into the
+// goal (docs/learning.md, "Localization").
+Eigen::Vector2d goal_pixel(const Examples& data, std::int64_t i) {
+  return data.camera.project(data.goals.row(i).transpose());
+}
+
+// LN: goal_pixel of each demonstration in the network's [-1, 1] coordinates.
+torch::Tensor goal_coordinates(const Examples& data) {
   auto c = torch::empty({data.size(), 2}, torch::kFloat32);
   auto a = c.accessor<float, 2>();
   for (std::int64_t i = 0; i < data.size(); ++i) {
-    const double us = 0.5 * (data.boxes(i, 0) + data.boxes(i, 2));
-    const double vs = 0.5 * (data.boxes(i, 1) + data.boxes(i, 3));
-    const double u = (us + 0.5) * data.width / data.source_width - 0.5;
-    const double v = (vs + 0.5) * data.height / data.source_height - 0.5;
+    const Eigen::Vector2d px = goal_pixel(data, i);
+    const double u = (px.x() + 0.5) * data.width / data.source_width - 0.5;
+    const double v = (px.y() + 0.5) * data.height / data.source_height - 0.5;
     a[i][0] = static_cast<float>(data.width > 1 ? 2.0 * u / (data.width - 1) - 1.0 : 0.0);
     a[i][1] = static_cast<float>(data.height > 1 ? 2.0 * v / (data.height - 1) - 1.0 : 0.0);
   }
@@ -148,11 +156,7 @@ Eigen::MatrixX2d ln_pixels(Network& net, const Examples& data) {
 
 double mean_pixel_error(const Eigen::MatrixX2d& px, const Examples& data) {
   double sum = 0;
-  for (std::int64_t i = 0; i < data.size(); ++i) {
-    const Eigen::Vector2d c(0.5 * (data.boxes(i, 0) + data.boxes(i, 2)),
-                            0.5 * (data.boxes(i, 1) + data.boxes(i, 3)));
-    sum += (px.row(i).transpose() - c).norm();
-  }
+  for (std::int64_t i = 0; i < data.size(); ++i) sum += (px.row(i).transpose() - goal_pixel(data, i)).norm();
   return sum / static_cast<double>(std::max<std::int64_t>(1, data.size()));
 }
 
@@ -160,6 +164,33 @@ void check_examples(const NetConfig& net, const Examples& data, const char* spli
   if (data.size() == 0) throw Error(std::string("the ") + split + " split is empty");
   if (net.kind != "ln" && data.weights.rows() != data.size()) {
     throw Error(std::string("the ") + split + " split has no weights to train on");
+  }
+}
+
+// Copies the first convolutions of an LN checkpoint into the context network of `n` (the layers
+// the method shares between the localization and the context networks), frozen or not.
+void share_trunk(Network& n, const NetConfig& net, const fs::path& from, bool freeze) {
+  if (net.kind == "ln") throw Error("trunk_from is for cmp and nn models, not ln");
+  std::map<std::string, std::string> meta;
+  Network src = load_checkpoint(from, &meta);
+  if (!src.ln) {
+    throw Error("the trunk is taken from a localization network; " + from.string() + " is a '" +
+                src.config.kind + "' model");
+  }
+  const NetConfig& c = src.config;
+  if (c.channels != net.channels || c.width != net.width || c.height != net.height) {
+    throw Error("the localization network " + from.string() + " has " +
+                std::to_string(c.channels) + " channels at " + std::to_string(c.width) + "x" +
+                std::to_string(c.height) + " px; this model needs " +
+                std::to_string(net.channels) + " channels at " + std::to_string(net.width) + "x" +
+                std::to_string(net.height) + " px (set the same image_size and channels)");
+  }
+  ConvTrunk& to = n.cmp ? n.cmp->embedding->trunk() : n.nn->embedding->trunk();
+  torch::NoGradGuard g;
+  auto dst = to->named_parameters();
+  for (const auto& p : src.ln->trunk->named_parameters()) {
+    dst[p.key()].copy_(p.value());
+    if (freeze) dst[p.key()].set_requires_grad(false);
   }
 }
 
@@ -190,6 +221,7 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
     torch::manual_seed(o.seed);
     n = make_network(net);
   }
+  if (!o.trunk_from.empty()) share_trunk(n, net, o.trunk_from, o.freeze_trunk);
   auto gen = at::detail::createCPUGenerator(o.seed ^ 0x5bd1e9955bd1e995ULL);
   std::mt19937_64 shuffle_rng(o.seed);
 
@@ -229,7 +261,7 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
                              {train.size(), 1, train.height, train.width}, torch::kUInt8)
                 .to(torch::kFloat32)
                 .div_(255.0);
-    centres = box_centres(train);
+    centres = goal_coordinates(train);
     const double p = masks.mean().item<double>();
     pos_weight = std::clamp((1.0 - p) / std::max(p, 1e-6), 1.0, 100.0);
   }
@@ -459,9 +491,7 @@ LocalizationResult evaluate_localization(const common::Model& model, const Examp
   const auto px = ln_pixels(n, data);
   LocalizationResult r;
   for (std::int64_t i = 0; i < data.size(); ++i) {
-    const Eigen::Vector2d c(0.5 * (data.boxes(i, 0) + data.boxes(i, 2)),
-                            0.5 * (data.boxes(i, 1) + data.boxes(i, 3)));
-    r.error_px.push_back((px.row(i).transpose() - c).norm());
+    r.error_px.push_back((px.row(i).transpose() - goal_pixel(data, i)).norm());
     const Eigen::Vector3d g = data.camera.unproject(px.row(i).transpose(), heights[data.tasks[i]]);
     r.error_m.push_back((g - data.goals.row(i).transpose()).norm());
   }

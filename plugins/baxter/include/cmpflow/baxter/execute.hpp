@@ -40,9 +40,20 @@ struct ExecutionOptions {
   double velocity_margin = 1.0;    // the joint path may use this fraction of the URDF velocities
   int record_every = 4;            // steps between recorded samples of the executed path
   double feedback_threshold = 0.01;  // m: execute_policy feeds the measured state back beyond it
+  // The scripted grasp's wrist: true turns the gripper about its (vertical) axis during the
+  // approach, linearly in phase, so that the fingers close across the target's narrower side
+  // (for equal sides, the turn closest to the start's); false leaves that rotation to the IK.
+  // The yaw is read from the scene's target pose (the approach being judged gives position only).
+  // Off by default: on 60 CMP episodes it did not help (docs/baxter.md, "Grasp failures").
+  bool align_yaw = false;
   IkOptions ik;
   WorldOptions world;
 };
+
+// The gripper yaw (top_down_rotation's angle) for grasping `object`: its fingers (the tool's y
+// axis) close across the object's narrower horizontal side; of the equivalent yaws (every 180
+// degrees, or every 90 for equal sides and round solids) the one nearest `current`.
+double grasp_yaw(const ObjectSpec& object, double current);
 
 enum class Verdict { kSuccess, kUnfeasible, kWrong };
 const char* to_string(Verdict verdict);

@@ -68,6 +68,9 @@ struct NetConfig {
   int width = 64, height = 64;  // input image size
   int channels = 32;            // feature maps of every convolution
   bool spatial_softmax = true;  // false: flattened last feature map (ablation "- SAS")
+  // Initial soft-argmax temperature of the context network (learned from there on; the trained
+  // value is a tensor of the checkpoint, so this is not part of the config map).
+  double sas_temperature = 1.0;
   int hidden = 128;             // MLP width
   int latent = 16;              // cmp: dimension of z
   bool learned_prior = true;    // cmp: false = z ~ N(0, I) in training and inference
@@ -92,6 +95,10 @@ struct TrainOptions {
   // dimension instead. See docs/learning.md, "Posterior collapse".
   double train_sigma = 0.2;
   double coord_weight = 1.0;  // ln: weight of the soft-argmax coordinate term
+  // cmp, nn: an LN checkpoint whose first convolutions (the trunk the two networks share, see
+  // docs/learning.md) initialise the context network's; empty: random initialisation.
+  std::filesystem::path trunk_from;
+  bool freeze_trunk = true;  // with trunk_from: keep those layers fixed while training
   int threads = 1;
   std::uint64_t seed = 0;
   std::int64_t max_steps = 0;  // > 0: stop after that many steps (benchmarks)

@@ -55,6 +55,7 @@ class ContextEmbeddingImpl : public torch::nn::Module {
   explicit ContextEmbeddingImpl(const NetConfig& c);
   torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& onehot);  // B × hidden
   SpatialSoftArgmax& sas() { return sas_; }
+  ConvTrunk& trunk() { return trunk_; }
 
  private:
   ConvTrunk trunk_{nullptr};
