@@ -33,6 +33,17 @@ Contract& training_params(Contract& c, int default_epochs) {
       .own_thread();
 }
 
+// What the two weight models (TrainCMP, TrainNN) share: the context network's options.
+Contract& context_params(Contract& c) {
+  return c
+      .optional_input("trunk", "Model", Port::kValue,
+                      "a localization network (learning.TrainLN) whose first convolutions "
+                      "initialise the context network's (the layers the method shares)")
+      .param_bool("freeze_trunk", true, "with a trunk input: keep those layers fixed")
+      .param_float("sas_temperature", 1.0, 1e-4, 100.0,
+                   "initial temperature of the context network's soft-argmax (learned)");
+}
+
 TrainOptions training_options(const Context& ctx) {
   const Params& p = ctx.params();
   TrainOptions o;
@@ -80,11 +91,7 @@ class TrainCMP : public Node {
                "Train the CMP conditional VAE p(w | c, t) on a dataset's train split (negative "
                "ELBO, Adam, early stopping on the validation CLL, best checkpoint kept)");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
-        .optional_input("trunk", "Model", Port::kValue,
-                        "a localization network (learning.TrainLN) whose first convolutions "
-                        "initialise the context network's (the layers the method shares)")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind cmp)")
-        .param_bool("freeze_trunk", true, "with a trunk input: keep those layers fixed")
         .param_choice("space", "position", {"position", "force"}, "which weights are modelled")
         .param_int("latent", 16, 1, 256, "dimension of z")
         .param_choice("prior", "learned", {"learned", "standard_normal"},
@@ -92,12 +99,10 @@ class TrainCMP : public Node {
         .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened "
                                              "feature map, the ablation '- SAS')")
         .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
-        .param_float("sas_temperature", 1.0, 1e-4, 100.0,
-                     "initial temperature of the context network's soft-argmax (learned)")
         .param_int("val_samples", 20, 1, 10000, "importance samples per validation demonstration")
         .param_int("kl_warmup", 0, 0, 10000, "epochs over which the KL weight rises to 1")
         .version(1);
-    return training_params(c, 100);
+    return training_params(context_params(c), 100);
   }
 
   void process(Context& ctx) override {
@@ -123,18 +128,12 @@ class TrainNN : public Node {
                "Train the NN baseline: the context network regresses w (MSE); its Gaussian's σ "
                "per dimension is fitted on the validation split");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
-        .optional_input("trunk", "Model", Port::kValue,
-                        "a localization network (learning.TrainLN) whose first convolutions "
-                        "initialise the context network's (the layers the method shares)")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind nn)")
-        .param_bool("freeze_trunk", true, "with a trunk input: keep those layers fixed")
         .param_choice("space", "position", {"position", "force"}, "which weights are regressed")
         .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened)")
         .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
-        .param_float("sas_temperature", 1.0, 1e-4, 100.0,
-                     "initial temperature of the context network's soft-argmax (learned)")
         .version(1);
-    return training_params(c, 100);
+    return training_params(context_params(c), 100);
   }
 
   void process(Context& ctx) override {
@@ -157,7 +156,8 @@ class TrainLN : public Node {
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and target boxes")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind ln)")
         .param_float("coord_weight", 1.0, 0.0, 1000.0,
-                     "weight of the squared soft-argmax error to the box centre ([-1, 1] units)")
+                     "weight of the squared soft-argmax error to the grasp point's pixel "
+                     "([-1, 1] units)")
         .version(1);
     return training_params(c, 40);
   }
