@@ -68,22 +68,22 @@ nodes:
   demo_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: demo_execute.outcome}
-  # ---- the models, trained briefly ----
+  # ---- the models, trained briefly (the weight models' first convolutions from the LN) ----
   train_nn:
     type: learning.TrainNN
-    inputs: {dataset: data.dataset}
+    inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   train_cmp_n01:
     type: learning.TrainCMP
-    inputs: {dataset: data.dataset}
+    inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
   train_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: data.dataset}
+    inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   train_cmp_force:
     type: learning.TrainCMP
-    inputs: {dataset: data.dataset}
+    inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: force, epochs: "${epochs}", patience: "${patience}"}
   train_ln:
     type: learning.TrainLN

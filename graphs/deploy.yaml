@@ -30,9 +30,11 @@ nodes:
   cubes_5000:
     params: {train: "${train}", val: "${val}", test: "${test}", name: "cubes-${train}"}
   # ---- training (ids shared with table1-cll.yaml and table2-ablation.yaml: one cache entry) ----
+  # The weight models take their first convolutions from the LN (learning.TrainCMP's `trunk`,
+  # docs/learning.md "Context trunk from the LN"), so the LN trains first.
   cubes_5000_cmp_force:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: force, epochs: "${epochs}", patience: "${patience}"}
   cubes_5000_ln:
     type: learning.TrainLN

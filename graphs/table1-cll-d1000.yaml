@@ -16,7 +16,7 @@ remove: [cubes_2000_scenes, cubes_2000_render, cubes_2000_plan, cubes_2000_fit_p
          ycb_2000_nn_cll, ycb_2000_cmp_n01_cll, ycb_2000_cmp_cll, ycb_2000_cll, ycb_5000_scenes,
          ycb_5000_render, ycb_5000_plan, ycb_5000_fit_position, ycb_5000_fit_force, ycb_5000,
          ycb_5000_nn, ycb_5000_cmp_n01, ycb_5000_cmp, ycb_5000_nn_cll, ycb_5000_cmp_n01_cll,
-         ycb_5000_cmp_cll, ycb_5000_cll]
+         ycb_5000_cmp_cll, ycb_5000_cll, cubes_2000_ln, cubes_5000_ln, ycb_2000_ln, ycb_5000_ln]
 nodes:
   table1:
     inputs: {a: cubes_1000_cll.table, b: ycb_1000_cll.table, c: ~, d: ~, e: ~, f: ~}

@@ -9,20 +9,24 @@ doc: >-
   large as the training split) with S importance samples. The training nodes of cubes_5000 have
   the ids and params of deploy.yaml's / table2-ablation.yaml's, so the models are shared.
 seed: 2024
-args: {epochs: 30, patience: 5, cll_samples: 100}
+args: {epochs: 30, ln_epochs: 40, patience: 5, cll_samples: 100}
 nodes:
   # ---- cubes_1000 ("D=1000 sim") ----
+  cubes_1000_ln:
+    type: learning.TrainLN
+    inputs: {dataset: cubes_1000.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
   cubes_1000_nn:
     type: learning.TrainNN
-    inputs: {dataset: cubes_1000.dataset}
+    inputs: {dataset: cubes_1000.dataset, trunk: cubes_1000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   cubes_1000_cmp_n01:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_1000.dataset}
+    inputs: {dataset: cubes_1000.dataset, trunk: cubes_1000_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
   cubes_1000_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_1000.dataset}
+    inputs: {dataset: cubes_1000.dataset, trunk: cubes_1000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   cubes_1000_nn_cll:
     type: learning.EvaluateCLL
@@ -42,17 +46,21 @@ nodes:
              c: cubes_1000_cmp_cll.table}
     params: {title: "CLL, cubes_1000"}
   # ---- cubes_2000 ("D=2000 sim") ----
+  cubes_2000_ln:
+    type: learning.TrainLN
+    inputs: {dataset: cubes_2000.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
   cubes_2000_nn:
     type: learning.TrainNN
-    inputs: {dataset: cubes_2000.dataset}
+    inputs: {dataset: cubes_2000.dataset, trunk: cubes_2000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   cubes_2000_cmp_n01:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_2000.dataset}
+    inputs: {dataset: cubes_2000.dataset, trunk: cubes_2000_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
   cubes_2000_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_2000.dataset}
+    inputs: {dataset: cubes_2000.dataset, trunk: cubes_2000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   cubes_2000_nn_cll:
     type: learning.EvaluateCLL
@@ -72,17 +80,21 @@ nodes:
              c: cubes_2000_cmp_cll.table}
     params: {title: "CLL, cubes_2000"}
   # ---- cubes_5000 ("D=5000 sim") ----
+  cubes_5000_ln:
+    type: learning.TrainLN
+    inputs: {dataset: cubes_5000.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
   cubes_5000_nn:
     type: learning.TrainNN
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   cubes_5000_cmp_n01:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
   cubes_5000_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   cubes_5000_nn_cll:
     type: learning.EvaluateCLL
@@ -102,17 +114,21 @@ nodes:
              c: cubes_5000_cmp_cll.table}
     params: {title: "CLL, cubes_5000"}
   # ---- ycb_1000 ("D=1000 YCB") ----
+  ycb_1000_ln:
+    type: learning.TrainLN
+    inputs: {dataset: ycb_1000.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
   ycb_1000_nn:
     type: learning.TrainNN
-    inputs: {dataset: ycb_1000.dataset}
+    inputs: {dataset: ycb_1000.dataset, trunk: ycb_1000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   ycb_1000_cmp_n01:
     type: learning.TrainCMP
-    inputs: {dataset: ycb_1000.dataset}
+    inputs: {dataset: ycb_1000.dataset, trunk: ycb_1000_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
   ycb_1000_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: ycb_1000.dataset}
+    inputs: {dataset: ycb_1000.dataset, trunk: ycb_1000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   ycb_1000_nn_cll:
     type: learning.EvaluateCLL
@@ -131,17 +147,21 @@ nodes:
     inputs: {a: ycb_1000_nn_cll.table, b: ycb_1000_cmp_n01_cll.table, c: ycb_1000_cmp_cll.table}
     params: {title: "CLL, ycb_1000"}
   # ---- ycb_2000 ("D=2000 YCB") ----
+  ycb_2000_ln:
+    type: learning.TrainLN
+    inputs: {dataset: ycb_2000.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
   ycb_2000_nn:
     type: learning.TrainNN
-    inputs: {dataset: ycb_2000.dataset}
+    inputs: {dataset: ycb_2000.dataset, trunk: ycb_2000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   ycb_2000_cmp_n01:
     type: learning.TrainCMP
-    inputs: {dataset: ycb_2000.dataset}
+    inputs: {dataset: ycb_2000.dataset, trunk: ycb_2000_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
   ycb_2000_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: ycb_2000.dataset}
+    inputs: {dataset: ycb_2000.dataset, trunk: ycb_2000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   ycb_2000_nn_cll:
     type: learning.EvaluateCLL
@@ -160,17 +180,21 @@ nodes:
     inputs: {a: ycb_2000_nn_cll.table, b: ycb_2000_cmp_n01_cll.table, c: ycb_2000_cmp_cll.table}
     params: {title: "CLL, ycb_2000"}
   # ---- ycb_5000 ("D=5000 YCB") ----
+  ycb_5000_ln:
+    type: learning.TrainLN
+    inputs: {dataset: ycb_5000.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
   ycb_5000_nn:
     type: learning.TrainNN
-    inputs: {dataset: ycb_5000.dataset}
+    inputs: {dataset: ycb_5000.dataset, trunk: ycb_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   ycb_5000_cmp_n01:
     type: learning.TrainCMP
-    inputs: {dataset: ycb_5000.dataset}
+    inputs: {dataset: ycb_5000.dataset, trunk: ycb_5000_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
   ycb_5000_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: ycb_5000.dataset}
+    inputs: {dataset: ycb_5000.dataset, trunk: ycb_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   ycb_5000_nn_cll:
     type: learning.EvaluateCLL

@@ -12,7 +12,7 @@ nodes:
   # ---- NN (graphs/ablation/nn.yaml) ----
   cubes_5000_nn:
     type: learning.TrainNN
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   nn_sample:
     type: learning.SampleWeights
@@ -31,7 +31,7 @@ nodes:
   # ---- CMP − SAS − LN (graphs/ablation/cmp-minus-sas-minus-ln.yaml) ----
   cubes_5000_cmp_nosas:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, spatial_softmax: false, epochs: "${epochs}", patience: "${patience}"}
   nosas_sample:
     type: learning.SampleWeights
@@ -51,7 +51,7 @@ nodes:
   # ---- CMP − LN (graphs/ablation/cmp-minus-ln.yaml) ----
   cubes_5000_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   noln_sample:
     type: learning.SampleWeights

@@ -5,12 +5,12 @@ doc: >-
   Table 2, row "CMP − LN": no localization network, so no goal for the force-space MCS. CMP is
   trained on position-space weights and its sample is executed as the trajectory itself (the MCS
   as trajectory solver, tau = Phi^T w); the goal is wherever the generated path ends.
-remove: [cubes_5000_cmp_force, cubes_5000_ln, cmp_sample, cmp_localize, cmp_policy,
+remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
          cmp_execute, cmp_outcomes]
 nodes:
   cubes_5000_cmp:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   noln_sample:
     type: learning.SampleWeights

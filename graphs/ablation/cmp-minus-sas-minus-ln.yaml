@@ -5,12 +5,12 @@ doc: >-
   Table 2, row "CMP − SAS − LN": as "CMP − LN" (position-space weights executed as the
   trajectory, no localization network), and the context embedding without Spatial Soft-Argmax
   (the last feature map, flattened).
-remove: [cubes_5000_cmp_force, cubes_5000_ln, cmp_sample, cmp_localize, cmp_policy,
+remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
          cmp_execute, cmp_outcomes]
 nodes:
   cubes_5000_cmp_nosas:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, spatial_softmax: false, epochs: "${epochs}", patience: "${patience}"}
   nosas_sample:
     type: learning.SampleWeights

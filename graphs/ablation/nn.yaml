@@ -5,12 +5,12 @@ doc: >-
   Table 2, row "NN" (Pervez et al. 2017): the same context network regresses position-space
   weights directly (MSE); its prediction is executed as the trajectory. No latent, no
   localization network.
-remove: [cubes_5000_cmp_force, cubes_5000_ln, cmp_sample, cmp_localize, cmp_policy,
+remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
          cmp_execute, cmp_outcomes]
 nodes:
   cubes_5000_nn:
     type: learning.TrainNN
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   nn_sample:
     type: learning.SampleWeights

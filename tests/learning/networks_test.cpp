@@ -216,7 +216,9 @@ TEST(Checkpoint, BadFilesAreClearErrors) {
     ar.write("version", c10::IValue(static_cast<std::int64_t>(kCheckpointVersion + 1)));
     ar.save_to((dir / "v2.pt").string());
   }
-  expect_error([&] { load_checkpoint(dir / "v2.pt"); }, "has checkpoint version 2, this build reads version 1");
+  expect_error([&] { load_checkpoint(dir / "v2.pt"); },
+               "has checkpoint version " + std::to_string(kCheckpointVersion + 1) +
+                   ", this build reads version " + std::to_string(kCheckpointVersion));
   {  // tensors of another shape than the config says: latent 3 written under a latent-2 config
     NetConfig c3 = small_config("cmp");
     c3.latent = 3;

@@ -60,6 +60,9 @@ NetConfig tiny(const std::string& kind) {
   c.channels = 8;
   c.hidden = 32;
   c.latent = 2;
+  // The toys' images are flat grey: the task is all the context, so it enters the MLP alone
+  // (late), as these tests were calibrated; the graphs' tests run the default, early fusion.
+  c.task_fusion = "late";
   return c;
 }
 

@@ -1,5 +1,6 @@
 // Torch-free parts of the learning plugin: datasets in the networks' format, the config map,
 // and the training curves (CSV and a PNG drawn with OpenCV).
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cmpflow/error.hpp>
@@ -81,11 +82,54 @@ std::map<std::string, std::string> NetConfig::to_map() const {
           {"height", std::to_string(height)},
           {"channels", std::to_string(channels)},
           {"spatial_softmax", spatial_softmax ? "true" : "false"},
+          {"task_fusion", task_fusion},
           {"hidden", std::to_string(hidden)},
           {"latent", std::to_string(latent)},
           {"learned_prior", learned_prior ? "true" : "false"},
           {"num_classes", std::to_string(num_classes)},
           {"weight_dim", std::to_string(weight_dim)}};
+}
+
+Eigen::MatrixXd trajectory_metric(const std::map<std::string, std::string>& basis, int weight_dim) {
+  const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(weight_dim, weight_dim);
+  const auto kernels_it = basis.find("basis_kernels"), width_it = basis.find("basis_width"),
+             dims_it = basis.find("basis_dims");
+  if (kernels_it == basis.end() || width_it == basis.end() || dims_it == basis.end()) {
+    return identity;
+  }
+  const int kernels = std::stoi(kernels_it->second), dims = std::stoi(dims_it->second);
+  const double width = std::stod(width_it->second);
+  if (kernels < 2 || dims < 1 || kernels * dims != weight_dim || !(width > 0)) {
+    throw Error("the weights' basis (" + std::to_string(kernels) + " kernels x " +
+                std::to_string(dims) + " dims) does not match their " +
+                std::to_string(weight_dim) + " entries");
+  }
+  const auto space = basis.find("space");
+  const bool gated = space != basis.end() && space->second == "force";
+  // Normalised Gaussian RBFs (common/weights.hpp, BasisSpec): centres k / (K - 1), standard
+  // deviation width / (K - 1); the force space's gate 1 - s weighs the forcing term.
+  const int samples = 400;
+  const double sigma = width / (kernels - 1);
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(kernels, kernels);
+  Eigen::VectorXd phi(kernels);
+  for (int m = 0; m < samples; ++m) {
+    const double s = (m + 0.5) / samples;
+    double top = -1e300;
+    for (int k = 0; k < kernels; ++k) {
+      const double d = s - double(k) / (kernels - 1);
+      phi(k) = -d * d / (2.0 * sigma * sigma);
+      top = std::max(top, phi(k));
+    }
+    phi = (phi.array() - top).exp();
+    phi /= phi.sum();
+    if (gated) phi *= 1.0 - s;
+    gram += phi * phi.transpose() / samples;
+  }
+  gram.diagonal().array() += 1e-9 * gram.diagonal().mean();
+  const Eigen::MatrixXd r = gram.llt().matrixU();
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(weight_dim, weight_dim);
+  for (int d = 0; d < dims; ++d) out.block(d * kernels, d * kernels, kernels, kernels) = r;
+  return out;
 }
 
 NetConfig NetConfig::from_map(const std::map<std::string, std::string>& m) {
@@ -120,6 +164,12 @@ NetConfig NetConfig::from_map(const std::map<std::string, std::string>& m) {
   c.height = integer("height", 8);
   c.channels = integer("channels", 1);
   c.spatial_softmax = boolean("spatial_softmax");
+  // Checkpoints written before the option have late fusion.
+  c.task_fusion = m.count("task_fusion") ? m.at("task_fusion") : "late";
+  if (c.task_fusion != "late" && c.task_fusion != "early") {
+    throw Error("network config entry task_fusion='" + c.task_fusion +
+                "' is not one of: late, early");
+  }
   c.hidden = integer("hidden", 1);
   c.latent = integer("latent", 1);
   c.learned_prior = boolean("learned_prior");

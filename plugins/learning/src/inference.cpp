@@ -110,9 +110,12 @@ Eigen::MatrixXd Predictor::sample(const std::vector<cv::Mat>& images,
       for (std::int64_t i = 0; i < eps.numel(); ++i) e[i] = normal(rng);
       z = p.mean + (0.5 * p.logvar).exp() * eps;
     }
-    w = net.cmp->decode(h, z) * net.cmp->w_std + net.cmp->w_mean;
+    w = denormalize_weights(net.cmp->decode(h, z), net.cmp->w_mean, net.cmp->w_std,
+                            net.cmp->w_metric_inv);
   } else {
-    w = (net.nn->forward(x, onehot) * net.nn->w_std + net.nn->w_mean).repeat_interleave(n, 0);
+    w = denormalize_weights(net.nn->forward(x, onehot), net.nn->w_mean, net.nn->w_std,
+                            net.nn->w_metric_inv)
+            .repeat_interleave(n, 0);
   }
   w = w.to(torch::kFloat64).contiguous();
   Eigen::MatrixXd out(w.size(0), w.size(1));

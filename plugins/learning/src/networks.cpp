@@ -57,7 +57,9 @@ torch::Tensor ConvTrunkImpl::forward(const torch::Tensor& x) {
 ContextEmbeddingImpl::ContextEmbeddingImpl(const NetConfig& c) {
   const int ch = c.channels;
   trunk_ = register_module("trunk", ConvTrunk(ch));
-  conv3_ = register_module("conv3", nn::Conv2d(nn::Conv2dOptions(ch, ch, 3).padding(1)));
+  early_ = c.task_fusion == "early";
+  conv3_ = register_module(
+      "conv3", nn::Conv2d(nn::Conv2dOptions(ch + (early_ ? c.num_classes : 0), ch, 3).padding(1)));
   conv4_ = register_module("conv4", nn::Conv2d(nn::Conv2dOptions(ch, ch, 3).padding(1)));
   std::int64_t features = 2 * ch;
   if (c.spatial_softmax) {
@@ -71,7 +73,12 @@ ContextEmbeddingImpl::ContextEmbeddingImpl(const NetConfig& c) {
 
 torch::Tensor ContextEmbeddingImpl::forward(const torch::Tensor& images,
                                             const torch::Tensor& onehot) {
-  auto f = torch::relu(conv4_->forward(torch::relu(conv3_->forward(trunk_->forward(images)))));
+  auto f = trunk_->forward(images);
+  if (early_) {
+    const auto t = onehot.unsqueeze(-1).unsqueeze(-1).expand({-1, -1, f.size(2), f.size(3)});
+    f = torch::cat({f, t}, 1);
+  }
+  f = torch::relu(conv4_->forward(torch::relu(conv3_->forward(f))));
   f = sas_ ? sas_->forward(f).flatten(1) : f.flatten(1);
   const auto h = torch::relu(fc1_->forward(torch::cat({f, onehot}, 1)));
   return torch::relu(fc2_->forward(h));
@@ -100,6 +107,8 @@ CmpNetImpl::CmpNetImpl(const NetConfig& c) : config(c) {
   dec_log_sigma = register_buffer("dec_log_sigma", torch::zeros({w}));
   w_mean = register_buffer("w_mean", torch::zeros({w}));
   w_std = register_buffer("w_std", torch::ones({w}));
+  w_metric = register_buffer("w_metric", torch::eye(w));
+  w_metric_inv = register_buffer("w_metric_inv", torch::eye(w));
 }
 
 namespace {
@@ -133,6 +142,8 @@ NnNetImpl::NnNetImpl(const NetConfig& c) : config(c) {
   log_sigma = register_buffer("log_sigma", torch::zeros({c.weight_dim}));
   w_mean = register_buffer("w_mean", torch::zeros({c.weight_dim}));
   w_std = register_buffer("w_std", torch::ones({c.weight_dim}));
+  w_metric = register_buffer("w_metric", torch::eye(c.weight_dim));
+  w_metric_inv = register_buffer("w_metric_inv", torch::eye(c.weight_dim));
 }
 
 torch::Tensor NnNetImpl::forward(const torch::Tensor& images, const torch::Tensor& onehot) {
@@ -369,5 +380,20 @@ torch::Tensor cmp_log_likelihood(CmpNet& net, const torch::Tensor& h, const torc
 }
 
 double log_std_sum(const torch::Tensor& w_std) { return w_std.log().sum().item<double>(); }
+
+torch::Tensor normalize_weights(const torch::Tensor& w, const torch::Tensor& mean,
+                                const torch::Tensor& std, const torch::Tensor& metric) {
+  return torch::matmul(w - mean, metric.t()) / std;
+}
+
+torch::Tensor denormalize_weights(const torch::Tensor& w_norm, const torch::Tensor& mean,
+                                  const torch::Tensor& std, const torch::Tensor& metric_inv) {
+  return torch::matmul(w_norm * std, metric_inv.t()) + mean;
+}
+
+double weight_log_jacobian(const torch::Tensor& std, const torch::Tensor& metric) {
+  // R is triangular (block-diagonal of Cholesky factors): log |det R| = sum log |R_ii|.
+  return log_std_sum(std) - metric.diagonal().abs().log().sum().item<double>();
+}
 
 }  // namespace cmpflow::learning

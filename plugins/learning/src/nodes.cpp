@@ -41,7 +41,10 @@ Contract& context_params(Contract& c) {
                       "initialise the context network's (the layers the method shares)")
       .param_bool("freeze_trunk", true, "with a trunk input: keep those layers fixed")
       .param_float("sas_temperature", 1.0, 1e-4, 100.0,
-                   "initial temperature of the context network's soft-argmax (learned)");
+                   "initial temperature of the context network's soft-argmax (learned)")
+      .param_choice("task_fusion", "early", {"early", "late"},
+                    "the task also tiled into the convolutions after the trunk (early), or only "
+                    "concatenated to the image features before the MLP (late, the paper's)");
 }
 
 TrainOptions training_options(const Context& ctx) {
@@ -114,6 +117,7 @@ class TrainCMP : public Node {
     net.spatial_softmax = p.get_bool("spatial_softmax");
     net.hidden = static_cast<int>(p.get_int("hidden"));
     net.sas_temperature = p.get_float("sas_temperature");
+    net.task_fusion = p.get_string("task_fusion");
     TrainOptions o = training_options(ctx);
     o.val_samples = static_cast<int>(p.get_int("val_samples"));
     o.kl_warmup = static_cast<int>(p.get_int("kl_warmup"));
@@ -143,6 +147,7 @@ class TrainNN : public Node {
     net.spatial_softmax = p.get_bool("spatial_softmax");
     net.hidden = static_cast<int>(p.get_int("hidden"));
     net.sas_temperature = p.get_float("sas_temperature");
+    net.task_fusion = p.get_string("task_fusion");
     run_training(ctx, net, p.get_string("space"), training_options(ctx));
   }
 };

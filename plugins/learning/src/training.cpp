@@ -68,14 +68,17 @@ std::vector<double> log_likelihoods(Network& net, const Examples& data, int samp
     const auto onehot = one_hot(data.tasks, idx, net.config.num_classes);
     torch::Tensor ll;
     if (net.cmp) {
-      const auto w = (w_all.index_select(0, idx) - net.cmp->w_mean) / net.cmp->w_std;
+      const auto w = normalize_weights(w_all.index_select(0, idx), net.cmp->w_mean,
+                                       net.cmp->w_std, net.cmp->w_metric);
       const auto h = net.cmp->embed(images, onehot);
-      ll = cmp_log_likelihood(net.cmp, h, w, samples, gen) - log_std_sum(net.cmp->w_std);
+      ll = cmp_log_likelihood(net.cmp, h, w, samples, gen) -
+           weight_log_jacobian(net.cmp->w_std, net.cmp->w_metric);
     } else {
-      const auto w = (w_all.index_select(0, idx) - net.nn->w_mean) / net.nn->w_std;
+      const auto w = normalize_weights(w_all.index_select(0, idx), net.nn->w_mean, net.nn->w_std,
+                                       net.nn->w_metric);
       const auto mean = net.nn->forward(images, onehot);
       ll = gaussian_log_density(w, mean, (2.0 * net.nn->log_sigma).expand_as(mean)) -
-           log_std_sum(net.nn->w_std);
+           weight_log_jacobian(net.nn->w_std, net.nn->w_metric);
     }
     const auto c = ll.to(torch::kFloat64).contiguous();
     out.insert(out.end(), c.data_ptr<double>(), c.data_ptr<double>() + c.numel());
@@ -88,7 +91,8 @@ std::vector<double> log_likelihoods(Network& net, const Examples& data, int samp
 void fit_nn_sigma(Network& net, const Examples& data) {
   torch::NoGradGuard no_grad;
   net.module().eval();
-  const auto w_all = (weights_tensor(data.weights) - net.nn->w_mean) / net.nn->w_std;
+  const auto w_all =
+      normalize_weights(weights_tensor(data.weights), net.nn->w_mean, net.nn->w_std, net.nn->w_metric);
   auto sq = torch::zeros({net.config.weight_dim}, torch::kFloat64);
   for (std::int64_t b = 0; b < data.size(); b += kEvalBatch) {
     const auto idx = range_index(b, std::min(data.size(), b + kEvalBatch));
@@ -229,13 +233,36 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
   std::map<std::string, std::string> meta = train.basis;
   torch::Tensor w_train;
   if (net.kind != "ln") {
+    // The normalisation: centred, in the trajectory metric R of the basis (trajectory_metric()),
+    // then scaled by one std per spatial dimension (per weight without a basis, R = I), so that
+    // the losses weigh what the weights do to the path, not each weight alike.
     w_train = weights_tensor(train.weights);
     const auto mean = w_train.mean(0);
-    const auto std = w_train.std(0, /*unbiased=*/false).clamp_min(1e-6);
+    const Eigen::MatrixXd r = trajectory_metric(train.basis, net.weight_dim);
+    const Eigen::MatrixXd r_inv = r.triangularView<Eigen::Upper>().solve(
+        Eigen::MatrixXd::Identity(net.weight_dim, net.weight_dim));
+    auto to_tensor = [](const Eigen::MatrixXd& m) {
+      const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> f = m.cast<float>();
+      return torch::from_blob(const_cast<float*>(f.data()), {f.rows(), f.cols()}, torch::kFloat32)
+          .clone();
+    };
+    const auto metric = to_tensor(r), metric_inv = to_tensor(r_inv);
+    const auto rotated = torch::matmul(w_train - mean, metric.t());
+    torch::Tensor std;
+    const auto kernels = train.basis.find("basis_kernels");
+    if (kernels != train.basis.end() && !r.isIdentity()) {
+      const std::int64_t k = std::stoll(kernels->second);
+      std = rotated.reshape({rotated.size(0), -1, k}).pow(2).mean(std::vector<std::int64_t>{0, 2}).sqrt()
+                .clamp_min(1e-9).repeat_interleave(k);
+    } else {
+      std = w_train.std(0, /*unbiased=*/false).clamp_min(1e-6);
+    }
     torch::NoGradGuard g;
     (n.cmp ? n.cmp->w_mean : n.nn->w_mean).copy_(mean);
     (n.cmp ? n.cmp->w_std : n.nn->w_std).copy_(std);
-    w_train = (w_train - mean) / std;
+    (n.cmp ? n.cmp->w_metric : n.nn->w_metric).copy_(metric);
+    (n.cmp ? n.cmp->w_metric_inv : n.nn->w_metric_inv).copy_(metric_inv);
+    w_train = rotated / std;
   } else {
     // Grasp height per class (mean goal z over the train split): the plane the goal pixel is
     // lifted to. A class absent from the split gets the overall mean.

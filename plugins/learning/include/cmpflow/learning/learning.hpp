@@ -32,7 +32,7 @@
 namespace cmpflow::learning {
 
 // The checkpoint layout written by this build; another version is refused on load.
-inline constexpr int kCheckpointVersion = 1;
+inline constexpr int kCheckpointVersion = 2;  // 2: the weight metric (w_metric buffers)
 inline constexpr const char* kCheckpointFormat = "cmpflow-learning-checkpoint";
 
 // One split in the networks' format: images resized to width × height, the chosen weights.
@@ -62,12 +62,27 @@ Examples load_examples(const common::Dataset& dataset, const std::string& split,
 Examples make_examples(const common::DatasetSplit& split, const common::Camera& camera,
                        int num_classes, int width, const std::string& space);
 
+// The trajectory metric of a weight space, from the basis entries of Examples::basis
+// (basis_kernels, basis_width, basis_dims, space): the W x W block-diagonal upper triangular R
+// with R^T R = the Gram matrix of the (gated, in force space) normalised RBFs over the phase, so
+// that |R (w - w')|^2 is the mean squared distance of the two paths (or forcing terms). The
+// networks learn in that metric, not in per-weight standardised units: with overlapping kernels the
+// single weights are ill-conditioned, and on the cube datasets the goal explains 92 % of the
+// trajectories' variance but 13 % of the standardised weights' (docs/learning.md, "Weight
+// metric"). Identity when the basis is not known (hand-made examples).
+Eigen::MatrixXd trajectory_metric(const std::map<std::string, std::string>& basis, int weight_dim);
+
 // The network's shape: what a checkpoint must agree with.
 struct NetConfig {
   std::string kind = "cmp";     // cmp | nn | ln
   int width = 64, height = 64;  // input image size
   int channels = 32;            // feature maps of every convolution
   bool spatial_softmax = true;  // false: flattened last feature map (ablation "- SAS")
+  // Where the task enters the context network: "early", also tiled as feature maps into the
+  // convolutions after the trunk (as in the LN), so that the feature points can be the target's;
+  // or "late", only concatenated to the image features before the MLP (the paper's two streams),
+  // with which the networks did not learn where the target is (docs/learning.md).
+  std::string task_fusion = "early";
   // Initial soft-argmax temperature of the context network (learned from there on; the trained
   // value is a tensor of the checkpoint, so this is not part of the config map).
   double sas_temperature = 1.0;

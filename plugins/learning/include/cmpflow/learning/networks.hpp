@@ -60,6 +60,7 @@ class ContextEmbeddingImpl : public torch::nn::Module {
  private:
   ConvTrunk trunk_{nullptr};
   torch::nn::Conv2d conv3_{nullptr}, conv4_{nullptr};
+  bool early_ = false;  // task tiled into conv3's input
   SpatialSoftArgmax sas_{nullptr};
   torch::nn::Linear fc1_{nullptr}, fc2_{nullptr};
 };
@@ -87,7 +88,9 @@ class CmpNetImpl : public torch::nn::Module {
   // W buffer, normalised w-space: the decoder's σ, set in training to the calibrated optimum
   // σ_d² = E[(w_d - dec_d)²] (Rybkin et al. 2021, "σ-VAE"), an average over recent batches.
   torch::Tensor dec_log_sigma;
-  torch::Tensor w_mean, w_std;  // W buffers: w_norm = (w - mean) / std
+  // The normalisation w_norm = ((w - mean) R^T) / std: mean and std W buffers, R = w_metric
+  // (W x W, trajectory_metric()) and its inverse.
+  torch::Tensor w_mean, w_std, w_metric, w_metric_inv;
 };
 TORCH_MODULE(CmpNet);
 
@@ -100,7 +103,7 @@ class NnNetImpl : public torch::nn::Module {
   ContextEmbedding embedding{nullptr};
   torch::nn::Linear out{nullptr};
   torch::Tensor log_sigma;      // W buffer, fitted on the validation split (normalised space)
-  torch::Tensor w_mean, w_std;  // W buffers
+  torch::Tensor w_mean, w_std, w_metric, w_metric_inv;  // as CmpNetImpl's
 };
 TORCH_MODULE(NnNet);
 
@@ -153,8 +156,16 @@ torch::Tensor gaussian_kl(const Gaussian& q, const Gaussian& p);
 // logsumexp_s [log p(w|z_s) + log p(z_s) - log q(z_s|w)] - log S (cmp-method.md, "CLL").
 torch::Tensor cmp_log_likelihood(CmpNet& net, const torch::Tensor& h, const torch::Tensor& w_norm,
                                  int samples, at::Generator& generator);
-// The log-Jacobian of the normalisation: log p(w) = log p(w_norm) - sum_d log std_d.
+// The log-Jacobian of a diagonal normalisation: log p(w) = log p(w_norm) - sum_d log std_d.
 double log_std_sum(const torch::Tensor& w_std);
+
+// w_norm = ((w - mean) R^T) / std and back (rows are weight vectors); the log-Jacobian
+// log p(w) = log p(w_norm) - weight_log_jacobian(std, R), = sum log std - log |det R|.
+torch::Tensor normalize_weights(const torch::Tensor& w, const torch::Tensor& mean,
+                                const torch::Tensor& std, const torch::Tensor& metric);
+torch::Tensor denormalize_weights(const torch::Tensor& w_norm, const torch::Tensor& mean,
+                                  const torch::Tensor& std, const torch::Tensor& metric_inv);
+double weight_log_jacobian(const torch::Tensor& std, const torch::Tensor& metric);
 
 // (x, y) in the network's [-1, 1] grid -> pixel (u, v) of the source image it was resized from.
 Eigen::Vector2d to_source_pixel(double x, double y, int width, int height, int source_width,
