@@ -1,1 +1,2 @@
 add_subdirectory(cmpflow)
+add_subdirectory(weight_variance)

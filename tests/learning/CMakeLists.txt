@@ -10,3 +10,10 @@ if(TARGET cmpflow_learning)
   cmpflow_add_test(learning_graph_test SOURCES graph_test.cpp table_access.cpp LIBS cmpflow_common LABELS learning)
   add_dependencies(learning_graph_test cmpflow_learning cmpflow_common_types)
 endif()
+# apps/weight_variance: bad usage and a missing file are clear errors (its numbers are quoted in
+# docs/learning.md from a real dataset).
+add_test(NAME weight_variance_usage COMMAND weight_variance)
+set_tests_properties(weight_variance_usage PROPERTIES PASS_REGULAR_EXPRESSION "usage: weight_variance")
+add_test(NAME weight_variance_missing_file COMMAND weight_variance ${CMAKE_BINARY_DIR}/no-such.h5)
+set_tests_properties(weight_variance_missing_file PROPERTIES
+                     PASS_REGULAR_EXPRESSION "no-such.h5 does not exist")
