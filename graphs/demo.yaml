@@ -116,7 +116,7 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN}
+    params: {label: NN, render: true}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}
@@ -161,7 +161,7 @@ nodes:
     type: baxter.ExecutePolicy
     inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
              goal: cmp_localize.goal}
-    params: {label: CMP}
+    params: {label: CMP, render: true}
   cmp_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: cmp_execute.outcome}
@@ -185,6 +185,20 @@ nodes:
     inputs: {image: render.image, a: nn_reconstruct.trajectory, b: n01_reconstruct.trajectory,
              c: cmp_integrate.trajectory, goal: cmp_localize.goal}
     params: {labels: "NN,CMP z~N(0;I),CMP", max_images: 8, columns: 4}
+  cmp_gallery:
+    type: eval.VerdictGallery
+    inputs: {outcome: cmp_execute.outcome, picture: cmp_execute.picture}
+    params: {file: cmp_verdicts.png}
+  nn_gallery:
+    type: eval.VerdictGallery
+    inputs: {outcome: nn_execute.outcome, picture: nn_execute.picture}
+    params: {file: nn_verdicts.png}
+  cmp_curves:
+    type: learning.TrainingCurves
+    inputs: {model: train_cmp_force.model}
+  ln_curves:
+    type: learning.TrainingCurves
+    inputs: {model: train_ln.model}
   report:
     type: eval.Report
     inputs:
@@ -192,6 +206,10 @@ nodes:
       table_2: cll.table
       figure_1: trajectories.png
       figure_2: outcome_bars.png
+      figure_3: cmp_gallery.png
+      figure_4: nn_gallery.png
+      figure_5: cmp_curves.png
+      figure_6: ln_curves.png
     params:
       title: cmpflow demo
       intro: >-
@@ -201,7 +219,7 @@ nodes:
         path for the same scene, through its RBF weights: what the executor does with a perfect
         model. At this size the numbers are a smoke test, not the paper's experiment (see
         docs/results.md).
-      captions: "Trajectories over held-out scene images: NN, CMP with z ~ N(0, I), CMP (to the localization network's goal, marked);Verdicts of the executed episodes (%)"
+      captions: "Trajectories over held-out scene images: NN, CMP with z ~ N(0, I), CMP (to the localization network's goal, marked);Verdicts of the executed episodes (%);CMP: the first episode of each verdict (top and side views; planned path blue, executed red or green);NN: the first episode of each verdict;CMP (force space) training curves (loss; validation CLL per weight dimension);Localization network training curves (loss; validation error in px)"
 outputs:
   dataset: data.dataset
   outcomes: comparison.table

@@ -63,12 +63,22 @@ nodes:
     type: baxter.ExecutePolicy
     inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
              goal: cmp_localize.goal}
-    params: {label: CMP}
+    params: {label: CMP, render: true}
   cmp_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: cmp_execute.outcome}
     params: {label: CMP, title: "Outcomes on held-out scenes, simulated Baxter"}
-  # ---- report: the ablations rewire comparison.table to their own outcomes ----
+  cmp_gallery:
+    type: eval.VerdictGallery
+    inputs: {outcome: cmp_execute.outcome, picture: cmp_execute.picture}
+    params: {file: cmp_verdicts.png}
+  cmp_curves:
+    type: learning.TrainingCurves
+    inputs: {model: cubes_5000_cmp_force.model}
+  ln_curves:
+    type: learning.TrainingCurves
+    inputs: {model: cubes_5000_ln.model}
+  # ---- report: the ablations rewire comparison.table and the figures to their own ----
   comparison:
     type: eval.PaperComparison
     inputs: {table: cmp_outcomes.table}
@@ -80,7 +90,8 @@ nodes:
              max: 100, file: outcomes.png}
   report:
     type: eval.Report
-    inputs: {table_1: comparison.table, figure_1: bars.png}
+    inputs: {table_1: comparison.table, figure_1: bars.png, figure_2: cmp_gallery.png,
+             figure_3: cmp_curves.png, figure_4: ln_curves.png}
     params:
       title: "cmpflow: deployment on held-out scenes"
       intro: >-
@@ -88,7 +99,7 @@ nodes:
         network ${ln_epochs}); ${episodes} episodes on held-out scenes, each scene configuration
         tried ${tries} times with fresh samples; executed on the simulated Baxter and judged
         success / unfeasible / wrong.
-      captions: "Verdicts (%)"
+      captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views; planned path blue, executed red or green);CMP training curves (loss; validation CLL per weight dimension);Localization network training curves (loss; validation error in px)"
 outputs:
   cubes_1000: ~
   cubes_2000: ~

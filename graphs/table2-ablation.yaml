@@ -23,7 +23,7 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN}
+    params: {label: NN, render: true}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}
@@ -43,7 +43,7 @@ nodes:
   nosas_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
-    params: {label: "CMP − SAS − LN"}
+    params: {label: "CMP − SAS − LN", render: true}
   nosas_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nosas_execute.outcome}
@@ -63,11 +63,19 @@ nodes:
   noln_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
-    params: {label: "CMP − LN"}
+    params: {label: "CMP − LN", render: true}
   noln_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: noln_execute.outcome}
     params: {label: "CMP − LN", title: "Outcomes on held-out scenes, simulated Baxter"}
+  nn_gallery:
+    type: eval.VerdictGallery
+    inputs: {outcome: nn_execute.outcome, picture: nn_execute.picture}
+    params: {file: nn_verdicts.png}
+  noln_gallery:
+    type: eval.VerdictGallery
+    inputs: {outcome: noln_execute.outcome, picture: noln_execute.picture}
+    params: {file: noln_verdicts.png}
   # ---- CMP: deploy.yaml's own branch (cmp_*) ----
   # ---- Table 2 ----
   table2:
@@ -78,8 +86,10 @@ nodes:
   comparison:
     inputs: {table: table2.table}
   report:
+    inputs: {figure_5: nn_gallery.png, figure_6: noln_gallery.png}
     params:
       title: "cmpflow: Table 2, ablation on the simulated Baxter"
+      captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views; planned path blue, executed red or green);CMP training curves (loss; validation CLL per weight dimension);Localization network training curves (loss; validation error in px);NN: the first episode of each verdict;CMP − LN: the first episode of each verdict"
       intro: >-
         Four models trained on the same ${train} cube demonstrations (at most ${epochs} epochs,
         the localization network ${ln_epochs}), each deployed on the same ${episodes} held-out

@@ -6,7 +6,7 @@ doc: >-
   trained on position-space weights and its sample is executed as the trajectory itself (the MCS
   as trajectory solver, tau = Phi^T w); the goal is wherever the generated path ends.
 remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
-         cmp_execute, cmp_outcomes]
+         cmp_execute, cmp_outcomes, cmp_gallery, cmp_curves]
 nodes:
   cubes_5000_cmp:
     type: learning.TrainCMP
@@ -22,10 +22,21 @@ nodes:
   noln_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
-    params: {label: "CMP − LN"}
+    params: {label: "CMP − LN", render: true}
   noln_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: noln_execute.outcome}
     params: {label: "CMP − LN", title: "Outcomes on held-out scenes, simulated Baxter"}
+  noln_gallery:
+    type: eval.VerdictGallery
+    inputs: {outcome: noln_execute.outcome, picture: noln_execute.picture}
+    params: {file: noln_verdicts.png}
+  noln_curves:
+    type: learning.TrainingCurves
+    inputs: {model: cubes_5000_cmp.model}
   comparison:
     inputs: {table: noln_outcomes.table}
+  report:
+    inputs: {figure_2: noln_gallery.png, figure_3: noln_curves.png}
+    params:
+      captions: "Verdicts (%);CMP − LN: the first episode of each verdict (top and side views; planned path blue, executed red or green);CMP − LN training curves (loss; validation CLL per weight dimension);Localization network training curves, its trunk shared (loss; validation error in px)"

@@ -6,7 +6,7 @@ doc: >-
   trajectory, no localization network), and the context embedding without Spatial Soft-Argmax
   (the last feature map, flattened).
 remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
-         cmp_execute, cmp_outcomes]
+         cmp_execute, cmp_outcomes, cmp_gallery, cmp_curves]
 nodes:
   cubes_5000_cmp_nosas:
     type: learning.TrainCMP
@@ -22,10 +22,21 @@ nodes:
   nosas_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
-    params: {label: "CMP − SAS − LN"}
+    params: {label: "CMP − SAS − LN", render: true}
   nosas_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nosas_execute.outcome}
     params: {label: "CMP − SAS − LN", title: "Outcomes on held-out scenes, simulated Baxter"}
+  nosas_gallery:
+    type: eval.VerdictGallery
+    inputs: {outcome: nosas_execute.outcome, picture: nosas_execute.picture}
+    params: {file: nosas_verdicts.png}
+  nosas_curves:
+    type: learning.TrainingCurves
+    inputs: {model: cubes_5000_cmp_nosas.model}
   comparison:
     inputs: {table: nosas_outcomes.table}
+  report:
+    inputs: {figure_2: nosas_gallery.png, figure_3: nosas_curves.png}
+    params:
+      captions: "Verdicts (%);CMP − SAS − LN: the first episode of each verdict (top and side views; planned path blue, executed red or green);CMP − SAS − LN training curves (loss; validation CLL per weight dimension);Localization network training curves, its trunk shared (loss; validation error in px)"

@@ -6,7 +6,7 @@ doc: >-
   weights directly (MSE); its prediction is executed as the trajectory. No latent, no
   localization network.
 remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
-         cmp_execute, cmp_outcomes]
+         cmp_execute, cmp_outcomes, cmp_gallery, cmp_curves]
 nodes:
   cubes_5000_nn:
     type: learning.TrainNN
@@ -21,10 +21,21 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN}
+    params: {label: NN, render: true}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}
     params: {label: NN, title: "Outcomes on held-out scenes, simulated Baxter"}
+  nn_gallery:
+    type: eval.VerdictGallery
+    inputs: {outcome: nn_execute.outcome, picture: nn_execute.picture}
+    params: {file: nn_verdicts.png}
+  nn_curves:
+    type: learning.TrainingCurves
+    inputs: {model: cubes_5000_nn.model}
   comparison:
     inputs: {table: nn_outcomes.table}
+  report:
+    inputs: {figure_2: nn_gallery.png, figure_3: nn_curves.png}
+    params:
+      captions: "Verdicts (%);NN: the first episode of each verdict (top and side views; planned path blue, executed red or green);NN training curves (loss; validation CLL per weight dimension);Localization network training curves, its trunk shared (loss; validation error in px)"

@@ -40,6 +40,29 @@ class FakeOutcomes : public Node {
   }
 };
 
+// A picture per tick (a grey square whose shade is the tick) at even ticks, "" at odd ones; or
+// none at all with draw: false.
+class FakePictures : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Pictures", "episode pictures for tests")
+        .output("picture", "String", Port::kStream, "paths")
+        .param_int("count", 10, 0, 1000, "episodes")
+        .param_bool("draw", true, "draw any");
+  }
+  void open(Context& ctx) override { ctx.set_ticks(ctx.params().get_int("count")); }
+  void process(Context& ctx) override {
+    if (!ctx.params().get_bool("draw") || ctx.tick() % 2 == 1) {
+      ctx.out<std::string>("picture", "");
+      return;
+    }
+    const auto path = ctx.artifacts_dir() / ("p" + std::to_string(ctx.tick()) + ".png");
+    const double shade = 20.0 * static_cast<double>(ctx.tick());
+    cv::imwrite(path.string(), cv::Mat(50, 80, CV_8UC3, cv::Scalar(shade, shade, shade)));
+    ctx.out<std::string>("picture", path.string());
+  }
+};
+
 class FakeTable : public Node {
  public:
   static Contract contract() {
@@ -81,6 +104,7 @@ Session& session() {
   static const bool registered = [] {
     s.registry().register_in_process("fake", [](Registrar& r) {
       r.add_node<FakeOutcomes>();
+      r.add_node<FakePictures>();
       r.add_node<FakeTable>();
       r.add_node<FakeScene>();
     });
@@ -168,6 +192,42 @@ outputs: {report: report.path, bars: bars.png}
   ASSERT_FALSE(fig.empty());
 }
 
+
+// One panel per verdict, the first drawn episode of each: ticks 0 (success; drawn), 3
+// (unfeasible; not drawn) then 8 (unfeasible; drawn), 4 (wrong; drawn). Without pictures: an
+// error that says what to set.
+TEST(Eval, VerdictGalleryShowsTheFirstDrawnEpisodeOfEachVerdict) {
+  auto r = run(R"(cmpflow: 1
+name: gallery
+nodes:
+  o: {type: fake.Outcomes, params: {count: 10}}
+  p: {type: fake.Pictures, params: {count: 10}}
+  g: {type: eval.VerdictGallery, inputs: {outcome: o.outcome, picture: p.picture},
+      params: {height: 100}}
+outputs: {png: g.png}
+)");
+  const cv::Mat img = cv::imread(r.outputs.at("png").value.get<std::string>());
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 3 * 160);  // three 80 x 50 pictures at 100 px high
+  EXPECT_EQ(img.rows, 100 + 36);
+  // The panels in verdict order: success (tick 0), unfeasible (tick 8), wrong (tick 4).
+  EXPECT_EQ(img.at<cv::Vec3b>(100, 80)[0], 0);
+  EXPECT_EQ(img.at<cv::Vec3b>(100, 160 + 80)[0], 160);
+  EXPECT_EQ(img.at<cv::Vec3b>(100, 320 + 80)[0], 80);
+
+  RunOptions o;
+  o.run_dir = std::filesystem::temp_directory_path() / ("cmpflow-eval-g-" + std::to_string(::getpid()));
+  const auto bad = session().run(session().check_text(R"(cmpflow: 1
+name: gallery
+nodes:
+  o: {type: fake.Outcomes, params: {count: 4}}
+  p: {type: fake.Pictures, params: {count: 4, draw: false}}
+  g: {type: eval.VerdictGallery, inputs: {outcome: o.outcome, picture: p.picture}}
+outputs: {png: g.png}
+)"), o);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_THAT(bad.error, HasSubstr("none of the 4 episodes came with a picture; set render: true"));
+}
 
 class FakeLong : public Node {
  public:

@@ -111,12 +111,14 @@ std::unique_ptr<RobotModel> load_model(const Params& p) {
   return model;
 }
 
-void write_picture(Context& ctx, const RobotModel& model, const EpisodeScene& es,
-                   const std::vector<Eigen::Vector3d>& planned, const EpisodeResult& r) {
+// Draws the episode as <artifacts>/episode_<tick>.png and returns its path.
+std::string write_picture(Context& ctx, const RobotModel& model, const EpisodeScene& es,
+                          const std::vector<Eigen::Vector3d>& planned, const EpisodeResult& r) {
   const auto file = ctx.artifacts_dir() / ("episode_" + std::to_string(ctx.tick()) + ".png");
   const auto tmp = file.string() + ".tmp.png";
   cv::imwrite(tmp, render_episode(ArmChain::from_model(model), es, planned, r));
   std::filesystem::rename(tmp, file);  // atomic: no half-written picture
+  return file.string();
 }
 
 class ExecuteEpisode : public Node {
@@ -130,6 +132,8 @@ class ExecuteEpisode : public Node {
         .input("trajectory", "Trajectory", Port::kStream,
                "the gripper's approach path, xyz of the tool frame in the base frame")
         .output("outcome", "Outcome", Port::kStream, "verdict, reason, planned and executed paths")
+        .output("picture", "String", Port::kStream,
+                "path of the episode's picture (with render: true; else empty)")
         .param_string("urdf", "", "robot description (empty: the plugin's own baxter.urdf)")
         .param_string("label", "", "the model or variant being evaluated (for tables)")
         .param_float("approach_duration", 4.0, 0.1, 120.0, "seconds for the whole approach")
@@ -177,7 +181,7 @@ class ExecuteEpisode : public Node {
       path.emplace_back(trajectory.positions.row(t).transpose());
     }
     const EpisodeResult r = execute_path(*model_, es, path, options_);
-    if (render_) write_picture(ctx, *model_, es, path, r);
+    ctx.out<std::string>("picture", render_ ? write_picture(ctx, *model_, es, path, r) : "");
     ctx.out<common::Outcome>(
         "outcome", to_outcome(r, ctx.tick(), label_, task.target_class, trajectory.positions));
   }
@@ -202,6 +206,8 @@ class ExecutePolicy : public Node {
         .optional_input("goal", "Goal", Port::kStream,
                         "the goal (default: the target's ground-truth grasp point)")
         .output("outcome", "Outcome", Port::kStream, "verdict, reason, executed paths")
+        .output("picture", "String", Port::kStream,
+                "path of the episode's picture (with render: true; else empty)")
         .param_string("urdf", "", "robot description (empty: the plugin's own baxter.urdf)")
         .param_string("label", "", "the model or variant being evaluated (for tables)")
         .param_float("duration", 4.0, 0.1, 120.0, "the primitive's duration (s)")
@@ -275,7 +281,8 @@ class ExecutePolicy : public Node {
     const EpisodeResult r =
         execute_policy(*model_, es, *handle.policy, scene.start, goal, duration_, options_,
                        push_ ? &*push_ : nullptr, move_ ? &*move_ : nullptr);
-    if (render_) write_picture(ctx, *model_, es, {scene.start, goal}, r);
+    ctx.out<std::string>("picture",
+                         render_ ? write_picture(ctx, *model_, es, {scene.start, goal}, r) : "");
     Eigen::MatrixXd planned(2, 3);
     planned.row(0) = scene.start.transpose();
     planned.row(1) = goal.transpose();

@@ -1,11 +1,13 @@
 // Figure nodes, drawn with OpenCV: grouped bars of a table (Table 2's outcome bars), and
 // trajectories drawn over scene images (the paper's figure 4).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cmpflow/common/goal.hpp"
+#include "cmpflow/common/outcome.hpp"
 #include "cmpflow/common/image.hpp"
 #include "cmpflow/common/trajectory.hpp"
 #include "eval.hpp"
@@ -206,9 +208,71 @@ class TrajectoryFigure : public Node {
 
 }  // namespace
 
+// One picture of each verdict: of a stream of episodes and their pictures (the execute nodes'
+// `picture` port, drawn with render: true), the first episode of each verdict, side by side
+// under its verdict and tick.
+class VerdictGallery : public Node {
+ public:
+  static Contract contract() {
+    return Contract("eval.VerdictGallery",
+                    "One picture of each verdict: the first episode of each, side by side")
+        .input("outcome", "Outcome", Port::kStream, "executed episodes")
+        .input("picture", "String", Port::kStream,
+               "their pictures (an execute node's picture port; empty: not drawn)")
+        .output("png", "String", Port::kValue, "path of the PNG")
+        .param_string("file", "verdicts.png", "file name in the node's artifacts")
+        .param_int("height", 360, 64, 4096, "height of each panel (px)");
+  }
+  void process(Context& ctx) override {
+    const auto& o = ctx.in<common::Outcome>("outcome");
+    const auto& file = ctx.in<std::string>("picture");
+    ++episodes_;
+    if (file.empty()) return;
+    ++drawn_;
+    const int v = static_cast<int>(o.verdict);
+    if (!panels_[v].empty()) return;
+    cv::Mat img = cv::imread(file, cv::IMREAD_COLOR);
+    if (img.empty()) {
+      throw Error("eval.VerdictGallery: cannot read the picture " + file + " of episode " +
+                  std::to_string(o.episode));
+    }
+    const int h = static_cast<int>(ctx.params().get_int("height"));
+    cv::resize(img, panels_[v], {std::max(1, img.cols * h / img.rows), h}, 0, 0, cv::INTER_AREA);
+    captions_[v] = std::string(common::to_string(o.verdict)) + " (episode " +
+                   std::to_string(o.episode) + ")";
+  }
+  void close(Context& ctx) override {
+    if (drawn_ == 0) {
+      throw Error("eval.VerdictGallery: none of the " + std::to_string(episodes_) +
+                  " episodes came with a picture; set render: true on the execute node");
+    }
+    const int h = static_cast<int>(ctx.params().get_int("height"));
+    int w = 0;
+    for (const auto& p : panels_) w += p.cols;
+    cv::Mat img(h + 36, w, CV_8UC3, cv::Scalar(255, 255, 255));
+    int x = 0;
+    for (std::size_t v = 0; v < panels_.size(); ++v) {
+      if (panels_[v].empty()) continue;
+      panels_[v].copyTo(img(cv::Rect(x, 36, panels_[v].cols, h)));
+      cv::putText(img, captions_[v], {x + 10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1,
+                  cv::LINE_AA);
+      x += panels_[v].cols;
+    }
+    const auto path = ctx.artifacts_dir() / ctx.params().get_string("file");
+    write_png(path, img);
+    ctx.out<std::string>("png", path.string());
+  }
+
+ private:
+  std::array<cv::Mat, 3> panels_;  // by Verdict: success, unfeasible, wrong
+  std::array<std::string, 3> captions_;
+  long episodes_ = 0, drawn_ = 0;
+};
+
 void register_figures(Registrar& r) {
   r.add_node<BarChart>();
   r.add_node<TrajectoryFigure>();
+  r.add_node<VerdictGallery>();
 }
 
 }  // namespace cmpflow::eval

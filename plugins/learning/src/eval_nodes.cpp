@@ -90,11 +90,35 @@ class EvaluateLocalization : public Node {
   }
 };
 
+// The training curves a Train* node drew beside its checkpoint (curves.png: training loss and
+// validation score per epoch), as a figure for eval.Report.
+class TrainingCurves : public Node {
+ public:
+  static Contract contract() {
+    return Contract("learning.TrainingCurves",
+                    "The training curves of a model (loss and validation score per epoch), as a "
+                    "PNG for a report")
+        .input("model", "Model", Port::kValue, "a model of learning.TrainCMP, TrainNN or TrainLN")
+        .output("png", "String", Port::kValue, "path of its curves.png")
+        .version(1);
+  }
+  void process(Context& ctx) override {
+    const auto& m = ctx.in<common::Model>("model");
+    const std::filesystem::path png = m.path.parent_path() / "curves.png";
+    if (!std::filesystem::exists(png)) {
+      throw Error("learning.TrainingCurves: the model " + m.path.string() +
+                  " has no curves.png beside it (written by learning.TrainCMP, TrainNN, TrainLN)");
+    }
+    ctx.out<std::string>("png", png.string());
+  }
+};
+
 }  // namespace
 
 void register_evaluation_nodes(Registrar& r) {
   r.add_node<EvaluateCLL>();
   r.add_node<EvaluateLocalization>();
+  r.add_node<TrainingCurves>();
 }
 
 }  // namespace cmpflow::learning
