@@ -32,7 +32,8 @@ nodes:
   cubes_5000_cmp_nosas:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, spatial_softmax: false, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, spatial_softmax: false, gsnn_weight: 0.5, epochs: "${epochs}",
+             patience: "${patience}"}
   nosas_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_nosas.model}
@@ -49,13 +50,15 @@ nodes:
     inputs: {outcome: nosas_execute.outcome}
     params: {label: "CMP − SAS − LN", title: "Outcomes on held-out scenes, simulated Baxter"}
   # ---- CMP − LN (graphs/ablation/cmp-minus-ln.yaml) ----
-  cubes_5000_cmp:
+  # The position-space CVAEs are trained with Sohn et al.'s hybrid objective (gsnn_weight): their
+  # samples are executed as they are, with no goal to converge to (docs/learning.md).
+  cubes_5000_cmp_gsnn:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, gsnn_weight: 0.5, epochs: "${epochs}", patience: "${patience}"}
   noln_sample:
     type: learning.SampleWeights
-    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp.model}
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_gsnn.model}
     params: {mode: sample}
   noln_reconstruct:
     type: primitives.Reconstruct

@@ -18,12 +18,17 @@ nodes:
     params: {image_size: 32, channels: 8, hidden: 32, batch: 8}
   cubes_5000_cmp_nosas:
     params: {image_size: 32, channels: 8, hidden: 32, latent: 4, batch: 8, val_samples: 2}
-  cubes_5000_cmp:
+  cubes_5000_cmp_gsnn:
     params: {image_size: 32, channels: 8, hidden: 32, latent: 4, batch: 8, val_samples: 2}
   # ---- Table 1's rows for this dataset (as in table1-cll.yaml) ----
+  cubes_5000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             image_size: 32, channels: 8, hidden: 32, latent: 4, batch: 8, val_samples: 2}
   cubes_5000_cmp_n01:
     type: learning.TrainCMP
-    inputs: {dataset: cubes_5000.dataset}
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}",
              image_size: 32, channels: 8, hidden: 32, latent: 4, batch: 8, val_samples: 2}
   cubes_5000_nn_cll:

@@ -8,13 +8,13 @@ doc: >-
 remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
          cmp_execute, cmp_outcomes, cmp_gallery, cmp_curves]
 nodes:
-  cubes_5000_cmp:
+  cubes_5000_cmp_gsnn:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, gsnn_weight: 0.5, epochs: "${epochs}", patience: "${patience}"}
   noln_sample:
     type: learning.SampleWeights
-    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp.model}
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_gsnn.model}
     params: {mode: sample}
   noln_reconstruct:
     type: primitives.Reconstruct
@@ -33,7 +33,7 @@ nodes:
     params: {file: noln_verdicts.png}
   noln_curves:
     type: learning.TrainingCurves
-    inputs: {model: cubes_5000_cmp.model}
+    inputs: {model: cubes_5000_cmp_gsnn.model}
   comparison:
     inputs: {table: noln_outcomes.table}
   report:

@@ -11,7 +11,8 @@ nodes:
   cubes_5000_cmp_nosas:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, spatial_softmax: false, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, spatial_softmax: false, gsnn_weight: 0.5, epochs: "${epochs}",
+             patience: "${patience}"}
   nosas_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_nosas.model}

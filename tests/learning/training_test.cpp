@@ -6,6 +6,7 @@
 #include <cmpflow/error.hpp>
 #include <cmpflow/learning/learning.hpp>
 #include <filesystem>
+#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -258,4 +259,26 @@ TEST(Training, TrunkFromALocalizationNetwork) {
               std::string::npos)
         << e.what();
   }
+}
+
+// Sohn et al.'s hybrid objective (TrainOptions::gsnn_weight): the decoder also reconstructs w from
+// a prior sample. On the bimodal toy the samples still follow the task (w0) and the loss stays
+// finite. It costs likelihood: the GSNN term pulls prior samples towards the mean of the modes
+// (measured here: CLL -1.3 per demonstration against NN's -0.4; docs/learning.md), which is why
+// only the position-space CVAEs executed without a goal use it (graphs/table2-ablation.yaml).
+TEST(Training, HybridObjectiveKeepsTheContextAndTheModes) {
+  const Examples train = bimodal(512, 1), val = bimodal(128, 2);
+  TrainOptions o = quick(30);
+  o.gsnn_weight = 0.5;
+  const TrainReport cmp = cmpflow::learning::train(tiny("cmp"), train, val, o, temp_dir("gsnn"));
+  for (const auto& e : cmp.curve) EXPECT_TRUE(std::isfinite(e.train_loss));
+  const auto pc = Predictor::load(cmp.model, "cmp");
+  const cv::Mat grey(16, 16, CV_8UC3, cv::Scalar(128, 128, 128));
+  for (int task : {0, 1}) {
+    const Eigen::MatrixXd s = pc->sample({grey}, {task}, 200, false, 5);
+    int on_w0 = 0;
+    for (int i = 0; i < s.rows(); ++i) on_w0 += std::abs(s(i, 0) - (task ? 2.0 : -2.0)) < 0.6;
+    EXPECT_GT(on_w0, 190) << "task " << task << ": w0 follows the task";
+  }
+  EXPECT_TRUE(std::isfinite(evaluate_cll(cmp.model, val, 100, 1).mean));
 }

@@ -104,6 +104,9 @@ class TrainCMP : public Node {
         .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
         .param_int("val_samples", 20, 1, 10000, "importance samples per validation demonstration")
         .param_int("kl_warmup", 0, 0, 10000, "epochs over which the KL weight rises to 1")
+        .param_float("gsnn_weight", 0.0, 0.0, 1.0,
+                     "weight of the GSNN term of Sohn et al. 2015's hybrid objective (w "
+                     "reconstructed from a prior sample too); 0: the ELBO alone")
         .version(1);
     return training_params(context_params(c), 100);
   }
@@ -121,6 +124,7 @@ class TrainCMP : public Node {
     TrainOptions o = training_options(ctx);
     o.val_samples = static_cast<int>(p.get_int("val_samples"));
     o.kl_warmup = static_cast<int>(p.get_int("kl_warmup"));
+    o.gsnn_weight = p.get_float("gsnn_weight");
     run_training(ctx, net, p.get_string("space"), o);
   }
 };

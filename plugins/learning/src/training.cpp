@@ -364,6 +364,13 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
         const double progress = (epoch - 1) + double(step) / steps_per_epoch;
         const double beta = o.kl_warmup > 0 ? std::min(1.0, progress / o.kl_warmup) : 1.0;
         loss = (nll + beta * kl).mean() / net.weight_dim;
+        if (o.gsnn_weight > 0) {
+          const Gaussian p = n.cmp->prior(h);
+          const auto eps_p = torch::randn(p.mean.sizes(), gen, p.mean.options());
+          const auto dec_p = n.cmp->decode(h, p.mean + (0.5 * p.logvar).exp() * eps_p);
+          const auto nll_p = -gaussian_log_density(w, dec_p, logvar);
+          loss = (1.0 - o.gsnn_weight) * loss + o.gsnn_weight * nll_p.mean() / net.weight_dim;
+        }
         kl = kl.mean() / net.weight_dim;
       } else if (n.nn) {
         const auto w = w_train.index_select(0, idx);

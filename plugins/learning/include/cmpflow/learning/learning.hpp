@@ -105,6 +105,11 @@ struct TrainOptions {
   int patience = 10;       // epochs without a better validation score before stopping
   int val_samples = 20;    // cmp: importance samples per validation demonstration
   int kl_warmup = 0;       // cmp: epochs over which the KL weight rises linearly to 1
+  // cmp: weight g of the GSNN term of Sohn et al. 2015's hybrid objective,
+  // (1 - g) * negative ELBO + g * (- log p(w | z ~ p(z | c, t))): the decoder also learns to
+  // reconstruct w from a z drawn from the prior, as at test time, so that what the prior cannot
+  // tell (the target's place) is read from the context, not only carried by q's z. 0: the ELBO.
+  double gsnn_weight = 0.0;
   // cmp: the decoder σ in the training loss, one for all dimensions, in normalised w-space (the
   // reconstruction weight, 1/σ²). The likelihoods (validation, CLL) use the fitted σ per
   // dimension instead. See docs/learning.md, "Posterior collapse".
