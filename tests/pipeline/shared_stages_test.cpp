@@ -43,7 +43,9 @@ TEST(SharedStages, DeployBuildsTheDatasetOfDatasetsYaml) {
 }
 
 TEST(SharedStages, TableOneAndTableTwoTrainTheSameModels) {
-  for (const char* id : {"cubes_5000", "cubes_5000_nn", "cubes_5000_cmp"}) {
+  // The dataset, NN and the LN (whose trunk both take); Table 2's position-space CVAEs are
+  // trained with the hybrid objective under their own ids (cubes_5000_cmp_gsnn).
+  for (const char* id : {"cubes_5000", "cubes_5000_nn", "cubes_5000_ln"}) {
     expect_shared("table1-cll.yaml", "table2-ablation.yaml", id);
   }
   expect_shared("table1-cll.yaml", "table1-cll-d1000.yaml", "ycb_1000_cmp_n01");
