@@ -219,7 +219,7 @@ nodes:
         path for the same scene, through its RBF weights: what the executor does with a perfect
         model. At this size the numbers are a smoke test, not the paper's experiment (see
         docs/results.md).
-      captions: "Trajectories over held-out scene images: NN, CMP with z ~ N(0, I), CMP (to the localization network's goal, marked);Verdicts of the executed episodes (%);CMP: the first episode of each verdict (top and side views; planned path blue, executed red or green);NN: the first episode of each verdict;CMP (force space) training curves (loss; validation CLL per weight dimension);Localization network training curves (loss; validation error in px)"
+      captions: "Trajectories over held-out scene images: NN, CMP with z ~ N(0, I), CMP (to the localization network's goal, marked);Verdicts of the executed episodes (%);CMP: the first episode of each verdict (top and side views, planned path blue, executed red or green);NN: the first episode of each verdict;CMP (force space) training curves (loss, validation CLL per weight dimension);Localization network training curves (loss, validation error in px)"
 outputs:
   dataset: data.dataset
   outcomes: comparison.table

@@ -99,7 +99,7 @@ nodes:
         network ${ln_epochs}); ${episodes} episodes on held-out scenes, each scene configuration
         tried ${tries} times with fresh samples; executed on the simulated Baxter and judged
         success / unfeasible / wrong.
-      captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views; planned path blue, executed red or green);CMP training curves (loss; validation CLL per weight dimension);Localization network training curves (loss; validation error in px)"
+      captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP training curves (loss, validation CLL per weight dimension);Localization network training curves (loss, validation error in px)"
 outputs:
   cubes_1000: ~
   cubes_2000: ~

@@ -92,7 +92,7 @@ nodes:
     inputs: {figure_5: nn_gallery.png, figure_6: noln_gallery.png}
     params:
       title: "cmpflow: Table 2, ablation on the simulated Baxter"
-      captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views; planned path blue, executed red or green);CMP training curves (loss; validation CLL per weight dimension);Localization network training curves (loss; validation error in px);NN: the first episode of each verdict;CMP − LN: the first episode of each verdict"
+      captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP training curves (loss, validation CLL per weight dimension);Localization network training curves (loss, validation error in px);NN: the first episode of each verdict;CMP − LN: the first episode of each verdict"
       intro: >-
         Four models trained on the same ${train} cube demonstrations (at most ${epochs} epochs,
         the localization network ${ln_epochs}), each deployed on the same ${episodes} held-out

@@ -64,6 +64,6 @@ nodes:
       intro: >-
         40 demonstrations of 32 x 32 px, every network trained for one epoch, three held-out
         episodes per model: a test of the wiring, the tables and the report, not a result.
-      captions: "Verdicts (%), ours beside the paper's;Trajectories over the held-out scenes: NN, CMP − LN, CMP (its localization goal marked)"
+      captions: "Verdicts (%), ours beside the paper's;Trajectories over the held-out scenes: NN, CMP − LN, CMP (its localization goal marked);CMP training curves;Localization network training curves;NN: the first episode of each verdict;CMP − LN: the first episode of each verdict"
 outputs:
   cll: cll.table

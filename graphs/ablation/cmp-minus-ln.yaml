@@ -39,4 +39,4 @@ nodes:
   report:
     inputs: {figure_2: noln_gallery.png, figure_3: noln_curves.png}
     params:
-      captions: "Verdicts (%);CMP − LN: the first episode of each verdict (top and side views; planned path blue, executed red or green);CMP − LN training curves (loss; validation CLL per weight dimension);Localization network training curves, its trunk shared (loss; validation error in px)"
+      captions: "Verdicts (%);CMP − LN: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP − LN training curves (loss, validation CLL per weight dimension);Localization network training curves, its trunk shared (loss, validation error in px)"

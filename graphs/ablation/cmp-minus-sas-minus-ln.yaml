@@ -40,4 +40,4 @@ nodes:
   report:
     inputs: {figure_2: nosas_gallery.png, figure_3: nosas_curves.png}
     params:
-      captions: "Verdicts (%);CMP − SAS − LN: the first episode of each verdict (top and side views; planned path blue, executed red or green);CMP − SAS − LN training curves (loss; validation CLL per weight dimension);Localization network training curves, its trunk shared (loss; validation error in px)"
+      captions: "Verdicts (%);CMP − SAS − LN: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP − SAS − LN training curves (loss, validation CLL per weight dimension);Localization network training curves, its trunk shared (loss, validation error in px)"

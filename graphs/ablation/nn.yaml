@@ -38,4 +38,4 @@ nodes:
   report:
     inputs: {figure_2: nn_gallery.png, figure_3: nn_curves.png}
     params:
-      captions: "Verdicts (%);NN: the first episode of each verdict (top and side views; planned path blue, executed red or green);NN training curves (loss; validation CLL per weight dimension);Localization network training curves, its trunk shared (loss; validation error in px)"
+      captions: "Verdicts (%);NN: the first episode of each verdict (top and side views, planned path blue, executed red or green);NN training curves (loss, validation CLL per weight dimension);Localization network training curves, its trunk shared (loss, validation error in px)"

@@ -229,6 +229,25 @@ outputs: {png: g.png}
   EXPECT_THAT(bad.error, HasSubstr("none of the 4 episodes came with a picture; set render: true"));
 }
 
+// Captions are matched to figures by position: a count that does not match is an error that
+// says both counts (a ';' inside a caption shifted every later one).
+TEST(Eval, ReportRefusesCaptionsThatDoNotMatchTheFigures) {
+  RunOptions o;
+  o.run_dir = std::filesystem::temp_directory_path() / ("cmpflow-eval-c-" + std::to_string(::getpid()));
+  const auto r = session().run(session().check_text(R"(cmpflow: 1
+name: captions
+nodes:
+  a: {type: fake.Table}
+  bars: {type: eval.BarChart, inputs: {table: a.table}}
+  report: {type: eval.Report, inputs: {figure_1: bars.png, figure_2: bars.png},
+           params: {captions: "bars (left; right);more bars"}}
+outputs: {report: report.path}
+)"), o);
+  EXPECT_FALSE(r.ok);
+  EXPECT_THAT(r.error, HasSubstr("'captions' has 3 ';'-separated entries but the figures run to "
+                                 "figure_2"));
+}
+
 class FakeLong : public Node {
  public:
   static Contract contract() {

@@ -110,8 +110,8 @@ TEST_F(TinyEndToEnd, ProducesTablesReportAndFiguresThenRestoresFromTheCache) {
   EXPECT_NE(md.find("success % (paper)"), std::string::npos) << md;
   EXPECT_NE(md.find("CMP, learned prior"), std::string::npos) << md;
   const fs::path dir = report.parent_path();
-  // Figures: the outcome bars, CMP's verdict gallery, CMP's and the LN's training curves, NN's
-  // and CMP − LN's galleries (table2-ablation.yaml's report).
+  // Figures: the outcome bars, the trajectories (tiny-e2e.yaml's own figure_2), CMP's and the
+  // LN's training curves, NN's and CMP − LN's verdict galleries (table2-ablation.yaml's report).
   for (const char* f : {"figure_1.png", "figure_2.png", "figure_3.png", "figure_4.png",
                         "figure_5.png", "figure_6.png"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;

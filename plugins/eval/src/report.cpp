@@ -45,6 +45,16 @@ class Report : public Node {
       std::stringstream s(ctx.params().get_string("captions"));
       for (std::string item; std::getline(s, item, ';');) captions.push_back(item);
     }
+    int last_figure = 0;
+    for (int i = 1; i <= 6; ++i) {
+      if (ctx.has_input("figure_" + std::to_string(i))) last_figure = i;
+    }
+    if (!captions.empty() && static_cast<int>(captions.size()) != last_figure) {
+      throw Error("eval.Report: param 'captions' has " + std::to_string(captions.size()) +
+                  " ';'-separated entries but the figures run to figure_" +
+                  std::to_string(last_figure) +
+                  "; give one caption per figure (no ';' inside a caption)");
+    }
     for (int i = 1; i <= 6; ++i) {
       const std::string port = "figure_" + std::to_string(i);
       if (!ctx.has_input(port)) continue;
