@@ -121,50 +121,63 @@ std::string write_picture(Context& ctx, const RobotModel& model, const EpisodeSc
   return file.string();
 }
 
+// What both execute nodes have: the picture port, and the params of the robot, the label, the
+// grasp and its judgement, the simulation and the rendering.
+Contract& execution_contract(Contract& c) {
+  return c
+      .output("picture", "String", Port::kStream,
+              "path of the episode's picture (with render: true; else empty)")
+      .param_string("urdf", "", "robot description (empty: the plugin's own baxter.urdf)")
+      .param_string("label", "", "the model or variant being evaluated (for tables)")
+      .param_float("goal_tolerance", 0.02, 0.0, 1.0,
+                   "largest distance from the approach's end to the grasp point (m)")
+      .param_float("lift", 0.10, 0.0, 0.5, "how high the target is lifted (m)")
+      .param_bool("align_yaw", false,
+                  "turn the wrist during the approach so that the fingers close across the "
+                  "target's narrower side (its yaw from the scene); false: the IK's free yaw")
+      .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
+      .param_bool("render", false,
+                  "also draw each episode as <artifacts>/episode_<tick>.png (top and side view)")
+      .reentrant()
+      .version(1);
+}
+
+// Reads execution_contract's params.
+void read_execution_params(const Params& p, ExecutionOptions& options, std::string& label,
+                           bool& render) {
+  label = p.get_string("label");
+  options.goal_tolerance = p.get_float("goal_tolerance");
+  options.lift = p.get_float("lift");
+  options.align_yaw = p.get_bool("align_yaw");
+  options.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
+  render = p.get_bool("render");
+}
+
 class ExecuteEpisode : public Node {
  public:
   static Contract contract() {
-    return Contract("baxter.ExecuteEpisode",
-                    "Execute an approach trajectory on the simulated Baxter (IK per waypoint, "
-                    "joint motors, grasp, lift, return) and judge it: success, unfeasible, wrong")
-        .input("scene", "Scene", Port::kStream, "the table and objects (base frame)")
+    Contract c("baxter.ExecuteEpisode",
+               "Execute an approach trajectory on the simulated Baxter (IK per waypoint, joint "
+               "motors, grasp, lift, return) and judge it: success, unfeasible, wrong");
+    c.input("scene", "Scene", Port::kStream, "the table and objects (base frame)")
         .input("task", "Task", Port::kStream, "which object is the target")
         .input("trajectory", "Trajectory", Port::kStream,
                "the gripper's approach path, xyz of the tool frame in the base frame")
         .output("outcome", "Outcome", Port::kStream, "verdict, reason, planned and executed paths")
-        .output("picture", "String", Port::kStream,
-                "path of the episode's picture (with render: true; else empty)")
-        .param_string("urdf", "", "robot description (empty: the plugin's own baxter.urdf)")
-        .param_string("label", "", "the model or variant being evaluated (for tables)")
         .param_float("approach_duration", 4.0, 0.1, 120.0, "seconds for the whole approach")
-        .param_float("goal_tolerance", 0.02, 0.0, 1.0,
-                     "largest distance from the approach's end to the grasp point (m)")
-        .param_float("lift", 0.10, 0.0, 0.5, "how high the target is lifted (m)")
-        .param_bool("align_yaw", false,
-                    "turn the wrist during the approach so that the fingers close across the "
-                    "target's narrower side (its yaw from the scene); false: the IK's free yaw")
         .param_float("velocity_margin", 1.0, 0.01, 10.0,
                      "fraction of the URDF joint velocities the joint path may use")
-        .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
-        .param_float("dt", 1.0 / 240.0, 1e-4, 0.1, "simulation step (s)")
-        .param_bool("render", false,
-                    "also draw each episode as <artifacts>/episode_<tick>.png (top and side view)")
-        .reentrant()
-        .version(1);
+        .param_float("dt", 1.0 / 240.0, 1e-4, 0.1, "simulation step (s)");
+    return execution_contract(c);
   }
 
   void open(Context& ctx) override {
     const Params& p = ctx.params();
     model_ = load_model(p);
-    label_ = p.get_string("label");
+    read_execution_params(p, options_, label_, render_);
     options_.approach_duration = p.get_float("approach_duration");
-    options_.goal_tolerance = p.get_float("goal_tolerance");
-    options_.lift = p.get_float("lift");
-    options_.align_yaw = p.get_bool("align_yaw");
     options_.velocity_margin = p.get_float("velocity_margin");
-    options_.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
     options_.world.dt = p.get_float("dt");
-    render_ = p.get_bool("render");
   }
 
   void process(Context& ctx) override {
@@ -196,27 +209,17 @@ class ExecuteEpisode : public Node {
 class ExecutePolicy : public Node {
  public:
   static Contract contract() {
-    return Contract("baxter.ExecutePolicy",
-                    "Run a movement primitive in closed loop on the simulated Baxter (the "
-                    "force-space MCS: measured state fed back after a perturbation), then grasp, "
-                    "lift, return, and judge it")
-        .input("scene", "Scene", Port::kStream, "the table and objects; its start is x0")
+    Contract c("baxter.ExecutePolicy",
+               "Run a movement primitive in closed loop on the simulated Baxter (the force-space "
+               "MCS: measured state fed back after a perturbation), then grasp, lift, return, and "
+               "judge it");
+    c.input("scene", "Scene", Port::kStream, "the table and objects; its start is x0")
         .input("task", "Task", Port::kStream, "which object is the target")
         .input("policy", "Policy", Port::kStream, "the primitive (primitives.MakePolicy)")
         .optional_input("goal", "Goal", Port::kStream,
                         "the goal (default: the target's ground-truth grasp point)")
         .output("outcome", "Outcome", Port::kStream, "verdict, reason, executed paths")
-        .output("picture", "String", Port::kStream,
-                "path of the episode's picture (with render: true; else empty)")
-        .param_string("urdf", "", "robot description (empty: the plugin's own baxter.urdf)")
-        .param_string("label", "", "the model or variant being evaluated (for tables)")
         .param_float("duration", 4.0, 0.1, 120.0, "the primitive's duration (s)")
-        .param_float("goal_tolerance", 0.02, 0.0, 1.0,
-                     "largest distance from the approach's end to the grasp point (m)")
-        .param_float("lift", 0.10, 0.0, 0.5, "how high the target is lifted (m)")
-        .param_bool("align_yaw", false,
-                    "turn the wrist during the approach so that the fingers close across the "
-                    "target's narrower side (its yaw from the scene); false: the IK's free yaw")
         .param_float("feedback_threshold", 0.01, 0.0, 1.0,
                      "the measured state is fed back beyond this distance from the command (m)")
         .param_float("push_phase", -1.0, -1.0, 1.0, "phase of a push on the arm (-1: none)")
@@ -226,24 +229,16 @@ class ExecutePolicy : public Node {
         .param_float("move_phase", -1.0, -1.0, 1.0,
                      "phase at which the target moves (-1: never); the policy gets the new goal")
         .param_floats("move_offset", {0.0, 0.06, 0.0}, "how far the target moves (m)")
-        .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
-        .param_bool("render", false, "also draw each episode as <artifacts>/episode_<tick>.png")
-        .reentrant()
-        .uncacheable()
-        .version(1);
+        .uncacheable();
+    return execution_contract(c);
   }
 
   void open(Context& ctx) override {
     const Params& p = ctx.params();
     model_ = load_model(p);
-    label_ = p.get_string("label");
+    read_execution_params(p, options_, label_, render_);
     duration_ = p.get_float("duration");
-    options_.goal_tolerance = p.get_float("goal_tolerance");
-    options_.lift = p.get_float("lift");
-    options_.align_yaw = p.get_bool("align_yaw");
     options_.feedback_threshold = p.get_float("feedback_threshold");
-    options_.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
-    render_ = p.get_bool("render");
     auto vec3 = [&](const std::string& name) {
       const auto& v = p.get_floats(name);
       if (v.size() != 3) {
