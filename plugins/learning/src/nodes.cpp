@@ -33,9 +33,14 @@ Contract& training_params(Contract& c, int default_epochs) {
       .own_thread();
 }
 
-// What the two weight models (TrainCMP, TrainNN) share: the context network's options.
+// What the two weight models (TrainCMP, TrainNN) share: the weight space and the context
+// network's options; context_config() reads them.
 Contract& context_params(Contract& c) {
   return c
+      .param_choice("space", "position", {"position", "force"}, "which weights are learned")
+      .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened "
+                                           "feature map, the ablation '- SAS')")
+      .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
       .optional_input("trunk", "Model", Port::kValue,
                       "a localization network (learning.TrainLN) whose first convolutions "
                       "initialise the context network's (the layers the method shares)")
@@ -45,6 +50,16 @@ Contract& context_params(Contract& c) {
       .param_choice("task_fusion", "early", {"early", "late"},
                     "the task also tiled into the convolutions after the trunk (early), or only "
                     "concatenated to the image features before the MLP (late, the paper's)");
+}
+
+NetConfig context_config(const Params& p, const std::string& kind) {
+  NetConfig net;
+  net.kind = kind;
+  net.spatial_softmax = p.get_bool("spatial_softmax");
+  net.hidden = static_cast<int>(p.get_int("hidden"));
+  net.sas_temperature = p.get_float("sas_temperature");
+  net.task_fusion = p.get_string("task_fusion");
+  return net;
 }
 
 TrainOptions training_options(const Context& ctx) {
@@ -95,13 +110,9 @@ class TrainCMP : public Node {
                "ELBO, Adam, early stopping on the validation CLL, best checkpoint kept)");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind cmp)")
-        .param_choice("space", "position", {"position", "force"}, "which weights are modelled")
         .param_int("latent", 16, 1, 256, "dimension of z")
         .param_choice("prior", "learned", {"learned", "standard_normal"},
                       "p(z | c, t) from the prior network, or fixed to N(0, I)")
-        .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened "
-                                             "feature map, the ablation '- SAS')")
-        .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
         .param_int("val_samples", 20, 1, 10000, "importance samples per validation demonstration")
         .param_int("kl_warmup", 0, 0, 10000, "epochs over which the KL weight rises to 1")
         .param_float("gsnn_weight", 0.0, 0.0, 1.0,
@@ -113,14 +124,9 @@ class TrainCMP : public Node {
 
   void process(Context& ctx) override {
     const Params& p = ctx.params();
-    NetConfig net;
-    net.kind = "cmp";
+    NetConfig net = context_config(p, "cmp");
     net.latent = static_cast<int>(p.get_int("latent"));
     net.learned_prior = p.get_string("prior") == "learned";
-    net.spatial_softmax = p.get_bool("spatial_softmax");
-    net.hidden = static_cast<int>(p.get_int("hidden"));
-    net.sas_temperature = p.get_float("sas_temperature");
-    net.task_fusion = p.get_string("task_fusion");
     TrainOptions o = training_options(ctx);
     o.val_samples = static_cast<int>(p.get_int("val_samples"));
     o.kl_warmup = static_cast<int>(p.get_int("kl_warmup"));
@@ -137,22 +143,13 @@ class TrainNN : public Node {
                "per dimension is fitted on the validation split");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind nn)")
-        .param_choice("space", "position", {"position", "force"}, "which weights are regressed")
-        .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened)")
-        .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
         .version(1);
     return training_params(context_params(c), 100);
   }
 
   void process(Context& ctx) override {
     const Params& p = ctx.params();
-    NetConfig net;
-    net.kind = "nn";
-    net.spatial_softmax = p.get_bool("spatial_softmax");
-    net.hidden = static_cast<int>(p.get_int("hidden"));
-    net.sas_temperature = p.get_float("sas_temperature");
-    net.task_fusion = p.get_string("task_fusion");
-    run_training(ctx, net, p.get_string("space"), training_options(ctx));
+    run_training(ctx, context_config(p, "nn"), p.get_string("space"), training_options(ctx));
   }
 };
 
