@@ -8,7 +8,12 @@ doc: >-
 seed: 2024
 # time_law: the planner's paths are resampled by arc length (constant speed, not at rest at the
 # ends); re-timed rest-to-rest (min_jerk) a DMP reproduces them within 0.2 mm (docs/primitives.md).
-args: {image_size: 128, samples: 100, kernels: 15, noise: 0.01, planner: rrtconnect, time_law: min_jerk}
+# reference: the force-space weights are fitted against a minimum-jerk line from the start to the
+# goal (the DMP's spring tracks it), so they hold only how a path departs from that line and a
+# sample run to the localization network's goal bends no hook at the table (docs/primitives.md,
+# "Reference"); `none` is the paper's eq. 4 as written.
+args: {image_size: 128, samples: 100, kernels: 15, noise: 0.01, planner: rrtconnect, time_law: min_jerk,
+       reference: min_jerk}
 nodes:
   # ---- cubes, 1000 training demonstrations ----
   cubes_1000_scenes:
@@ -28,7 +33,8 @@ nodes:
   cubes_1000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_1000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}",
+             reference: "${reference}"}
   cubes_1000:
     type: scene.BuildDataset
     inputs:
@@ -58,7 +64,8 @@ nodes:
   cubes_2000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_2000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}",
+             reference: "${reference}"}
   cubes_2000:
     type: scene.BuildDataset
     inputs:
@@ -88,7 +95,8 @@ nodes:
   cubes_5000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: cubes_5000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}",
+             reference: "${reference}"}
   cubes_5000:
     type: scene.BuildDataset
     inputs:
@@ -118,7 +126,8 @@ nodes:
   ycb_1000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_1000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}",
+             reference: "${reference}"}
   ycb_1000:
     type: scene.BuildDataset
     inputs:
@@ -148,7 +157,8 @@ nodes:
   ycb_2000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_2000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}",
+             reference: "${reference}"}
   ycb_2000:
     type: scene.BuildDataset
     inputs:
@@ -178,7 +188,8 @@ nodes:
   ycb_5000_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_5000_plan.trajectory}
-    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}",
+             reference: "${reference}"}
   ycb_5000:
     type: scene.BuildDataset
     inputs:

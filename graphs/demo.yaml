@@ -9,10 +9,11 @@ doc: >-
   goal, and the planner's own demonstration is the reference. The report has the outcomes beside the paper's
   Table 2, the CLL of the test split, the trajectories over the scene images and the verdict bars.
 seed: 2024
-# time_law as in datasets.yaml: the planner's constant-speed paths re-timed rest-to-rest.
+# time_law and reference as in datasets.yaml: the planner's constant-speed paths re-timed
+# rest-to-rest, and the force-space weights fitted against a minimum-jerk start-goal line.
 # The localization network gets more epochs: its goal is what CMP's success hangs on.
 args: {demos: 1300, train: 1000, val: 200, test: 100, episodes: 24, image_size: 64, kernels: 15,
-       time_law: min_jerk, epochs: 20, ln_epochs: 40, patience: 5}
+       time_law: min_jerk, reference: min_jerk, epochs: 20, ln_epochs: 40, patience: 5}
 nodes:
   # ---- the training data: a small cube dataset (demos = train + val + test) ----
   data_scenes:
@@ -31,7 +32,8 @@ nodes:
   data_fit_force:
     type: primitives.FitWeights
     inputs: {trajectory: data_plan.trajectory}
-    params: {kernels: "${kernels}", space: force, time_law: "${time_law}"}
+    params: {kernels: "${kernels}", space: force, time_law: "${time_law}",
+             reference: "${reference}"}
   data:
     type: scene.BuildDataset
     inputs:

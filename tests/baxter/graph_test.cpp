@@ -99,7 +99,7 @@ nodes:
   fit:
     type: primitives.FitWeights
     inputs: {trajectory: plan.trajectory}
-    params: {space: force}
+    params: {space: force, reference: REFERENCE}
   policy:
     type: primitives.MakePolicy
     inputs: {weights: fit.weights, goal: fit.goal}
@@ -116,7 +116,12 @@ TEST(BaxterGraph, ForceSpacePoliciesRunInClosedLoop) {
        {"baxter.ExecutePolicy", "scene.PlanDemonstration", "primitives.MakePolicy"}) {
     if (session().registry().find_node(type) == nullptr) GTEST_SKIP() << type << " not found";
   }
-  const auto g = session().check_text(kPolicyGraph);
+  // Both force-space formulations (docs/primitives.md, "Reference"): eq. 4 as written and the
+  // minimum-jerk reference the datasets use.
+  for (const std::string reference : {"none", "min_jerk"}) {
+  std::string text = kPolicyGraph;
+  text.replace(text.find("REFERENCE"), 9, reference);
+  const auto g = session().check_text(text);
   cmpflow::RunOptions o;
   o.threads = 2;
   o.use_cache = false;
@@ -133,6 +138,7 @@ TEST(BaxterGraph, ForceSpacePoliciesRunInClosedLoop) {
     EXPECT_NE(oc.verdict, cmpflow::common::Verdict::kUnfeasible) << oc.reason;
     EXPECT_GE(oc.approach_error_m, 0.0);
     EXPECT_LT(oc.approach_error_m, 0.02) << oc.reason;
+  }
   }
 }
 

@@ -81,6 +81,43 @@ TEST(ForceFit, BatchEqualsOneByOneAndTargetIsEq9) {
   EXPECT_LT(target.bottomRows(1).norm(), 1e-3 * target.norm());
 }
 
+// The minimum-jerk reference (dmp.hpp, DmpGains::min_jerk_reference): zero weights go along the
+// straight line from the start to any goal and end there; a straight minimum-jerk demonstration
+// needs almost no forcing, while without the reference (eq. 4 as written) its forcing holds its
+// whole displacement; and a curved demonstration fitted with the reference is reproduced.
+TEST(ForceFit, MinJerkReferenceCarriesTheStraightLine) {
+  const Demo demo;
+  const DmpGains with{64.0, 24.0, true};
+  const Eigen::VectorXd g2 = demo.goal() + Eigen::Vector3d(0.10, -0.08, 0.07);
+  const Dmp zero(demo.basis, Eigen::VectorXd::Zero(demo.basis.size()), with);
+  const Rollout z = zero.rollout(demo.start(), g2, on_demo_grid());
+  const Eigen::Vector3d a = demo.start(), d = (g2 - a).normalized();
+  double off_line = 0.0;
+  for (Eigen::Index t = 0; t < z.position.rows(); ++t) {
+    const Eigen::Vector3d p = z.position.row(t).transpose() - a;
+    off_line = std::max(off_line, (p - p.dot(d) * d).norm());
+  }
+  EXPECT_LT(off_line, 1e-9);
+  EXPECT_TRUE(z.converged);
+  EXPECT_LT((z.position.bottomRows(1).transpose() - g2).norm(), 1e-3);
+
+  Eigen::MatrixXd line(100, 3);
+  for (int t = 0; t < 100; ++t) {
+    const double u = demo.phase(t), m = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+    line.row(t) = (a + m * (g2 - a)).transpose();
+  }
+  const Eigen::MatrixXd with_ref = ForceFit(demo.basis, demo.phase, with).forcing_target(line);
+  const Eigen::MatrixXd without = ForceFit(demo.basis, demo.phase).forcing_target(line);
+  EXPECT_LT(with_ref.rowwise().norm().maxCoeff(), 0.05 * without.rowwise().norm().maxCoeff());
+
+  const ForceFit fit(demo.basis, demo.phase, with);
+  const Dmp dmp(demo.basis, fit.fit(demo.path), with);
+  const Rollout r = dmp.rollout(demo.start(), demo.goal(), on_demo_grid());
+  ASSERT_GE(r.position.rows(), 100);
+  EXPECT_LT(path_error(r.position.topRows(100), demo.path).max, 5e-3);
+  EXPECT_LT((r.position.bottomRows(1).transpose() - demo.goal()).norm(), 1e-3);
+}
+
 // Demonstrations sampled at constant speed (the scene's planner resamples by arc length) do not
 // start at rest; a DMP does. Re-timed rest-to-rest along the same path, they are reproduced.
 TEST(ForceFit, ConstantSpeedDemonstrationsNeedARestToRestTimeLaw) {

@@ -59,6 +59,44 @@ TEST(FitWeightsNode, FitsBothSpacesAndEmitsTheLastPointAsGoal) {
   EXPECT_EQ(fitted("force").damping, 24.0);
 }
 
+// reference: min_jerk travels with the weights, and MakePolicy integrates them with it: fitted
+// to a straight minimum-jerk path, the weights are close to zero, and the policy run to another
+// goal goes straight there (without the reference, the same weights would not move the arm along
+// a line at all).
+TEST(FitWeightsNode, MinJerkReferenceTravelsWithTheWeights) {
+  common::Trajectory t = demo();
+  const Eigen::Vector3d a(0.5, 0.0, 0.3), b(1.3, 0.6, 0.1);
+  t.positions = testing::min_jerk_path(t.phase, a, b);
+  FakeContext with("primitives.FitWeights",
+                   {{"space", std::string("force")}, {"reference", std::string("min_jerk")}});
+  with.set("trajectory", "Trajectory", t);
+  ASSERT_EQ(run_once(with), "");
+  const auto& w = with.out<common::Weights>("weights");
+  EXPECT_TRUE(w.min_jerk_reference);
+  EXPECT_FALSE(fitted("force").min_jerk_reference);
+  FakeContext without("primitives.FitWeights", {{"space", std::string("force")}});
+  without.set("trajectory", "Trajectory", t);
+  ASSERT_EQ(run_once(without), "");
+  const auto& w0 = without.out<common::Weights>("weights");
+  // (What remains is the derivative filter's error, spread over the overlapping kernels.)
+  EXPECT_LT(w.w.cwiseAbs().maxCoeff(), 0.1 * w0.w.cwiseAbs().maxCoeff());
+
+  const Eigen::Vector3d goal(0.9, -0.3, 0.0);
+  FakeContext make("primitives.MakePolicy", {});
+  make.set("weights", "Weights", w);
+  ASSERT_EQ(run_once(make), "");
+  auto run = make.out<common::PolicyHandle>("policy").policy->start(a, goal, 1.0);
+  Eigen::VectorXd x = a, v;
+  double off_line = 0.0;
+  const Eigen::Vector3d d = (goal - a).normalized();
+  for (int i = 0; i < 1000 && run->step(0.01, nullptr, nullptr, nullptr, x, v); ++i) {
+    const Eigen::Vector3d p = x - a;
+    off_line = std::max(off_line, (p - p.dot(d) * d).norm());
+  }
+  EXPECT_LT((x - goal).norm(), 2e-3);
+  EXPECT_LT(off_line, 5e-3);
+}
+
 TEST(FitWeightsNode, MinJerkTimeLawRetimesBeforeFitting) {
   common::Trajectory t = demo();
   t.positions = testing::min_jerk_path(t.phase, {0.5, 0.0, 0.3}, {1.3, 0.6, 0.1});

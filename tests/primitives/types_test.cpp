@@ -60,23 +60,27 @@ TEST(MotionTypes, RoundTrip) {
   w.space = common::Space::kForce;
   w.stiffness = 100;
   w.damping = 20;
+  w.min_jerk_reference = true;
   const auto w2 = load<common::Weights>("Weights", save("Weights", w));
   EXPECT_EQ(w2.w, w.w);
   EXPECT_EQ(w2.basis, w.basis);
   EXPECT_EQ(w2.space, w.space);
   EXPECT_EQ(w2.stiffness, 100);
   EXPECT_EQ(w2.damping, 20);
+  EXPECT_TRUE(w2.min_jerk_reference);
 
   common::WeightDistribution d;
   d.mean = Eigen::VectorXd::Random(4);
   d.cov = Eigen::MatrixXd::Identity(4, 4) * 0.3;
   d.basis = {2, 1.0, 2};
   d.observation_variance = 2e-6;
+  d.min_jerk_reference = true;
   const auto d2 =
       load<common::WeightDistribution>("WeightDistribution", save("WeightDistribution", d));
   EXPECT_EQ(d2.mean, d.mean);
   EXPECT_EQ(d2.cov, d.cov);
   EXPECT_EQ(d2.observation_variance, 2e-6);
+  EXPECT_TRUE(d2.min_jerk_reference);
 
   common::Goal g;
   g.position = Eigen::Vector3d(0.7, 0.1, -0.1);
@@ -96,7 +100,7 @@ TEST(MotionTypes, OtherVersionTruncatedOrCorruptEntriesAreErrors) {
   std::string v9 = bytes;
   v9[0] = 9;
   EXPECT_EQ(load_error("Weights", v9),
-            "cached Weights has layout version 9, this build reads version 1; rerun the node "
+            "cached Weights has layout version 9, this build reads version 2; rerun the node "
             "(--rerun) or clear the cache");
   EXPECT_THAT(load_error("Weights", bytes.substr(0, bytes.size() - 5)),
               ::testing::Not(HasSubstr("no error")));

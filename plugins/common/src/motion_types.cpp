@@ -17,8 +17,8 @@ namespace cmpflow::common {
 namespace {
 
 constexpr std::int32_t kTrajectoryVersion = 1;
-constexpr std::int32_t kWeightsVersion = 1;
-constexpr std::int32_t kDistributionVersion = 1;
+constexpr std::int32_t kWeightsVersion = 2;  // 2: min_jerk_reference
+constexpr std::int32_t kDistributionVersion = 2;  // 2: min_jerk_reference
 constexpr std::int32_t kGoalVersion = 1;
 
 // Sizes above this are a corrupt entry, not data (a 100 x 3 trajectory has 300 entries).
@@ -100,34 +100,39 @@ Trajectory load_trajectory(InArchive& a) {
   return t;
 }
 
-void save_basis(const BasisSpec& b, Space space, double stiffness, double damping, OutArchive& a) {
-  a.write<std::int32_t>(b.kernels);
-  a.write(b.width);
-  a.write<std::int32_t>(b.dims);
-  a.write<std::int32_t>(static_cast<std::int32_t>(space));
-  a.write(stiffness);
-  a.write(damping);
+// The basis and the force-space formulation's constants, shared by Weights and
+// WeightDistribution (T is either).
+template <class T>
+void save_basis(const T& v, OutArchive& a) {
+  a.write<std::int32_t>(v.basis.kernels);
+  a.write(v.basis.width);
+  a.write<std::int32_t>(v.basis.dims);
+  a.write<std::int32_t>(static_cast<std::int32_t>(v.space));
+  a.write(v.stiffness);
+  a.write(v.damping);
+  a.write<std::int32_t>(v.min_jerk_reference ? 1 : 0);
 }
-void load_basis(InArchive& a, const char* type, BasisSpec& b, Space& space, double& stiffness,
-                double& damping) {
-  b.kernels = a.read<std::int32_t>();
-  b.width = a.read<double>();
-  b.dims = a.read<std::int32_t>();
-  space = read_enum<Space>(a, 2, type, "space");
-  stiffness = a.read<double>();
-  damping = a.read<double>();
+template <class T>
+void load_basis(InArchive& a, const char* type, T& v) {
+  v.basis.kernels = a.read<std::int32_t>();
+  v.basis.width = a.read<double>();
+  v.basis.dims = a.read<std::int32_t>();
+  v.space = read_enum<Space>(a, 2, type, "space");
+  v.stiffness = a.read<double>();
+  v.damping = a.read<double>();
+  v.min_jerk_reference = read_enum<std::int32_t>(a, 2, type, "min_jerk_reference") != 0;
 }
 
 void save_weights(const Weights& w, OutArchive& a) {
   a.write(kWeightsVersion);
   write_vector(a, w.w);
-  save_basis(w.basis, w.space, w.stiffness, w.damping, a);
+  save_basis(w, a);
 }
 Weights load_weights(InArchive& a) {
   check_version(a, kWeightsVersion, "Weights");
   Weights w;
   w.w = read_vector(a, "Weights", "w");
-  load_basis(a, "Weights", w.basis, w.space, w.stiffness, w.damping);
+  load_basis(a, "Weights", w);
   if (w.basis.kernels < 1 || w.basis.dims < 1 || w.w.size() != w.basis.size()) {
     throw Error("cached Weights is corrupt: " + std::to_string(w.w.size()) + " weights for " +
                 std::to_string(w.basis.kernels) + " kernels x " + std::to_string(w.basis.dims) +
@@ -140,7 +145,7 @@ void save_distribution(const WeightDistribution& d, OutArchive& a) {
   a.write(kDistributionVersion);
   write_vector(a, d.mean);
   write_matrix(a, d.cov);
-  save_basis(d.basis, d.space, d.stiffness, d.damping, a);
+  save_basis(d, a);
   a.write(d.observation_variance);
 }
 WeightDistribution load_distribution(InArchive& a) {
@@ -148,7 +153,7 @@ WeightDistribution load_distribution(InArchive& a) {
   WeightDistribution d;
   d.mean = read_vector(a, "WeightDistribution", "mean");
   d.cov = read_matrix(a, "WeightDistribution", "cov");
-  load_basis(a, "WeightDistribution", d.basis, d.space, d.stiffness, d.damping);
+  load_basis(a, "WeightDistribution", d);
   d.observation_variance = a.read<double>();
   if (d.basis.kernels < 1 || d.basis.dims < 1 || d.mean.size() != d.basis.size() ||
       d.cov.rows() != d.mean.size() || d.cov.cols() != d.mean.size()) {

@@ -288,6 +288,7 @@ class SampleWeights : public Node {
     space_ = m.get("space") == "force" ? common::Space::kForce : common::Space::kPosition;
     stiffness_ = config_number(m, "basis_stiffness", 0);
     damping_ = config_number(m, "basis_damping", 0);
+    min_jerk_reference_ = config_number(m, "basis_min_jerk_reference", 0) != 0;
   }
 
   void process(Context& ctx) override {
@@ -302,6 +303,7 @@ class SampleWeights : public Node {
     out.space = space_;
     out.stiffness = stiffness_;
     out.damping = damping_;
+    out.min_jerk_reference = min_jerk_reference_;
     ctx.out<common::Weights>("weights", std::move(out));
   }
 
@@ -311,6 +313,7 @@ class SampleWeights : public Node {
   common::BasisSpec basis_;
   common::Space space_ = common::Space::kPosition;
   double stiffness_ = 0, damping_ = 0;
+  bool min_jerk_reference_ = false;
 };
 
 class Localize : public Node {

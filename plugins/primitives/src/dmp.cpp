@@ -37,11 +37,17 @@ ForceFit::ForceFit(const RbfBasis& basis, const Eigen::VectorXd& phase, DmpGains
       derivative_((check_gains(gains), PositionFit(basis, phase, ridge), phase), half_window,
                   degree) {
   const Eigen::Index n = phase.size();
-  // f_target = M y with M = D2 + B D1 + K (I - 1 e_T^T)  (paper eq. 9, g = y_T).
+  // f_target = M y with M = D2 + B D1 + K (I - 1 e_T^T) - diag(c) (e_T - e_0)^T
+  // (paper eq. 9 with g = y_T, minus the reference's input c(s) (g - x0), see dmp.hpp).
   Eigen::MatrixXd m =
       Eigen::MatrixXd(derivative_.second()) + gains.damping * Eigen::MatrixXd(derivative_.first());
   m.diagonal().array() += gains.stiffness;
   m.col(n - 1).array() -= gains.stiffness;
+  for (Eigen::Index t = 0; t < n; ++t) {
+    const double c = reference_input(gains, phase(t));
+    m(t, n - 1) -= c;
+    m(t, 0) += c;
+  }
   // Regress gamma(s) Phi(s)^T w on f_target: G = diag(gamma) Phi, P = (G^T G + lambda I)^-1 G^T M.
   Eigen::MatrixXd g = basis.values(phase);
   for (Eigen::Index t = 0; t < n; ++t) g.row(t) *= gate(phase(t));
@@ -75,8 +81,11 @@ Eigen::MatrixXd ForceFit::forcing_target(const Eigen::MatrixXd& positions) const
   const Eigen::MatrixXd d1 = derivative_.first() * positions;
   const Eigen::MatrixXd d2 = derivative_.second() * positions;
   const Eigen::RowVectorXd g = positions.row(positions.rows() - 1);
-  return d2 + gains_.damping * d1 -
-         gains_.stiffness * (g.replicate(positions.rows(), 1) - positions);
+  const Eigen::RowVectorXd delta = g - positions.row(0);
+  Eigen::MatrixXd f = d2 + gains_.damping * d1 -
+                      gains_.stiffness * (g.replicate(positions.rows(), 1) - positions);
+  for (Eigen::Index t = 0; t < f.rows(); ++t) f.row(t) -= reference_input(gains_, phase_(t)) * delta;
+  return f;
 }
 
 Dmp::Dmp(const RbfBasis& basis, const Eigen::VectorXd& w, DmpGains gains, int table_intervals)
@@ -229,6 +238,7 @@ DmpStepper::DmpStepper(const Dmp& dmp, const Eigen::VectorXd& x0, const Eigen::V
   if (substeps < 1)
     throw std::invalid_argument("substeps must be >= 1, got " + std::to_string(substeps));
   x_ = x0;
+  x0_ = x0;
   g_ = goal;
   v_ = Eigen::VectorXd::Zero(dims);
   for (auto* b : {&a_, &f0_, &fh_, &f1_}) {
@@ -240,6 +250,7 @@ void DmpStepper::reset(const Eigen::VectorXd& x0, const Eigen::VectorXd& goal) {
   check_point("start", x0, dmp_->dims());
   check_point("goal", goal, dmp_->dims());
   x_ = x0;
+  x0_ = x0;
   g_ = goal;
   v_.setZero();
   u_ = 0.0;
@@ -251,6 +262,16 @@ void DmpStepper::forcing(double u, double* out) const {
   } else {
     dmp_->forcing_exact(u, out);
   }
+  add_shift(u, dmp_->dims(), out);
+}
+
+// The reference's input c(s) (g - x0), added to f wherever it is evaluated.
+void DmpStepper::add_shift(double u, int dims, double* out) const {
+  const double c = reference_input(dmp_->gains(), u);
+  if (c == 0.0) return;
+  const double* g = g_.data();
+  const double* x0 = x0_.data();
+  for (int d = 0; d < dims; ++d) out[d] += c * (g[d] - x0[d]);
 }
 
 void DmpStepper::set_position(const Eigen::VectorXd& x) {
@@ -362,20 +383,32 @@ void DmpStepper::step(double dt) {
   double* f[3] = {f0_.data(), fh_.data(), f1_.data()};
   if (forcing_ == Forcing::kExact) {
     rk4_loop<0>(
-        c, [this](double s, double* out) { dmp_->forcing_exact(s, out); }, dims, substeps_, h, u_,
-        x, v, g, f);
+        c,
+        [this, dims](double s, double* out) {
+          dmp_->forcing_exact(s, out);
+          add_shift(s, dims, out);
+        },
+        dims, substeps_, h, u_, x, v, g, f);
   } else if (dims == 3) {
     const double* table = dmp_->table();
     const int n = dmp_->table_intervals();
     rk4_loop<3>(
-        c, [=](double s, double* out) { table_lookup<3>(table, n, 3, s, out); }, 3, substeps_, h,
-        u_, x, v, g, f);
+        c,
+        [=, this](double s, double* out) {
+          table_lookup<3>(table, n, 3, s, out);
+          add_shift(s, 3, out);
+        },
+        3, substeps_, h, u_, x, v, g, f);
   } else {
     const double* table = dmp_->table();
     const int n = dmp_->table_intervals();
     rk4_loop<0>(
-        c, [=](double s, double* out) { table_lookup<0>(table, n, dims, s, out); }, dims, substeps_,
-        h, u_, x, v, g, f);
+        c,
+        [=, this](double s, double* out) {
+          table_lookup<0>(table, n, dims, s, out);
+          add_shift(s, dims, out);
+        },
+        dims, substeps_, h, u_, x, v, g, f);
   }
 }
 

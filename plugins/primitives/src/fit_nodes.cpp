@@ -28,6 +28,10 @@ class FitWeights : public Node {
         .param_float("ridge", 1e-6, 0.0, 1e3, "ridge regularisation lambda")
         .param_float("stiffness", 64.0, 1e-3, 1e6, "force space: K, in phase time")
         .param_float("damping", 24.0, 1e-3, 1e4, "force space: B (critical: 2 sqrt(K))")
+        .param_choice("reference", "none", {"none", "min_jerk"},
+                      "force space: none = the paper's eq. 4; min_jerk = the spring tracks a "
+                      "minimum-jerk line from the start to the goal and the weights hold only the "
+                      "departure from it (docs/primitives.md, \"Reference\")")
         .param_choice("time_law", "as_given", {"as_given", "min_jerk"},
                       "as_given: fit the samples at their phases; min_jerk: re-time the path "
                       "rest-to-rest first (for constant-speed demonstrations, e.g. by arc length)")
@@ -43,7 +47,8 @@ class FitWeights : public Node {
     kernels_ = static_cast<int>(p.get_int("kernels"));
     width_ = p.get_float("width");
     ridge_ = p.get_float("ridge");
-    gains_ = {p.get_float("stiffness"), p.get_float("damping")};
+    gains_ = {p.get_float("stiffness"), p.get_float("damping"),
+              p.get_string("reference") == "min_jerk"};
     window_ = static_cast<int>(p.get_int("derivative_window"));
     retime_ = p.get_string("time_law") == "min_jerk";
   }
@@ -74,6 +79,7 @@ class FitWeights : public Node {
         w.w = force_fit(t.phase, dims)->fit(y);
         w.stiffness = gains_.stiffness;
         w.damping = gains_.damping;
+        w.min_jerk_reference = gains_.min_jerk_reference;
       } else {
         w.w = position_fit(t.phase, dims)->fit(y);
       }
@@ -144,7 +150,7 @@ class FitDistribution : public Node {
     if (!columns_.empty()) {
       const auto& first = first_;
       if (!(w.basis == first.basis) || w.space != first.space || w.stiffness != first.stiffness ||
-          w.damping != first.damping) {
+          w.damping != first.damping || w.min_jerk_reference != first.min_jerk_reference) {
         fail(ctx, kType,
              std::string("weights differ from the first tick's: ") +
                  std::to_string(w.basis.kernels) + " kernels x " + std::to_string(w.basis.dims) +
@@ -175,6 +181,7 @@ class FitDistribution : public Node {
     d.space = first_.space;
     d.stiffness = first_.stiffness;
     d.damping = first_.damping;
+    d.min_jerk_reference = first_.min_jerk_reference;
     d.observation_variance = promp.observation_variance();
     ctx.log("fitted N(mu_w, Sigma_w) to " + std::to_string(columns_.size()) +
             " weight vectors of " + std::to_string(m.rows()) + " entries");

@@ -12,6 +12,10 @@ RbfBasis basis_of(const common::Weights& weights) {
   return RbfBasis(weights.basis.kernels, weights.basis.width, weights.basis.dims);
 }
 
+DmpGains gains_of(const common::Weights& weights) {
+  return {weights.stiffness, weights.damping, weights.min_jerk_reference};
+}
+
 void check_weights(const common::Weights& weights) {
   const RbfBasis basis = basis_of(weights);
   if (weights.w.size() != basis.size()) {
@@ -172,7 +176,7 @@ std::shared_ptr<const common::Policy> make_policy(const common::Weights& weights
                                 " dims");
   }
   auto dmp =
-      std::make_shared<const Dmp>(basis, weights.w, DmpGains{weights.stiffness, weights.damping});
+      std::make_shared<const Dmp>(basis, weights.w, gains_of(weights));
   return std::make_shared<DmpPolicy>(std::move(dmp), options, default_goal);
 }
 

@@ -111,6 +111,7 @@ class Sample : public Node {
     w.space = d.space;
     w.stiffness = d.stiffness;
     w.damping = d.damping;
+    w.min_jerk_reference = d.min_jerk_reference;
     if (ctx.params().get_bool("mean")) {
       w.w = promp_->mean();
     } else {

@@ -76,7 +76,7 @@ class Integrate : public Node {
     o.tolerance = p.get_float("tolerance");
     o.max_extra = p.get_float("max_extra");
     const Rollout r = guarded(ctx, kType, [&] {
-      const Dmp dmp(basis_of(w.basis), w.w, DmpGains{w.stiffness, w.damping});
+      const Dmp dmp(basis_of(w.basis), w.w, gains_of(w));
       return dmp.rollout(x0, g, o);
     });
     if (!r.converged) {

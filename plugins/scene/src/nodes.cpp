@@ -377,7 +377,8 @@ class BuildDataset : public Node {
                     {"width", w.basis.width},
                     {"dims", w.basis.dims},
                     {"stiffness", w.stiffness},
-                    {"damping", w.damping}};
+                    {"damping", w.damping},
+                    {"min_jerk_reference", w.min_jerk_reference ? 1.0 : 0.0}};
     return t;
   }
 

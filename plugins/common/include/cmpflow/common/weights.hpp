@@ -4,9 +4,11 @@
 // weighs kernel k of dimension d (the basis is block-diagonal over the dims). Its space says
 // what it encodes (cmp-method.md, "Trajectory representation"):
 //   - position: the path itself, tau(s) = Phi(s)^T w (the MCS as a trajectory solver);
-//   - force:    the forcing term of tau'' = K (g - tau) - B tau' + gamma(s) Phi(s)^T w in phase
-//               time (the MCS as a dynamic control system), fitted with the gains K = stiffness
-//               and B = damping that it must be integrated with.
+//   - force:    the forcing term of tau'' = K (g - tau) - B tau' + c(s) (g - x0) + gamma(s) Phi(s)^T w
+//               in phase time (the MCS as a dynamic control system), fitted with the gains
+//               K = stiffness and B = damping and the reference term c (min_jerk_reference: the
+//               spring tracks a minimum-jerk line from the start x0; off: c = 0, the paper's
+//               eq. 4) that it must be integrated with (primitives/dmp.hpp).
 // The basis parameters travel with the weights so that every consumer rebuilds the same basis.
 #pragma once
 
@@ -37,6 +39,7 @@ struct Weights {
   Space space = Space::kPosition;
   double stiffness = 0.0;  // force space: the K it was fitted with (phase time, 1/s^2 per phase)
   double damping = 0.0;    // force space: the B it was fitted with
+  bool min_jerk_reference = false;  // force space: fitted with the minimum-jerk reference term
 };
 
 // N(mean, cov) over weight vectors of one basis and space, plus the isotropic observation
@@ -48,6 +51,7 @@ struct WeightDistribution {
   Space space = Space::kPosition;
   double stiffness = 0.0;
   double damping = 0.0;
+  bool min_jerk_reference = false;
   double observation_variance = 1e-6;
 };
 

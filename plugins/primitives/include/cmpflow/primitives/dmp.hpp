@@ -1,18 +1,29 @@
 // Force space, the MCS as a dynamic control system (paper eqs. 4 and 9; Ijspeert et al. 2013,
 // written in phase time). With u the phase time (u = t / duration; the phase is s = min(u, 1)),
-// x' = dx/du and x'' = d^2x/du^2:
+// x' = dx/du and x'' = d^2x/du^2, per dimension:
 //
-//   x'' = K (g - x) - B x' + f(s),   f(s) = gamma(s) Phi(s)^T w,   gamma(s) = 1 - s
+//   x'' = K (g - x) - B x' + c(s) (g - x0) + f(s),   f(s) = gamma(s) Phi(s)^T w,   gamma(s) = 1 - s
 //
-// per dimension. Because the system lives in phase time, the same w gives the same path for any
-// duration; real-time velocities are x' / duration. The gate vanishes at s = 1 (the paper's
-// lim f = 0 as s -> 1), after which the unforced system, critically damped for B = 2 sqrt(K) and
-// over-damped above (the authors' K = 64, B = 24), converges to g.
+// with x0 the start. The reference term c(s) (g - x0) is chosen by DmpGains::min_jerk_reference:
+//   - off (c = 0): the paper's eq. 4 as written. f must cancel the spring's pull K (g - x0), so
+//     every demonstration's weights hold its displacement, and weights predicted for one goal but
+//     run towards another bend the path into a hook near the goal (docs/primitives.md, "Reference").
+//   - on: c(s) = m'' + B m' - K (1 - m) with m(s) = 10 s^3 - 15 s^4 + 6 s^5 (minimum jerk; 0 for
+//     s >= 1). This is the same system written as x'' = K (r - x) + B (r' - x') + r'' + f with the
+//     reference r(s) = x0 + m(s) (g - x0): the spring and damper track a minimum-jerk straight
+//     line from the start to the goal (Pastor et al. 2009's start-goal term, in the paper's form),
+//     and f carries only how the movement departs from that line. Zero weights go straight to any
+//     goal; after s = 1 both forms are the same unforced spring-damper, so convergence to g (and
+//     to a changed goal) is unchanged.
+// Because the system lives in phase time, the same w gives the same path for any duration;
+// real-time velocities are x' / duration. The gate vanishes at s = 1 (the paper's lim f = 0 as
+// s -> 1), after which the unforced system, critically damped for B = 2 sqrt(K) and over-damped
+// above (the authors' K = 64, B = 24), converges to g.
 //
-// Fit (paper eq. 9): least squares of gamma Phi^T w against f_target = x'' - K (g - x) + B x',
-// with g the demonstration's last point and x', x'' from SmoothDerivative. Everything but the
-// demonstration is fixed by the phase samples, so, as in PositionFit, w = P y with one K x T
-// projection P for a whole batch.
+// Fit (paper eq. 9): least squares of gamma Phi^T w against
+// f_target = x'' - K (g - x) + B x' - c(s) (g - x0), with g and x0 the demonstration's last and
+// first points and x', x'' from SmoothDerivative. Everything but the demonstration is fixed by the
+// phase samples, so, as in PositionFit, w = P y with one K x T projection P for a whole batch.
 //
 // Integration: fixed sub-steps (RK4 or semi-implicit Euler). f(s) is a fixed function of the
 // phase, so it is tabulated once per Dmp on a fine grid with its analytic derivative and read by
@@ -28,13 +39,27 @@
 
 namespace cmpflow::primitives {
 
+// The constants of the formulation: force-space weights must be integrated with the ones they
+// were fitted with (they travel with common::Weights).
 struct DmpGains {
   double stiffness = 64.0;  // K, per phase time squared
   double damping = 24.0;    // B, per phase time
+  bool min_jerk_reference = false;  // the reference term c(s) (g - x0) above; off = eq. 4
 };
 
 // gamma(s) = 1 - s on [0, 1], 0 after (linear gate; dmpbbo's "linear" gating system).
 inline double gate(double s) { return s >= 1.0 ? 0.0 : 1.0 - s; }
+
+// c(s) = m'' + B m' - K (1 - m) of the minimum-jerk reference m(s) (see above); 0 for s >= 1
+// and when the reference is off.
+inline double reference_input(const DmpGains& gains, double s) {
+  if (!gains.min_jerk_reference || s >= 1.0) return 0.0;
+  const double u = s < 0.0 ? 0.0 : s, u2 = u * u, u3 = u2 * u;
+  const double m = u3 * (10.0 - 15.0 * u + 6.0 * u2);
+  const double m1 = 30.0 * u2 * (1.0 - 2.0 * u + u2);
+  const double m2 = 60.0 * u * (1.0 - 3.0 * u + 2.0 * u2);
+  return m2 + gains.damping * m1 - gains.stiffness * (1.0 - m);
+}
 
 class ForceFit {
  public:
@@ -148,6 +173,7 @@ class DmpStepper {
  private:
   void accel(const double* f, const double* x, const double* v, double* a) const;
   void forcing(double u, double* out) const;
+  void add_shift(double u, int dims, double* out) const;
   void update_rk4(double h);
 
   const Dmp* dmp_;
@@ -157,6 +183,7 @@ class DmpStepper {
   Forcing forcing_;
   double u_ = 0.0;
   Eigen::VectorXd x_, v_, g_;         // position, phase velocity dx/du, goal
+  Eigen::VectorXd x0_;                // the start (the reference's origin)
   Eigen::VectorXd a_, f0_, fh_, f1_;  // acceleration; forcing at u, u + h/2, u + h
   Eigen::Matrix2d m_;                 // RK4 step of the linear part, for the step rk4_h_
   Eigen::Vector2d p0_, ph_, p1_;      // RK4 step's response to the forcing at its stages

@@ -27,6 +27,8 @@ struct PolicyOptions {
 // The basis a Weights value was made with; throws std::invalid_argument if the value is
 // inconsistent (size, finiteness, basis, force-space gains).
 RbfBasis basis_of(const common::Weights& weights);
+// The force-space formulation a Weights value was fitted with (gains and reference term).
+DmpGains gains_of(const common::Weights& weights);
 void check_weights(const common::Weights& weights);
 
 // default_goal: used when start() gets an empty goal (force space); may be empty.
