@@ -15,8 +15,11 @@ seed: 2024
 # entry is shared with it; smaller values (e.g. --set demos=2200 --set train=1000 --set val=200
 # --set test=1000) make a quicker, separate dataset.
 # The localization network has its own epoch budget (its goal is what CMP's success hangs on).
+# first_scene: the held-out scenes are scene.SampleScenes' scenes first_scene ... (0: the test
+# scenes every table reports); deployment settings are chosen on a disjoint range, the validation
+# scenes (--set first_scene=1000000, docs/results.md).
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
-       ln_epochs: 40, patience: 5}
+       ln_epochs: 40, patience: 5, first_scene: 0}
 remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_position,
          cubes_1000_fit_force, cubes_1000, cubes_2000_scenes, cubes_2000_render, cubes_2000_plan,
          cubes_2000_fit_position, cubes_2000_fit_force, cubes_2000, ycb_1000_scenes,
@@ -44,7 +47,7 @@ nodes:
   scenes:
     type: scene.SampleScenes
     params: {objects: cubes, count: "${episodes}", demos_per_scene: "${tries}",
-             image_size: "${image_size}"}
+             image_size: "${image_size}", first: "${first_scene}"}
   render:
     type: scene.Render
     inputs: {scene: scenes.scene, task: scenes.task}

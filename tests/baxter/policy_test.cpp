@@ -158,6 +158,53 @@ TEST(ExecutePolicy, MovedTargetSeparatesClosedLoopFromThePlannedPath) {
               planned.reason.c_str());
 }
 
+// How far beside the grasp point the tool went while lower than `height` over it, before the lift.
+double beside_below(const EpisodeResult& r, const Eigen::Vector3d& grasp, double height) {
+  double beside = -1.0;
+  for (const Eigen::Vector3d& p : r.executed_tool) {
+    if (p.z() > grasp.z() + height) {
+      if (beside >= 0.0) break;  // the lift after the grasp
+      continue;
+    }
+    beside = std::max(beside, (p.head<2>() - grasp.head<2>()).norm());
+  }
+  return beside;
+}
+
+// The pre-grasp (ExecutionOptions::pregrasp_height): from a start low and to the side, the spring
+// alone comes in at a shallow angle, its fingers under the cube's top while still centimetres
+// beside it; with the goal raised 8 cm and the straight descent after it, the tool comes straight
+// down over the cube, and the grasp holds. With the target moved mid-run, the descent goes onto
+// where it went.
+TEST(ExecutePolicy, PregraspEndsTheApproachStraightDown) {
+  const EpisodeScene scene = one_cube();
+  const Eigen::Vector3d low_start(0.50, 0.40, -0.06);
+  ExecutionOptions o;
+  const EpisodeResult sweep =
+      execute_policy(model(), scene, Spring(true), low_start, scene.grasp_point, 3.0, o);
+  o.pregrasp_height = 0.08;
+  const EpisodeResult down =
+      execute_policy(model(), scene, Spring(true), low_start, scene.grasp_point, 3.0, o);
+  const double h = 0.06;  // tool 6 cm over the cube's centre: the fingertips 3.5 cm over its top
+  std::printf("low side start: without pre-grasp %.1f cm beside below %.0f cm, %s; with %.1f cm, "
+              "%s (%s)\n",
+              100 * beside_below(sweep, scene.grasp_point, h), 100 * h, to_string(sweep.verdict),
+              100 * beside_below(down, scene.grasp_point, h), to_string(down.verdict),
+              down.reason.c_str());
+  EXPECT_GT(beside_below(sweep, scene.grasp_point, h), 0.03);
+  EXPECT_EQ(down.verdict, Verdict::kSuccess) << down.reason;
+  EXPECT_GE(beside_below(down, scene.grasp_point, h), 0.0);
+  EXPECT_LT(beside_below(down, scene.grasp_point, h), 0.005);
+
+  TargetMove move;
+  move.phase = 0.3;
+  move.offset = Eigen::Vector3d(0, 0.06, 0);
+  const EpisodeResult moved = execute_policy(model(), scene, Spring(true), low_start,
+                                             scene.grasp_point, 3.0, o, nullptr, &move);
+  EXPECT_EQ(moved.verdict, Verdict::kSuccess) << moved.reason;
+  EXPECT_LT(moved.final_distance, 0.01);
+}
+
 TEST(ExecutePolicy, WrongDimensionsAreAnError) {
   class Planar : public Spring {
    public:

@@ -127,6 +127,25 @@ TEST_F(SceneGraph, BuildsASplitDatasetReproducibly) {
             bytes(c.outputs.at("dataset").value.get<cmpflow::common::Dataset>().path));
 }
 
+// SampleScenes' `first`: scene k is drawn from (seed, first + k), so a run from first = 1 gives
+// the same scenes shifted by one, and ranges apart give disjoint sets (validation vs test).
+TEST_F(SceneGraph, FirstShiftsTheSceneIndex) {
+  if (session().registry().find_node("scene.SampleScenes") == nullptr) GTEST_SKIP();
+  const auto a = run(kGraph, tmp("first0"), {cmpflow::parse_override("scenes.demos_per_scene=1")});
+  const auto b = run(kGraph, tmp("first1"), {cmpflow::parse_override("scenes.demos_per_scene=1"),
+                                             cmpflow::parse_override("scenes.first=1")});
+  ASSERT_TRUE(a.ok) << a.error;
+  ASSERT_TRUE(b.ok) << b.error;
+  const auto sa = cmpflow::common::read_split(
+      a.outputs.at("dataset").value.get<cmpflow::common::Dataset>().path, "train");
+  const auto sb = cmpflow::common::read_split(
+      b.outputs.at("dataset").value.get<cmpflow::common::Dataset>().path, "train");
+  for (int i = 0; i + 1 < 5; ++i) {
+    EXPECT_TRUE(sb.scenes[i] == sa.scenes[i + 1]) << "scene " << i;
+    EXPECT_FALSE(sb.scenes[i] == sa.scenes[i]) << "scene " << i;
+  }
+}
+
 TEST_F(SceneGraph, WrongCountsAndBadParamsAreClearErrors) {
   if (session().registry().find_node("scene.SampleScenes") == nullptr) GTEST_SKIP();
   const auto r = run(kGraph, tmp("d"), {cmpflow::parse_override("data.test=4")});

@@ -222,6 +222,10 @@ class ExecutePolicy : public Node {
         .param_float("duration", 4.0, 0.1, 120.0, "the primitive's duration (s)")
         .param_float("feedback_threshold", 0.01, 0.0, 1.0,
                      "the measured state is fed back beyond this distance from the command (m)")
+        .param_float("pregrasp_height", 0.0, 0.0, 0.5,
+                     "run the primitive to the goal raised by this much, then descend straight "
+                     "onto it (m; 0: the primitive goes to the goal itself)")
+        .param_float("descent_speed", 0.1, 0.005, 1.0, "speed of that descent (m/s)")
         .param_float("push_phase", -1.0, -1.0, 1.0, "phase of a push on the arm (-1: none)")
         .param_float("push_duration", 0.3, 0.0, 10.0, "how long the push lasts (s)")
         .param_floats("push_force", {0.0, -100.0, 0.0}, "push force, base frame (N)")
@@ -239,6 +243,8 @@ class ExecutePolicy : public Node {
     read_execution_params(p, options_, label_, render_);
     duration_ = p.get_float("duration");
     options_.feedback_threshold = p.get_float("feedback_threshold");
+    options_.pregrasp_height = p.get_float("pregrasp_height");
+    options_.descent_speed = p.get_float("descent_speed");
     auto vec3 = [&](const std::string& name) {
       const auto& v = p.get_floats(name);
       if (v.size() != 3) {

@@ -324,8 +324,11 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
   const double yaw_from = tool_yaw(arm.fk(home.q).rotation());
   const double yaw_to = grasp_yaw(scene.objects[scene.target], yaw_from);
   bool moved = false;
+  // With a pre-grasp, the policy runs to the goal raised by pregrasp_height (see the descent below).
+  const Eigen::Vector3d raise = std::max(0.0, options.pregrasp_height) * Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d final_goal = goal;
   Eigen::VectorXd new_goal;
-  std::unique_ptr<common::PolicyRun> run = policy.start(start, goal, duration);
+  std::unique_ptr<common::PolicyRun> run = policy.start(start, goal + raise, duration);
   Eigen::VectorXd target(3), target_vel(3), measured(3), measured_vel(3);
   Eigen::Vector3d last_target = start;
   JointVector q_target = home.q;
@@ -347,7 +350,8 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     if (move && !moved && run->phase() >= move->phase) {
       moved = true;
       tracker.move_target(*move, current);
-      new_goal = goal + move->offset;
+      final_goal = goal + move->offset;
+      new_goal = final_goal + raise;
       goal_now = &new_goal;
     }
     const bool more = run->step(dt, feedback ? &measured : nullptr,
@@ -381,6 +385,34 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     if (world.time() < push_until) world.push(push->link, push->force);
     tracker.tick();
     if (!more) break;
+  }
+  if (options.pregrasp_height > 0.0) {
+    // The descent: from the last commanded point straight down onto the goal, IK per centimetre.
+    const Eigen::Vector3d from = last_target;
+    const int n = std::max(2, static_cast<int>(std::ceil((final_goal - from).norm() / 0.01)) + 1);
+    std::vector<JointVector> descent{q_target};
+    for (int i = 1; i < n; ++i) {
+      const Eigen::Vector3d p = from + (final_goal - from) * (static_cast<double>(i) / (n - 1));
+      IkResult r;
+      if (options.align_yaw) {
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        pose.linear() = top_down_rotation(yaw_to);
+        pose.translation() = p;
+        r = ik.solve(pose, descent.back());
+      } else {
+        r = ik.solve_axis(p, down, descent.back());
+      }
+      if (!r.ok) {
+        result.verdict = Verdict::kUnfeasible;
+        result.failed_waypoint = static_cast<int>(result.planned_joints.size());
+        result.reason = "no IK solution for the descent" + fmt(" at (%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
+        result.simulated_seconds = world.time();
+        return result;
+      }
+      descent.push_back(r.q);
+      result.planned_joints.push_back(r.q);
+    }
+    tracker.follow(descent, (final_goal - from).norm() / std::max(1e-3, options.descent_speed));
   }
   tracker.hold(options.settle);
   return grasp_lift_return(world, tracker, ik, current, options, home.q, result);

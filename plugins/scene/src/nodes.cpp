@@ -59,6 +59,10 @@ class SampleScenes : public Node {
         .param_int("demos_per_scene", 1, 1, 1000,
                    "consecutive ticks that share a scene and target (demos then differ by the "
                    "planner's seed)")
+        .param_int("first", 0, 0, 1000000000000,
+                   "index of the first scene drawn: scene k is drawn from (node seed, first + k), "
+                   "so ranges that do not overlap give disjoint scene sets (e.g. validation "
+                   "scenes for choosing deployment settings, apart from the test scenes)")
         .param_int("min_objects", 3, 1, 50, "fewest objects in a scene")
         .param_int("max_objects", 7, 1, 50, "most objects in a scene (at most the set's classes)")
         .param_float("gap", 0.02, 0.0, 0.5, "least free distance between two objects (m)")
@@ -100,11 +104,12 @@ class SampleScenes : public Node {
     if (ctx.has_input("reach")) cfg_.reach_map = &ctx.in<common::ReachMap>("reach");
     per_scene_ = p.get_int("demos_per_scene");
     seed_ = ctx.seed();
+    first_ = p.get_int("first");
     ctx.set_ticks(p.get_int("count"));
   }
 
   void process(Context& ctx) override {
-    const std::int64_t scene_index = ctx.tick() / per_scene_;
+    const std::int64_t scene_index = first_ + ctx.tick() / per_scene_;
     SampledScene s = sample_scene(set_, cfg_, derive_seed(seed_, scene_index));
     if (ctx.tick() % per_scene_ == 0) rejected_ += s.stats.scenes_rejected();
     ctx.out<Scene>("scene", std::move(s.scene));
@@ -119,6 +124,7 @@ class SampleScenes : public Node {
   ObjectSet set_;
   SamplerConfig cfg_;
   std::int64_t per_scene_ = 1;
+  std::int64_t first_ = 0;
   std::uint64_t seed_ = 0;
   std::atomic<std::int64_t> rejected_{0};
 };

@@ -40,6 +40,11 @@ struct ExecutionOptions {
   double velocity_margin = 1.0;    // the joint path may use this fraction of the URDF velocities
   int record_every = 4;            // steps between recorded samples of the executed path
   double feedback_threshold = 0.01;  // m: execute_policy feeds the measured state back beyond it
+  // execute_policy's pre-grasp: > 0 runs the policy to the goal raised by this much, then descends
+  // straight down onto the goal at descent_speed (baxter_examples' pick-and-place hovers 15 cm
+  // over its block). 0 runs the policy to the goal itself.
+  double pregrasp_height = 0.0;  // m
+  double descent_speed = 0.1;    // m/s
   // The scripted grasp's wrist: true turns the gripper about its (vertical) axis during the
   // approach, linearly in phase, so that the fingers close across the target's narrower side
   // (for equal sides, the turn closest to the start's); false leaves that rotation to the IK.
@@ -104,7 +109,8 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
 // Then the same grasp, lift and return as execute_path, and the same verdicts (IK failure at
 // control step k is "unfeasible at waypoint k"; the joint velocities are capped by the motors, not
 // judged, because a fed-back perturbation legitimately jumps the target). `push`, when given,
-// perturbs the arm mid-run.
+// perturbs the arm mid-run. With options.pregrasp_height > 0 the policy's goal (and a moved
+// target's new goal) is raised by that height and a straight vertical descent onto the goal follows.
 EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
                              const common::Policy& policy, const Eigen::Vector3d& start,
                              const Eigen::Vector3d& goal, double duration,
