@@ -18,8 +18,15 @@ seed: 2024
 # first_scene: the held-out scenes are scene.SampleScenes' scenes first_scene ... (0: the test
 # scenes every table reports); deployment settings are chosen on a disjoint range, the validation
 # scenes (--set first_scene=1000000, docs/results.md).
+# The scripted grasp (docs/baxter.md, "Grasp failures"), chosen on the validation scenes: the
+# closed-loop primitive runs to a pre-grasp point pregrasp_height over the goal and descends
+# straight onto it; align_yaw turns every model's wrist so that the fingers close across the
+# cube's sides (the yaw is read from the scene, as a pose estimate would give it).
+# ln_image_size: the localization network's input; the goal's precision is what CMP's grasps
+# hang on (docs/learning.md, "Goal from the LN").
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
-       ln_epochs: 40, patience: 5, first_scene: 0}
+       ln_epochs: 40, ln_image_size: 128, patience: 5, first_scene: 0, pregrasp_height: 0.08,
+       align_yaw: true}
 remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_position,
          cubes_1000_fit_force, cubes_1000, cubes_2000_scenes, cubes_2000_render, cubes_2000_plan,
          cubes_2000_fit_position, cubes_2000_fit_force, cubes_2000, ycb_1000_scenes,
@@ -42,7 +49,7 @@ nodes:
   cubes_5000_ln:
     type: learning.TrainLN
     inputs: {dataset: cubes_5000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${patience}", image_size: "${ln_image_size}"}
   # ---- held-out scenes (their own sampler id, so their own seed) ----
   scenes:
     type: scene.SampleScenes
@@ -66,7 +73,8 @@ nodes:
     type: baxter.ExecutePolicy
     inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
              goal: cmp_localize.goal}
-    params: {label: CMP, render: true}
+    params: {label: CMP, render: true, pregrasp_height: "${pregrasp_height}",
+             align_yaw: "${align_yaw}"}
   cmp_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: cmp_execute.outcome}

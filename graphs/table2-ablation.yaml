@@ -23,7 +23,7 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN, render: true}
+    params: {label: NN, render: true, align_yaw: "${align_yaw}"}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}
@@ -44,7 +44,7 @@ nodes:
   nosas_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
-    params: {label: "CMP − SAS − LN", render: true}
+    params: {label: "CMP − SAS − LN", render: true, align_yaw: "${align_yaw}"}
   nosas_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nosas_execute.outcome}
@@ -66,7 +66,7 @@ nodes:
   noln_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
-    params: {label: "CMP − LN", render: true}
+    params: {label: "CMP − LN", render: true, align_yaw: "${align_yaw}"}
   noln_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: noln_execute.outcome}

@@ -22,7 +22,7 @@ nodes:
   noln_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
-    params: {label: "CMP − LN", render: true}
+    params: {label: "CMP − LN", render: true, align_yaw: "${align_yaw}"}
   noln_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: noln_execute.outcome}

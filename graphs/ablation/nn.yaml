@@ -21,7 +21,7 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN, render: true}
+    params: {label: NN, render: true, align_yaw: "${align_yaw}"}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}

@@ -138,6 +138,33 @@ TEST(Training, SameSeedSameModelOtherSeedOtherModel) {
   EXPECT_NE(a.first, c.first);
 }
 
+// lr_drop: on a plateau of lr_patience epochs (counted from the best epoch or the last drop) the
+// learning rate is multiplied by lr_drop. At lr 1e-30 the float weights cannot change, so every
+// epoch after the first is on the plateau: with lr_patience 2 the drops come at epochs 3 and 5.
+TEST(Training, LearningRateDropsOnAPlateau) {
+  const Examples train = bimodal(128, 1), val = bimodal(32, 2);
+  TrainOptions o = quick(6, 1e-30);
+  o.lr_drop = 0.5;
+  o.lr_patience = 2;
+  std::vector<std::string> drops;
+  int epoch = 0;
+  TrainCallbacks cb;
+  cb.progress = [&](double done, double, const std::string&) { epoch = static_cast<int>(done); };
+  cb.log = [&](const std::string& m) {
+    if (m.rfind("learning rate now", 0) == 0) drops.push_back(std::to_string(epoch) + ": " + m);
+  };
+  const TrainReport r = cmpflow::learning::train(tiny("nn"), train, val, o, temp_dir("drop"), cb);
+  EXPECT_EQ(r.best_epoch, 1);
+  ASSERT_EQ(drops.size(), 2u);
+  EXPECT_EQ(drops[0], "3: learning rate now 5e-31 (no better validation score for 2 epochs)");
+  EXPECT_EQ(drops[1], "5: learning rate now 2.5e-31 (no better validation score for 2 epochs)");
+  // Off by default: the same run without it logs no drop.
+  drops.clear();
+  o.lr_drop = 1.0;
+  cmpflow::learning::train(tiny("nn"), train, val, o, temp_dir("nodrop"), cb);
+  EXPECT_TRUE(drops.empty());
+}
+
 TEST(Training, NonFiniteLossNamesEpochAndStep) {
   Examples train = bimodal(128, 1);
   const Examples val = bimodal(32, 2);

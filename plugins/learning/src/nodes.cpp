@@ -29,6 +29,10 @@ Contract& training_params(Contract& c, int default_epochs) {
       .param_float("weight_decay", 0.0, 0.0, 1.0, "Adam weight decay")
       .param_int("patience", 10, 1, 100000, "early stopping: epochs without a better validation "
                                             "score")
+      .param_float("lr_drop", 1.0, 1e-3, 1.0,
+                   "multiply the learning rate by this after lr_patience epochs without a better "
+                   "validation score (1: constant)")
+      .param_int("lr_patience", 3, 1, 100000, "epochs on a plateau before a learning-rate drop")
       .param_string("val_split", "val", "split validated on every epoch")
       .own_thread();
 }
@@ -70,6 +74,8 @@ TrainOptions training_options(const Context& ctx) {
   o.lr = p.get_float("lr");
   o.weight_decay = p.get_float("weight_decay");
   o.patience = static_cast<int>(p.get_int("patience"));
+  o.lr_drop = p.get_float("lr_drop");
+  o.lr_patience = static_cast<int>(p.get_int("lr_patience"));
   o.threads = ctx.threads();
   o.seed = ctx.seed();
   return o;

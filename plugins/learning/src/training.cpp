@@ -300,6 +300,8 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
   fs::create_directories(out_dir);
 
   TrainReport report;
+  double lr = o.lr;
+  int last_drop = 0;  // epoch of the last learning-rate drop
   const std::int64_t steps_per_epoch = (train.size() + o.batch - 1) / o.batch;
   std::vector<std::int64_t> order(train.size());
   std::iota(order.begin(), order.end(), 0);
@@ -460,6 +462,17 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
       log("early stop: no better validation score for " + std::to_string(o.patience) +
           " epochs; best epoch " + std::to_string(report.best_epoch));
       break;
+    }
+    if (o.lr_drop < 1.0 && epoch - std::max(report.best_epoch, last_drop) >= o.lr_patience) {
+      lr *= o.lr_drop;
+      last_drop = epoch;
+      for (auto& group : optimizer.param_groups()) {
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+      }
+      char rate[32];
+      std::snprintf(rate, sizeof rate, "%.3g", lr);
+      log(std::string("learning rate now ") + rate + " (no better validation score for " +
+          std::to_string(o.lr_patience) + " epochs)");
     }
   }
   report.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();

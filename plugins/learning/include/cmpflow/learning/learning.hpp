@@ -103,6 +103,11 @@ struct TrainOptions {
   double lr = 1e-3;
   double weight_decay = 0.0;
   int patience = 10;       // epochs without a better validation score before stopping
+  // Learning-rate drop on a plateau: after lr_patience epochs without a better validation score
+  // (counted from the best epoch or the last drop), the learning rate is multiplied by lr_drop.
+  // 1: off (a constant learning rate).
+  double lr_drop = 1.0;
+  int lr_patience = 3;
   int val_samples = 20;    // cmp: importance samples per validation demonstration
   int kl_warmup = 0;       // cmp: epochs over which the KL weight rises linearly to 1
   // cmp: weight g of the GSNN term of Sohn et al. 2015's hybrid objective,
