@@ -66,7 +66,7 @@ nodes:
   demo_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: demo_reconstruct.trajectory}
-    params: {label: "Demonstration (RBF fit)"}
+    params: {label: "Demonstration (RBF fit)", align_yaw: true}
   demo_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: demo_execute.outcome}
@@ -118,7 +118,7 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN, render: true}
+    params: {label: NN, render: true, align_yaw: true}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}
@@ -140,12 +140,14 @@ nodes:
   noln_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
-    params: {label: "CMP − LN"}
+    params: {label: "CMP − LN", align_yaw: true}
   noln_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: noln_execute.outcome}
     params: {label: "CMP − LN"}
   # ---- CMP: force-space sample, localization-network goal, DMP in closed loop on the Baxter ----
+  # The scripted grasp as in deploy.yaml: a pre-grasp 8 cm over the goal, then straight down, and
+  # the wrist turned to the cube (every model's execution turns it).
   cmp_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: train_cmp_force.model}
@@ -163,7 +165,7 @@ nodes:
     type: baxter.ExecutePolicy
     inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
              goal: cmp_localize.goal}
-    params: {label: CMP, render: true}
+    params: {label: CMP, render: true, pregrasp_height: 0.08, align_yaw: true}
   cmp_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: cmp_execute.outcome}

@@ -22,10 +22,10 @@ seed: 2024
 # closed-loop primitive runs to a pre-grasp point pregrasp_height over the goal and descends
 # straight onto it; align_yaw turns every model's wrist so that the fingers close across the
 # cube's sides (the yaw is read from the scene, as a pose estimate would give it).
-# ln_image_size: the localization network's input; the goal's precision is what CMP's grasps
-# hang on (docs/learning.md, "Goal from the LN").
+# net_image_size: every network's input width (the LN's trunk is shared, so one size); the LN's
+# goal precision is what CMP's grasps hang on (docs/learning.md, "Goal from the LN").
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
-       ln_epochs: 40, ln_image_size: 128, patience: 5, first_scene: 0, pregrasp_height: 0.08,
+       ln_epochs: 40, net_image_size: 96, patience: 5, first_scene: 0, pregrasp_height: 0.08,
        align_yaw: true}
 remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_position,
          cubes_1000_fit_force, cubes_1000, cubes_2000_scenes, cubes_2000_render, cubes_2000_plan,
@@ -45,11 +45,12 @@ nodes:
   cubes_5000_cmp_force:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: force, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: force, epochs: "${epochs}", patience: "${patience}",
+             image_size: "${net_image_size}"}
   cubes_5000_ln:
     type: learning.TrainLN
     inputs: {dataset: cubes_5000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}", image_size: "${ln_image_size}"}
+    params: {epochs: "${ln_epochs}", patience: "${patience}", image_size: "${net_image_size}"}
   # ---- held-out scenes (their own sampler id, so their own seed) ----
   scenes:
     type: scene.SampleScenes

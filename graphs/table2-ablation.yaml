@@ -13,7 +13,8 @@ nodes:
   cubes_5000_nn:
     type: learning.TrainNN
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             image_size: "${net_image_size}"}
   nn_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_nn.model}
@@ -33,7 +34,8 @@ nodes:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, spatial_softmax: false, gsnn_weight: 0.5, epochs: "${epochs}",
-             patience: "${patience}"}
+             patience: "${patience}",
+             image_size: "${net_image_size}"}
   nosas_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_nosas.model}
@@ -55,7 +57,8 @@ nodes:
   cubes_5000_cmp_gsnn:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, gsnn_weight: 0.5, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, gsnn_weight: 0.5, epochs: "${epochs}", patience: "${patience}",
+             image_size: "${net_image_size}"}
   noln_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_gsnn.model}

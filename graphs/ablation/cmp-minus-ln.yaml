@@ -11,7 +11,8 @@ nodes:
   cubes_5000_cmp_gsnn:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, gsnn_weight: 0.5, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, gsnn_weight: 0.5, epochs: "${epochs}", patience: "${patience}",
+             image_size: "${net_image_size}"}
   noln_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_gsnn.model}

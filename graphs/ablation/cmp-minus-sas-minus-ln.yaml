@@ -12,7 +12,8 @@ nodes:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, spatial_softmax: false, gsnn_weight: 0.5, epochs: "${epochs}",
-             patience: "${patience}"}
+             patience: "${patience}",
+             image_size: "${net_image_size}"}
   nosas_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_nosas.model}

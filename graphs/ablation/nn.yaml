@@ -11,7 +11,8 @@ nodes:
   cubes_5000_nn:
     type: learning.TrainNN
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             image_size: "${net_image_size}"}
   nn_sample:
     type: learning.SampleWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_nn.model}
