@@ -39,7 +39,9 @@ nodes:
     params: {count: "${demos}"}
   cubes_5000:
     params: {train: "${train}", val: "${val}", test: "${test}", name: "cubes-${train}"}
-  # ---- training (ids shared with table1-cll.yaml and table2-ablation.yaml: one cache entry) ----
+  # ---- training (ids shared with table2-ablation.yaml and the ablations: one cache entry; the
+  # same ids as table1-cll.yaml, which trains at 64 px: with --set net_image_size=64 they share
+  # its entries too) ----
   # The weight models take their first convolutions from the LN (learning.TrainCMP's `trunk`,
   # docs/learning.md "Context trunk from the LN"), so the LN trains first.
   cubes_5000_cmp_force:

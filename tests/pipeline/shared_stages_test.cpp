@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -25,9 +26,10 @@ cmpflow::Session& session() {
   return *s;
 }
 
-// The cache key of node `id` in graph `file` (relative to graphs/).
-std::string key(const std::string& file, const std::string& id) {
-  const auto g = session().check_file(graphs_dir() / file);
+// The cache key of node `id` in graph `file` (relative to graphs/), with `sets` overriding args.
+std::string key(const std::string& file, const std::string& id,
+                const std::vector<cmpflow::Override>& sets = {}) {
+  const auto g = session().check_file(graphs_dir() / file, sets);
   const auto keys = cmpflow::cache_keys(g);
   return keys.at(g.index_of(id));
 }
@@ -43,10 +45,16 @@ TEST(SharedStages, DeployBuildsTheDatasetOfDatasetsYaml) {
 }
 
 TEST(SharedStages, TableOneAndTableTwoTrainTheSameModels) {
-  // The dataset, NN and the LN (whose trunk both take); Table 2's position-space CVAEs are
-  // trained with the hybrid objective under their own ids (cubes_5000_cmp_gsnn).
-  for (const char* id : {"cubes_5000", "cubes_5000_nn", "cubes_5000_ln"}) {
-    expect_shared("table1-cll.yaml", "table2-ablation.yaml", id);
+  // The dataset always. NN and the LN (whose trunk both take) when the networks' input size is
+  // the same: Table 2 trains at deploy.yaml's net_image_size (96 px, for the LN's goal precision),
+  // Table 1 at 64 px, so by default they are separate stages and at 64 px the same ones. Table 2's
+  // position-space CVAEs are trained with the hybrid objective under their own ids
+  // (cubes_5000_cmp_gsnn).
+  expect_shared("table1-cll.yaml", "table2-ablation.yaml", "cubes_5000");
+  const std::vector<cmpflow::Override> at64 = {cmpflow::parse_override("net_image_size=64")};
+  for (const char* id : {"cubes_5000_nn", "cubes_5000_ln"}) {
+    EXPECT_NE(key("table1-cll.yaml", id), key("table2-ablation.yaml", id)) << id;
+    EXPECT_EQ(key("table1-cll.yaml", id), key("table2-ablation.yaml", id, at64)) << id;
   }
   expect_shared("table1-cll.yaml", "table1-cll-d1000.yaml", "ycb_1000_cmp_n01");
 }
