@@ -184,6 +184,45 @@ TEST(LearningGraph, TrainsScoresSamplesAndLocalizes) {
   EXPECT_TRUE(fs::exists(r.run_dir / "cll_cmp" / "cll.csv"));
 }
 
+// A model restored from the cache keeps its training curves (the Model value attaches curves.csv
+// and curves.png beside model.pt): learning.TrainingCurves re-run on the restored LN finds them.
+TEST(LearningGraph, RestoredModelKeepsItsCurves) {
+  const fs::path data = temp_dir("curves") / "data.h5";
+  learning_test::write_synthetic_dataset(data, 48, 16, 8, 32, 3, 9);
+  const std::string yaml = R"(cmpflow: 1
+name: learning-curves-test
+doc: a model restored from the cache, then its curves
+seed: 4
+nodes:
+  data:
+    type: learningtest.Data
+    params: {path: ")" + data.string() + R"("}
+  ln:
+    type: learning.TrainLN
+    inputs: {dataset: data.dataset}
+    params: {image_size: 32, channels: 8, epochs: 1, batch: 32}
+  curves:
+    type: learning.TrainingCurves
+    inputs: {model: ln.model}
+outputs:
+  png: curves.png
+)";
+  cmpflow::RunOptions o;
+  o.threads = 1;
+  o.cache_dir = temp_dir("curves") / "cache";
+  o.run_dir = temp_dir("curves") / "first";
+  const auto g = session().check_text(yaml);
+  const auto first = session().run(g, o);
+  ASSERT_TRUE(first.ok) << first.error;
+  o.run_dir = temp_dir("curves") / "second";
+  o.rerun = {"curves"};  // the LN comes from the cache, its curves node runs again
+  const auto second = session().run(g, o);
+  ASSERT_TRUE(second.ok) << second.error;
+  const auto& png = second.outputs.at("png").value.get<std::string>();
+  EXPECT_NE(png.find(o.cache_dir.string()), std::string::npos) << png;
+  EXPECT_TRUE(fs::exists(png)) << png;
+}
+
 TEST(LearningGraph, WrongModelKindIsAClearError) {
   if (session().registry().find_node("learning.TrainCMP") == nullptr) GTEST_SKIP();
   const fs::path data = temp_dir("data2") / "squares.h5";

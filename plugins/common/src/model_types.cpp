@@ -3,6 +3,8 @@
 #include <cmpflow/archive.hpp>
 #include <cmpflow/error.hpp>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "cmpflow/common/model.hpp"
 #include "cmpflow/common/types.hpp"
@@ -32,7 +34,11 @@ std::string Model::summary() const {
 
 namespace {
 
-constexpr std::int32_t kModelVersion = 1;
+// 2: the training curves beside the checkpoint (curves.csv, curves.png) travel with it, so that a
+// model restored from the cache still has them (learning.TrainingCurves reads curves.png). 1 is
+// still read (a model without them).
+constexpr std::int32_t kModelVersion = 2;
+constexpr const char* kCompanions[] = {"curves.csv", "curves.png"};
 
 void save_model(const Model& m, OutArchive& a) {
   a.write(kModelVersion);
@@ -44,11 +50,21 @@ void save_model(const Model& m, OutArchive& a) {
     a.write_string(v);
   }
   a.attach_file(m.path, "model.pt");
+  std::vector<std::string> present;
+  for (const char* name : kCompanions) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(m.path.parent_path() / name, ec)) present.push_back(name);
+  }
+  a.write<std::uint64_t>(present.size());
+  for (const auto& name : present) {
+    a.write_string(name);
+    a.attach_file(m.path.parent_path() / name, name);
+  }
 }
 
 Model load_model(InArchive& a) {
   const auto v = a.read<std::int32_t>();
-  if (v != kModelVersion) {
+  if (v != kModelVersion && v != 1) {
     throw Error("cached Model has layout version " + std::to_string(v) + ", this build reads " +
                 std::to_string(kModelVersion) + "; rerun the node (--rerun) or clear the cache");
   }
@@ -61,6 +77,10 @@ Model load_model(InArchive& a) {
     m.config[k] = a.read_string();
   }
   m.path = a.file("model.pt");
+  if (v >= 2) {
+    const auto companions = a.read<std::uint64_t>();
+    for (std::uint64_t i = 0; i < companions; ++i) (void)a.file(a.read_string());  // must be there
+  }
   return m;
 }
 

@@ -92,7 +92,7 @@ class BarChart : public Node {
       top = top > 0 ? top * 1.1 : 1.0;
     }
     const int group_w = 60 + 40 * static_cast<int>(cols.size());
-    const int W = 90 + group_w * static_cast<int>(t.rows().size()) + 30, H = 420, y0 = 340, x0 = 70;
+    const int W = 90 + group_w * static_cast<int>(t.rows().size()) + 30, H = 440, y0 = 340, x0 = 70;
     cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
     cv::putText(img, ascii(t.title()), {x0, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.7, {0, 0, 0}, 2);
     for (int k = 0; k <= 4; ++k) {  // axis ticks
@@ -118,11 +118,20 @@ class BarChart : public Node {
       }
       cv::putText(img, ascii(r[0].str()), {gx, y0 + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1);
     }
-    for (std::size_t b = 0; b < cols.size(); ++b) {  // legend
-      const int x = x0 + static_cast<int>(b) * 150;
-      cv::rectangle(img, {x, H - 40}, {x + 14, H - 26}, palette()[b % palette().size()], cv::FILLED);
-      cv::putText(img, ascii(t.columns()[cols[b]]), {x + 20, H - 28}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                  {0, 0, 0}, 1);
+    // Legend: each entry as wide as its text, wrapping to a second line when the image is full.
+    int lx = x0, ly = H - 28;
+    for (std::size_t b = 0; b < cols.size(); ++b) {
+      const std::string name = ascii(t.columns()[cols[b]]);
+      int base = 0;
+      const int tw = cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base).width;
+      if (lx > x0 && lx + 20 + tw > W - 10) {
+        lx = x0;
+        ly += 20;
+      }
+      cv::rectangle(img, {lx, ly - 12}, {lx + 14, ly + 2}, palette()[b % palette().size()],
+                    cv::FILLED);
+      cv::putText(img, name, {lx + 20, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1);
+      lx += 20 + tw + 24;
     }
     const auto path = ctx.artifacts_dir() / ctx.params().get_string("file");
     write_png(path, img);

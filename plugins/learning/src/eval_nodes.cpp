@@ -107,7 +107,9 @@ class TrainingCurves : public Node {
     const std::filesystem::path png = m.path.parent_path() / "curves.png";
     if (!std::filesystem::exists(png)) {
       throw Error("learning.TrainingCurves: the model " + m.path.string() +
-                  " has no curves.png beside it (written by learning.TrainCMP, TrainNN, TrainLN)");
+                  " has no curves.png beside it (written by learning.TrainCMP, TrainNN, TrainLN; "
+                  "a model cached by an older build has none: rerun its training node with "
+                  "--rerun <id>)");
     }
     ctx.out<std::string>("png", png.string());
   }
