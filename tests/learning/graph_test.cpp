@@ -219,7 +219,8 @@ outputs:
   const auto second = session().run(g, o);
   ASSERT_TRUE(second.ok) << second.error;
   const auto& png = second.outputs.at("png").value.get<std::string>();
-  EXPECT_NE(png.find(o.cache_dir.string()), std::string::npos) << png;
+  // The restored LN's files are laid out in the second run's directory, its curves among them.
+  EXPECT_EQ(fs::path(png).parent_path().parent_path(), o.run_dir) << png;
   EXPECT_TRUE(fs::exists(png)) << png;
 }
 
