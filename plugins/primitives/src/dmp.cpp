@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "cmpflow/primitives/position.hpp"
@@ -262,7 +263,7 @@ void DmpStepper::forcing(double u, double* out) const {
   } else {
     dmp_->forcing_exact(u, out);
   }
-  add_shift(u, dmp_->dims(), out);
+  if (dmp_->gains().min_jerk_reference) add_shift(u, dmp_->dims(), out);
 }
 
 // The reference's input c(s) (g - x0), added to f wherever it is evaluated.
@@ -381,34 +382,39 @@ void DmpStepper::step(double dt) {
   const Rk4Coefficients c{m_(0, 0), m_(0, 1), m_(1, 0), m_(1, 1), p0_(0),
                           p0_(1),   ph_(0),   ph_(1),   p1_(0),   p1_(1)};
   double* f[3] = {f0_.data(), fh_.data(), f1_.data()};
-  if (forcing_ == Forcing::kExact) {
-    rk4_loop<0>(
+  // The reference term c(s) (g - x0) is added to f only when the weights were fitted with it, so
+  // that eq. 4's loop stays as it was (the benchmark's figures).
+  const DmpGains gains = dmp_->gains();
+  const double* x0 = x0_.data();
+  const auto run = [&](auto lookup, auto dims_tag, int n_dims) {
+    constexpr int kDims = decltype(dims_tag)::value;
+    if (!gains.min_jerk_reference) {
+      rk4_loop<kDims>(c, lookup, n_dims, substeps_, h, u_, x, v, g, f);
+      return;
+    }
+    rk4_loop<kDims>(
         c,
-        [this, dims](double s, double* out) {
-          dmp_->forcing_exact(s, out);
-          add_shift(s, dims, out);
+        [&](double s, double* out) {
+          lookup(s, out);
+          const double r = reference_input(gains, s);
+          if (r == 0.0) return;
+          for (int d = 0; d < (kDims > 0 ? kDims : n_dims); ++d) out[d] += r * (g[d] - x0[d]);
         },
-        dims, substeps_, h, u_, x, v, g, f);
+        n_dims, substeps_, h, u_, x, v, g, f);
+  };
+  if (forcing_ == Forcing::kExact) {
+    run([this](double s, double* out) { dmp_->forcing_exact(s, out); },
+        std::integral_constant<int, 0>{}, dims);
   } else if (dims == 3) {
     const double* table = dmp_->table();
     const int n = dmp_->table_intervals();
-    rk4_loop<3>(
-        c,
-        [=, this](double s, double* out) {
-          table_lookup<3>(table, n, 3, s, out);
-          add_shift(s, 3, out);
-        },
-        3, substeps_, h, u_, x, v, g, f);
+    run([=](double s, double* out) { table_lookup<3>(table, n, 3, s, out); },
+        std::integral_constant<int, 3>{}, 3);
   } else {
     const double* table = dmp_->table();
     const int n = dmp_->table_intervals();
-    rk4_loop<0>(
-        c,
-        [=, this](double s, double* out) {
-          table_lookup<0>(table, n, dims, s, out);
-          add_shift(s, dims, out);
-        },
-        dims, substeps_, h, u_, x, v, g, f);
+    run([=](double s, double* out) { table_lookup<0>(table, n, dims, s, out); },
+        std::integral_constant<int, 0>{}, dims);
   }
 }
 

@@ -92,11 +92,15 @@ BENCHMARK(BM_FitForceBatch)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitForceNaive)->Unit(benchmark::kMillisecond);
 
 // 1000 control steps of 10 sub-steps on a fitted 3-D DMP, from reset to reset.
-void integrate(benchmark::State& state, Integrator integrator, Forcing forcing) {
+// With `reference`, the DMP of the datasets' force fits (DmpGains::min_jerk_reference): the same
+// loop plus the reference term c(s) (g - x0) at every forcing evaluation.
+void integrate(benchmark::State& state, Integrator integrator, Forcing forcing,
+               bool reference = false) {
   const Eigen::VectorXd s = RbfBasis::uniform_phase(kSamples);
   const RbfBasis basis(kKernels, kWidth, 3);
   const Eigen::MatrixXd& demo = demos()[0];
-  const Dmp dmp(basis, ForceFit(basis, s).fit(demo));
+  const DmpGains gains{64.0, 24.0, reference};
+  const Dmp dmp(basis, ForceFit(basis, s, gains).fit(demo), gains);
   const Eigen::VectorXd x0 = demo.row(0).transpose(), g = demo.row(kSamples - 1).transpose();
   constexpr double kDuration = 10.0, kDt = 0.01;  // 1000 control steps cover the phase once
   DmpStepper stepper(dmp, x0, g, kDuration, 10, integrator, forcing);
@@ -123,7 +127,11 @@ void BM_IntegrateEulerTable(benchmark::State& s) {
 void BM_IntegrateEulerExact(benchmark::State& s) {
   integrate(s, Integrator::kSemiImplicitEuler, Forcing::kExact);
 }
+void BM_IntegrateRk4TableReference(benchmark::State& s) {
+  integrate(s, Integrator::kRk4, Forcing::kTable, true);
+}
 BENCHMARK(BM_IntegrateRk4Table)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IntegrateRk4TableReference)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IntegrateRk4Exact)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IntegrateEulerTable)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IntegrateEulerExact)->Unit(benchmark::kMicrosecond);
