@@ -178,6 +178,17 @@ double tool_yaw(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0));
 // The yaw at phase u in [0, 1] of a turn from `from` to `to`.
 double yaw_at(double from, double to, double u) { return from + std::clamp(u, 0.0, 1.0) * (to - from); }
 
+// IK for the tool at p pointing down: at the given yaw when `yaw` is set (align_yaw), else with the
+// rotation about the tool axis left free.
+IkResult solve_down(const IkSolver& ik, const Eigen::Vector3d& p, const double* yaw,
+                    const JointVector& seed) {
+  if (yaw == nullptr) return ik.solve_axis(p, -Eigen::Vector3d::UnitZ(), seed);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = top_down_rotation(*yaw);
+  pose.translation() = p;
+  return ik.solve(pose, seed);
+}
+
 }  // namespace
 
 double grasp_yaw(const ObjectSpec& object, double current) {
@@ -233,10 +244,8 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
     std::vector<IkResult> turned{solutions.front()};
     for (std::size_t k = 1; k < path.size(); ++k) {
       const double u = static_cast<double>(k) / static_cast<double>(path.size() - 1);
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.linear() = top_down_rotation(yaw_at(from, to, u));
-      pose.translation() = path[k];
-      turned.push_back(ik.solve(pose, turned.back().q));
+      const double yaw = yaw_at(from, to, u);
+      turned.push_back(solve_down(ik, path[k], &yaw, turned.back().q));
       if (!turned.back().ok) break;
     }
     solutions = std::move(turned);
@@ -356,15 +365,9 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     }
     const bool more = run->step(dt, feedback ? &measured : nullptr,
                                 feedback ? &measured_vel : nullptr, goal_now, target, target_vel);
-    IkResult r;
-    if (options.align_yaw) {
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.linear() = top_down_rotation(yaw_at(yaw_from, yaw_to, run->phase()));
-      pose.translation() = target.head<3>();
-      r = ik.solve(pose, q_target);
-    } else {
-      r = ik.solve_axis(target.head<3>(), down, q_target);
-    }
+    const double yaw = yaw_at(yaw_from, yaw_to, run->phase());
+    const IkResult r =
+        solve_down(ik, target.head<3>(), options.align_yaw ? &yaw : nullptr, q_target);
     if (!r.ok) {
       result.verdict = Verdict::kUnfeasible;
       result.failed_waypoint = static_cast<int>(k);
@@ -393,19 +396,12 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     std::vector<JointVector> descent{q_target};
     for (int i = 1; i < n; ++i) {
       const Eigen::Vector3d p = from + (final_goal - from) * (static_cast<double>(i) / (n - 1));
-      IkResult r;
-      if (options.align_yaw) {
-        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-        pose.linear() = top_down_rotation(yaw_to);
-        pose.translation() = p;
-        r = ik.solve(pose, descent.back());
-      } else {
-        r = ik.solve_axis(p, down, descent.back());
-      }
+      const IkResult r = solve_down(ik, p, options.align_yaw ? &yaw_to : nullptr, descent.back());
       if (!r.ok) {
         result.verdict = Verdict::kUnfeasible;
         result.failed_waypoint = static_cast<int>(result.planned_joints.size());
-        result.reason = "no IK solution for the descent" + fmt(" at (%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
+        result.reason =
+            "no IK solution for the descent" + fmt(" at (%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
         result.simulated_seconds = world.time();
         return result;
       }

@@ -384,11 +384,9 @@ void DmpStepper::step(double dt) {
   double* f[3] = {f0_.data(), fh_.data(), f1_.data()};
   // The reference term c(s) (g - x0) is added to f only when the weights were fitted with it, so
   // that eq. 4's loop stays as it was (the benchmark's figures).
-  const DmpGains gains = dmp_->gains();
-  const double* x0 = x0_.data();
   const auto run = [&](auto lookup, auto dims_tag, int n_dims) {
     constexpr int kDims = decltype(dims_tag)::value;
-    if (!gains.min_jerk_reference) {
+    if (!dmp_->gains().min_jerk_reference) {
       rk4_loop<kDims>(c, lookup, n_dims, substeps_, h, u_, x, v, g, f);
       return;
     }
@@ -396,9 +394,7 @@ void DmpStepper::step(double dt) {
         c,
         [&](double s, double* out) {
           lookup(s, out);
-          const double r = reference_input(gains, s);
-          if (r == 0.0) return;
-          for (int d = 0; d < (kDims > 0 ? kDims : n_dims); ++d) out[d] += r * (g[d] - x0[d]);
+          add_shift(s, n_dims, out);
         },
         n_dims, substeps_, h, u_, x, v, g, f);
   };
