@@ -54,7 +54,7 @@ class SyntheticDemos : public Node {
     t.positions.resize(t.phase.size(), 3);
     for (Eigen::Index i = 0; i < t.phase.size(); ++i) {
       const double s = t.phase(i);
-      const double m = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);  // minimum jerk
+      const double m = min_jerk(s);
       const double bump = std::sin(std::numbers::pi * m);
       t.positions.row(i) =
           (a + dir * m + across * side * bump + Eigen::Vector3d::UnitZ() * lift * bump).transpose();

@@ -90,7 +90,7 @@ Eigen::MatrixXd retime_min_jerk(const Eigen::VectorXd& phase, const Eigen::Matri
   Eigen::Index j = 0;
   for (Eigen::Index t = 0; t < phase.size(); ++t) {
     const double x = span > 0.0 ? (phase(t) - first) / span : 0.0;
-    const double m = first + span * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+    const double m = first + span * min_jerk(x);
     while (j + 2 < phase.size() && phase(j + 1) < m) ++j;
     const double gap = phase(j + 1) - phase(j);
     const double a = gap > 0.0 ? std::clamp((m - phase(j)) / gap, 0.0, 1.0) : 0.0;

@@ -13,6 +13,11 @@
 
 namespace cmpflow::primitives {
 
+// The minimum-jerk time law on the phase, m(s) = 10 s^3 - 15 s^4 + 6 s^5: m(0) = 0, m(1) = 1, at
+// rest (first and second derivatives 0) at both ends. Used to re-time paths, by the DMP's
+// reference term and by the synthetic demonstrations.
+inline double min_jerk(double s) { return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s); }
+
 class RbfBasis {
  public:
   // Throws std::invalid_argument for kernels < 2, width <= 0 or dims < 1.

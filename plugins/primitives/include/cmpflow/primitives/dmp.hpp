@@ -54,8 +54,8 @@ inline double gate(double s) { return s >= 1.0 ? 0.0 : 1.0 - s; }
 // and when the reference is off.
 inline double reference_input(const DmpGains& gains, double s) {
   if (!gains.min_jerk_reference || s >= 1.0) return 0.0;
-  const double u = s < 0.0 ? 0.0 : s, u2 = u * u, u3 = u2 * u;
-  const double m = u3 * (10.0 - 15.0 * u + 6.0 * u2);
+  const double u = s < 0.0 ? 0.0 : s, u2 = u * u;
+  const double m = min_jerk(u);
   const double m1 = 30.0 * u2 * (1.0 - 2.0 * u + u2);
   const double m2 = 60.0 * u * (1.0 - 3.0 * u + 2.0 * u2);
   return m2 + gains.damping * m1 - gains.stiffness * (1.0 - m);
