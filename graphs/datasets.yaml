@@ -12,8 +12,13 @@ seed: 2024
 # goal (the DMP's spring tracks it), so they hold only how a path departs from that line and a
 # sample run to the localization network's goal bends no hook at the table (docs/primitives.md,
 # "Reference"); `none` is the paper's eq. 4 as written.
+# ycb_gap, ycb_margin: YCB objects stand up to 21 cm tall, so the gripper's open fingers (their
+# outer faces 4.9 cm from the tool's axis) meet a neighbour's side wherever the path passes it,
+# not only in the descent as over 5-cm cubes: the ycb scenes keep 3.5 cm between objects and the
+# planner 5 cm around each (measured on the planner's own demonstrations executed on the Baxter:
+# neighbours touched in 8 of 200 episodes with the cubes' 2 / 3 cm, 2 of 200 with these).
 args: {image_size: 128, samples: 100, kernels: 15, noise: 0.01, planner: rrtconnect, time_law: min_jerk,
-       reference: min_jerk}
+       reference: min_jerk, ycb_gap: 0.035, ycb_margin: 0.05}
 nodes:
   # ---- cubes, 1000 training demonstrations ----
   cubes_1000_scenes:
@@ -111,14 +116,16 @@ nodes:
   # ---- ycb, 1000 training demonstrations ----
   ycb_1000_scenes:
     type: scene.SampleScenes
-    params: {objects: ycb, count: 2200, image_size: "${image_size}"}
+    params: {objects: ycb, count: 2200, image_size: "${image_size}", gap: "${ycb_gap}",
+             margin: "${ycb_margin}"}
   ycb_1000_render:
     type: scene.Render
     inputs: {scene: ycb_1000_scenes.scene, task: ycb_1000_scenes.task}
   ycb_1000_plan:
     type: scene.PlanDemonstration
     inputs: {scene: ycb_1000_scenes.scene, task: ycb_1000_scenes.task}
-    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}",
+             margin: "${ycb_margin}"}
   ycb_1000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_1000_plan.trajectory}
@@ -142,14 +149,16 @@ nodes:
   # ---- ycb, 2000 training demonstrations ----
   ycb_2000_scenes:
     type: scene.SampleScenes
-    params: {objects: ycb, count: 4400, image_size: "${image_size}"}
+    params: {objects: ycb, count: 4400, image_size: "${image_size}", gap: "${ycb_gap}",
+             margin: "${ycb_margin}"}
   ycb_2000_render:
     type: scene.Render
     inputs: {scene: ycb_2000_scenes.scene, task: ycb_2000_scenes.task}
   ycb_2000_plan:
     type: scene.PlanDemonstration
     inputs: {scene: ycb_2000_scenes.scene, task: ycb_2000_scenes.task}
-    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}",
+             margin: "${ycb_margin}"}
   ycb_2000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_2000_plan.trajectory}
@@ -173,14 +182,16 @@ nodes:
   # ---- ycb, 5000 training demonstrations ----
   ycb_5000_scenes:
     type: scene.SampleScenes
-    params: {objects: ycb, count: 11000, image_size: "${image_size}"}
+    params: {objects: ycb, count: 11000, image_size: "${image_size}", gap: "${ycb_gap}",
+             margin: "${ycb_margin}"}
   ycb_5000_render:
     type: scene.Render
     inputs: {scene: ycb_5000_scenes.scene, task: ycb_5000_scenes.task}
   ycb_5000_plan:
     type: scene.PlanDemonstration
     inputs: {scene: ycb_5000_scenes.scene, task: ycb_5000_scenes.task}
-    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}"}
+    params: {planner: "${planner}", samples: "${samples}", noise: "${noise}",
+             margin: "${ycb_margin}"}
   ycb_5000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_5000_plan.trajectory}

@@ -24,9 +24,12 @@ seed: 2024
 # cube's sides (the yaw is read from the scene, as a pose estimate would give it).
 # net_image_size: every network's input width (the LN's trunk is shared, so one size); the LN's
 # goal precision is what CMP's grasps hang on (docs/learning.md, "Goal from the LN").
+# objects, gap, margin: the object set of the training and the held-out scenes, the least gap
+# between objects and the keep-out margin around each (scene.SampleScenes and the planner);
+# graphs/table2-ablation-ycb.yaml sets them for the ycb set (the node ids keep their cube names).
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
        ln_epochs: 40, net_image_size: 96, patience: 5, first_scene: 0, pregrasp_height: 0.08,
-       align_yaw: true}
+       align_yaw: true, objects: cubes, gap: 0.02, margin: 0.03}
 remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_position,
          cubes_1000_fit_force, cubes_1000, cubes_2000_scenes, cubes_2000_render, cubes_2000_plan,
          cubes_2000_fit_position, cubes_2000_fit_force, cubes_2000, ycb_1000_scenes,
@@ -36,9 +39,11 @@ remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_p
          ycb_5000_fit_position, ycb_5000_fit_force, ycb_5000]
 nodes:
   cubes_5000_scenes:
-    params: {count: "${demos}"}
+    params: {count: "${demos}", objects: "${objects}", gap: "${gap}", margin: "${margin}"}
+  cubes_5000_plan:
+    params: {margin: "${margin}"}
   cubes_5000:
-    params: {train: "${train}", val: "${val}", test: "${test}", name: "cubes-${train}"}
+    params: {train: "${train}", val: "${val}", test: "${test}", name: "${objects}-${train}"}
   # ---- training (ids shared with table2-ablation.yaml and the ablations: one cache entry; the
   # same ids as table1-cll.yaml, which trains at 64 px: with --set net_image_size=64 they share
   # its entries too) ----
@@ -56,8 +61,9 @@ nodes:
   # ---- held-out scenes (their own sampler id, so their own seed) ----
   scenes:
     type: scene.SampleScenes
-    params: {objects: cubes, count: "${episodes}", demos_per_scene: "${tries}",
-             image_size: "${image_size}", first: "${first_scene}"}
+    params: {objects: "${objects}", count: "${episodes}", demos_per_scene: "${tries}",
+             image_size: "${image_size}", first: "${first_scene}", gap: "${gap}",
+             margin: "${margin}"}
   render:
     type: scene.Render
     inputs: {scene: scenes.scene, task: scenes.task}
@@ -109,7 +115,7 @@ nodes:
     params:
       title: "cmpflow: deployment on held-out scenes"
       intro: >-
-        Trained on ${train} cube demonstrations (at most ${epochs} epochs, the localization
+        Trained on ${train} demonstrations (object set ${objects}) (at most ${epochs} epochs, the localization
         network ${ln_epochs}); ${episodes} episodes on held-out scenes, each scene configuration
         tried ${tries} times with fresh samples; executed on the simulated Baxter and judged
         success / unfeasible / wrong.

@@ -99,7 +99,7 @@ nodes:
       title: "cmpflow: Table 2, ablation on the simulated Baxter"
       captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP training curves (loss, validation CLL per weight dimension);Localization network training curves (loss, validation error in px);NN: the first episode of each verdict;CMP − LN: the first episode of each verdict"
       intro: >-
-        Four models trained on the same ${train} cube demonstrations (at most ${epochs} epochs,
+        Four models trained on the same ${train} demonstrations (object set ${objects}) (at most ${epochs} epochs,
         the localization network ${ln_epochs}), each deployed on the same ${episodes} held-out
         episodes (each scene configuration tried ${tries} times with fresh samples) and judged
         success / unfeasible / wrong. Ours: simulated Baxter; the paper's: the real robot (5000

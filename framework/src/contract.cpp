@@ -108,6 +108,11 @@ Contract& Contract::version(int v) {
   return *this;
 }
 
+Contract& Contract::fingerprint(Fingerprint f) {
+  fingerprint_ = std::move(f);
+  return *this;
+}
+
 namespace {
 template <class T>
 const T* find_named(const std::vector<T>& v, const std::string& name) {

@@ -54,6 +54,16 @@ std::vector<std::string> cache_keys(const ResolvedGraph& g) {
     h.field(n.type->plugin ? n.type->plugin->build_hash : "");
     for (const auto& [k, v] : n.params.all()) h.field(k).field(to_string(v));
     h.field(std::to_string(n.seed));
+    if (const auto& fingerprint = c.fingerprint_fn()) {
+      std::string extra;
+      try {
+        extra = fingerprint(n.params);
+      } catch (const std::exception& e) {
+        throw Error("node '" + n.id + "' (" + c.type() + "): cannot compute its cache key: " +
+                    e.what());
+      }
+      h.field("fingerprint").field(extra);
+    }
     for (const auto& in : n.inputs) {
       h.field(in.port->name).field(keys[in.producer]).field(in.out_port->name);
     }

@@ -2,6 +2,10 @@
 #include "cmpflow/hash.hpp"
 
 #include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "cmpflow/error.hpp"
 
 namespace cmpflow {
 namespace {
@@ -89,5 +93,13 @@ std::string Sha256::hex() {
 }
 
 std::string sha256_hex(std::string_view data) { return Sha256().update(data).hex(); }
+
+std::string sha256_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error("cannot read " + file.string());
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return sha256_hex(bytes.str());
+}
 
 }  // namespace cmpflow

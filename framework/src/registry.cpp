@@ -175,12 +175,8 @@ void load_plugin_file(Registry& registry, const fs::path& file) {
                 CMPFLOW_COMPILER_ID + " (rebuild the plugin with the framework's compiler)");
   }
   // The handle stays open for the life of the process: node types and values point into it.
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
   registry.register_plugin(
-      {d->name, d->version, d->compiler, fs::absolute(file), sha256_hex(bytes.str())},
-      d->register_all);
+      {d->name, d->version, d->compiler, fs::absolute(file), sha256_file(file)}, d->register_all);
 }
 
 void load_plugins(Registry& registry, const PluginSearch& search) {

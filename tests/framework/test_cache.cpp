@@ -158,6 +158,41 @@ TEST_F(CacheTest, InterruptedRunLeavesNoPartialEntry) {
   EXPECT_EQ(r2.report("c")->status, NodeReport::kSkipped);
 }
 
+// A node's fingerprint (here: a data file's content) is part of its key and of everything
+// downstream: editing the file re-runs them; the same content restores them.
+TEST_F(CacheTest, DataFileEditInvalidatesThroughTheFingerprint) {
+  const auto file = dir_.path() / "data.txt";
+  std::ofstream(file) << "abc";
+  const std::string g = "cmpflow: 1\nname: fp\nnodes:\n  size: {type: test.FileSize, params: {file: '" +
+                        file.string() + "'}}\n  a: {type: test.Add, inputs: {a: size.out}}\noutputs: {a: a.sum}\n";
+  auto r1 = run(g);
+  ASSERT_TRUE(r1.ok) << r1.error;
+  EXPECT_EQ(int_output(r1, "a"), 3);
+  EXPECT_EQ(ran(), (std::vector<std::string>{"a", "size"}));
+  ASSERT_TRUE(run(g).ok);
+  EXPECT_TRUE(ran().empty());
+  std::ofstream(file) << "abcdef";
+  auto r3 = run(g);
+  ASSERT_TRUE(r3.ok) << r3.error;
+  EXPECT_EQ(int_output(r3, "a"), 6);  // not the stale 3
+  EXPECT_EQ(ran(), (std::vector<std::string>{"a", "size"}));
+}
+
+// A fingerprint that cannot be computed (the file is gone) is an error naming the node, before
+// anything runs; nothing already in the cache is touched.
+TEST_F(CacheTest, MissingFingerprintFileIsAClearError) {
+  ASSERT_TRUE(run(chain(1, 3)).ok);
+  const auto before = entries();
+  const auto missing = dir_.path() / "no-such-file.txt";
+  const std::string g = "cmpflow: 1\nname: fp\nnodes:\n  size: {type: test.FileSize, params: {file: '" +
+                        missing.string() + "'}}\n";
+  const auto r = run(g);
+  ASSERT_FALSE(r.ok);
+  EXPECT_THAT(r.error, ::testing::HasSubstr("node 'size' (test.FileSize): cannot compute its cache key"));
+  EXPECT_THAT(r.error, ::testing::HasSubstr("no-such-file.txt"));
+  EXPECT_EQ(entries(), before);
+}
+
 TEST_F(CacheTest, CorruptEntryIsAClearError) {
   ASSERT_TRUE(run(chain(1, 3)).ok);
   for (const auto& e : fs::recursive_directory_iterator(dir_.path() / "cache")) {

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include <cmpflow/hash.hpp>
 #include <cmpflow/plugin.hpp>
 
 namespace {
@@ -38,6 +39,24 @@ class Const : public cmpflow::Node {
   void process(Context& ctx) override {
     record(ctx);
     ctx.out<std::int64_t>("out", ctx.params().get_int("value"));
+  }
+};
+
+// Emits the size of a data file; the file's content is part of its cache key (a fingerprint).
+class FileSize : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.FileSize", "Emits a file's size in bytes")
+        .output("out", "Int", Port::kValue, "the size")
+        .param_string("file", "", "the file read")
+        .fingerprint([](const cmpflow::Params& p) {
+          return cmpflow::sha256_file(p.get_string("file"));
+        });
+  }
+  void process(Context& ctx) override {
+    record(ctx);
+    std::ifstream in(ctx.params().get_string("file"), std::ios::binary | std::ios::ate);
+    ctx.out<std::int64_t>("out", static_cast<std::int64_t>(in.tellg()));
   }
 };
 
@@ -301,6 +320,7 @@ class Own : public cmpflow::Node {
 CMPFLOW_PLUGIN("test", "1.0.0", r) {
   r.add_node<Const>();
   r.add_node<Add>();
+  r.add_node<FileSize>();
   r.add_node<Text>();
   r.add_node<Upper>();
   r.add_node<Source>();

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmpflow/error.hpp>
@@ -42,8 +43,18 @@ TEST(ObjectSet, YcbHasTenProxiesWithPublishedSizes) {
       EXPECT_DOUBLE_EQ(c.size.y(), 0.158);
     }
   }
-  EXPECT_EQ(cylinders, 3);
+  EXPECT_EQ(cylinders, 1);
   EXPECT_EQ(spheres, 1);
+}
+
+// The set is chosen for the Baxter's parallel gripper (plugins/baxter/urdf: the fingers' inner
+// faces close from 7.17 to 3.0 cm apart): every object's narrowest horizontal side fits between.
+TEST(ObjectSet, EveryYcbObjectFitsBetweenTheFingers) {
+  for (const auto& c : load_object_set("ycb").classes) {
+    const double narrow = std::min(c.size.x(), c.size.y());
+    EXPECT_GT(narrow, 0.030 + 0.002) << c.name;
+    EXPECT_LT(narrow, 0.0717 - 0.002) << c.name;
+  }
 }
 
 TEST(ObjectSet, UnknownSetNamesTheKnownOnes) {

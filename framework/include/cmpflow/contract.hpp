@@ -14,12 +14,15 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
 namespace cmpflow {
+
+class Params;
 
 struct Port {
   enum Kind { kValue, kStream };
@@ -73,6 +76,13 @@ class Contract {
   Contract& uncacheable();
   // Bump when the node's behaviour changes: invalidates cached outputs.
   Contract& version(int v);
+  // What else the outputs depend on, beyond the params, the inputs, the seed and the plugin's
+  // build: e.g. the content of a data file that a param names. Called with the node's resolved
+  // params when cache keys are computed; the returned text (a digest, say) enters the key, so
+  // editing the file invalidates the node's entries and everything downstream. An exception
+  // thrown here (the file is missing) is reported as the node's error before anything runs.
+  using Fingerprint = std::function<std::string(const Params&)>;
+  Contract& fingerprint(Fingerprint f);
 
   const std::string& type() const { return type_; }
   const std::string& doc() const { return doc_; }
@@ -83,6 +93,7 @@ class Contract {
   bool needs_own_thread() const { return own_thread_; }
   bool is_cacheable() const { return cacheable_; }
   int node_version() const { return version_; }
+  const Fingerprint& fingerprint_fn() const { return fingerprint_; }
 
   const Port* find_input(const std::string& name) const;
   const Port* find_output(const std::string& name) const;
@@ -97,6 +108,7 @@ class Contract {
   std::vector<Param> params_;
   bool reentrant_ = false, own_thread_ = false, cacheable_ = true;
   int version_ = 1;
+  Fingerprint fingerprint_;
 };
 
 }  // namespace cmpflow

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -23,5 +24,7 @@ class Sha256 {
 };
 
 std::string sha256_hex(std::string_view data);
+// The digest of a file's bytes; throws cmpflow::Error naming the file if it cannot be read.
+std::string sha256_file(const std::filesystem::path& file);
 
 }  // namespace cmpflow

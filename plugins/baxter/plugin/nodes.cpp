@@ -9,6 +9,7 @@
 #include <cmpflow/common/scene.hpp>
 #include <cmpflow/common/task.hpp>
 #include <cmpflow/common/trajectory.hpp>
+#include <cmpflow/hash.hpp>
 #include <cmpflow/plugin.hpp>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -111,6 +112,11 @@ std::unique_ptr<RobotModel> load_model(const Params& p) {
   return model;
 }
 
+// The robot description is data: its edits must re-run what was simulated with it.
+std::string urdf_fingerprint(const Params& p) {
+  return sha256_file(p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf"));
+}
+
 // Draws the episode as <artifacts>/episode_<tick>.png and returns its path.
 std::string write_picture(Context& ctx, const RobotModel& model, const EpisodeScene& es,
                           const std::vector<Eigen::Vector3d>& planned, const EpisodeResult& r) {
@@ -138,6 +144,7 @@ Contract& execution_contract(Contract& c) {
       .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
       .param_bool("render", false,
                   "also draw each episode as <artifacts>/episode_<tick>.png (top and side view)")
+      .fingerprint(urdf_fingerprint)
       .reentrant()
       .version(1);
 }
@@ -314,7 +321,8 @@ class ReachMapNode : public Node {
         .param_floats("min", {0.30, -0.30, -0.16}, "grid corner x, y, z (base frame, m)")
         .param_floats("max", {1.00, 0.90, 0.12}, "opposite grid corner (m)")
         .param_float("step", 0.02, 0.005, 0.2, "grid spacing (m)")
-        .param_float("lift", 0.10, 0.0, 0.5, "each point must also be reachable this much higher (m)");
+        .param_float("lift", 0.10, 0.0, 0.5, "each point must also be reachable this much higher (m)")
+        .fingerprint([](const Params&) { return sha256_file(default_urdf_path()); });
   }
   void process(Context& ctx) override {
     const Params& p = ctx.params();

@@ -9,6 +9,7 @@
 #include <cmpflow/common/task.hpp>
 #include <cmpflow/common/trajectory.hpp>
 #include <cmpflow/common/weights.hpp>
+#include <cmpflow/hash.hpp>
 #include <cmpflow/plugin.hpp>
 #include <map>
 #include <mutex>
@@ -76,6 +77,9 @@ class SampleScenes : public Node {
         .param_floats("camera_eye", {0.45, 0.30, 0.995}, "camera position (base frame, m)")
         .param_floats("camera_target", {0.65, 0.30, -0.155}, "point the camera looks at (m)")
         .param_float("camera_fov", 47.0, 5.0, 150.0, "horizontal field of view (degrees)")
+        .fingerprint([](const Params& p) {  // the object set is data: its edits re-sample
+          return sha256_file(object_set_file(p.get_string("objects"), p.get_string("objects_dir")));
+        })
         .reentrant();
   }
 

@@ -135,29 +135,32 @@ ObjectSet parse_object_set(const std::string& yaml_text, const std::string& file
   return set;
 }
 
-ObjectSet load_object_set(const std::string& name_or_path, const fs::path& dir_in) {
+fs::path object_set_file(const std::string& name_or_path, const fs::path& dir_in) {
   if (name_or_path.empty()) throw Error("object set: no name given; expected e.g. cubes or ycb");
-  fs::path file;
   const bool is_path =
       name_or_path.find('/') != std::string::npos || fs::path(name_or_path).extension() == ".yaml";
   const fs::path dir = dir_in.empty() ? default_objects_dir() : dir_in;
-  file = is_path ? fs::path(name_or_path) : dir / (name_or_path + ".yaml");
-  std::ifstream in(file);
-  if (!in) {
-    std::string known;
-    std::error_code ec;
-    if (!is_path && fs::is_directory(dir, ec)) {
-      std::vector<std::string> names;
-      for (const auto& e : fs::directory_iterator(dir, ec)) {
-        if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
-      }
-      std::sort(names.begin(), names.end());
-      for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-      throw Error("object set '" + name_or_path + "' not found: no " + file.string() +
-                  did_you_mean(name_or_path, names) + "; known sets: " + known);
+  const fs::path file = is_path ? fs::path(name_or_path) : dir / (name_or_path + ".yaml");
+  std::error_code ec;
+  if (fs::is_regular_file(file, ec)) return file;
+  if (!is_path && fs::is_directory(dir, ec)) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
     }
-    throw Error("object set '" + name_or_path + "' not found: cannot read " + file.string());
+    std::sort(names.begin(), names.end());
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw Error("object set '" + name_or_path + "' not found: no " + file.string() +
+                did_you_mean(name_or_path, names) + "; known sets: " + known);
   }
+  throw Error("object set '" + name_or_path + "' not found: cannot read " + file.string());
+}
+
+ObjectSet load_object_set(const std::string& name_or_path, const fs::path& dir) {
+  const fs::path file = object_set_file(name_or_path, dir);
+  std::ifstream in(file);
+  if (!in) throw Error("object set '" + name_or_path + "': cannot read " + file.string());
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_object_set(ss.str(), file.string());

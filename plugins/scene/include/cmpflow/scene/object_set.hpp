@@ -43,6 +43,10 @@ std::filesystem::path default_objects_dir();
 // `name_or_path` is a set name ("cubes": <dir>/cubes.yaml) or a path to a .yaml file.
 // `dir` empty means default_objects_dir(). Throws cmpflow::Error with the file's place.
 ObjectSet load_object_set(const std::string& name_or_path, const std::filesystem::path& dir = {});
+// The file load_object_set reads for these arguments (the same lookup and the same errors when it
+// does not exist); its content is part of scene.SampleScenes' cache key.
+std::filesystem::path object_set_file(const std::string& name_or_path,
+                                      const std::filesystem::path& dir = {});
 ObjectSet parse_object_set(const std::string& yaml_text, const std::string& file_name);
 
 }  // namespace cmpflow::scene
