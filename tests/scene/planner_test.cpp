@@ -2,6 +2,7 @@
 
 #include <cmpflow/error.hpp>
 #include <cmpflow/scene/planner.hpp>
+#include <cmpflow/scene/reachability.hpp>
 
 #include "scene_fixtures.hpp"
 
@@ -17,8 +18,10 @@ void expect_valid(const cmpflow::common::Scene& scene, int target, const Demonst
   EXPECT_EQ((d.positions.row(0).transpose() - scene.start).norm(), 0.0);
   const Eigen::Vector3d g = cmpflow::common::grasp_point(*scene.find_class(target));
   EXPECT_EQ((d.positions.row(cfg.samples - 1).transpose() - g).norm(), 0.0);
-  // The planned (noise-free) path keeps off every other object inflated by the margin.
-  EXPECT_GT(path_clearance(scene, target, d.clean, cfg.margin), 0.0);
+  // The planned (noise-free) path keeps off every other object inflated by the margin: the
+  // planner's own path strictly, its resampling within 0.1 mm (a chord between two samples may
+  // cut a corner of the path).
+  EXPECT_GT(path_clearance(scene, target, d.clean, cfg.margin), -1e-4);
   Eigen::MatrixXd raw(d.raw_path.size(), 3);
   for (std::size_t i = 0; i < d.raw_path.size(); ++i) raw.row(i) = d.raw_path[i].transpose();
   EXPECT_GT(path_clearance(scene, target, raw, cfg.margin), 0.0);
@@ -48,6 +51,34 @@ TEST(Planner, PathsAreCollisionFreeAndEndWhereTheyMust) {
       expect_valid(s.scene, s.task.target_class, d, cfg);
     }
   }
+}
+
+// Tall YCB objects make wide detours; with `reach` (the default) no path leaves the arm's
+// top-down reach, without it some do (so the check is what keeps them in).
+TEST(Planner, PathsStayWithinTheArmsReach) {
+  SamplerConfig scfg;
+  scfg.gap = 0.035;
+  scfg.margin = 0.05;
+  PlannerConfig cfg;
+  cfg.margin = 0.05;
+  PlannerConfig unbounded = cfg;
+  unbounded.reach = false;
+  auto out_of_reach = [](const Demonstration& d) {
+    int n = 0;
+    for (Eigen::Index k = 0; k < d.clean.rows(); ++k) {
+      n += !reachable_top_down(d.clean.row(k).transpose());
+    }
+    return n;
+  };
+  int left_without = 0;
+  for (std::uint64_t seed = 0; seed < 80; ++seed) {
+    const auto s = sample_scene(scene_test::ycb(), scfg, seed);
+    const auto d = plan_demonstration(s.scene, s.task.target_class, cfg, seed);
+    expect_valid(s.scene, s.task.target_class, d, cfg);
+    EXPECT_EQ(out_of_reach(d), 0) << "seed " << seed;
+    left_without += out_of_reach(plan_demonstration(s.scene, s.task.target_class, unbounded, seed)) > 0;
+  }
+  EXPECT_GT(left_without, 0);
 }
 
 TEST(Planner, PrmToo) {

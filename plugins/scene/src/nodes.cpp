@@ -180,6 +180,8 @@ class PlanDemonstration : public Node {
                "the other objects, smoothed, resampled by arc length, with cosine-shaped noise")
         .input("scene", "Scene", Port::kStream, "the scene")
         .input("task", "Task", Port::kStream, "the target to approach")
+        .optional_input("reach", "ReachMap", Port::kValue,
+                        "the executing arm's reach (baxter.ReachMap); default: a kinematic check")
         .output("trajectory", "Trajectory", Port::kStream, "T x 3 gripper positions (base frame)")
         .output("goal", "Goal", Port::kStream, "the target's grasp point (ground truth)")
         .param_choice("planner", "rrtconnect", {"rrtconnect", "prm"}, "OMPL planner")
@@ -193,6 +195,9 @@ class PlanDemonstration : public Node {
         .param_int("simplify_rounds", 3, 0, 100, "shortcut + reduce-vertices rounds")
         .param_bool("bspline", true, "round the corners after shortcutting")
         .param_int("retries", 3, 0, 100, "new seeds tried when the planner fails")
+        .param_bool("reach", true,
+                    "keep the whole path within the arm's top-down reach (the `reach` input, "
+                    "else a kinematic check), not only its target")
         .reentrant();
   }
 
@@ -207,6 +212,8 @@ class PlanDemonstration : public Node {
     cfg_.range = p.get_float("range");
     cfg_.simplify_rounds = static_cast<int>(p.get_int("simplify_rounds"));
     cfg_.bspline = p.get_bool("bspline");
+    cfg_.reach = p.get_bool("reach");
+    if (ctx.has_input("reach")) cfg_.reach_map = &ctx.in<common::ReachMap>("reach");
     retries_ = static_cast<int>(p.get_int("retries"));
   }
 

@@ -19,6 +19,7 @@
 #include <numbers>
 
 #include "cmpflow/scene/footprint.hpp"
+#include "cmpflow/scene/reachability.hpp"
 #include "cmpflow/scene/random.hpp"
 
 namespace cmpflow::scene {
@@ -50,6 +51,28 @@ struct Obstacles {
   }
 };
 
+// The arm's top-down reach, as a test on points (PlannerConfig::reach): nullptr-safe, always true
+// when off.
+struct Reach {
+  bool on = false;
+  const ReachModel* model = nullptr;
+  const common::ReachMap* map = nullptr;
+  bool at(const Eigen::Vector3d& p) const {
+    if (!on) return true;
+    return map != nullptr ? map->reachable_at(p) : reachable_top_down(p, *model);
+  }
+  // Every point at most kStep apart along [a, b] (the ends included).
+  bool along(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    if (!on) return true;
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / kStep)));
+    for (int i = 0; i <= n; ++i) {
+      if (!at(a + (b - a) * (static_cast<double>(i) / n))) return false;
+    }
+    return true;
+  }
+  static constexpr double kStep = 0.01;  // m
+};
+
 Obstacles obstacles_for(const common::Scene& scene, const common::SceneObject& target,
                         double margin) {
   Obstacles o;
@@ -64,28 +87,35 @@ Eigen::Vector2d xy(const ob::State* s) {
   const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
   return {v->values[0], v->values[1]};
 }
+Eigen::Vector3d xyz(const ob::State* s) {
+  const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+  return {v->values[0], v->values[1], v->values[2]};
+}
 
 class PrismValidity : public ob::StateValidityChecker {
  public:
-  PrismValidity(const ob::SpaceInformationPtr& si, const Obstacles& obs)
-      : ob::StateValidityChecker(si), obs_(obs) {}
+  PrismValidity(const ob::SpaceInformationPtr& si, const Obstacles& obs, const Reach& reach)
+      : ob::StateValidityChecker(si), obs_(obs), reach_(reach) {}
   bool isValid(const ob::State* s) const override {
-    return si_->satisfiesBounds(s) && obs_.clearance(xy(s)) > 0.0;
+    return si_->satisfiesBounds(s) && obs_.clearance(xy(s)) > 0.0 && reach_.at(xyz(s));
   }
   double clearance(const ob::State* s) const override { return obs_.clearance(xy(s)); }
 
  private:
   const Obstacles& obs_;
+  const Reach& reach_;
 };
 
-// Exact motion checks: a straight segment stays in the free space iff its xy shadow keeps off
-// every inflated footprint (the bounds are a box, hence convex: the end points decide them).
+// Motion checks: a straight segment keeps off the prisms iff its xy shadow keeps off every
+// inflated footprint (exact; the bounds are a box, hence convex: the end points decide them); the
+// reach, not convex, is checked every centimetre along it.
 class PrismMotion : public ob::MotionValidator {
  public:
-  PrismMotion(const ob::SpaceInformationPtr& si, const Obstacles& obs)
-      : ob::MotionValidator(si), obs_(obs) {}
+  PrismMotion(const ob::SpaceInformationPtr& si, const Obstacles& obs, const Reach& reach)
+      : ob::MotionValidator(si), obs_(obs), reach_(reach) {}
   bool checkMotion(const ob::State* a, const ob::State* b) const override {
-    const bool ok = si_->isValid(b) && obs_.clearance(xy(a), xy(b)) > 0.0;
+    const bool ok = si_->isValid(b) && obs_.clearance(xy(a), xy(b)) > 0.0 &&
+                    reach_.along(xyz(a), xyz(b));
     if (ok) {
       ++valid_;
     } else {
@@ -98,11 +128,11 @@ class PrismMotion : public ob::MotionValidator {
     if (checkMotion(a, b)) return true;
     // Bisection for the last valid fraction along the segment.
     double lo = 0.0, hi = 1.0;
-    const Eigen::Vector2d pa = xy(a), pb = xy(b);
+    const Eigen::Vector3d pa = xyz(a), pb = xyz(b);
     for (int i = 0; i < 30; ++i) {
       const double mid = 0.5 * (lo + hi);
-      const Eigen::Vector2d pm = pa + mid * (pb - pa);
-      if (obs_.clearance(pa, pm) > 0.0) {
+      const Eigen::Vector3d pm = pa + mid * (pb - pa);
+      if (obs_.clearance(pa.head<2>(), pm.head<2>()) > 0.0 && reach_.along(pa, pm)) {
         lo = mid;
       } else {
         hi = mid;
@@ -115,6 +145,7 @@ class PrismMotion : public ob::MotionValidator {
 
  private:
   const Obstacles& obs_;
+  const Reach& reach_;
 };
 
 // A uniform sampler with its own seed (OMPL's default samplers draw seeds from a global
@@ -246,8 +277,13 @@ Demonstration plan_demonstration(const common::Scene& scene, int target_class,
     return std::make_shared<SeededSampler>(s, seed32(seed, 100 + (*counter)++));
   });
   auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker(std::make_shared<PrismValidity>(si, obs));
-  si->setMotionValidator(std::make_shared<PrismMotion>(si, obs));
+  const Reach reach{cfg.reach, &cfg.reach_model, cfg.reach_map};
+  if (!reach.at(scene.start) || !reach.along(pregrasp, goal)) {
+    throw Error("plan: the start or the target '" + target->class_name +
+                "' is out of the arm's top-down reach; resample the scene");
+  }
+  si->setStateValidityChecker(std::make_shared<PrismValidity>(si, obs, reach));
+  si->setMotionValidator(std::make_shared<PrismMotion>(si, obs, reach));
   si->setup();
 
   ob::ScopedState<ob::RealVectorStateSpace> start(space), end(space);

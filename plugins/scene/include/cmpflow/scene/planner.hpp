@@ -19,7 +19,9 @@
 #include <string>
 #include <vector>
 
+#include "cmpflow/common/reach_map.hpp"
 #include "cmpflow/common/scene.hpp"
+#include "cmpflow/scene/reachability.hpp"
 
 namespace cmpflow::scene {
 
@@ -33,6 +35,13 @@ struct PlannerConfig {
   double range = 0.0;             // RRT-Connect step (m); 0: OMPL's default
   int simplify_rounds = 3;        // shortcut + reduce-vertices rounds
   bool bspline = true;            // round the corners after shortcutting
+  // The executing arm's top-down reach bounds the whole path, not only its target: every state
+  // and motion (checked every centimetre) must be a point the arm can hold with the gripper
+  // pointing down, so that a detour around a tall object cannot swing out of reach. false: the
+  // box over the table only.
+  bool reach = true;
+  ReachModel reach_model;                       // the kinematic check (reachability.hpp)
+  const common::ReachMap* reach_map = nullptr;  // when set, used instead (baxter.ReachMap)
 };
 
 struct Demonstration {
