@@ -70,6 +70,9 @@ class SampleScenes : public Node {
         .param_float(
             "margin", 0.03, 0.0, 0.5,
             "obstacle inflation of the planner: the target must be approachable with it (m)")
+        .param_bool("reach_paths", true,
+                    "the target must also be approachable through the arm's reach (for "
+                    "scene.PlanDemonstration's `reach`, which keeps whole paths in it)")
         .param_floats("region", {0.45, -0.15, 0.85, 0.75},
                       "placement box of object centres: x_min, y_min, x_max, y_max (base frame, m)")
         .param_floats("start", {0.40, 0.30, 0.145}, "gripper start of the demonstrations (m)")
@@ -90,6 +93,7 @@ class SampleScenes : public Node {
     cfg_.max_objects = static_cast<int>(p.get_int("max_objects"));
     cfg_.gap = p.get_float("gap");
     cfg_.margin = p.get_float("margin");
+    cfg_.reach_paths = p.get_bool("reach_paths");
     const auto& r = p.get_floats("region");
     if (r.size() != 4) throw Error("param 'region' needs 4 numbers: x_min, y_min, x_max, y_max");
     cfg_.workspace.region_min = Eigen::Vector2d(r[0], r[1]);

@@ -17,16 +17,25 @@ common::Camera Workspace::camera() const {
 }
 
 bool target_approachable(const common::Scene& scene, const common::SceneObject& target,
-                         double margin) {
+                         double margin,
+                         const std::function<bool(const Eigen::Vector3d&)>& reachable) {
   std::vector<Footprint> obstacles;
   for (const auto& o : scene.objects) {
     if (o.id != target.id) obstacles.push_back(Footprint::of(o));
   }
+  const double z_low = common::grasp_point(target).z();
+  const double z_high = scene.start.z() + 0.05;
   auto free_at = [&](const Eigen::Vector2d& p) {
     for (const auto& f : obstacles) {
       if (distance(f, p) <= margin) return false;
     }
-    return true;
+    if (!reachable) return true;
+    constexpr int kLevels = 12;
+    for (int i = 0; i <= kLevels; ++i) {
+      const double z = z_low + (z_high - z_low) * i / kLevels;
+      if (reachable(Eigen::Vector3d(p.x(), p.y(), z))) return true;
+    }
+    return false;
   };
   const Eigen::Vector2d goal = target.position.head<2>();
   const Eigen::Vector2d start = scene.start.head<2>();
@@ -144,7 +153,12 @@ SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& cfg, std::u
       continue;
     }
     const common::SceneObject& target = scene.objects[rng.uniform_int(0, n - 1)];
-    if (!target_approachable(scene, target, cfg.margin)) {
+    const auto reach = [&cfg](const Eigen::Vector3d& p) {
+      return cfg.reach_map ? cfg.reach_map->reachable_at(p) : reachable_top_down(p, cfg.reach);
+    };
+    if (!target_approachable(scene, target, cfg.margin,
+                             cfg.reach_paths ? std::function<bool(const Eigen::Vector3d&)>(reach)
+                                             : std::function<bool(const Eigen::Vector3d&)>())) {
       ++stats.scenes_rejected_blocked;
       continue;
     }

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 
 #include "cmpflow/common/reach_map.hpp"
 #include "cmpflow/common/scene.hpp"
@@ -43,6 +44,9 @@ struct SamplerConfig {
   ReachModel reach;
   // When set, the executing robot's own reach (e.g. baxter.ReachMap, by IK) replaces `reach`.
   const common::ReachMap* reach_map = nullptr;
+  // The planner keeps whole paths within the reach (PlannerConfig::reach): then the target must
+  // be approachable through reachable space too, not only around the obstacles.
+  bool reach_paths = true;
 };
 
 struct SamplerStats {
@@ -64,8 +68,12 @@ struct SampledScene {
 SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& config, std::uint64_t seed);
 
 // True when a top-down path from the start to `target`'s grasp point exists that stays out of the
-// other objects' footprints inflated by `margin` (a 1 cm grid flood fill over the table).
+// other objects' footprints inflated by `margin` (a 1 cm grid flood fill over the table). With
+// `reachable` (a point test: can the arm hold the gripper there pointing down), a cell also has
+// to be reachable at some height between the grasp point and 5 cm over the start -- the box the
+// planner searches.
 bool target_approachable(const common::Scene& scene, const common::SceneObject& target,
-                         double margin);
+                         double margin,
+                         const std::function<bool(const Eigen::Vector3d&)>& reachable = {});
 
 }  // namespace cmpflow::scene
