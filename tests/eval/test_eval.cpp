@@ -137,6 +137,17 @@ outputs: {table: t.table}
   EXPECT_DOUBLE_EQ(row[t.column("unfeasible %")].number(), 20);
   EXPECT_DOUBLE_EQ(row[t.column("wrong %")].number(), 20);
   EXPECT_NEAR(*row[t.column("success %")].stderr_, 100 * std::sqrt(0.6 * 0.4 / 10), 1e-9);
+  // Markdown: the count column prints whole numbers, the percentages keep their digits.
+  EXPECT_THAT(t.to_markdown(), HasSubstr("| CMP | 10 | 60.000 ± 15.492 |"));
+}
+
+TEST(Eval, OnlyColumnsOfWholeNumbersPrintWhole) {
+  Table t("t", {"model", "episodes", "paper %"});
+  t.add_row({common::Cell::text("a"), common::Cell::num(300), common::Cell::num(56.0)});
+  t.add_row({common::Cell::text("b"), common::Cell::num(300), common::Cell::num(39.7)});
+  const std::string md = t.to_markdown(1);
+  EXPECT_THAT(md, HasSubstr("| a | 300 | 56.0 |"));
+  EXPECT_THAT(md, HasSubstr("| b | 300 | 39.7 |"));
 }
 
 TEST(Eval, PaperNumbersStandBesideOurs) {
@@ -183,7 +194,7 @@ outputs: {report: report.path, bars: bars.png}
   std::ifstream in(path);
   const std::string md((std::istreambuf_iterator<char>(in)), {});
   EXPECT_THAT(md, HasSubstr("# Test report"));
-  EXPECT_THAT(md, HasSubstr("| CMP | 91.000 |"));
+  EXPECT_THAT(md, HasSubstr("| CMP | 91 |"));  // a column of whole numbers prints them whole
   EXPECT_THAT(md, HasSubstr("![bars](figure_1.png)"));
   const cv::Mat bars = cv::imread(r.outputs.at("bars").value.get<std::string>());
   ASSERT_FALSE(bars.empty());

@@ -1,6 +1,7 @@
 #include "cmpflow/common/table.hpp"
 
 #include <cmath>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -64,9 +65,22 @@ std::string Table::to_markdown(int precision) const {
   s << "\n|";
   for (std::size_t i = 0; i < columns_.size(); ++i) s << "---|";
   s << "\n";
+  // A column of counts (every number integral, none with an error) prints them as integers:
+  // episodes 300, not 300.000.
+  std::vector<int> digits(columns_.size(), precision);
+  for (std::size_t i = 0; i < columns_.size(); ++i) {
+    bool counts = false;
+    for (const auto& r : rows_) {
+      const double* d = std::get_if<double>(&r[i].value);
+      if (d == nullptr) continue;
+      counts = !r[i].stderr_ && std::abs(*d) < 1e15 && *d == std::round(*d);
+      if (!counts) break;
+    }
+    if (counts) digits[i] = 0;
+  }
   for (const auto& r : rows_) {
     s << "|";
-    for (const auto& c : r) s << " " << c.str(precision) << " |";
+    for (std::size_t i = 0; i < r.size(); ++i) s << " " << r[i].str(digits[i]) << " |";
     s << "\n";
   }
   if (!note_.empty()) s << "\n" << note_ << "\n";
