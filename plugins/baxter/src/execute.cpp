@@ -1,7 +1,6 @@
 #include "cmpflow/baxter/execute.hpp"
 
 #include <algorithm>
-#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -190,70 +189,6 @@ IkResult solve_down(const IkSolver& ik, const Eigen::Vector3d& p, const double* 
   return ik.solve(pose, seed);
 }
 
-// One step of a path: IK for the tool at p (at `yaw` when set) seeded by q_prev, the previous
-// waypoint's solution at p_prev (yaw_prev). When the seeded solve fails or jumps -- some joint
-// moves more than max_step, i.e. the solver restarted onto another branch of the arm -- the step
-// is taken by continuation: the segment from p_prev cut into 4, then 16 sub-steps, each seeded by
-// the last. What still fails or jumps is returned as it is, for the caller's verdict.
-IkResult solve_step(const IkSolver& ik, const Eigen::Vector3d& p_prev, double yaw_prev,
-                    const Eigen::Vector3d& p, const std::optional<double>& yaw,
-                    const JointVector& q_prev, const JointVector& max_step) {
-  auto within = [&](const IkResult& r) {
-    return r.ok && ((r.q - q_prev).cwiseAbs().array() <= max_step.array()).all();
-  };
-  const IkResult direct = solve_down(ik, p, yaw ? &*yaw : nullptr, q_prev);
-  if (within(direct)) return direct;
-  const double yaw_from = yaw ? *yaw + std::remainder(yaw_prev - *yaw, 2.0 * M_PI) : 0.0;
-  for (const int n : {4, 16}) {
-    IkResult r;
-    r.q = q_prev;
-    r.ok = true;
-    for (int i = 1; i <= n && r.ok; ++i) {
-      const double u = static_cast<double>(i) / n;
-      const double y = yaw ? yaw_from + u * (*yaw - yaw_from) : 0.0;
-      r = solve_down(ik, p_prev + u * (p - p_prev), yaw ? &y : nullptr, r.q);
-    }
-    if (within(r)) return r;
-  }
-  return direct;
-}
-
-// IK along `path` after its first waypoint (solutions holds that one's solution), each waypoint
-// seeded by the previous one (solve_step). With `grasp_yaw` set the wrist turns evenly from the
-// first waypoint's yaw to it; a waypoint that has no solution at its scheduled yaw is solved with
-// the yaw free and the rest of the turn starts from where that leaves the wrist: the turn is a
-// preference on the way and a requirement only at the last waypoint. Stops at the first waypoint
-// without a solution (solutions.back().ok == false).
-void follow_path(const IkSolver& ik, const std::vector<Eigen::Vector3d>& path,
-                 const std::optional<double>& grasp_yaw, const JointVector& max_step,
-                 std::vector<IkResult>& solutions) {
-  const ArmChain& arm = ik.chain();
-  const std::size_t last = path.size() - 1;
-  double turn_from = tool_yaw(arm.fk(solutions.back().q).rotation());
-  std::size_t turn_start = 0;
-  double yaw_prev = turn_from;
-  for (std::size_t k = 1; k <= last; ++k) {
-    const JointVector& q_prev = solutions.back().q;
-    std::optional<double> yaw;
-    if (grasp_yaw) {
-      const double u = static_cast<double>(k - turn_start) / static_cast<double>(last - turn_start);
-      yaw = yaw_at(turn_from, *grasp_yaw, u);
-    }
-    IkResult r = solve_step(ik, path[k - 1], yaw_prev, path[k], yaw, q_prev, max_step);
-    if (!r.ok && yaw && k < last) {
-      r = solve_step(ik, path[k - 1], yaw_prev, path[k], std::nullopt, q_prev, max_step);
-      if (r.ok) {
-        turn_from = *grasp_yaw + std::remainder(tool_yaw(arm.fk(r.q).rotation()) - *grasp_yaw,
-                                                2.0 * M_PI);
-        turn_start = k;
-      }
-    }
-    solutions.push_back(r);
-    if (!r.ok) return;
-    yaw_prev = tool_yaw(arm.fk(r.q).rotation());
-  }
-}
-
 }  // namespace
 
 double grasp_yaw(const ObjectSpec& object, double current) {
@@ -300,17 +235,20 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
   const IkSolver ik(arm, options.ik);
   const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
 
-  // 1. IK per waypoint, seeded by the previous solution (follow_path); with align_yaw the wrist
-  //    turns from the first waypoint's free yaw to the grasp's, evenly over the waypoints.
-  const double dt = options.approach_duration / std::max<double>(1.0, path.size() - 1.0);
-  const JointVector max_step = options.velocity_margin * arm.velocity_limit() * dt;
-  std::vector<IkResult> solutions{ik.solve_axis(path.front(), down, neutral_pose())};
-  if (solutions.front().ok) {
+  // 1. IK per waypoint, seeded by the previous solution; with align_yaw the wrist turns from the
+  //    first waypoint's free yaw to the grasp's, evenly over the waypoints.
+  std::vector<IkResult> solutions = ik.solve_path(path, down, neutral_pose());
+  if (options.align_yaw && solutions.back().ok && path.size() > 1) {
     const double from = tool_yaw(arm.fk(solutions.front().q).rotation());
-    const std::optional<double> to =
-        options.align_yaw ? std::optional<double>(grasp_yaw(scene.objects[scene.target], from))
-                          : std::nullopt;
-    follow_path(ik, path, to, max_step, solutions);
+    const double to = grasp_yaw(scene.objects[scene.target], from);
+    std::vector<IkResult> turned{solutions.front()};
+    for (std::size_t k = 1; k < path.size(); ++k) {
+      const double u = static_cast<double>(k) / static_cast<double>(path.size() - 1);
+      const double yaw = yaw_at(from, to, u);
+      turned.push_back(solve_down(ik, path[k], &yaw, turned.back().q));
+      if (!turned.back().ok) break;
+    }
+    solutions = std::move(turned);
   }
   for (const IkResult& r : solutions) result.planned_joints.push_back(r.q);
   if (!solutions.back().ok) {
@@ -325,6 +263,7 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
     return result;
   }
   // 2. The joint path's speed, with the waypoints evenly spaced over the approach duration.
+  const double dt = options.approach_duration / std::max<double>(1.0, path.size() - 1.0);
   for (std::size_t k = 1; k < path.size(); ++k) {
     const JointVector v = (result.planned_joints[k] - result.planned_joints[k - 1]) / dt;
     for (int i = 0; i < kArmDof; ++i) {
