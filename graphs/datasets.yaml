@@ -17,8 +17,10 @@ seed: 2024
 # not only in the descent as over 5-cm cubes: the ycb scenes keep 3.5 cm between objects and the
 # planner 5 cm around each (measured on the planner's own demonstrations executed on the Baxter:
 # neighbours touched in 8 of 200 episodes with the cubes' 2 / 3 cm, 2 of 200 with these).
+# ycb_iterations: the planner's budget for ycb scenes, where a tall neighbour by the edge of the
+# arm's reach leaves narrow passages (one ycb_1000 scene needed more than 4 x 20000 iterations).
 args: {image_size: 128, samples: 100, kernels: 15, noise: 0.01, planner: rrtconnect, time_law: min_jerk,
-       reference: min_jerk, ycb_gap: 0.035, ycb_margin: 0.05}
+       reference: min_jerk, ycb_gap: 0.035, ycb_margin: 0.05, ycb_iterations: 200000}
 nodes:
   # ---- cubes, 1000 training demonstrations ----
   cubes_1000_scenes:
@@ -125,7 +127,7 @@ nodes:
     type: scene.PlanDemonstration
     inputs: {scene: ycb_1000_scenes.scene, task: ycb_1000_scenes.task}
     params: {planner: "${planner}", samples: "${samples}", noise: "${noise}",
-             margin: "${ycb_margin}"}
+             margin: "${ycb_margin}", max_iterations: "${ycb_iterations}"}
   ycb_1000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_1000_plan.trajectory}
@@ -158,7 +160,7 @@ nodes:
     type: scene.PlanDemonstration
     inputs: {scene: ycb_2000_scenes.scene, task: ycb_2000_scenes.task}
     params: {planner: "${planner}", samples: "${samples}", noise: "${noise}",
-             margin: "${ycb_margin}"}
+             margin: "${ycb_margin}", max_iterations: "${ycb_iterations}"}
   ycb_2000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_2000_plan.trajectory}
@@ -191,7 +193,7 @@ nodes:
     type: scene.PlanDemonstration
     inputs: {scene: ycb_5000_scenes.scene, task: ycb_5000_scenes.task}
     params: {planner: "${planner}", samples: "${samples}", noise: "${noise}",
-             margin: "${ycb_margin}"}
+             margin: "${ycb_margin}", max_iterations: "${ycb_iterations}"}
   ycb_5000_fit_position:
     type: primitives.FitWeights
     inputs: {trajectory: ycb_5000_plan.trajectory}

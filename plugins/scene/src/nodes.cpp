@@ -198,8 +198,7 @@ class PlanDemonstration : public Node {
         .param_float("range", 0.0, 0.0, 10.0, "RRT-Connect step (m); 0: OMPL's default")
         .param_int("simplify_rounds", 3, 0, 100, "shortcut + reduce-vertices rounds")
         .param_bool("bspline", true, "round the corners after shortcutting")
-        .param_int("retries", 3, 0, 100,
-                   "new seeds tried when the planner fails, each with 4x the iterations")
+        .param_int("retries", 3, 0, 100, "new seeds tried when the planner fails")
         .param_bool("reach", true,
                     "keep the whole path within the arm's top-down reach (the `reach` input, "
                     "else a kinematic check), not only its target")
@@ -225,19 +224,10 @@ class PlanDemonstration : public Node {
   void process(Context& ctx) override {
     const Scene& scene = ctx.in<Scene>("scene");
     const Task& task = ctx.in<Task>("task");
-    // Each retry has a new seed and four times the iterations of the one before: a narrow passage
-    // (a tall neighbour by the arm's reach) can need more than the first budget. An attempt that
-    // finds its path within a smaller budget finds the same one with a larger (the search is
-    // deterministic and stops at the first solution), so the budgets change no earlier result.
-    PlannerConfig cfg = cfg_;
     for (int attempt = 0;; ++attempt) {
-      if (attempt > 0) {
-        cfg.max_iterations =
-            static_cast<int>(std::min<long long>(4LL * cfg.max_iterations, 1000000000LL));
-      }
       try {
         const Demonstration d =
-            plan_demonstration(scene, task.target_class, cfg, derive_seed(ctx.seed(), attempt));
+            plan_demonstration(scene, task.target_class, cfg_, derive_seed(ctx.seed(), attempt));
         Trajectory t;
         t.phase = d.phase;
         t.positions = d.positions;
