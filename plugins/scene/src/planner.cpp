@@ -58,8 +58,7 @@ struct Reach {
   const ReachModel* model = nullptr;
   const common::ReachMap* map = nullptr;
   bool at(const Eigen::Vector3d& p) const {
-    if (!on) return true;
-    return map != nullptr ? map->reachable_at(p) : reachable_top_down(p, *model);
+    return !on || reachable_top_down(p, *model, map);
   }
   // Every point at most kStep apart along [a, b] (the ends included).
   bool along(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {

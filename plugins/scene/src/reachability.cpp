@@ -19,4 +19,9 @@ bool reachable_top_down(const Eigen::Vector3d& p, const ReachModel& m) {
   return r >= m.min_reach && r <= m.max_fraction * m.chain;
 }
 
+bool reachable_top_down(const Eigen::Vector3d& p, const ReachModel& model,
+                        const common::ReachMap* map) {
+  return map != nullptr ? map->reachable_at(p) : reachable_top_down(p, model);
+}
+
 }  // namespace cmpflow::scene

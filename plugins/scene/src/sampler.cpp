@@ -125,8 +125,7 @@ SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& cfg, std::u
                                      ws.table.z + 0.5 * oc.size.z());
         o.yaw = o.shape == common::Shape::kBox ? rng.uniform(-0.5, 0.5) * std::numbers::pi : 0.0;
         const Eigen::Vector3d grasp = common::grasp_point(o);
-        if (cfg.reach_map ? !cfg.reach_map->reachable_at(grasp)
-                          : !reachable_top_down(grasp, cfg.reach)) {
+        if (!reachable_top_down(grasp, cfg.reach, cfg.reach_map)) {
           ++stats.placements_rejected_reach;
           continue;
         }
@@ -154,7 +153,7 @@ SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& cfg, std::u
     }
     const common::SceneObject& target = scene.objects[rng.uniform_int(0, n - 1)];
     const auto reach = [&cfg](const Eigen::Vector3d& p) {
-      return cfg.reach_map ? cfg.reach_map->reachable_at(p) : reachable_top_down(p, cfg.reach);
+      return reachable_top_down(p, cfg.reach, cfg.reach_map);
     };
     if (!target_approachable(scene, target, cfg.margin,
                              cfg.reach_paths ? std::function<bool(const Eigen::Vector3d&)>(reach)

@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "cmpflow/common/reach_map.hpp"
+
 namespace cmpflow::scene {
 
 struct ReachModel {
@@ -24,5 +26,9 @@ struct ReachModel {
 
 // True when p (a grasp point in the base frame) is reachable top-down by the left arm.
 bool reachable_top_down(const Eigen::Vector3d& p, const ReachModel& model = ReachModel());
+// The same question asked of the executing robot's own reach map when one is given (e.g.
+// baxter.ReachMap, by IK), else of the kinematic model: what the sampler and the planner ask.
+bool reachable_top_down(const Eigen::Vector3d& p, const ReachModel& model,
+                        const common::ReachMap* map);
 
 }  // namespace cmpflow::scene
