@@ -103,19 +103,21 @@ common::Outcome to_outcome(const EpisodeResult& r, std::int64_t tick, const std:
   return o;
 }
 
-// The robot of the `urdf` param (empty: the plugin's own), checked to have the executing arm, so
-// that a model without it fails in open(), not on tick 0.
+// The file of the `urdf` param (empty: the plugin's own).
+std::string urdf_path(const Params& p) {
+  return p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf");
+}
+
+// That robot, checked to have the executing arm, so that a model without it fails in open(), not
+// on tick 0.
 std::unique_ptr<RobotModel> load_model(const Params& p) {
-  const std::string path = p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf");
-  auto model = std::make_unique<RobotModel>(RobotModel::from_file(path));
+  auto model = std::make_unique<RobotModel>(RobotModel::from_file(urdf_path(p)));
   ArmChain::from_model(*model);
   return model;
 }
 
 // The robot description is data: its edits must re-run what was simulated with it.
-std::string urdf_fingerprint(const Params& p) {
-  return sha256_file(p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf"));
-}
+std::string urdf_fingerprint(const Params& p) { return sha256_file(urdf_path(p)); }
 
 // Draws the episode as <artifacts>/episode_<tick>.png and returns its path.
 std::string write_picture(Context& ctx, const RobotModel& model, const EpisodeScene& es,

@@ -152,12 +152,13 @@ SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& cfg, std::u
       continue;
     }
     const common::SceneObject& target = scene.objects[rng.uniform_int(0, n - 1)];
-    const auto reach = [&cfg](const Eigen::Vector3d& p) {
-      return reachable_top_down(p, cfg.reach, cfg.reach_map);
-    };
-    if (!target_approachable(scene, target, cfg.margin,
-                             cfg.reach_paths ? std::function<bool(const Eigen::Vector3d&)>(reach)
-                                             : std::function<bool(const Eigen::Vector3d&)>())) {
+    std::function<bool(const Eigen::Vector3d&)> reach;  // empty: obstacles only
+    if (cfg.reach_paths) {
+      reach = [&cfg](const Eigen::Vector3d& p) {
+        return reachable_top_down(p, cfg.reach, cfg.reach_map);
+      };
+    }
+    if (!target_approachable(scene, target, cfg.margin, reach)) {
       ++stats.scenes_rejected_blocked;
       continue;
     }
