@@ -119,6 +119,7 @@ nodes:
   loc:
     type: learning.EvaluateLocalization
     inputs: {model: ln.model, dataset: data.dataset}
+    params: {by_class: true}
   sample:
     type: learning.SampleWeights
     inputs: {image: images.image, task: images.task, model: cmp.model}
@@ -163,8 +164,20 @@ TEST(LearningGraph, TrainsScoresSamplesAndLocalizes) {
   EXPECT_EQ(table_number(cmp, 0, 4), 6);
   EXPECT_TRUE(std::isfinite(table_number(cmp, 0, 6)));
   EXPECT_EQ(table_text(r.outputs.at("cll_nn").value, 0, 0), "NN");
-  EXPECT_EQ(table_columns(r.outputs.at("loc").value).at(4), "error cm");
-  EXPECT_LT(table_number(r.outputs.at("loc").value, 0, 4), 50.0);
+  const auto& loc = r.outputs.at("loc").value;
+  EXPECT_EQ(table_columns(loc),
+            (std::vector<std::string>{"model", "dataset", "split", "n", "error cm", "median cm",
+                                      "p90 cm", "over 2 cm %", "error px"}));
+  EXPECT_LT(table_number(loc, 0, 4), 50.0);
+  // by_class: a row per class after the whole split's, their counts adding up to it.
+  ASSERT_EQ(table_rows(loc), 1u + 3u);
+  double n = 0;
+  for (std::size_t row = 1; row < table_rows(loc); ++row) {
+    EXPECT_EQ(table_text(loc, row, 0).rfind("LN: ", 0), 0u) << table_text(loc, row, 0);
+    EXPECT_GE(table_number(loc, row, 6), table_number(loc, row, 5));  // p90 >= median
+    n += table_number(loc, row, 3);
+  }
+  EXPECT_EQ(n, table_number(loc, 0, 3));
   const auto& weights = r.outputs.at("weights").packets;
   ASSERT_EQ(weights.size(), 12u);
   const auto& w0 = weights[0].get<cmpflow::common::Weights>();

@@ -252,6 +252,24 @@ TEST(Training, LocalizationNetworkFindsTheTarget) {
 
 // The context network's first convolutions from a localization network (TrainOptions::
 // trunk_from): a matching LN is taken, another kind of model or another shape is refused by name.
+TEST(Training, LocalizationSummaryHasTheTailOfTheErrors) {
+  LocalizationResult r;
+  for (int i = 1; i <= 10; ++i) {  // 1 .. 10 cm
+    r.error_m.push_back(0.01 * i);
+    r.error_px.push_back(i);
+  }
+  summarise_localization(r);
+  EXPECT_NEAR(r.mean_cm, 5.5, 1e-9);
+  EXPECT_NEAR(r.median_cm, 6.0, 1e-9);  // the upper median of an even count
+  EXPECT_NEAR(r.p90_cm, 10.0, 1e-9);
+  EXPECT_NEAR(r.over_2cm, 0.8, 1e-9);  // 3 .. 10 cm; exactly 2 cm is within the tolerance
+  EXPECT_NEAR(r.mean_px, 5.5, 1e-9);
+  LocalizationResult empty;
+  summarise_localization(empty);
+  EXPECT_EQ(empty.over_2cm, 0.0);
+  EXPECT_EQ(empty.p90_cm, 0.0);
+}
+
 TEST(Training, TrunkFromALocalizationNetwork) {
   const auto camera = learning_test::test_camera(32);
   const auto train_split = learning_test::synthetic_split("train", 64, 32, 3, 1);

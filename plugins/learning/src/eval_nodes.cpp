@@ -72,20 +72,29 @@ class EvaluateLocalization : public Node {
         .input("model", "Model", Port::kValue, "an ln model")
         .input("dataset", "Dataset", Port::kValue, "the demonstrations")
         .output("table", "Table", Port::kValue,
-                "one row: model, dataset, split, n, error cm, median cm, error px")
+                "rows: LN (every example), then one per target class if by_class; columns: "
+                "model, dataset, split, n, error cm, median cm, p90 cm, over 2 cm %, error px")
         .param_string("split", "test", "the split evaluated")
+        .param_bool("by_class", false, "add a row per target class (object name)")
         .own_thread()
-        .version(1);
+        .version(2);
   }
 
   void process(Context& ctx) override {
     const LocalizationSummary s = run_localization(ctx);
     common::Table t("Localization error of the goal",
-                    {"model", "dataset", "split", "n", "error cm", "median cm", "error px"});
-    t.add_row({Cell::text("LN"), Cell::text(s.dataset), Cell::text(s.split),
-               Cell::num(static_cast<double>(s.n)), Cell::num(s.mean_cm, s.stderr_cm),
-               Cell::num(s.median_cm), Cell::num(s.mean_px)});
-    t.set_note("distance from the lifted soft-argmax pixel to the ground-truth grasp point");
+                    {"model", "dataset", "split", "n", "error cm", "median cm", "p90 cm",
+                     "over 2 cm %", "error px"});
+    auto row = [&](const std::string& label, const LocalizationStats& r) {
+      t.add_row({Cell::text(label), Cell::text(s.dataset), Cell::text(s.split),
+                 Cell::num(static_cast<double>(r.n)), Cell::num(r.mean_cm, r.stderr_cm),
+                 Cell::num(r.median_cm), Cell::num(r.p90_cm), Cell::num(100.0 * r.over_2cm),
+                 Cell::num(r.mean_px)});
+    };
+    row("LN", s.all);
+    for (const auto& [name, r] : s.classes) row("LN: " + name, r);
+    t.set_note("distance from the lifted soft-argmax pixel to the ground-truth grasp point; "
+               "2 cm is the grasp's tolerance (baxter verdicts)");
     ctx.out<common::Table>("table", std::move(t));
   }
 };

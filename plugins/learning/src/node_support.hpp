@@ -5,6 +5,7 @@
 
 #include <cmpflow/plugin.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cmpflow/common/model.hpp"
@@ -21,10 +22,15 @@ struct CllSummary {
   int dims = 0;
   std::vector<double> per_demo;
 };
+struct LocalizationStats {  // LocalizationResult's statistics
+  std::size_t n = 0;
+  double mean_cm = 0, stderr_cm = 0, median_cm = 0, p90_cm = 0, over_2cm = 0, mean_px = 0;
+};
 struct LocalizationSummary {
   std::string split, dataset;
-  std::size_t n = 0;
-  double mean_cm = 0, stderr_cm = 0, median_cm = 0, mean_px = 0;
+  LocalizationStats all;  // every example of the split
+  // by_class: one per target class present (class name, statistics), in class order.
+  std::vector<std::pair<std::string, LocalizationStats>> classes;
 };
 
 // Read the node's "model" and "dataset" inputs and "split" (and "samples") params; score.

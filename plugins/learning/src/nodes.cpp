@@ -167,10 +167,11 @@ class TrainLN : public Node {
                "against the target's box mask) whose spatial soft-argmax is the goal pixel");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and target boxes")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind ln)")
-        .param_float("coord_weight", 1.0, 0.0, 1000.0,
+        .param_float("coord_weight", 100.0, 0.0, 10000.0,
                      "weight of the squared soft-argmax error to the grasp point's pixel "
-                     "([-1, 1] units)")
-        .version(1);
+                     "([-1, 1] units; at 1 the box's BCE outweighs a 3-px error, "
+                     "docs/learning.md)")
+        .version(2);
     return training_params(c, 40);
   }
 
@@ -232,14 +233,35 @@ LocalizationSummary run_localization(Context& ctx) {
   const Dataset& d = ctx.in<Dataset>("dataset");
   LocalizationSummary s;
   s.split = ctx.params().get_string("split");
-  const Examples data = load_examples(d, s.split, image_width_of(m), "");
-  const LocalizationResult r = evaluate_localization(m, data);
-  s.n = r.error_m.size();
-  s.mean_cm = r.mean_cm;
-  s.stderr_cm = r.stderr_cm;
-  s.median_cm = r.median_cm;
-  s.mean_px = r.mean_px;
+  const common::DatasetSplit split = common::read_split(d.path, s.split);
+  const common::Camera camera = split.scenes.empty() ? common::Camera{} : split.scenes.front().camera;
+  const Examples data = make_examples(split, camera, d.num_classes, image_width_of(m), "");
+  const LocalizationResult all = evaluate_localization(m, data);
+  auto stats = [](const LocalizationResult& r) {
+    return LocalizationStats{r.error_m.size(), r.mean_cm, r.stderr_cm, r.median_cm,
+                             r.p90_cm,         r.over_2cm, r.mean_px};
+  };
+  s.all = stats(all);
   s.dataset = d.object_set + "-" + std::to_string(d.count("train"));
+  if (ctx.params().get_bool("by_class")) {
+    std::vector<LocalizationResult> per(d.num_classes);
+    std::vector<std::string> names(d.num_classes);
+    for (std::int64_t i = 0; i < data.size(); ++i) {
+      const int k = data.tasks[i];
+      per[k].error_m.push_back(all.error_m[i]);
+      per[k].error_px.push_back(all.error_px[i]);
+      if (names[k].empty() && i < static_cast<std::int64_t>(split.scenes.size())) {
+        const common::SceneObject* o = split.scenes[i].find_class(k);
+        if (o != nullptr) names[k] = o->class_name;
+      }
+    }
+    for (int k = 0; k < d.num_classes; ++k) {
+      if (per[k].error_m.empty()) continue;
+      summarise_localization(per[k]);
+      s.classes.emplace_back(names[k].empty() ? "class " + std::to_string(k) : names[k],
+                             stats(per[k]));
+    }
+  }
   return s;
 }
 

@@ -542,15 +542,21 @@ LocalizationResult evaluate_localization(const common::Model& model, const Examp
     const Eigen::Vector3d g = data.camera.unproject(px.row(i).transpose(), heights[data.tasks[i]]);
     r.error_m.push_back((g - data.goals.row(i).transpose()).norm());
   }
+  summarise_localization(r);
+  return r;
+}
+
+void summarise_localization(LocalizationResult& r) {
   std::vector<double> cm(r.error_m.size());
   std::transform(r.error_m.begin(), r.error_m.end(), cm.begin(), [](double m) { return 100 * m; });
   std::tie(r.mean_cm, r.stderr_cm) = mean_se(cm);
   r.mean_px = mean_se(r.error_px).first;
-  if (!cm.empty()) {
-    std::nth_element(cm.begin(), cm.begin() + cm.size() / 2, cm.end());
-    r.median_cm = cm[cm.size() / 2];
-  }
-  return r;
+  r.median_cm = r.p90_cm = r.over_2cm = 0;
+  if (cm.empty()) return;
+  std::sort(cm.begin(), cm.end());
+  r.median_cm = cm[cm.size() / 2];
+  r.p90_cm = cm[std::min(cm.size() - 1, cm.size() * 9 / 10)];
+  r.over_2cm = double(cm.end() - std::upper_bound(cm.begin(), cm.end(), 2.0)) / cm.size();
 }
 
 }  // namespace cmpflow::learning

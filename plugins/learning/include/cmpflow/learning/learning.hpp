@@ -119,7 +119,7 @@ struct TrainOptions {
   // reconstruction weight, 1/σ²). The likelihoods (validation, CLL) use the fitted σ per
   // dimension instead. See docs/learning.md, "Posterior collapse".
   double train_sigma = 0.2;
-  double coord_weight = 1.0;  // ln: weight of the soft-argmax coordinate term
+  double coord_weight = 100.0;  // ln: weight of the soft-argmax coordinate term
   // cmp, nn: an LN checkpoint whose first convolutions (the trunk the two networks share, see
   // docs/learning.md) initialise the context network's; empty: random initialisation.
   std::filesystem::path trunk_from;
@@ -174,10 +174,15 @@ CllResult evaluate_cll(const common::Model& model, const Examples& data, int sam
 
 // Localization error of an ln model on `data`: per demonstration, in metres and pixels.
 struct LocalizationResult {
-  std::vector<double> error_m, error_px;
+  std::vector<double> error_m, error_px;  // per example, in the data's order
   double mean_cm = 0, stderr_cm = 0, median_cm = 0, mean_px = 0;
+  double p90_cm = 0;        // 90th percentile of the error
+  double over_2cm = 0;      // fraction of examples more than 2 cm off (the grasp's tolerance)
 };
 LocalizationResult evaluate_localization(const common::Model& model, const Examples& data);
+// Fills r's statistics (mean ± s.e., median, p90 in cm; mean px; share over 2 cm) from its
+// per-example errors (e.g. after selecting the examples of one class).
+void summarise_localization(LocalizationResult& r);
 
 // A loaded model, for inference. const methods are thread-safe (no grad, eval mode).
 class Predictor {
