@@ -6,28 +6,37 @@ doc: >-
   position-space RBF weights, for NN, CMP with z ~ N(0, I) and CMP with the learned prior, trained
   on each dataset of datasets.yaml (cubes = the paper's "sim", ycb = its "YCB"; 1000, 2000, 5000
   demonstrations) with early stopping on the validation CLL, and scored on the test split (as
-  large as the training split) with S importance samples. The training nodes of cubes_5000 have
-  the ids and params of deploy.yaml's / table2-ablation.yaml's, so the models are shared.
+  large as the training split) with S importance samples. The cubes_5000 dataset has the ids and
+  params of deploy.yaml's / table2-ablation.yaml's, so it is built once for both.
 seed: 2024
-args: {epochs: 30, ln_epochs: 40, patience: 5, cll_samples: 100}
+# The weight models' schedule: at most `epochs`, early stopping after `patience` epochs without a
+# better validation CLL, the learning rate halved (lr_drop) after lr_patience flat epochs. With
+# 30 epochs at a constant rate (until issue 7's fifth session) the D=5000 models were still
+# improving at the cap and their validation CLL swung by 0.1 nats per dim from epoch to epoch
+# (docs/results.md). The LNs (trunks only) keep 40 epochs, patience 5.
+args: {epochs: 60, ln_epochs: 40, patience: 10, ln_patience: 5, lr_drop: 0.5, lr_patience: 3,
+       cll_samples: 100}
 nodes:
   # ---- cubes_1000 ("D=1000 sim") ----
   cubes_1000_ln:
     type: learning.TrainLN
     inputs: {dataset: cubes_1000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${ln_patience}"}
   cubes_1000_nn:
     type: learning.TrainNN
     inputs: {dataset: cubes_1000.dataset, trunk: cubes_1000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_1000_cmp_n01:
     type: learning.TrainCMP
     inputs: {dataset: cubes_1000.dataset, trunk: cubes_1000_ln.model}
-    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_1000_cmp:
     type: learning.TrainCMP
     inputs: {dataset: cubes_1000.dataset, trunk: cubes_1000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_1000_nn_cll:
     type: learning.EvaluateCLL
     inputs: {model: cubes_1000_nn.model, dataset: cubes_1000.dataset}
@@ -49,19 +58,22 @@ nodes:
   cubes_2000_ln:
     type: learning.TrainLN
     inputs: {dataset: cubes_2000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${ln_patience}"}
   cubes_2000_nn:
     type: learning.TrainNN
     inputs: {dataset: cubes_2000.dataset, trunk: cubes_2000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_2000_cmp_n01:
     type: learning.TrainCMP
     inputs: {dataset: cubes_2000.dataset, trunk: cubes_2000_ln.model}
-    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_2000_cmp:
     type: learning.TrainCMP
     inputs: {dataset: cubes_2000.dataset, trunk: cubes_2000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_2000_nn_cll:
     type: learning.EvaluateCLL
     inputs: {model: cubes_2000_nn.model, dataset: cubes_2000.dataset}
@@ -83,19 +95,22 @@ nodes:
   cubes_5000_ln:
     type: learning.TrainLN
     inputs: {dataset: cubes_5000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${ln_patience}"}
   cubes_5000_nn:
     type: learning.TrainNN
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_5000_cmp_n01:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_5000_cmp:
     type: learning.TrainCMP
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   cubes_5000_nn_cll:
     type: learning.EvaluateCLL
     inputs: {model: cubes_5000_nn.model, dataset: cubes_5000.dataset}
@@ -117,19 +132,22 @@ nodes:
   ycb_1000_ln:
     type: learning.TrainLN
     inputs: {dataset: ycb_1000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${ln_patience}"}
   ycb_1000_nn:
     type: learning.TrainNN
     inputs: {dataset: ycb_1000.dataset, trunk: ycb_1000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_1000_cmp_n01:
     type: learning.TrainCMP
     inputs: {dataset: ycb_1000.dataset, trunk: ycb_1000_ln.model}
-    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_1000_cmp:
     type: learning.TrainCMP
     inputs: {dataset: ycb_1000.dataset, trunk: ycb_1000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_1000_nn_cll:
     type: learning.EvaluateCLL
     inputs: {model: ycb_1000_nn.model, dataset: ycb_1000.dataset}
@@ -150,19 +168,22 @@ nodes:
   ycb_2000_ln:
     type: learning.TrainLN
     inputs: {dataset: ycb_2000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${ln_patience}"}
   ycb_2000_nn:
     type: learning.TrainNN
     inputs: {dataset: ycb_2000.dataset, trunk: ycb_2000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_2000_cmp_n01:
     type: learning.TrainCMP
     inputs: {dataset: ycb_2000.dataset, trunk: ycb_2000_ln.model}
-    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_2000_cmp:
     type: learning.TrainCMP
     inputs: {dataset: ycb_2000.dataset, trunk: ycb_2000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_2000_nn_cll:
     type: learning.EvaluateCLL
     inputs: {model: ycb_2000_nn.model, dataset: ycb_2000.dataset}
@@ -183,19 +204,22 @@ nodes:
   ycb_5000_ln:
     type: learning.TrainLN
     inputs: {dataset: ycb_5000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}"}
+    params: {epochs: "${ln_epochs}", patience: "${ln_patience}"}
   ycb_5000_nn:
     type: learning.TrainNN
     inputs: {dataset: ycb_5000.dataset, trunk: ycb_5000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_5000_cmp_n01:
     type: learning.TrainCMP
     inputs: {dataset: ycb_5000.dataset, trunk: ycb_5000_ln.model}
-    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_5000_cmp:
     type: learning.TrainCMP
     inputs: {dataset: ycb_5000.dataset, trunk: ycb_5000_ln.model}
-    params: {space: position, epochs: "${epochs}", patience: "${patience}"}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
   ycb_5000_nn_cll:
     type: learning.EvaluateCLL
     inputs: {model: ycb_5000_nn.model, dataset: ycb_5000.dataset}

@@ -1,8 +1,8 @@
 // The paper's experiments are several graph files that must share their expensive stages through
 // the cache: deploy.yaml builds datasets.yaml's cubes_5000 dataset, Table 1 and Table 2 train the
-// same cubes_5000 models, each ablation overlay and table2-ablation.yaml run the same branch. A
-// stage is shared exactly when its cache key (type, version, params, seed, producers' keys) is
-// the same in both graphs, so these tests compare keys; nothing runs.
+// same cubes_5000 LN (at one input size), each ablation overlay and table2-ablation.yaml run the
+// same branch. A stage is shared exactly when its cache key (type, version, params, seed,
+// producers' keys) is the same in both graphs, so these tests compare keys; nothing runs.
 #include <gtest/gtest.h>
 
 #include <cmpflow/executor.hpp>
@@ -45,17 +45,19 @@ TEST(SharedStages, DeployBuildsTheDatasetOfDatasetsYaml) {
 }
 
 TEST(SharedStages, TableOneAndTableTwoTrainTheSameModels) {
-  // The dataset always. NN and the LN (whose trunk both take) when the networks' input size is
-  // the same: Table 2 trains at deploy.yaml's net_image_size (96 px, for the LN's goal precision),
-  // Table 1 at 64 px, so by default they are separate stages and at 64 px the same ones. Table 2's
-  // position-space CVAEs are trained with the hybrid objective under their own ids
-  // (cubes_5000_cmp_gsnn).
+  // The dataset always. The LN (whose trunk every weight model takes) when the networks' input
+  // size is the same: Table 2 trains at deploy.yaml's net_image_size (96 px, for the LN's goal
+  // precision), Table 1 at 64 px, so by default they are separate stages and at 64 px the same
+  // one. The weight models are not shared: Table 1 trains them longer with a learning-rate drop
+  // (table1-cll.yaml), and Table 2's position-space CVAEs use the hybrid objective under their
+  // own ids (cubes_5000_cmp_gsnn).
   expect_shared("table1-cll.yaml", "table2-ablation.yaml", "cubes_5000");
   const std::vector<cmpflow::Override> at64 = {cmpflow::parse_override("net_image_size=64")};
-  for (const char* id : {"cubes_5000_nn", "cubes_5000_ln"}) {
-    EXPECT_NE(key("table1-cll.yaml", id), key("table2-ablation.yaml", id)) << id;
-    EXPECT_EQ(key("table1-cll.yaml", id), key("table2-ablation.yaml", id, at64)) << id;
-  }
+  EXPECT_NE(key("table1-cll.yaml", "cubes_5000_ln"), key("table2-ablation.yaml", "cubes_5000_ln"));
+  EXPECT_EQ(key("table1-cll.yaml", "cubes_5000_ln"),
+            key("table2-ablation.yaml", "cubes_5000_ln", at64));
+  EXPECT_NE(key("table1-cll.yaml", "cubes_5000_nn"),
+            key("table2-ablation.yaml", "cubes_5000_nn", at64));
   expect_shared("table1-cll.yaml", "table1-cll-d1000.yaml", "ycb_1000_cmp_n01");
 }
 
