@@ -66,7 +66,7 @@ nodes:
   demo_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: demo_reconstruct.trajectory}
-    params: {label: "Demonstration (RBF fit)", align_yaw: true}
+    params: {label: "Demonstration (RBF fit)", align_yaw: true, yaw_clearance: 0.02}
   demo_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: demo_execute.outcome}
@@ -118,7 +118,7 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN, render: true, align_yaw: true}
+    params: {label: NN, render: true, align_yaw: true, yaw_clearance: 0.02}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}
@@ -140,7 +140,7 @@ nodes:
   noln_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
-    params: {label: "CMP − LN", align_yaw: true}
+    params: {label: "CMP − LN", align_yaw: true, yaw_clearance: 0.02}
   noln_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: noln_execute.outcome}
@@ -165,7 +165,8 @@ nodes:
     type: baxter.ExecutePolicy
     inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
              goal: cmp_localize.goal}
-    params: {label: CMP, render: true, pregrasp_height: 0.08, align_yaw: true}
+    params: {label: CMP, render: true, pregrasp_height: 0.08, align_yaw: true,
+             yaw_clearance: 0.02}
   cmp_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: cmp_execute.outcome}

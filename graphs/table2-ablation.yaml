@@ -24,7 +24,8 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN, render: true, align_yaw: "${align_yaw}"}
+    params: {label: NN, render: true, align_yaw: "${align_yaw}",
+             yaw_clearance: "${yaw_clearance}"}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}
@@ -46,7 +47,8 @@ nodes:
   nosas_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
-    params: {label: "CMP − SAS − LN", render: true, align_yaw: "${align_yaw}"}
+    params: {label: "CMP − SAS − LN", render: true, align_yaw: "${align_yaw}",
+             yaw_clearance: "${yaw_clearance}"}
   nosas_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nosas_execute.outcome}
@@ -71,7 +73,8 @@ nodes:
   noln_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
-    params: {label: "CMP − LN", render: true, align_yaw: "${align_yaw}"}
+    params: {label: "CMP − LN", render: true, align_yaw: "${align_yaw}",
+             yaw_clearance: "${yaw_clearance}"}
   noln_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: noln_execute.outcome}

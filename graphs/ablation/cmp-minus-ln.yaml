@@ -25,7 +25,8 @@ nodes:
   noln_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
-    params: {label: "CMP − LN", render: true, align_yaw: "${align_yaw}"}
+    params: {label: "CMP − LN", render: true, align_yaw: "${align_yaw}",
+             yaw_clearance: "${yaw_clearance}"}
   noln_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: noln_execute.outcome}

@@ -24,7 +24,8 @@ nodes:
   nosas_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
-    params: {label: "CMP − SAS − LN", render: true, align_yaw: "${align_yaw}"}
+    params: {label: "CMP − SAS − LN", render: true, align_yaw: "${align_yaw}",
+             yaw_clearance: "${yaw_clearance}"}
   nosas_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nosas_execute.outcome}

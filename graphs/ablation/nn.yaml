@@ -22,7 +22,8 @@ nodes:
   nn_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
-    params: {label: NN, render: true, align_yaw: "${align_yaw}"}
+    params: {label: NN, render: true, align_yaw: "${align_yaw}",
+             yaw_clearance: "${yaw_clearance}"}
   nn_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: nn_execute.outcome}

@@ -27,7 +27,7 @@ nodes:
   demo_execute:
     type: baxter.ExecuteEpisode
     inputs: {scene: scenes.scene, task: scenes.task, trajectory: demo_reconstruct.trajectory}
-    params: {label: "Demonstration (RBF fit)", align_yaw: true}
+    params: {label: "Demonstration (RBF fit)", align_yaw: true, yaw_clearance: 0.02}
   demo_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: demo_execute.outcome}

@@ -24,11 +24,11 @@ ObjectSpec cube_at(double x, double y) {
   return c;
 }
 
-// start -> above the point -> down onto it, `n` waypoints per leg.
+// start -> `height` above the point -> down onto it, `n` waypoints per leg.
 std::vector<Eigen::Vector3d> approach(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
-                                      int n = 25) {
+                                      int n = 25, double height = 0.12) {
   std::vector<Eigen::Vector3d> path;
-  const Eigen::Vector3d above = goal + Eigen::Vector3d(0, 0, 0.12);
+  const Eigen::Vector3d above = goal + Eigen::Vector3d(0, 0, height);
   for (int i = 0; i < n; ++i) path.push_back(start + (above - start) * i / (n - 1.0));
   for (int i = 1; i < n; ++i) path.push_back(above + (goal - above) * i / (n - 1.0));
   return path;
@@ -78,6 +78,125 @@ TEST(GraspYaw, FingersCloseAcrossTheNarrowerSide) {
   ObjectSpec can;
   can.kind = ObjectSpec::Kind::kCylinder;
   EXPECT_EQ(grasp_yaw(can, 0.7), 0.7);
+}
+
+// The open fingers' footprints come from the URDF: the inner gap 7.17 cm open, 1.35 cm thick
+// along the closing axis, 1 cm wide, 11.27 cm long above the tool frame (at the fingertips).
+TEST(GraspYaw, OpenFingerFootprintsAreReadFromTheModel) {
+  const std::vector<FingerFootprint> f =
+      open_finger_footprints(model(), WorldOptions{}, kGripperLink);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_NEAR(f[0].centre.y(), 0.0717 / 2 + 0.0135 / 2, 2e-4);
+  EXPECT_NEAR(f[1].centre.y(), -(0.0717 / 2 + 0.0135 / 2), 2e-4);
+  for (const FingerFootprint& x : f) {
+    EXPECT_NEAR(x.centre.x(), 0.0, 1e-9);
+    EXPECT_NEAR(x.half.x(), 0.005, 1e-9);
+    EXPECT_NEAR(x.half.y(), 0.00675, 1e-9);
+    EXPECT_NEAR(x.z_high, 0.0, 1e-9);
+    EXPECT_NEAR(x.z_low, -0.1127, 1e-9);
+  }
+  WorldOptions bad;
+  bad.left_finger = "left_gripper_x_finger_joint";
+  EXPECT_THROW(open_finger_footprints(model(), bad, kGripperLink), cmpflow::Error);
+}
+
+// A can 1.5 cm from a tall box on its +x side. The fingers' outer faces are 4.94 cm from the
+// tool's axis, the box's face 4.8 cm: closing along x puts a finger into the box, along y clears
+// it by more than a centimetre.
+EpisodeScene can_beside_a_box() {
+  EpisodeScene s;
+  ObjectSpec can;
+  can.kind = ObjectSpec::Kind::kCylinder;
+  can.size << 0.066, 0.066, 0.101;
+  can.pose.translation() << 0.70, 0.20, -0.155 + 0.0505;
+  can.mass = 0.35;
+  ObjectSpec box;
+  box.size << 0.06, 0.158, 0.21;
+  box.pose.translation() << 0.70 + 0.033 + 0.015 + 0.03, 0.20, -0.155 + 0.105;
+  box.mass = 0.41;
+  s.objects = {can, box};
+  s.names = {"tomato_soup_can", "cracker_box"};
+  s.target = 0;
+  s.grasp_point = can.pose.translation() + Eigen::Vector3d(0, 0, 0.02);
+  return s;
+}
+
+TEST(GraspYaw, ARoundTargetIsGraspedAcrossTheSideAwayFromItsNeighbour) {
+  const EpisodeScene scene = can_beside_a_box();
+  const auto fingers = open_finger_footprints(model(), WorldOptions{}, kGripperLink);
+  // Turned to 90 degrees, the fingers close along x, into the box.
+  const GraspYaw kept = clear_grasp_yaw(scene, scene.grasp_point, M_PI / 2, fingers, 0.0);
+  EXPECT_EQ(kept.yaw, M_PI / 2);
+  EXPECT_LT(kept.clearance, 0.0);
+  // Asking for more than any yaw gives: the most, closing along y, the fingers' 0.5 cm half width
+  // from the box's face 4.8 cm away.
+  const GraspYaw most = clear_grasp_yaw(scene, scene.grasp_point, M_PI / 2, fingers, 0.1);
+  EXPECT_NEAR(std::sin(most.yaw), 0.0, 1e-9) << most.yaw;
+  EXPECT_NEAR(most.clearance, 0.048 - 0.005, 1e-6);
+  // Enough clearance at a smaller turn wins over more at a larger one.
+  const GraspYaw some = clear_grasp_yaw(scene, scene.grasp_point, M_PI / 2, fingers, 0.02);
+  EXPECT_GE(some.clearance, 0.02);
+  EXPECT_LT(some.clearance, most.clearance);
+  EXPECT_LT(std::abs(some.yaw - M_PI / 2), M_PI / 2 - 0.1) << some.yaw;
+  // Already clear: no turn at all.
+  const GraspYaw still = clear_grasp_yaw(scene, scene.grasp_point, 0.1, fingers, 0.01);
+  EXPECT_EQ(still.yaw, 0.1);
+}
+
+TEST(GraspYaw, ASquareTargetTakesTheOtherQuarterTurnWhenANeighbourIsInTheWay) {
+  EpisodeScene scene = two_cubes();
+  scene.objects[1] = cube_at(0.70, 0.15 + 0.025 + 0.015 + 0.025);  // 1.5 cm beside, along +y
+  const auto fingers = open_finger_footprints(model(), WorldOptions{}, kGripperLink);
+  // At yaw 0 the fingers close along y: into the neighbour. 90 degrees turns them along x.
+  EXPECT_LT(clear_grasp_yaw(scene, scene.grasp_point, 0.0, fingers, 0.0).clearance, 0.0);
+  const GraspYaw g = clear_grasp_yaw(scene, scene.grasp_point, 0.0, fingers, 0.02);
+  EXPECT_NEAR(std::abs(g.yaw), M_PI / 2, 1e-9);
+  EXPECT_GT(g.clearance, 0.01);
+  // A box's narrow side leaves no choice: the same yaw, whatever the neighbours.
+  scene.objects[0].size << 0.03, 0.09, 0.05;
+  EXPECT_EQ(clear_grasp_yaw(scene, scene.grasp_point, 0.2, fingers, 0.02).yaw,
+            grasp_yaw(scene.objects[0], 0.2));
+}
+
+TEST(GraspYaw, ANeighbourBelowTheFingertipsDoesNotCount) {
+  EpisodeScene scene = can_beside_a_box();
+  scene.objects[1].size.z() = 0.02;  // a flat box, its top 3.5 cm under the grasp point
+  scene.objects[1].pose.translation().z() = -0.155 + 0.01;
+  const auto fingers = open_finger_footprints(model(), WorldOptions{}, kGripperLink);
+  const GraspYaw g = clear_grasp_yaw(scene, scene.grasp_point, M_PI / 2, fingers, 0.02);
+  EXPECT_EQ(g.yaw, M_PI / 2);
+  EXPECT_TRUE(std::isinf(g.clearance));
+  scene.target = 5;
+  EXPECT_THROW(clear_grasp_yaw(scene, scene.grasp_point, 0.0, fingers, 0.02), cmpflow::Error);
+}
+
+// In the world: descending onto the can with the fingers toward the box touches it; with the yaw
+// chosen by clearance the can is lifted.
+TEST(ExecutePath, ARoundTargetBesideATallNeighbourIsGraspedClearOfIt) {
+  EpisodeScene scene = can_beside_a_box();
+  ExecutionOptions options;
+  options.align_yaw = true;
+  // Over the box's top (it stands 14 cm above the grasp point), then straight down.
+  const std::vector<Eigen::Vector3d> path = approach(kStart, scene.grasp_point, 25, 0.25);
+  // Without a choice the wrist keeps the start's free yaw for a can: put the box on the fingers'
+  // closing axis at that yaw, 1.5 cm from the can.
+  const EpisodeResult first = execute_path(model(), scene, path, options);
+  const Eigen::Matrix3d r =
+      ArmChain::from_model(model()).fk(first.planned_joints.front()).rotation();
+  const double yaw = std::atan2(r(1, 0), r(0, 0));
+  const Eigen::Vector2d axis(std::sin(yaw), -std::cos(yaw));
+  ObjectSpec& box = scene.objects[1];
+  box.pose.translation().head<2>() =
+      scene.objects[0].pose.translation().head<2>() + (0.033 + 0.015 + 0.03) * axis;
+  box.pose.linear() = Eigen::AngleAxisd(std::atan2(axis.y(), axis.x()), Eigen::Vector3d::UnitZ())
+                          .toRotationMatrix();
+  const EpisodeResult blind = execute_path(model(), scene, path, options);
+  EXPECT_EQ(blind.verdict, Verdict::kWrong) << blind.reason;
+  EXPECT_NE(blind.reason.find("touched object 1 (cracker_box)"), std::string::npos)
+      << blind.reason;
+  options.yaw_clearance = 0.02;
+  const EpisodeResult clear = execute_path(model(), scene, path, options);
+  EXPECT_EQ(clear.verdict, Verdict::kSuccess) << clear.reason;
 }
 
 TEST(ExecutePath, TurnedCubeIsGraspedWithTheWristTurned) {

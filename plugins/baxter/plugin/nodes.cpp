@@ -143,6 +143,10 @@ Contract& execution_contract(Contract& c) {
       .param_bool("align_yaw", false,
                   "turn the wrist during the approach so that the fingers close across the "
                   "target's narrower side (its yaw from the scene); false: the IK's free yaw")
+      .param_float("yaw_clearance", 0.0, 0.0, 0.2,
+                   "with align_yaw: the fingers' clearance from the other objects (m, from the "
+                   "scene) that counts as enough when choosing among the yaws that close across "
+                   "the target (a round or square one has several); 0: the smallest turn")
       .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
       .param_bool("render", false,
                   "also draw each episode as <artifacts>/episode_<tick>.png (top and side view)")
@@ -158,6 +162,7 @@ void read_execution_params(const Params& p, ExecutionOptions& options, std::stri
   options.goal_tolerance = p.get_float("goal_tolerance");
   options.lift = p.get_float("lift");
   options.align_yaw = p.get_bool("align_yaw");
+  options.yaw_clearance = p.get_float("yaw_clearance");
   options.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
   render = p.get_bool("render");
 }
