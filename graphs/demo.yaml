@@ -165,8 +165,8 @@ nodes:
     type: baxter.ExecutePolicy
     inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
              goal: cmp_localize.goal}
-    params: {label: CMP, render: true, pregrasp_height: 0.08, align_yaw: true,
-             yaw_clearance: 0.02}
+    params: {label: CMP, render: true, pregrasp_height: 0.08, descent_retries: 3,
+             align_yaw: true, yaw_clearance: 0.02}
   cmp_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: cmp_execute.outcome}

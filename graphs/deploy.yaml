@@ -23,7 +23,9 @@ seed: 2024
 # straight onto it; align_yaw turns every model's wrist so that the fingers close across the
 # cube's sides (the yaw is read from the scene, as a pose estimate would give it); of the yaws
 # that do (a square or round target has several), yaw_clearance picks one whose open fingers keep
-# that much clearance from the neighbours, else the one that keeps the most.
+# that much clearance from the neighbours, else the one that keeps the most; the descent is
+# guarded (descent_retries: a finger landing on the target's rim stops it, and it comes down again
+# 5 mm towards that finger; docs/baxter.md, "The guarded descent").
 # net_image_size: every network's input width (the LN's trunk is shared, so one size); the LN's
 # goal precision is what CMP's grasps hang on (docs/learning.md, "Goal from the LN").
 # objects, gap, margin: the object set of the training and the held-out scenes, the least gap
@@ -31,7 +33,8 @@ seed: 2024
 # graphs/table2-ablation-ycb.yaml sets them for the ycb set (the node ids keep their cube names).
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
        ln_epochs: 40, net_image_size: 96, patience: 5, first_scene: 0, pregrasp_height: 0.08,
-       align_yaw: true, yaw_clearance: 0.02, objects: cubes, gap: 0.02, margin: 0.03}
+       align_yaw: true, yaw_clearance: 0.02, descent_retries: 3, objects: cubes, gap: 0.02,
+       margin: 0.03}
 remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_position,
          cubes_1000_fit_force, cubes_1000, cubes_2000_scenes, cubes_2000_render, cubes_2000_plan,
          cubes_2000_fit_position, cubes_2000_fit_force, cubes_2000, ycb_1000_scenes,
@@ -85,7 +88,8 @@ nodes:
     inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
              goal: cmp_localize.goal}
     params: {label: CMP, render: true, pregrasp_height: "${pregrasp_height}",
-             align_yaw: "${align_yaw}", yaw_clearance: "${yaw_clearance}"}
+             descent_retries: "${descent_retries}", align_yaw: "${align_yaw}",
+             yaw_clearance: "${yaw_clearance}"}
   cmp_outcomes:
     type: eval.OutcomeTable
     inputs: {outcome: cmp_execute.outcome}

@@ -205,6 +205,47 @@ TEST(ExecutePolicy, PregraspEndsTheApproachStraightDown) {
   EXPECT_LT(moved.final_distance, 0.01);
 }
 
+// The guarded descent (ExecutionOptions::descent_retries): a can 6.6 cm across between fingers
+// 7.17 cm apart leaves 2.9 mm a side. With the goal 6 mm off along the closing axis a finger lands
+// on the rim and the can is shoved; guarded, the descent stops on the rim, shifts 5 mm towards
+// that finger and comes down around the can.
+TEST(ExecutePolicy, GuardedDescentRetriesAGoalOffAlongTheClosingAxis) {
+  EpisodeScene scene;
+  ObjectSpec can;
+  can.kind = ObjectSpec::Kind::kCylinder;
+  can.size << 0.066, 0.066, 0.101;
+  can.pose.translation() << 0.70, 0.20, -0.155 + 0.0505;
+  can.mass = 0.35;
+  scene.objects = {can};
+  scene.names = {"tomato_soup_can"};
+  scene.grasp_point = can.pose.translation() + Eigen::Vector3d(0, 0, 0.02);
+  // A round target keeps the start's yaw: the fingers close along its tool y axis.
+  const ArmChain arm = ArmChain::from_model(model());
+  const IkResult home =
+      IkSolver(arm, IkOptions{}).solve_axis(kStart, -Eigen::Vector3d::UnitZ(), neutral_pose());
+  ASSERT_TRUE(home.ok);
+  const Eigen::Vector3d closing = arm.fk(home.q).linear().col(1);
+  const Eigen::Vector3d goal =
+      scene.grasp_point + 0.006 * Eigen::Vector3d(closing.x(), closing.y(), 0).normalized();
+  ExecutionOptions o;
+  o.pregrasp_height = 0.08;
+  o.align_yaw = true;
+  const EpisodeResult through = execute_policy(model(), scene, Spring(true), kStart, goal, 3.0, o);
+  EXPECT_EQ(through.verdict, Verdict::kWrong) << through.reason;
+  EXPECT_EQ(through.descent_retries, 0);
+  o.descent_retries = 3;
+  const EpisodeResult guarded = execute_policy(model(), scene, Spring(true), kStart, goal, 3.0, o);
+  EXPECT_EQ(guarded.verdict, Verdict::kSuccess) << guarded.reason;
+  EXPECT_EQ(guarded.descent_retries, 1);
+  EXPECT_LT(guarded.final_distance, 0.003);
+  EXPECT_NE(guarded.reason.find("the descent retried once"), std::string::npos) << guarded.reason;
+  // On target, the guard never trips.
+  const EpisodeResult centred =
+      execute_policy(model(), scene, Spring(true), kStart, scene.grasp_point, 3.0, o);
+  EXPECT_EQ(centred.verdict, Verdict::kSuccess) << centred.reason;
+  EXPECT_EQ(centred.descent_retries, 0);
+}
+
 TEST(ExecutePolicy, WrongDimensionsAreAnError) {
   class Planar : public Spring {
    public:

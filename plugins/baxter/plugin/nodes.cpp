@@ -240,6 +240,12 @@ class ExecutePolicy : public Node {
                      "run the primitive to the goal raised by this much, then descend straight "
                      "onto it (m; 0: the primitive goes to the goal itself)")
         .param_float("descent_speed", 0.1, 0.005, 1.0, "speed of that descent (m/s)")
+        .param_int("descent_retries", 0, 0, 10,
+                   "guarded descent: times a finger landing on the target above the goal stops "
+                   "the descent, which rises, shifts towards that finger and comes down again "
+                   "(0: it runs through)")
+        .param_float("descent_shift", 0.005, 0.0, 0.05, "each retry's shift (m)")
+        .param_float("descent_retreat", 0.02, 0.0, 0.2, "how far each retry rises first (m)")
         .param_float("push_phase", -1.0, -1.0, 1.0, "phase of a push on the arm (-1: none)")
         .param_float("push_duration", 0.3, 0.0, 10.0, "how long the push lasts (s)")
         .param_floats("push_force", {0.0, -100.0, 0.0}, "push force, base frame (N)")
@@ -259,6 +265,9 @@ class ExecutePolicy : public Node {
     options_.feedback_threshold = p.get_float("feedback_threshold");
     options_.pregrasp_height = p.get_float("pregrasp_height");
     options_.descent_speed = p.get_float("descent_speed");
+    options_.descent_retries = static_cast<int>(p.get_int("descent_retries"));
+    options_.descent_shift = p.get_float("descent_shift");
+    options_.descent_retreat = p.get_float("descent_retreat");
     auto vec3 = [&](const std::string& name) {
       const auto& v = p.get_floats(name);
       if (v.size() != 3) {

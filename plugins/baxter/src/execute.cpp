@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include "cmpflow/error.hpp"
@@ -36,9 +38,11 @@ class Tracker {
       : world_(world), scene_(scene), options_(options), result_(result) {}
 
   // A push applied while following, from fraction push->phase of the duration on; a target
-  // moved at fraction move->phase.
-  void follow(const std::vector<JointVector>& samples, double duration, const Push* push = nullptr,
-              const TargetMove* move = nullptr, EpisodeScene* moved = nullptr) {
+  // moved at fraction move->phase. `stop`, when given, is asked after every step; true ends the
+  // motion there and follow returns false.
+  bool follow(const std::vector<JointVector>& samples, double duration, const Push* push = nullptr,
+              const TargetMove* move = nullptr, EpisodeScene* moved = nullptr,
+              const std::function<bool()>& stop = {}) {
     bool done_move = false;
     const int steps = std::max(1, static_cast<int>(std::ceil(duration / world_.options().dt)));
     const double segments = static_cast<double>(samples.size() - 1);
@@ -62,7 +66,9 @@ class Tracker {
         move_target(*move, *moved);
       }
       tick();
+      if (stop && stop()) return false;
     }
+    return true;
   }
 
   void move_target(const TargetMove& move, EpisodeScene& moved) {
@@ -101,6 +107,17 @@ class Tracker {
   long count_ = 0;
 };
 
+// Which of the fingers touch the target now: +1 the left, -1 the right, 2 both, 0 neither.
+int fingers_on(World& world, int target) {
+  bool left = false, right = false;
+  for (const Contact& c : world.contacts()) {
+    if (c.object != target) continue;
+    left |= c.robot_link.find("l_finger") != std::string::npos;
+    right |= c.robot_link.find("r_finger") != std::string::npos;
+  }
+  return left && right ? 2 : left ? 1 : right ? -1 : 0;
+}
+
 // Steps 4b-6, shared by both executions: judge the approach's end, grasp, lift, return to `home`.
 // `result` is the one the tracker records into; the verdict is written there and a copy returned.
 EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& ik,
@@ -128,13 +145,8 @@ EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& 
   // 5. Grasp: close; attach once both fingers touch the target.
   world.set_gripper_target(0.0);
   tracker.hold(options.close_time);
-  bool left = false, right = false;
-  for (const Contact& c : world.contacts()) {
-    if (c.object != scene.target) continue;
-    left |= c.robot_link.find("l_finger") != std::string::npos;
-    right |= c.robot_link.find("r_finger") != std::string::npos;
-  }
-  if (!left || !right) {
+  const int on = fingers_on(world, scene.target);
+  if (on != 2) {
     // Say where the target is against where it was put and against the tool: a target pushed
     // away during the approach and a tool beside or above it are different faults.
     const Eigen::Vector3d now = world.object_pose(scene.target).translation();
@@ -142,7 +154,7 @@ EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& 
     const Eigen::Vector3d off = end - (now + (scene.grasp_point - placed));
     return finish(Verdict::kWrong,
                   std::string("grasp failed: ") +
-                      (left || right ? "only one finger" : "no finger") +
+                      (on != 0 ? "only one finger" : "no finger") +
                       " touches the target after closing" +
                       fmt(" (the target moved %.1f cm from where it was placed; the tool is "
                           "%.1f cm beside and %.1f cm above its grasp point)",
@@ -168,9 +180,14 @@ EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& 
   if (!result.touched.empty()) {
     return finish(Verdict::kWrong, "touched " + result.touched.front());
   }
-  return finish(Verdict::kSuccess, fmt("target lifted %.1f cm and brought back; approach ended "
-                                       "%.1f mm from the grasp point",
-                                       100.0 * result.lifted_by, 1e3 * result.final_distance));
+  const int retries = result.descent_retries;
+  return finish(Verdict::kSuccess,
+                fmt("target lifted %.1f cm and brought back; approach ended %.1f mm from the "
+                    "grasp point",
+                    100.0 * result.lifted_by, 1e3 * result.final_distance) +
+                    (retries == 0   ? std::string()
+                     : retries == 1 ? std::string(" (the descent retried once)")
+                                    : " (the descent retried " + std::to_string(retries) + " times)"));
 }
 
 // The yaw of a tool rotation whose z axis points down (the angle of its x axis in the base's xy).
@@ -571,25 +588,70 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     if (!more) break;
   }
   if (options.pregrasp_height > 0.0) {
-    // The descent: from the last commanded point straight down onto the goal, IK per centimetre.
-    const Eigen::Vector3d from = last_target;
-    const int n = std::max(2, static_cast<int>(std::ceil((final_goal - from).norm() / 0.01)) + 1);
-    std::vector<JointVector> descent{q_target};
-    for (int i = 1; i < n; ++i) {
-      const Eigen::Vector3d p = from + (final_goal - from) * (static_cast<double>(i) / (n - 1));
-      const IkResult r = solve_down(ik, p, options.align_yaw ? &yaw_to : nullptr, descent.back());
-      if (!r.ok) {
-        result.verdict = Verdict::kUnfeasible;
-        result.failed_waypoint = static_cast<int>(result.planned_joints.size());
-        result.reason =
-            "no IK solution for the descent" + fmt(" at (%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
-        result.simulated_seconds = world.time();
-        return result;
+    // The descent: from the last commanded point straight down onto the goal, IK per centimetre
+    // along the polyline `corners` (the first is where the arm is commanded now).
+    auto descend = [&](const std::vector<Eigen::Vector3d>& corners, JointVector seed,
+                       const std::function<bool()>& stop) -> std::optional<bool> {
+      std::vector<JointVector> samples{seed};
+      double length = 0.0;
+      for (std::size_t c = 1; c < corners.size(); ++c) {
+        const Eigen::Vector3d a = corners[c - 1], b = corners[c];
+        length += (b - a).norm();
+        const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.01)) + 1);
+        for (int i = 1; i < n; ++i) {
+          const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(i) / (n - 1));
+          const IkResult r =
+              solve_down(ik, p, options.align_yaw ? &yaw_to : nullptr, samples.back());
+          if (!r.ok) {
+            result.verdict = Verdict::kUnfeasible;
+            result.failed_waypoint = static_cast<int>(result.planned_joints.size());
+            result.reason = "no IK solution for the descent" +
+                            fmt(" at (%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
+            result.simulated_seconds = world.time();
+            return std::nullopt;
+          }
+          samples.push_back(r.q);
+          result.planned_joints.push_back(r.q);
+        }
       }
-      descent.push_back(r.q);
-      result.planned_joints.push_back(r.q);
+      return tracker.follow(samples, length / std::max(1e-3, options.descent_speed), nullptr,
+                            nullptr, nullptr, stop);
+    };
+    // Guarded: a finger on the target above the goal stops the descent (see ExecutionOptions).
+    // A touch counts once the fingers have been free of the target since the (re)start: a retry
+    // begins with a finger still on the rim.
+    Eigen::Vector3d aim = final_goal;
+    int landed = 0;
+    bool armed = false;
+    auto on_target = [&] {
+      const double height = world.link_pose(arm.tip_link()).translation().z() - aim.z();
+      landed = fingers_on(world, current.target);
+      if (landed == 0) armed = true;
+      return armed && height >= 0.01 && (landed == 1 || landed == -1);
+    };
+    std::vector<Eigen::Vector3d> corners{last_target, final_goal};
+    JointVector seed = q_target;
+    for (int attempt = 0;; ++attempt) {
+      const bool guarded = attempt < options.descent_retries;
+      const std::optional<bool> done =
+          descend(corners, seed, guarded ? std::function<bool()>(on_target) : nullptr);
+      if (!done) return result;
+      if (*done) break;
+      armed = false;
+      // Stopped on the target: hold where the arm is, then rise, shift towards the finger that
+      // met it (along the tool's y axis, the fingers' closing axis) and come down again.
+      ++result.descent_retries;
+      seed = world.arm_positions();
+      world.set_arm_targets(seed, JointVector::Zero());
+      tracker.hold(0.1);
+      const Eigen::Isometry3d tool = world.link_pose(arm.tip_link());
+      const Eigen::Vector3d closing = tool.linear().col(1);
+      const Eigen::Vector3d shift =
+          landed * options.descent_shift * Eigen::Vector3d(closing.x(), closing.y(), 0.0);
+      const Eigen::Vector3d up = tool.translation() + options.descent_retreat * Eigen::Vector3d::UnitZ();
+      aim += shift;
+      corners = {tool.translation(), up, Eigen::Vector3d(aim.x(), aim.y(), up.z()), aim};
     }
-    tracker.follow(descent, (final_goal - from).norm() / std::max(1e-3, options.descent_speed));
   }
   tracker.hold(options.settle);
   return grasp_lift_return(world, tracker, ik, current, options, home.q, result);

@@ -45,6 +45,14 @@ struct ExecutionOptions {
   // over its block). 0 runs the policy to the goal itself.
   double pregrasp_height = 0.0;  // m
   double descent_speed = 0.1;    // m/s
+  // A guarded descent: when one finger meets the target while the tool is still more than 1 cm
+  // above the goal (it has landed on the target's rim or edge: the goal is off along the closing
+  // axis), the arm stops, rises by descent_retreat, moves descent_shift towards that finger's
+  // side and descends again, up to descent_retries times. The fingers' contact with the target is
+  // what a real gripper senses as force on a finger. 0 retries: the descent runs through.
+  int descent_retries = 0;
+  double descent_shift = 0.005;   // m
+  double descent_retreat = 0.02;  // m
   // The scripted grasp's wrist: true turns the gripper about its (vertical) axis during the
   // approach, linearly in phase, so that the fingers close across the target's narrower side
   // (for equal sides, the turn closest to the start's); false leaves that rotation to the IK.
@@ -109,6 +117,7 @@ struct EpisodeResult {
   std::vector<std::string> touched;            // "<object> by <link> at t = ..", first each
   double final_distance = -1.0;  // m, approach end to grasp point (-1 if not executed)
   double lifted_by = 0.0;        // m the target rose
+  int descent_retries = 0;       // times the guarded descent stopped on the target and retried
   double simulated_seconds = 0.0;
 };
 
