@@ -1,2 +1,3 @@
+add_subdirectory(cll_paired)
 add_subdirectory(cmpflow)
 add_subdirectory(weight_variance)
