@@ -26,32 +26,31 @@ struct Row {
   double cll = 0.0;
 };
 
-long to_long(const std::string& text, const std::string& where) {
+// `text` converted whole by `convert` (std::stol or std::stod), else an Error saying where and
+// that it is not `what`.
+template <class T, class Convert>
+T parse(const std::string& text, const std::string& where, const char* what, Convert convert) {
   std::size_t used = 0;
-  long v = 0;
+  T v{};
   try {
-    v = std::stol(text, &used);
+    v = convert(text, &used);
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size()) {
-    throw cmpflow::Error(where + ": '" + text + "' is not an integer");
+  if (used == 0 || used != text.size() || !std::isfinite(static_cast<double>(v))) {
+    throw cmpflow::Error(where + ": '" + text + "' is not " + what);
   }
   return v;
 }
 
+long to_long(const std::string& text, const std::string& where) {
+  return parse<long>(text, where, "an integer",
+                     [](const std::string& t, std::size_t* used) { return std::stol(t, used); });
+}
+
 double to_double(const std::string& text, const std::string& where) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) {
-    throw cmpflow::Error(where + ": '" + text + "' is not a finite number");
-  }
-  return v;
+  return parse<double>(text, where, "a finite number",
+                       [](const std::string& t, std::size_t* used) { return std::stod(t, used); });
 }
 
 std::vector<Row> read_rows(const std::string& path) {

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "cmpflow/error.hpp"
+#include "objects.hpp"
 
 namespace cmpflow::baxter {
 namespace {
@@ -105,11 +106,7 @@ TEST(GraspYaw, OpenFingerFootprintsAreReadFromTheModel) {
 // it by more than a centimetre.
 EpisodeScene can_beside_a_box() {
   EpisodeScene s;
-  ObjectSpec can;
-  can.kind = ObjectSpec::Kind::kCylinder;
-  can.size << 0.066, 0.066, 0.101;
-  can.pose.translation() << 0.70, 0.20, -0.155 + 0.0505;
-  can.mass = 0.35;
+  const ObjectSpec can = testing::soup_can(0.70, 0.20);
   ObjectSpec box;
   box.size << 0.06, 0.158, 0.21;
   box.pose.translation() << 0.70 + 0.033 + 0.015 + 0.03, 0.20, -0.155 + 0.105;

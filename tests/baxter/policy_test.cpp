@@ -6,6 +6,7 @@
 
 #include "cmpflow/baxter/execute.hpp"
 #include "cmpflow/error.hpp"
+#include "objects.hpp"
 
 namespace cmpflow::baxter {
 namespace {
@@ -211,11 +212,7 @@ TEST(ExecutePolicy, PregraspEndsTheApproachStraightDown) {
 // that finger and comes down around the can.
 TEST(ExecutePolicy, GuardedDescentRetriesAGoalOffAlongTheClosingAxis) {
   EpisodeScene scene;
-  ObjectSpec can;
-  can.kind = ObjectSpec::Kind::kCylinder;
-  can.size << 0.066, 0.066, 0.101;
-  can.pose.translation() << 0.70, 0.20, -0.155 + 0.0505;
-  can.mass = 0.35;
+  const ObjectSpec can = testing::soup_can(0.70, 0.20);
   scene.objects = {can};
   scene.names = {"tomato_soup_can"};
   scene.grasp_point = can.pose.translation() + Eigen::Vector3d(0, 0, 0.02);
