@@ -58,8 +58,10 @@ std::vector<Row> read_rows(const std::string& path) {
   if (!in) throw cmpflow::Error(path + ": cannot be read");
   std::string line;
   if (!std::getline(in, line) || line != "index,task,cll") {
-    throw cmpflow::Error(path + ":1: expected the header 'index,task,cll' of a cll_per_demo.csv "
-                         "(learning.EvaluateCLL's artifact), found '" + line + "'");
+    throw cmpflow::Error(path +
+                         ":1: expected the header 'index,task,cll' of a cll_per_demo.csv "
+                         "(learning.EvaluateCLL's artifact), found '" +
+                         line + "'");
   }
   std::vector<Row> rows;
   for (int number = 2; std::getline(in, line); ++number) {
@@ -69,7 +71,8 @@ std::vector<Row> read_rows(const std::string& path) {
     std::string a, b, c, extra;
     if (!std::getline(fields, a, ',') || !std::getline(fields, b, ',') ||
         !std::getline(fields, c, ',') || std::getline(fields, extra, ',')) {
-      throw cmpflow::Error(where + ": expected three fields 'index,task,cll', found '" + line + "'");
+      throw cmpflow::Error(where + ": expected three fields 'index,task,cll', found '" + line +
+                           "'");
     }
     rows.push_back({to_long(a, where), to_long(b, where), to_double(c, where)});
   }
@@ -108,8 +111,8 @@ int main(int argc, char** argv) {
       if (a[i].index != b[i].index || a[i].task != b[i].task) {
         throw cmpflow::Error("row " + std::to_string(i + 1) + ": demonstration " +
                              std::to_string(a[i].index) + " (task " + std::to_string(a[i].task) +
-                             ") in " + argv[1] + " but " + std::to_string(b[i].index) +
-                             " (task " + std::to_string(b[i].task) + ") in " + argv[2] +
+                             ") in " + argv[1] + " but " + std::to_string(b[i].index) + " (task " +
+                             std::to_string(b[i].task) + ") in " + argv[2] +
                              ": not scored on the same demonstrations");
       }
       sum += a[i].cll - b[i].cll;

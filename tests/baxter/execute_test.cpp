@@ -189,8 +189,7 @@ TEST(ExecutePath, ARoundTargetBesideATallNeighbourIsGraspedClearOfIt) {
                           .toRotationMatrix();
   const EpisodeResult blind = execute_path(model(), scene, path, options);
   EXPECT_EQ(blind.verdict, Verdict::kWrong) << blind.reason;
-  EXPECT_NE(blind.reason.find("touched object 1 (cracker_box)"), std::string::npos)
-      << blind.reason;
+  EXPECT_NE(blind.reason.find("touched object 1 (cracker_box)"), std::string::npos) << blind.reason;
   options.yaw_clearance = 0.02;
   const EpisodeResult clear = execute_path(model(), scene, path, options);
   EXPECT_EQ(clear.verdict, Verdict::kSuccess) << clear.reason;

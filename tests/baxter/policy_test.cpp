@@ -187,11 +187,11 @@ TEST(ExecutePolicy, PregraspEndsTheApproachStraightDown) {
   const EpisodeResult down =
       execute_policy(model(), scene, Spring(true), low_start, scene.grasp_point, 3.0, o);
   const double h = 0.06;  // tool 6 cm over the cube's centre: the fingertips 3.5 cm over its top
-  std::printf("low side start: without pre-grasp %.1f cm beside below %.0f cm, %s; with %.1f cm, "
-              "%s (%s)\n",
-              100 * beside_below(sweep, scene.grasp_point, h), 100 * h, to_string(sweep.verdict),
-              100 * beside_below(down, scene.grasp_point, h), to_string(down.verdict),
-              down.reason.c_str());
+  std::printf(
+      "low side start: without pre-grasp %.1f cm beside below %.0f cm, %s; with %.1f cm, "
+      "%s (%s)\n",
+      100 * beside_below(sweep, scene.grasp_point, h), 100 * h, to_string(sweep.verdict),
+      100 * beside_below(down, scene.grasp_point, h), to_string(down.verdict), down.reason.c_str());
   EXPECT_GT(beside_below(sweep, scene.grasp_point, h), 0.03);
   EXPECT_EQ(down.verdict, Verdict::kSuccess) << down.reason;
   EXPECT_GE(beside_below(down, scene.grasp_point, h), 0.0);

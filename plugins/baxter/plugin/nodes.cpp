@@ -1,6 +1,7 @@
 // The baxter plugin's nodes. baxter.ExecuteEpisode runs a planned or generated approach on the
 // simulated Baxter and judges it (docs/baxter.md); the work is cmpflow_baxter_lib's execute_path,
 // this file only converts the common types and declares the contract.
+#include <atomic>
 #include <cmath>
 #include <cmpflow/common/goal.hpp>
 #include <cmpflow/common/outcome.hpp>
@@ -14,7 +15,6 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
-#include <atomic>
 #include <thread>
 #include <vector>
 
@@ -337,7 +337,8 @@ class ReachMapNode : public Node {
         .param_floats("min", {0.30, -0.30, -0.16}, "grid corner x, y, z (base frame, m)")
         .param_floats("max", {1.00, 0.90, 0.12}, "opposite grid corner (m)")
         .param_float("step", 0.02, 0.005, 0.2, "grid spacing (m)")
-        .param_float("lift", 0.10, 0.0, 0.5, "each point must also be reachable this much higher (m)")
+        .param_float("lift", 0.10, 0.0, 0.5,
+                     "each point must also be reachable this much higher (m)")
         .fingerprint([](const Params&) { return sha256_file(default_urdf_path()); });
   }
   void process(Context& ctx) override {
@@ -362,7 +363,8 @@ class ReachMapNode : public Node {
       for (int iz; (iz = next++) < m.nz;) {
         for (int iy = 0; iy < m.ny; ++iy)
           for (int ix = 0; ix < m.nx; ++ix)
-            m.reachable[m.index(ix, iy, iz)] = reachable_top_down(m.point(ix, iy, iz), m.lift) ? 1 : 0;
+            m.reachable[m.index(ix, iy, iz)] =
+                reachable_top_down(m.point(ix, iy, iz), m.lift) ? 1 : 0;
         ++done;
       }
     };

@@ -152,14 +152,13 @@ EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& 
     const Eigen::Vector3d now = world.object_pose(scene.target).translation();
     const Eigen::Vector3d placed = scene.objects[scene.target].pose.translation();
     const Eigen::Vector3d off = end - (now + (scene.grasp_point - placed));
-    return finish(Verdict::kWrong,
-                  std::string("grasp failed: ") +
-                      (on != 0 ? "only one finger" : "no finger") +
-                      " touches the target after closing" +
-                      fmt(" (the target moved %.1f cm from where it was placed; the tool is "
-                          "%.1f cm beside and %.1f cm above its grasp point)",
-                          100.0 * (now - placed).norm(), 100.0 * off.head<2>().norm(),
-                          100.0 * off.z()));
+    return finish(
+        Verdict::kWrong,
+        std::string("grasp failed: ") + (on != 0 ? "only one finger" : "no finger") +
+            " touches the target after closing" +
+            fmt(" (the target moved %.1f cm from where it was placed; the tool is "
+                "%.1f cm beside and %.1f cm above its grasp point)",
+                100.0 * (now - placed).norm(), 100.0 * off.head<2>().norm(), 100.0 * off.z()));
   }
   world.attach(scene.target);
   const double z0 = world.object_pose(scene.target).translation().z();
@@ -181,20 +180,23 @@ EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& 
     return finish(Verdict::kWrong, "touched " + result.touched.front());
   }
   const int retries = result.descent_retries;
-  return finish(Verdict::kSuccess,
-                fmt("target lifted %.1f cm and brought back; approach ended %.1f mm from the "
-                    "grasp point",
-                    100.0 * result.lifted_by, 1e3 * result.final_distance) +
-                    (retries == 0   ? std::string()
-                     : retries == 1 ? std::string(" (the descent retried once)")
-                                    : " (the descent retried " + std::to_string(retries) + " times)"));
+  return finish(
+      Verdict::kSuccess,
+      fmt("target lifted %.1f cm and brought back; approach ended %.1f mm from the "
+          "grasp point",
+          100.0 * result.lifted_by, 1e3 * result.final_distance) +
+          (retries == 0   ? std::string()
+           : retries == 1 ? std::string(" (the descent retried once)")
+                          : " (the descent retried " + std::to_string(retries) + " times)"));
 }
 
 // The yaw of a tool rotation whose z axis points down (the angle of its x axis in the base's xy).
 double tool_yaw(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
 
 // The yaw at phase u in [0, 1] of a turn from `from` to `to`.
-double yaw_at(double from, double to, double u) { return from + std::clamp(u, 0.0, 1.0) * (to - from); }
+double yaw_at(double from, double to, double u) {
+  return from + std::clamp(u, 0.0, 1.0) * (to - from);
+}
 
 // IK for the tool at p pointing down: at the given yaw when `yaw` is set (align_yaw), else with the
 // rotation about the tool axis left free.
@@ -430,11 +432,10 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
   std::vector<IkResult> solutions = ik.solve_path(path, down, neutral_pose());
   if (options.align_yaw && solutions.back().ok && path.size() > 1) {
     const double from = tool_yaw(arm.fk(solutions.front().q).rotation());
-    const double to =
-        clear_grasp_yaw(scene, path.back(), from,
-                        open_finger_footprints(model, options.world, arm.tip_link()),
-                        options.yaw_clearance)
-            .yaw;
+    const double to = clear_grasp_yaw(scene, path.back(), from,
+                                      open_finger_footprints(model, options.world, arm.tip_link()),
+                                      options.yaw_clearance)
+                          .yaw;
     std::vector<IkResult> turned{solutions.front()};
     for (std::size_t k = 1; k < path.size(); ++k) {
       const double u = static_cast<double>(k) / static_cast<double>(path.size() - 1);
@@ -531,7 +532,8 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
                       options.yaw_clearance)
           .yaw;
   bool moved = false;
-  // With a pre-grasp, the policy runs to the goal raised by pregrasp_height (see the descent below).
+  // With a pre-grasp, the policy runs to the goal raised by pregrasp_height (see the descent
+  // below).
   const Eigen::Vector3d raise = std::max(0.0, options.pregrasp_height) * Eigen::Vector3d::UnitZ();
   Eigen::Vector3d final_goal = goal;
   Eigen::VectorXd new_goal;
@@ -648,7 +650,8 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
       const Eigen::Vector3d closing = tool.linear().col(1);
       const Eigen::Vector3d shift =
           landed * options.descent_shift * Eigen::Vector3d(closing.x(), closing.y(), 0.0);
-      const Eigen::Vector3d up = tool.translation() + options.descent_retreat * Eigen::Vector3d::UnitZ();
+      const Eigen::Vector3d up =
+          tool.translation() + options.descent_retreat * Eigen::Vector3d::UnitZ();
       aim += shift;
       corners = {tool.translation(), up, Eigen::Vector3d(aim.x(), aim.y(), up.z()), aim};
     }

@@ -154,7 +154,8 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
 // control step k is "unfeasible at waypoint k"; the joint velocities are capped by the motors, not
 // judged, because a fed-back perturbation legitimately jumps the target). `push`, when given,
 // perturbs the arm mid-run. With options.pregrasp_height > 0 the policy's goal (and a moved
-// target's new goal) is raised by that height and a straight vertical descent onto the goal follows.
+// target's new goal) is raised by that height and a straight vertical descent onto the goal
+// follows.
 EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
                              const common::Policy& policy, const Eigen::Vector3d& start,
                              const Eigen::Vector3d& goal, double duration,
