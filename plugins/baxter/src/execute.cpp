@@ -90,7 +90,8 @@ class Tracker {
       result_.executed_joints.push_back(world_.arm_positions());
       result_.executed_tool.push_back(world_.link_pose(world_.arm().tip_link()).translation());
     }
-    for (const Contact& c : world_.contacts()) {
+    contacts_ = world_.contacts();
+    for (const Contact& c : contacts_) {
       if (c.robot_link.empty() || c.object < 0 || c.object == scene_.target) continue;
       if (!seen_.insert({c.object, c.robot_link}).second) continue;
       result_.touched.push_back(object_name(scene_, c.object) + " by " + c.robot_link +
@@ -98,19 +99,24 @@ class Tracker {
     }
   }
 
+  // The contacts of the last step.
+  const std::vector<Contact>& contacts() const { return contacts_; }
+
  private:
   World& world_;
   const EpisodeScene& scene_;
   const ExecutionOptions& options_;
   EpisodeResult& result_;
   std::set<std::pair<int, std::string>> seen_;
+  std::vector<Contact> contacts_;
   long count_ = 0;
 };
 
-// Which of the fingers touch the target now: +1 the left, -1 the right, 2 both, 0 neither.
-int fingers_on(World& world, int target) {
+// Which of the fingers touch the target among `contacts`: +1 the left, -1 the right, 2 both, 0
+// neither.
+int fingers_on(const std::vector<Contact>& contacts, int target) {
   bool left = false, right = false;
-  for (const Contact& c : world.contacts()) {
+  for (const Contact& c : contacts) {
     if (c.object != target) continue;
     left |= c.robot_link.find("l_finger") != std::string::npos;
     right |= c.robot_link.find("r_finger") != std::string::npos;
@@ -145,7 +151,7 @@ EpisodeResult grasp_lift_return(World& world, Tracker& tracker, const IkSolver& 
   // 5. Grasp: close; attach once both fingers touch the target.
   world.set_gripper_target(0.0);
   tracker.hold(options.close_time);
-  const int on = fingers_on(world, scene.target);
+  const int on = fingers_on(tracker.contacts(), scene.target);
   if (on != 2) {
     // Say where the target is against where it was put and against the tool: a target pushed
     // away during the approach and a tool beside or above it are different faults.
@@ -627,7 +633,7 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
     bool armed = false;
     auto on_target = [&] {
       const double height = world.link_pose(arm.tip_link()).translation().z() - aim.z();
-      landed = fingers_on(world, current.target);
+      landed = fingers_on(tracker.contacts(), current.target);
       if (landed == 0) armed = true;
       return armed && height >= 0.01 && (landed == 1 || landed == -1);
     };
