@@ -1,6 +1,7 @@
 #include "cmpflow/baxter/render.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
@@ -29,12 +30,31 @@ void polyline(cv::Mat& img, const View& view, const std::vector<Eigen::Vector3d>
   if (pts.size() > 1) cv::polylines(img, pts, false, colour, thickness, cv::LINE_AA);
 }
 
-// The 8 corners of an object's bounding solid, for its outline in either view.
+// Points on an object's surface whose convex hull is its outline in either view: a box's 8
+// corners; a cylinder's top and bottom rims (a circle from above, a rectangle from the side); a
+// sphere's three great circles (a circle from anywhere).
 std::vector<Eigen::Vector3d> corners(const ObjectSpec& o) {
   std::vector<Eigen::Vector3d> out;
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d c(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
-    out.push_back(o.pose * Eigen::Vector3d(c.cwiseProduct(o.size)));
+  const Eigen::Vector3d half = 0.5 * o.size;
+  if (o.kind == ObjectSpec::Kind::kBox) {
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d c(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
+      out.push_back(o.pose * Eigen::Vector3d(c.cwiseProduct(half)));
+    }
+    return out;
+  }
+  constexpr int kPoints = 32;
+  for (int k = 0; k < kPoints; ++k) {
+    const double a = 2.0 * M_PI * k / kPoints, ca = std::cos(a), sa = std::sin(a);
+    if (o.kind == ObjectSpec::Kind::kCylinder) {
+      for (const double z : {-half.z(), half.z()}) {
+        out.push_back(o.pose * Eigen::Vector3d(ca * half.x(), sa * half.y(), z));
+      }
+    } else {
+      out.push_back(o.pose * Eigen::Vector3d(ca * half.x(), sa * half.y(), 0.0));
+      out.push_back(o.pose * Eigen::Vector3d(ca * half.x(), 0.0, sa * half.z()));
+      out.push_back(o.pose * Eigen::Vector3d(0.0, ca * half.y(), sa * half.z()));
+    }
   }
   return out;
 }
