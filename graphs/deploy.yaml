@@ -25,7 +25,8 @@ seed: 2024
 # that do (a square or round target has several), yaw_clearance picks one whose open fingers keep
 # that much clearance from the neighbours, else the one that keeps the most; the descent is
 # guarded (descent_retries: a finger landing on the target's rim stops it, and it comes down again
-# 5 mm towards that finger; docs/baxter.md, "The guarded descent").
+# 5 mm towards that finger; docs/baxter.md, "The yaw by clearance and the guarded
+# descent").
 # net_image_size: every network's input width (the LN's trunk is shared, so one size); the LN's
 # goal precision is what CMP's grasps hang on (docs/learning.md, "Goal from the LN").
 # objects, gap, margin: the object set of the training and the held-out scenes, the least gap

@@ -215,21 +215,24 @@ IkResult solve_down(const IkSolver& ik, const Eigen::Vector3d& p, const double* 
   return ik.solve(pose, seed);
 }
 
+// How often a grasp yaw closing across `object` repeats: every 180 degrees for a box (its narrow
+// side), every 90 for equal sides, and 0 for a round solid (any yaw closes across it).
+double grasp_period(const ObjectSpec& object) {
+  if (object.kind != ObjectSpec::Kind::kBox) return 0.0;
+  return std::abs(object.size.x() - object.size.y()) < 1e-6 ? 0.5 * M_PI : M_PI;
+}
+
 }  // namespace
 
 double grasp_yaw(const ObjectSpec& object, double current) {
+  const double period = grasp_period(object);
+  if (period == 0.0) return current;
   const Eigen::Matrix3d r = object.pose.rotation();
   const double theta = std::atan2(r(1, 0), r(0, 0));  // the object's x axis in the base's xy
   // The tool's y axis is (sin yaw, -cos yaw): along the object's x axis at yaw = theta + 90 deg,
   // along its y axis at yaw = theta.
-  double base = theta, period = M_PI;
-  const bool round = object.kind != ObjectSpec::Kind::kBox;
-  if (round || std::abs(object.size.x() - object.size.y()) < 1e-6) {
-    period = 0.5 * M_PI;
-  } else if (object.size.x() < object.size.y()) {
-    base = theta + 0.5 * M_PI;
-  }
-  if (round) return current;  // any yaw closes across a cylinder or a sphere
+  const double base =
+      period == M_PI && object.size.x() < object.size.y() ? theta + 0.5 * M_PI : theta;
   const double k = std::round((current - base) / period);
   return base + k * period;
 }
@@ -382,9 +385,8 @@ GraspYaw clear_grasp_yaw(const EpisodeScene& scene, const Eigen::Vector3d& tool,
   const double nearest = grasp_yaw(target, current);
   if (enough <= 0.0) return {nearest, finger_clearance(scene, tool, nearest, fingers)};
   // The candidates: the grasp yaws within 90 degrees of the current one.
-  const bool round = target.kind != ObjectSpec::Kind::kBox;
-  const bool square = std::abs(target.size.x() - target.size.y()) < 1e-6;
-  const double step = round ? M_PI / 24.0 : square ? 0.5 * M_PI : M_PI;
+  const double period = grasp_period(target);
+  const double step = period > 0.0 ? period : M_PI / 24.0;  // round: tried every 7.5 degrees
   std::vector<double> candidates;
   for (int k = -static_cast<int>(std::ceil(M_PI / step)); k * step <= M_PI; ++k) {
     const double yaw = nearest + k * step;
