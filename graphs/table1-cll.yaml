@@ -9,12 +9,13 @@ doc: >-
   large as the training split) with S importance samples. The cubes_5000 dataset has the ids and
   params of deploy.yaml's / table2-ablation.yaml's, so it is built once for both.
 seed: 2024
-# The weight models' schedule: at most `epochs`, early stopping after `patience` epochs without a
-# better validation CLL, the learning rate halved (lr_drop) after lr_patience flat epochs. With
-# 30 epochs at a constant rate (until issue 7's fifth session) the D=5000 models were still
-# improving at the cap and their validation CLL swung by 0.1 nats per dim from epoch to epoch
-# (docs/results.md). The LNs (trunks only) keep 40 epochs, patience 5.
-args: {epochs: 60, ln_epochs: 40, patience: 10, ln_patience: 5, lr_drop: 0.5, lr_patience: 3,
+# The weight models' schedule: early stopping after `patience` epochs without a better validation
+# CLL, the learning rate halved (lr_drop) after lr_patience flat epochs, and a cap (`epochs`) high
+# enough that the early stopping ends every training, not the cap. Until issue 7's seventh session
+# the cap was 60 (30 before the fifth): every CVAE's best epoch was then 57-60, the D=1000 models'
+# validation CLL still rising by 0.005 nats/dim per epoch (0.59 at epoch 60, 0.79 at its stop near
+# epoch 150: docs/results.md). The LNs (trunks only) keep 40 epochs, patience 5.
+args: {epochs: 300, ln_epochs: 40, patience: 15, ln_patience: 5, lr_drop: 0.5, lr_patience: 4,
        cll_samples: 100}
 nodes:
   # ---- cubes_1000 ("D=1000 sim") ----
