@@ -13,8 +13,8 @@ seed: 2024
 # CLL, the learning rate halved (lr_drop) after lr_patience flat epochs, and a cap (`epochs`) high
 # enough that the early stopping ends every training, not the cap. Until issue 7's seventh session
 # the cap was 60 (30 before the fifth): every CVAE's best epoch was then 57-60, the D=1000 models'
-# validation CLL still rising by 0.005 nats/dim per epoch (0.59 at epoch 60, 0.79 at its stop near
-# epoch 150: docs/results.md). The LNs (trunks only) keep 40 epochs, patience 5.
+# validation CLL still rising by 0.005 nats/dim per epoch (0.59 at epoch 60, 0.80 at its best,
+# epoch 146: docs/results.md). The LNs (trunks only) keep 40 epochs, patience 5.
 args: {epochs: 300, ln_epochs: 40, patience: 15, ln_patience: 5, lr_drop: 0.5, lr_patience: 4,
        cll_samples: 100}
 nodes:
