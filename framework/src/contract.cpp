@@ -63,32 +63,71 @@ Contract& Contract::add_param(Param p) {
   return *this;
 }
 Contract& Contract::param_bool(std::string name, bool def, std::string doc) {
-  return add_param({std::move(name), Param::kBool, ParamValue(def), {}, {}, {}, std::move(doc)});
+  return add_param({std::move(name), Param::kBool, ParamValue(def), {}, {}, {}, {}, std::move(doc)});
 }
 Contract& Contract::param_int(std::string name, std::int64_t def, std::int64_t min,
                               std::int64_t max, std::string doc) {
   return add_param({std::move(name), Param::kInt, ParamValue(def), static_cast<double>(min),
-                    static_cast<double>(max), {}, std::move(doc)});
+                    static_cast<double>(max), {}, {}, std::move(doc)});
 }
 Contract& Contract::param_float(std::string name, double def, double min, double max,
                                 std::string doc) {
-  return add_param({std::move(name), Param::kFloat, ParamValue(def), min, max, {}, std::move(doc)});
+  return add_param({std::move(name), Param::kFloat, ParamValue(def), min, max, {}, {}, std::move(doc)});
 }
 Contract& Contract::param_string(std::string name, std::string def, std::string doc) {
   return add_param(
-      {std::move(name), Param::kString, ParamValue(std::move(def)), {}, {}, {}, std::move(doc)});
+      {std::move(name), Param::kString, ParamValue(std::move(def)), {}, {}, {}, {}, std::move(doc)});
 }
 Contract& Contract::param_choice(std::string name, std::string def,
                                  std::vector<std::string> choices, std::string doc) {
   return add_param({std::move(name), Param::kChoice, ParamValue(std::move(def)), {}, {},
-                    std::move(choices), std::move(doc)});
+                    std::move(choices), {}, std::move(doc)});
 }
 Contract& Contract::param_floats(std::string name, std::vector<double> def, std::string doc) {
   return add_param(
-      {std::move(name), Param::kFloatList, ParamValue(std::move(def)), {}, {}, {}, std::move(doc)});
+      {std::move(name), Param::kFloatList, ParamValue(std::move(def)), {}, {}, {}, {}, std::move(doc)});
 }
 Contract& Contract::param_required(std::string name, Param::Kind kind, std::string doc) {
-  return add_param({std::move(name), kind, std::nullopt, {}, {}, {}, std::move(doc)});
+  return add_param({std::move(name), kind, std::nullopt, {}, {}, {}, {}, std::move(doc)});
+}
+
+Contract& Contract::required() {
+  if (params_.empty()) throw std::logic_error("required() follows the param it makes required");
+  params_.back().default_value.reset();
+  return *this;
+}
+
+void Contract::set_options_type(std::type_index type, const char* name) {
+  if (options_type_ && *options_type_ != type) {
+    throw std::logic_error("contract " + type_ + " binds params to two options structs (" +
+                           options_type_->name() + " and " + name + "): one node, one struct");
+  }
+  options_type_ = type;
+}
+
+void Contract::apply_options(void* options, std::type_index type,
+                             const std::vector<std::pair<std::string, ParamValue>>& values) const {
+  if (!options_type_) {
+    throw Error("node reads an options struct, but its contract (" + type_ +
+                ") binds no params to one");
+  }
+  if (*options_type_ != type) {
+    throw Error(std::string("node reads options as ") + type.name() + " but its contract (" +
+                type_ + ") binds them to " + options_type_->name());
+  }
+  for (const Binder& b : binders_) {
+    const ParamValue* v = nullptr;
+    for (const auto& [n, value] : values) {
+      if (n == b.param) v = &value;
+    }
+    if (v == nullptr) throw Error("param '" + b.param + "' has no value (a required param)");
+    try {
+      b.assign(options, *v);
+    } catch (const std::exception& e) {
+      throw Error("param '" + b.param + "' = " + to_string(*v) + " does not fit its field (" +
+                  e.what() + ")");
+    }
+  }
 }
 
 Contract& Contract::reentrant() {

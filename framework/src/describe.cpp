@@ -54,7 +54,12 @@ std::string param_schema(const Param& p) {
       t = "{\"type\": \"array\", \"items\": {\"anyOf\": [{\"type\": \"number\"";
       if (p.min) t += ", \"minimum\": " + json_num(*p.min);
       if (p.max) t += ", \"maximum\": " + json_num(*p.max);
-      t += "}, " + arg_ref + "]}}";
+      t += "}, " + arg_ref + "]}";
+      if (p.length) {
+        t += ", \"minItems\": " + std::to_string(*p.length) + ", \"maxItems\": " +
+             std::to_string(*p.length);
+      }
+      t += "}";
       break;
     }
   }
@@ -107,6 +112,7 @@ std::string describe_node_type(const NodeType& type) {
   if (c.params().empty()) s << "  (none)\n";
   for (const auto& p : c.params()) {
     s << "  " << p.name << "  (" << to_string(p.kind);
+    if (p.length) s << " of " << *p.length;
     if (p.default_value) {
       s << ", default " << to_string(*p.default_value);
     } else {

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "cmpflow/graph.hpp"
+#include "cmpflow/seed.hpp"
 #include "cmpflow/hash.hpp"
 
 namespace cmpflow {
@@ -109,6 +110,11 @@ struct Resolver {
         }
         v.push_back(x);
       }
+      if (p.length && v.size() != *p.length) {
+        error(raw.where, what + " needs exactly " + std::to_string(*p.length) + " numbers, found " +
+                             std::to_string(v.size()));
+        return std::nullopt;
+      }
       return ParamValue(std::move(v));
     }
     if (raw.is_list) {
@@ -189,17 +195,11 @@ std::uint64_t node_seed(std::uint64_t graph_seed, const std::string& node_id) {
   // FNV-1a over the id, mixed with the graph seed by splitmix64's finaliser.
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : node_id) h = (h ^ c) * 1099511628211ull;
-  std::uint64_t z = h ^ (graph_seed + 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
+  return splitmix64_mix(h ^ (graph_seed + kSplitMixIncrement));
 }
 
 std::uint64_t tick_seed(std::uint64_t seed, std::int64_t tick) {
-  std::uint64_t z = seed + 0x9e3779b97f4a7c15ull * static_cast<std::uint64_t>(tick + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
+  return splitmix64_mix(seed + kSplitMixIncrement * static_cast<std::uint64_t>(tick + 1));
 }
 
 ResolvedGraph resolve(const GraphSpec& spec, const Registry& registry) {

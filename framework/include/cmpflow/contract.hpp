@@ -3,6 +3,25 @@
 // defaults, ranges or choices, and docs). Graphs are checked, `inspect` is printed and the JSON
 // Schema is generated from contracts alone.
 //
+// A node's settings are declared once: each param is bound to a field of the node's options
+// struct, whose default member initialiser is the param's default, and the node reads the typed
+// struct (ctx.options<Opts>()) instead of looking params up by name:
+//
+//   struct FitOptions {
+//     int kernels = 15;
+//     Space space = Space::kPosition;
+//     std::array<double, 3> start{0.4, 0.3, 0.1};   // a list of exactly 3 numbers
+//   };
+//   Contract("primitives.FitWeights", "Fit RBF weights to trajectories")
+//       .input("trajectory", "Trajectory", cmpflow::Port::kStream, "a demonstration")
+//       .param("kernels", &FitOptions::kernels, 2, 200, "RBF kernels per dimension")
+//       .param("space", &FitOptions::space, {{"position", Space::kPosition},
+//                                            {"force", Space::kForce}}, "which weights")
+//       .param("start", &FitOptions::start, "start point (m)")
+//       .param("depth", field(&Opts::grasp, &Grasp::depth), 0.0, 0.1, "a nested field (m)");
+//
+//   void open(Context& ctx) override { opt_ = ctx.options<FitOptions>(); }
+//
 //   static cmpflow::Contract contract() {
 //     return cmpflow::Contract("primitives.FitWeights", "Fit RBF weights to trajectories")
 //         .input("trajectory", "Trajectory", cmpflow::Port::kStream, "a demonstration")
@@ -13,10 +32,17 @@
 //   }
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <typeindex>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -45,9 +71,96 @@ struct Param {
   std::optional<ParamValue> default_value;  // none: the param is required
   std::optional<double> min, max;           // for kInt, kFloat (and each element of kFloatList)
   std::vector<std::string> choices;         // for kChoice
+  std::optional<std::size_t> length;        // for kFloatList: exactly this many numbers
   std::string doc;
 };
 const char* to_string(Param::Kind kind);
+
+// A field of an options struct O, possibly nested: `&O::x`, or field(&O::grasp, &Grasp::depth).
+template <class O, class F>
+struct FieldRef {
+  std::function<F&(O&)> get;
+};
+template <class O, class F>
+FieldRef<O, F> field(F O::*member) {
+  return {[member](O& o) -> F& { return o.*member; }};
+}
+template <class O, class M, class F>
+FieldRef<O, F> field(M O::*outer, F M::*inner) {
+  return {[outer, inner](O& o) -> F& { return (o.*outer).*inner; }};
+}
+
+namespace detail {
+template <class R>
+struct FieldOf;
+template <class O, class F>
+struct FieldOf<F O::*> {
+  using Owner = O;
+  using Type = F;
+  static FieldRef<O, F> ref(F O::*m) { return field(m); }
+};
+template <class O, class F>
+struct FieldOf<FieldRef<O, F>> {
+  using Owner = O;
+  using Type = F;
+  static FieldRef<O, F> ref(FieldRef<O, F> r) { return r; }
+};
+template <class T>
+struct IsArray : std::false_type {};
+template <std::size_t N>
+struct IsArray<std::array<double, N>> : std::true_type {
+  static constexpr std::size_t size = N;
+};
+template <class F>
+constexpr bool kIsInt = std::is_integral_v<F> && !std::is_same_v<F, bool>;
+// Reads a resolved value into a field (the resolver has checked kind, range and length).
+template <class F>
+void assign(F& out, const ParamValue& v) {
+  if constexpr (std::is_same_v<F, bool>) {
+    out = std::get<bool>(v);
+  } else if constexpr (kIsInt<F>) {
+    out = static_cast<F>(std::get<std::int64_t>(v));
+  } else if constexpr (std::is_floating_point_v<F>) {
+    out = std::holds_alternative<std::int64_t>(v) ? static_cast<F>(std::get<std::int64_t>(v))
+                                                   : static_cast<F>(std::get<double>(v));
+  } else if constexpr (std::is_same_v<F, std::string>) {
+    out = std::get<std::string>(v);
+  } else if constexpr (std::is_same_v<F, std::vector<double>>) {
+    out = std::get<std::vector<double>>(v);
+  } else {
+    static_assert(IsArray<F>::value, "a bound param field is bool, integer, floating point, "
+                                     "std::string, an enum (with choices), std::vector<double> "
+                                     "or std::array<double, N>");
+    const auto& list = std::get<std::vector<double>>(v);
+    if (list.size() != out.size()) throw std::invalid_argument("wrong list length");
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = list[i];
+  }
+}
+template <class F>
+ParamValue to_value(const F& f) {
+  if constexpr (std::is_same_v<F, bool>) {
+    return ParamValue(f);
+  } else if constexpr (kIsInt<F>) {
+    return ParamValue(static_cast<std::int64_t>(f));
+  } else if constexpr (std::is_floating_point_v<F>) {
+    return ParamValue(static_cast<double>(f));
+  } else if constexpr (std::is_same_v<F, std::string>) {
+    return ParamValue(f);
+  } else if constexpr (std::is_same_v<F, std::vector<double>>) {
+    return ParamValue(f);
+  } else {
+    return ParamValue(std::vector<double>(f.begin(), f.end()));
+  }
+}
+template <class F>
+constexpr Param::Kind kind_of() {
+  if constexpr (std::is_same_v<F, bool>) return Param::kBool;
+  else if constexpr (kIsInt<F>) return Param::kInt;
+  else if constexpr (std::is_floating_point_v<F>) return Param::kFloat;
+  else if constexpr (std::is_same_v<F, std::string>) return Param::kString;
+  else return Param::kFloatList;
+}
+}  // namespace detail
 
 class Contract {
  public:
@@ -67,6 +180,32 @@ class Contract {
                          std::string doc);
   Contract& param_floats(std::string name, std::vector<double> def, std::string doc);
   Contract& param_required(std::string name, Param::Kind kind, std::string doc);
+
+  // ---- params bound to the fields of one options struct (see the top of this file) ----
+  // bool, string, std::vector<double> or std::array<double, N> (then exactly N numbers).
+  template <class Ref>
+  Contract& param(std::string name, Ref ref, std::string doc);
+  // Integer or floating-point field in [min, max]; for a list, each element is.
+  template <class Ref>
+  Contract& param(std::string name, Ref ref, double min, double max, std::string doc);
+  // A string field that must hold one of `choices`.
+  template <class Ref>
+    requires std::is_same_v<typename detail::FieldOf<Ref>::Type, std::string>
+  Contract& param(std::string name, Ref ref, std::vector<std::string> choices, std::string doc);
+  // An enum field, named in graphs by the strings of `choices`.
+  template <class Ref>
+    requires std::is_enum_v<typename detail::FieldOf<Ref>::Type>
+  Contract& param(std::string name, Ref ref,
+                  std::vector<std::pair<std::string, typename detail::FieldOf<Ref>::Type>> choices,
+                  std::string doc);
+  // The param added last has no default: a graph must set it.
+  Contract& required();
+
+  // Fills an options struct from resolved params (Params::options<O>() calls this). Throws when
+  // O is not the struct this contract binds.
+  void apply_options(void* options, std::type_index type,
+                     const std::vector<std::pair<std::string, ParamValue>>& values) const;
+  bool binds_options() const { return options_type_.has_value(); }
 
   // Ticks of a reentrant node may run in parallel (process() must then be thread-safe).
   Contract& reentrant();
@@ -103,12 +242,115 @@ class Contract {
 
  private:
   Contract& add_param(Param p);
+  template <class O, class F>
+  Contract& bind(Param p, FieldRef<O, F> ref,
+                 std::function<void(F&, const ParamValue&)> assign);
+  void set_options_type(std::type_index type, const char* name);
+
+  struct Binder {
+    std::string param;
+    std::function<void(void*, const ParamValue&)> assign;
+  };
   std::string type_, doc_;
+  std::optional<std::type_index> options_type_;
+  std::vector<Binder> binders_;
   std::vector<Port> inputs_, outputs_;
   std::vector<Param> params_;
   bool reentrant_ = false, own_thread_ = false, cacheable_ = true;
   int version_ = 1;
   Fingerprint fingerprint_;
 };
+
+// ---- bound params: implementation ----
+
+template <class O, class F>
+Contract& Contract::bind(Param p, FieldRef<O, F> ref,
+                         std::function<void(F&, const ParamValue&)> assign) {
+  set_options_type(std::type_index(typeid(O)), typeid(O).name());
+  if constexpr (!std::is_enum_v<F>) {  // an enum's default is named by the caller
+    O defaults{};
+    p.default_value = detail::to_value(ref.get(defaults));
+    if constexpr (std::is_same_v<F, std::string>) {
+      if (p.kind == Param::kChoice &&
+          std::find(p.choices.begin(), p.choices.end(), ref.get(defaults)) == p.choices.end()) {
+        throw std::logic_error("param '" + p.name + "': the options struct's default '" +
+                               ref.get(defaults) + "' is not among its choices");
+      }
+    }
+  }
+  binders_.push_back({p.name, [ref, assign](void* o, const ParamValue& v) {
+                        assign(ref.get(*static_cast<O*>(o)), v);
+                      }});
+  return add_param(std::move(p));
+}
+
+template <class Ref>
+Contract& Contract::param(std::string name, Ref r, std::string doc) {
+  using F = typename detail::FieldOf<Ref>::Type;
+  static_assert(!detail::kIsInt<F> && !std::is_floating_point_v<F>,
+                "a numeric param needs its range: param(name, field, min, max, doc)");
+  static_assert(!std::is_enum_v<F>, "an enum param needs its choices");
+  Param p{std::move(name), detail::kind_of<F>(), std::nullopt, {}, {}, {}, {}, std::move(doc)};
+  if constexpr (detail::IsArray<F>::value) p.length = detail::IsArray<F>::size;
+  return bind(std::move(p), detail::FieldOf<Ref>::ref(r),
+              std::function<void(F&, const ParamValue&)>(&detail::assign<F>));
+}
+
+template <class Ref>
+Contract& Contract::param(std::string name, Ref r, double min, double max, std::string doc) {
+  using F = typename detail::FieldOf<Ref>::Type;
+  static_assert(detail::kIsInt<F> || std::is_floating_point_v<F> || detail::IsArray<F>::value ||
+                    std::is_same_v<F, std::vector<double>>,
+                "a range is for numbers and lists of numbers");
+  if constexpr (detail::kIsInt<F>) {  // the range must fit the field
+    min = std::max(min, static_cast<double>(std::numeric_limits<F>::lowest()));
+    max = std::min(max, static_cast<double>(std::numeric_limits<F>::max()));
+  }
+  Param p{std::move(name), detail::kind_of<F>(), std::nullopt, min, max, {}, {}, std::move(doc)};
+  if constexpr (detail::IsArray<F>::value) p.length = detail::IsArray<F>::size;
+  return bind(std::move(p), detail::FieldOf<Ref>::ref(r),
+              std::function<void(F&, const ParamValue&)>(&detail::assign<F>));
+}
+
+template <class Ref>
+  requires std::is_same_v<typename detail::FieldOf<Ref>::Type, std::string>
+Contract& Contract::param(std::string name, Ref r, std::vector<std::string> choices,
+                          std::string doc) {
+  Param p{std::move(name), Param::kChoice, std::nullopt, {}, {}, std::move(choices), {},
+          std::move(doc)};
+  return bind(std::move(p), detail::FieldOf<Ref>::ref(r),
+              std::function<void(std::string&, const ParamValue&)>(&detail::assign<std::string>));
+}
+
+template <class Ref>
+  requires std::is_enum_v<typename detail::FieldOf<Ref>::Type>
+Contract& Contract::param(
+    std::string name, Ref r,
+    std::vector<std::pair<std::string, typename detail::FieldOf<Ref>::Type>> choices,
+    std::string doc) {
+  using E = typename detail::FieldOf<Ref>::Type;
+  const FieldRef<typename detail::FieldOf<Ref>::Owner, E> ref = detail::FieldOf<Ref>::ref(r);
+  Param p{std::move(name), Param::kChoice, std::nullopt, {}, {}, {}, {}, std::move(doc)};
+  typename detail::FieldOf<Ref>::Owner defaults{};
+  for (const auto& [text, value] : choices) {
+    p.choices.push_back(text);
+    if (value == ref.get(defaults)) p.default_value = ParamValue(text);
+  }
+  if (!p.default_value) {
+    throw std::logic_error("param '" + p.name + "': the options struct's default is not among "
+                           "its choices");
+  }
+  auto assign = [choices](E& out, const ParamValue& v) {
+    const std::string& text = std::get<std::string>(v);
+    for (const auto& [t, value] : choices) {
+      if (t == text) {
+        out = value;
+        return;
+      }
+    }
+    throw std::invalid_argument("'" + text + "' is not a choice");
+  };
+  return bind(std::move(p), ref, std::function<void(E&, const ParamValue&)>(assign));
+}
 
 }  // namespace cmpflow

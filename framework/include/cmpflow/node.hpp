@@ -19,6 +19,7 @@
 #include <string>
 
 #include "cmpflow/contract.hpp"
+#include "cmpflow/error.hpp"
 #include "cmpflow/value.hpp"
 
 namespace cmpflow {
@@ -37,6 +38,14 @@ class Params {
   const std::string& get_string(const std::string& name) const;  // string or choice
   const std::vector<double>& get_floats(const std::string& name) const;
   const ParamValue& get(const std::string& name) const;
+  // The node's options struct, filled from the params its contract binds to its fields.
+  template <class O>
+  O options() const {
+    if (contract_ == nullptr) throw Error("params without a contract bind no options");
+    O o{};
+    contract_->apply_options(&o, std::type_index(typeid(O)), values_);
+    return o;
+  }
   const std::vector<std::pair<std::string, ParamValue>>& all() const { return values_; }
 
  private:
@@ -50,6 +59,11 @@ class Context {
   virtual ~Context() = default;
 
   const Params& params() const { return params_(); }
+  // The node's options struct (see contract.hpp: params bound to fields). Read it in open().
+  template <class O>
+  O options() const {
+    return params().options<O>();
+  }
   const std::string& node_id() const { return node_id_(); }
 
   // Inputs: the value (value port, side input) or this tick's packet (stream port).
