@@ -9,7 +9,7 @@
 #include <cmpflow/common/weights.hpp>
 #include <sstream>
 
-#include "node_harness.hpp"
+#include "registry.hpp"
 
 namespace cmpflow::primitives {
 namespace {

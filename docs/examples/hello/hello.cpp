@@ -5,6 +5,11 @@
 
 namespace hello {
 
+struct Options {  // the node's settings: each default is written once, here
+  int times = 1;
+  std::string style = "plain";
+};
+
 class Greet : public cmpflow::Node {
  public:
   // The contract: what the node takes and gives, readable without the body.
@@ -12,15 +17,16 @@ class Greet : public cmpflow::Node {
     return cmpflow::Contract("hello.Greet", "Greets someone, a given number of times")
         .optional_input("name", "String", cmpflow::Port::kValue, "who (default: world)")
         .output("greeting", "String", cmpflow::Port::kValue, "the greeting")
-        .param_int("times", 1, 1, 10, "how many times to say hello")
-        .param_choice("style", "plain", {"plain", "loud"}, "how to say it");
+        .param("times", &Options::times, 1, 10, "how many times to say hello")
+        .param("style", &Options::style, {"plain", "loud"}, "how to say it");
   }
 
   void process(cmpflow::Context& ctx) override {
+    const Options opt = ctx.options<Options>();
     const std::string who = ctx.has_input("name") ? ctx.in<std::string>("name") : "world";
     std::string text;
-    for (std::int64_t i = 0; i < ctx.params().get_int("times"); ++i) text += "hello " + who + "! ";
-    if (ctx.params().get_string("style") == "loud") {
+    for (int i = 0; i < opt.times; ++i) text += "hello " + who + "! ";
+    if (opt.style == "loud") {
       for (char& c : text) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
     }
     ctx.log(text);

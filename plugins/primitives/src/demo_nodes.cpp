@@ -1,6 +1,8 @@
 // primitives.SyntheticDemos: smooth 3-D approach paths made from a seed, so that graphs, tests
 // and docs can exercise the primitives without the scene plugin's planner.
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 
@@ -8,6 +10,15 @@
 
 namespace cmpflow::primitives::nodes {
 namespace {
+
+struct DemoOptions {
+  std::int64_t count = 10;
+  int samples = 100;
+  std::array<double, 3> start{0.6, 0.2, 0.3};
+  std::array<double, 3> end{1.4, 0.8, 0.3};
+  double side = 0.15;
+  double lift = 0.1;
+};
 
 class SyntheticDemos : public Node {
  public:
@@ -17,40 +28,31 @@ class SyntheticDemos : public Node {
                "Emit smooth minimum-jerk approach paths from start to end with random sideways "
                "and vertical bumps (test data)");
     c.output("trajectory", "Trajectory", Port::kStream, "a path per tick, at rest at both ends")
-        .param_int("count", 10, 0, 10000000, "ticks")
-        .param_int("samples", 100, 2, 1000000, "phase samples per path")
-        .param_floats("start", {0.6, 0.2, 0.3}, "start point (m, base frame)")
-        .param_floats("end", {1.4, 0.8, 0.3}, "end point")
-        .param_float("side", 0.15, 0.0, 10.0, "m: sideways bump drawn from [-side, side]")
-        .param_float("lift", 0.1, 0.0, 10.0, "m: vertical bump drawn from [0, lift]")
+        .param("count", &DemoOptions::count, 0, 10000000, "ticks")
+        .param("samples", &DemoOptions::samples, 2, 1000000, "phase samples per path")
+        .param("start", &DemoOptions::start, "start point (m, base frame)")
+        .param("end", &DemoOptions::end, "end point")
+        .param("side", &DemoOptions::side, 0.0, 10.0, "m: sideways bump drawn from [-side, side]")
+        .param("lift", &DemoOptions::lift, 0.0, 10.0, "m: vertical bump drawn from [0, lift]")
         .reentrant();
     return c;
   }
   void open(Context& ctx) override {
-    const auto& a = ctx.params().get_floats("start");
-    const auto& b = ctx.params().get_floats("end");
-    if (a.size() != 3 || b.size() != 3) {
-      fail(ctx, kType,
-           "'start' and 'end' need 3 coordinates, got " + std::to_string(a.size()) + " and " +
-               std::to_string(b.size()));
-    }
-    ctx.set_ticks(ctx.params().get_int("count"));
+    opt_ = ctx.options<DemoOptions>();
+    ctx.set_ticks(opt_.count);
   }
   void process(Context& ctx) override {
-    const Params& p = ctx.params();
-    const auto& av = p.get_floats("start");
-    const auto& bv = p.get_floats("end");
-    const Eigen::Vector3d a(av[0], av[1], av[2]), b(bv[0], bv[1], bv[2]);
+    const Eigen::Vector3d a(opt_.start.data()), b(opt_.end.data());
     auto rng = ctx.rng();
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    const double side = p.get_float("side") * (2.0 * u(rng) - 1.0);
-    const double lift = p.get_float("lift") * u(rng);
+    const double side = opt_.side * (2.0 * u(rng) - 1.0);
+    const double lift = opt_.lift * u(rng);
     // Sideways: horizontal and perpendicular to the straight line.
     Eigen::Vector3d dir = b - a;
     Eigen::Vector3d across(-dir.y(), dir.x(), 0.0);
     across = across.norm() > 1e-12 ? across.normalized() : Eigen::Vector3d::UnitY();
     common::Trajectory t;
-    t.phase = RbfBasis::uniform_phase(p.get_int("samples"));
+    t.phase = RbfBasis::uniform_phase(opt_.samples);
     t.positions.resize(t.phase.size(), 3);
     for (Eigen::Index i = 0; i < t.phase.size(); ++i) {
       const double s = t.phase(i);
@@ -61,6 +63,9 @@ class SyntheticDemos : public Node {
     }
     ctx.out("trajectory", std::move(t));
   }
+
+ private:
+  DemoOptions opt_;
 };
 
 }  // namespace

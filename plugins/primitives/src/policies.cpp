@@ -8,8 +8,8 @@
 
 namespace cmpflow::primitives {
 
-RbfBasis basis_of(const common::Weights& weights) {
-  return RbfBasis(weights.basis.kernels, weights.basis.width, weights.basis.dims);
+RbfBasis basis_of(const common::BasisSpec& spec) {
+  return RbfBasis(spec.kernels, spec.width, spec.dims);
 }
 
 DmpGains gains_of(const common::Weights& weights) {
@@ -17,12 +17,17 @@ DmpGains gains_of(const common::Weights& weights) {
 }
 
 void check_weights(const common::Weights& weights) {
-  const RbfBasis basis = basis_of(weights);
-  if (weights.w.size() != basis.size()) {
+  const common::BasisSpec& b = weights.basis;
+  if (b.kernels < 2 || b.dims < 1 || !(b.width > 0.0)) {
+    throw std::invalid_argument("weights have an invalid basis (" + std::to_string(b.kernels) +
+                                " kernels, width " + std::to_string(b.width) + ", " +
+                                std::to_string(b.dims) + " dims)");
+  }
+  if (weights.w.size() != b.size()) {
     throw std::invalid_argument("weights have " + std::to_string(weights.w.size()) +
-                                " entries, their basis (" + std::to_string(basis.kernels()) +
-                                " kernels x " + std::to_string(basis.dims()) + " dims) needs " +
-                                std::to_string(basis.size()));
+                                " entries, their basis (" + std::to_string(b.kernels) +
+                                " kernels x " + std::to_string(b.dims) + " dims) needs " +
+                                std::to_string(b.size()));
   }
   if (!weights.w.allFinite()) throw std::invalid_argument("weights are not finite");
   if (weights.space == common::Space::kForce &&
@@ -38,7 +43,7 @@ namespace {
 class DmpRun final : public common::PolicyRun {
  public:
   DmpRun(std::shared_ptr<const Dmp> dmp, const Eigen::VectorXd& x0, const Eigen::VectorXd& goal,
-         double duration, const PolicyOptions& o)
+         double duration, const RolloutOptions& o)
       : dmp_(std::move(dmp)),
         stepper_(*dmp_, x0, goal, duration, o.substeps, o.integrator),
         tolerance_(o.tolerance),
@@ -69,7 +74,7 @@ class DmpRun final : public common::PolicyRun {
 
 class DmpPolicy final : public common::Policy {
  public:
-  DmpPolicy(std::shared_ptr<const Dmp> dmp, const PolicyOptions& o, Eigen::VectorXd default_goal)
+  DmpPolicy(std::shared_ptr<const Dmp> dmp, const RolloutOptions& o, Eigen::VectorXd default_goal)
       : dmp_(std::move(dmp)), options_(o), default_goal_(std::move(default_goal)) {}
 
   std::unique_ptr<common::PolicyRun> start(const Eigen::VectorXd& x0, const Eigen::VectorXd& goal,
@@ -95,7 +100,7 @@ class DmpPolicy final : public common::Policy {
 
  private:
   std::shared_ptr<const Dmp> dmp_;
-  PolicyOptions options_;
+  RolloutOptions options_;
   Eigen::VectorXd default_goal_;
 };
 
@@ -160,13 +165,13 @@ class ReplayPolicy final : public common::Policy {
 }  // namespace
 
 std::shared_ptr<const common::Policy> make_policy(const common::Weights& weights,
-                                                  const PolicyOptions& options,
+                                                  const RolloutOptions& options,
                                                   const Eigen::VectorXd& default_goal) {
   check_weights(weights);
   if (options.substeps < 1 || !(options.tolerance > 0.0) || !(options.max_extra >= 0.0)) {
     throw std::invalid_argument("policy options need substeps >= 1, tolerance > 0, max_extra >= 0");
   }
-  const RbfBasis basis = basis_of(weights);
+  const RbfBasis basis = basis_of(weights.basis);
   if (weights.space == common::Space::kPosition) {
     return std::make_shared<ReplayPolicy>(basis, weights.w);
   }
@@ -175,8 +180,7 @@ std::shared_ptr<const common::Policy> make_policy(const common::Weights& weights
                                 " entries, the weights have " + std::to_string(basis.dims()) +
                                 " dims");
   }
-  auto dmp =
-      std::make_shared<const Dmp>(basis, weights.w, gains_of(weights));
+  auto dmp = std::make_shared<const Dmp>(basis, weights.w, gains_of(weights));
   return std::make_shared<DmpPolicy>(std::move(dmp), options, default_goal);
 }
 

@@ -17,23 +17,21 @@
 
 namespace cmpflow::primitives {
 
-struct PolicyOptions {
-  int substeps = 10;                         // force space: integration steps per control step
-  Integrator integrator = Integrator::kRk4;  // force space
-  double tolerance = 1e-3;                   // force space: done once s = 1 and |x - g| <= this
-  double max_extra = 5.0;                    // force space: unforced durations after s = 1
-};
-
-// The basis a Weights value was made with; throws std::invalid_argument if the value is
-// inconsistent (size, finiteness, basis, force-space gains).
-RbfBasis basis_of(const common::Weights& weights);
+// The basis a Weights or WeightDistribution value was made with (throws std::invalid_argument,
+// as RbfBasis does, when the spec is not a basis).
+RbfBasis basis_of(const common::BasisSpec& spec);
 // The force-space formulation a Weights value was fitted with (gains and reference term).
 DmpGains gains_of(const common::Weights& weights);
+// Weights about to be used: a valid basis, as many entries as it needs, finite, and positive
+// gains in force space. Throws std::invalid_argument naming what is wrong and the sizes.
 void check_weights(const common::Weights& weights);
 
-// default_goal: used when start() gets an empty goal (force space); may be empty.
+// Force space: the policy steps its DMP with options.substeps, options.integrator and stops by
+// options.tolerance and options.max_extra; the duration and the control period come from
+// start() and step() (options.duration and options.dt are not used). default_goal: used when
+// start() gets an empty goal (force space); may be empty.
 std::shared_ptr<const common::Policy> make_policy(const common::Weights& weights,
-                                                  const PolicyOptions& options = {},
+                                                  const RolloutOptions& options = {},
                                                   const Eigen::VectorXd& default_goal = {});
 
 }  // namespace cmpflow::primitives
