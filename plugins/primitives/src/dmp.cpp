@@ -382,8 +382,8 @@ void DmpStepper::step(double dt) {
   const Rk4Coefficients c{m_(0, 0), m_(0, 1), m_(1, 0), m_(1, 1), p0_(0),
                           p0_(1),   ph_(0),   ph_(1),   p1_(0),   p1_(1)};
   double* f[3] = {f0_.data(), fh_.data(), f1_.data()};
-  // The reference term c(s) (g - x0) is added to f only when the weights were fitted with it, so
-  // that eq. 4's loop stays as it was (the benchmark's figures).
+  // The reference term c(s) (g - x0) is added to f only when the weights were fitted with it;
+  // eq. 4's loop (no reference) reads the table alone.
   const auto run = [&](auto lookup, auto dims_tag, int n_dims) {
     constexpr int kDims = decltype(dims_tag)::value;
     if (!dmp_->gains().min_jerk_reference) {
