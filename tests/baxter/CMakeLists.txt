@@ -15,3 +15,10 @@ if(TARGET cmpflow_baxter AND TARGET cmpflow_scene)
 endif()
 cmpflow_add_test(baxter_policy_test SOURCES policy_test.cpp LIBS cmpflow_baxter_lib)
 cmpflow_add_test(baxter_render_test SOURCES render_test.cpp LIBS cmpflow_baxter_lib)
+# The plugin's nodes one at a time (cmpflow::testkit::NodeRun), loaded from the build tree.
+if(TARGET cmpflow_baxter)
+  cmpflow_add_test(baxter_node_test SOURCES node_test.cpp LIBS cmpflow_common cmpflow_baxter_lib)
+  target_compile_definitions(baxter_node_test PRIVATE
+                             CMPFLOW_PLUGIN_DIR="${CMPFLOW_PLUGIN_OUTPUT_DIR}")
+  add_dependencies(baxter_node_test cmpflow_baxter cmpflow_common_types)
+endif()

@@ -58,7 +58,7 @@ TEST(ExecutePath, CleanApproachIsASuccess) {
   EXPECT_LT((r.executed_tool.back() - kStart).norm(), 0.01);
 }
 
-// The scripted grasp's wrist (ExecutionOptions::align_yaw): the fingers (the tool's y axis,
+// The scripted grasp's wrist (GraspOptions::align_yaw): the fingers (the tool's y axis,
 // (sin yaw, -cos yaw)) close across the narrower side; the nearest of the equivalent yaws.
 TEST(GraspYaw, FingersCloseAcrossTheNarrowerSide) {
   ObjectSpec box;
@@ -172,7 +172,7 @@ TEST(GraspYaw, ANeighbourBelowTheFingertipsDoesNotCount) {
 TEST(ExecutePath, ARoundTargetBesideATallNeighbourIsGraspedClearOfIt) {
   EpisodeScene scene = can_beside_a_box();
   ExecutionOptions options;
-  options.align_yaw = true;
+  options.grasp.align_yaw = true;
   // Over the box's top (it stands 14 cm above the grasp point), then straight down.
   const std::vector<Eigen::Vector3d> path = approach(kStart, scene.grasp_point, 25, 0.25);
   // Without a choice the wrist keeps the start's free yaw for a can: put the box on the fingers'
@@ -190,7 +190,7 @@ TEST(ExecutePath, ARoundTargetBesideATallNeighbourIsGraspedClearOfIt) {
   const EpisodeResult blind = execute_path(model(), scene, path, options);
   EXPECT_EQ(blind.verdict, Verdict::kWrong) << blind.reason;
   EXPECT_NE(blind.reason.find("touched object 1 (cracker_box)"), std::string::npos) << blind.reason;
-  options.yaw_clearance = 0.02;
+  options.grasp.yaw_clearance = 0.02;
   const EpisodeResult clear = execute_path(model(), scene, path, options);
   EXPECT_EQ(clear.verdict, Verdict::kSuccess) << clear.reason;
 }
@@ -200,7 +200,7 @@ TEST(ExecutePath, TurnedCubeIsGraspedWithTheWristTurned) {
   scene.objects[0].pose.linear() =
       Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   ExecutionOptions options;
-  options.align_yaw = true;
+  options.grasp.align_yaw = true;
   const EpisodeResult r =
       execute_path(model(), scene, approach(kStart, scene.grasp_point), options);
   EXPECT_EQ(r.verdict, Verdict::kSuccess) << r.reason;
@@ -238,7 +238,7 @@ TEST(ExecutePath, TargetOutOfReachIsUnfeasible) {
 TEST(ExecutePath, TooFastForTheJointsIsUnfeasible) {
   const EpisodeScene scene = two_cubes();
   ExecutionOptions o;
-  o.approach_duration = 0.2;
+  o.approach.duration = 0.2;
   const EpisodeResult r = execute_path(model(), scene, approach(kStart, scene.grasp_point), o);
   EXPECT_EQ(r.verdict, Verdict::kUnfeasible) << r.reason;
   EXPECT_NE(r.reason.find("velocity limit"), std::string::npos) << r.reason;

@@ -126,7 +126,7 @@ TEST(ExecutePolicy, PushedPositionTrackerForComparison) {
   std::vector<Eigen::Vector3d> path;
   for (int i = 0; i <= 60; ++i) path.push_back(kStart + (scene.grasp_point - kStart) * i / 60.0);
   ExecutionOptions o;
-  o.approach_duration = 3.0;
+  o.approach.duration = 3.0;
   const Push push = strong_push();
   const EpisodeResult r = execute_path(model(), scene, path, o, &push);
   std::printf("position tracker: %s (%s), largest deviation %.1f cm\n", to_string(r.verdict),
@@ -150,7 +150,7 @@ TEST(ExecutePolicy, MovedTargetSeparatesClosedLoopFromThePlannedPath) {
   std::vector<Eigen::Vector3d> path;
   for (int i = 0; i <= 60; ++i) path.push_back(kStart + (scene.grasp_point - kStart) * i / 60.0);
   ExecutionOptions o;
-  o.approach_duration = 3.0;
+  o.approach.duration = 3.0;
   const EpisodeResult planned = execute_path(model(), scene, path, o, nullptr, &move);
   EXPECT_EQ(planned.verdict, Verdict::kWrong) << planned.reason;
   EXPECT_NEAR(planned.final_distance, 0.06, 0.005);
@@ -172,7 +172,7 @@ double beside_below(const EpisodeResult& r, const Eigen::Vector3d& grasp, double
   return beside;
 }
 
-// The pre-grasp (ExecutionOptions::pregrasp_height): from a start low and to the side, the spring
+// The pre-grasp (DescentOptions::pregrasp_height): from a start low and to the side, the spring
 // alone comes in at a shallow angle, its fingers under the cube's top while still centimetres
 // beside it; with the goal raised 8 cm and the straight descent after it, the tool comes straight
 // down over the cube, and the grasp holds. With the target moved mid-run, the descent goes onto
@@ -183,7 +183,7 @@ TEST(ExecutePolicy, PregraspEndsTheApproachStraightDown) {
   ExecutionOptions o;
   const EpisodeResult sweep =
       execute_policy(model(), scene, Spring(true), low_start, scene.grasp_point, 3.0, o);
-  o.pregrasp_height = 0.08;
+  o.descent.pregrasp_height = 0.08;
   const EpisodeResult down =
       execute_policy(model(), scene, Spring(true), low_start, scene.grasp_point, 3.0, o);
   const double h = 0.06;  // tool 6 cm over the cube's centre: the fingertips 3.5 cm over its top
@@ -206,7 +206,7 @@ TEST(ExecutePolicy, PregraspEndsTheApproachStraightDown) {
   EXPECT_LT(moved.final_distance, 0.01);
 }
 
-// The guarded descent (ExecutionOptions::descent_retries): a can 6.6 cm across between fingers
+// The guarded descent (DescentOptions::retries): a can 6.6 cm across between fingers
 // 7.17 cm apart leaves 2.9 mm a side. With the goal 6 mm off along the closing axis a finger lands
 // on the rim and the can is shoved; guarded, the descent stops on the rim, shifts 5 mm towards
 // that finger and comes down around the can.
@@ -225,12 +225,12 @@ TEST(ExecutePolicy, GuardedDescentRetriesAGoalOffAlongTheClosingAxis) {
   const Eigen::Vector3d goal =
       scene.grasp_point + 0.006 * Eigen::Vector3d(closing.x(), closing.y(), 0).normalized();
   ExecutionOptions o;
-  o.pregrasp_height = 0.08;
-  o.align_yaw = true;
+  o.descent.pregrasp_height = 0.08;
+  o.grasp.align_yaw = true;
   const EpisodeResult through = execute_policy(model(), scene, Spring(true), kStart, goal, 3.0, o);
   EXPECT_EQ(through.verdict, Verdict::kWrong) << through.reason;
   EXPECT_EQ(through.descent_retries, 0);
-  o.descent_retries = 3;
+  o.descent.retries = 3;
   const EpisodeResult guarded = execute_policy(model(), scene, Spring(true), kStart, goal, 3.0, o);
   EXPECT_EQ(guarded.verdict, Verdict::kSuccess) << guarded.reason;
   EXPECT_EQ(guarded.descent_retries, 1);

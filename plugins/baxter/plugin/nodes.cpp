@@ -1,8 +1,10 @@
 // The baxter plugin's nodes. baxter.ExecuteEpisode runs a planned or generated approach on the
 // simulated Baxter and judges it (docs/baxter.md); the work is cmpflow_baxter_lib's execute_path,
 // this file only converts the common types and declares the contract.
+#include <array>
 #include <atomic>
 #include <cmath>
+#include <cmpflow/atomic_file.hpp>
 #include <cmpflow/common/goal.hpp>
 #include <cmpflow/common/outcome.hpp>
 #include <cmpflow/common/policy.hpp>
@@ -14,7 +16,6 @@
 #include <cmpflow/plugin.hpp>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
-#include <optional>
 #include <thread>
 #include <vector>
 
@@ -57,6 +58,9 @@ common::Verdict to_common(Verdict v) {
   return common::Verdict::kWrong;
 }
 
+std::array<double, 3> to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d to_vector(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
 template <class Rows>
 Eigen::MatrixXd stack(const std::vector<Rows>& rows, int cols) {
   Eigen::MatrixXd m(static_cast<Eigen::Index>(rows.size()), cols);
@@ -65,12 +69,11 @@ Eigen::MatrixXd stack(const std::vector<Rows>& rows, int cols) {
 }
 
 // The episode scene of a common::Scene and the task's target; throws when the class is absent.
-EpisodeScene episode_scene(const common::Scene& scene, const common::Task& task,
-                           const std::string& node) {
+EpisodeScene episode_scene(const common::Scene& scene, const common::Task& task) {
   const common::SceneObject* target = scene.find_class(task.target_class);
   if (!target) {
-    throw Error(node + ": the scene has no object of the task's class " +
-                std::to_string(task.target_class) + " ('" + task.target_name + "')");
+    throw Error("the scene has no object of the task's class " + std::to_string(task.target_class) +
+                " ('" + task.target_name + "')");
   }
   EpisodeScene es;
   es.table_centre = Eigen::Vector3d(scene.table.centre.x(), scene.table.centre.y(), scene.table.z);
@@ -103,72 +106,108 @@ common::Outcome to_outcome(const EpisodeResult& r, std::int64_t tick, const std:
   return o;
 }
 
+// The settings both execute nodes have: the robot, the label, the rendering and the execution.
+struct RobotRun {
+  std::string urdf;  // empty: the plugin's own baxter.urdf
+  std::string label;
+  bool render = false;
+  ExecutionOptions execution;
+};
+
+// baxter.ExecuteEpisode's settings.
+struct EpisodeNodeOptions {
+  RobotRun run;
+};
+
+// baxter.ExecutePolicy's settings. A phase of -1 is "none": no push, no moved target.
+struct PolicyNodeOptions {
+  RobotRun run;
+  double duration = 4.0;  // s, the primitive's
+  Push push = [] {
+    Push p;
+    p.phase = -1.0;
+    return p;
+  }();
+  std::array<double, 3> push_force = to_array(Push{}.force);
+  TargetMove move = [] {
+    TargetMove m;
+    m.phase = -1.0;
+    return m;
+  }();
+  std::array<double, 3> move_offset = to_array(TargetMove{}.offset);
+};
+
+// A field of O's RobotRun, or of a part of its ExecutionOptions.
+template <class O, class F>
+FieldRef<O, F> run_field(F RobotRun::*f) {
+  return cmpflow::field(&O::run, f);
+}
+template <class O, class Part, class F>
+FieldRef<O, F> exec_field(Part ExecutionOptions::*part, F Part::*f) {
+  return {[part, f](O& o) -> F& { return (o.run.execution.*part).*f; }};
+}
+
 // The file of the `urdf` param (empty: the plugin's own).
-std::string urdf_path(const Params& p) {
-  return p.get_string("urdf").empty() ? default_urdf_path() : p.get_string("urdf");
+std::string urdf_path(const RobotRun& run) {
+  return run.urdf.empty() ? default_urdf_path() : run.urdf;
 }
 
 // That robot, checked to have the executing arm, so that a model without it fails in open(), not
 // on tick 0.
-std::unique_ptr<RobotModel> load_model(const Params& p) {
-  auto model = std::make_unique<RobotModel>(RobotModel::from_file(urdf_path(p)));
+std::unique_ptr<RobotModel> load_model(const RobotRun& run) {
+  auto model = std::make_unique<RobotModel>(RobotModel::from_file(urdf_path(run)));
   ArmChain::from_model(*model);
   return model;
 }
-
-// The robot description is data: its edits must re-run what was simulated with it.
-std::string urdf_fingerprint(const Params& p) { return sha256_file(urdf_path(p)); }
 
 // Draws the episode as <artifacts>/episode_<tick>.png and returns its path.
 std::string write_picture(Context& ctx, const RobotModel& model, const EpisodeScene& es,
                           const std::vector<Eigen::Vector3d>& planned, const EpisodeResult& r) {
   const auto file = ctx.artifacts_dir() / ("episode_" + std::to_string(ctx.tick()) + ".png");
-  const auto tmp = file.string() + ".tmp.png";
-  cv::imwrite(tmp, render_episode(ArmChain::from_model(model), es, planned, r));
-  std::filesystem::rename(tmp, file);  // atomic: no half-written picture
+  const cv::Mat picture = render_episode(ArmChain::from_model(model), es, planned, r);
+  write_atomic(file, [&](const std::filesystem::path& tmp) { cv::imwrite(tmp.string(), picture); });
   return file.string();
 }
 
-// What both execute nodes have: the picture port, and the params of the robot, the label, the
-// grasp and its judgement, the simulation and the rendering.
+// What both execute nodes have (O: their options struct): the picture port, and the params of the
+// robot, the label, the grasp and its judgement, the simulation and the rendering.
+template <class O>
 Contract& execution_contract(Contract& c) {
   return c
       .output("picture", "String", Port::kStream,
               "path of the episode's picture (with render: true; else empty)")
-      .param_string("urdf", "", "robot description (empty: the plugin's own baxter.urdf)")
-      .param_string("label", "", "the model or variant being evaluated (for tables)")
-      .param_float("goal_tolerance", 0.02, 0.0, 1.0,
-                   "largest distance from the approach's end to the grasp point (m)")
-      .param_float("lift", 0.10, 0.0, 0.5, "how high the target is lifted (m)")
-      .param_bool("align_yaw", false,
-                  "turn the wrist during the approach so that the fingers close across the "
-                  "target's narrower side (its yaw from the scene); false: the IK's free yaw")
-      .param_float("yaw_clearance", 0.0, 0.0, 0.2,
-                   "with align_yaw: the fingers' clearance from the other objects (m, from the "
-                   "scene) that counts as enough when choosing among the yaws that close across "
-                   "the target (a round or square one has several); 0: the smallest turn")
-      .param_int("solver_iterations", 25, 1, 1000, "Bullet solver iterations per step")
-      .param_bool("render", false,
-                  "also draw each episode as <artifacts>/episode_<tick>.png (top and side view)")
-      .fingerprint(urdf_fingerprint)
+      .param("urdf", run_field<O>(&RobotRun::urdf),
+             "robot description (empty: the plugin's own baxter.urdf)")
+      .param("label", run_field<O>(&RobotRun::label),
+             "the model or variant being evaluated (for tables)")
+      .param("goal_tolerance",
+             exec_field<O>(&ExecutionOptions::approach, &ApproachOptions::goal_tolerance), 0.0, 1.0,
+             "largest distance from the approach's end to the grasp point (m)")
+      .param("lift", exec_field<O>(&ExecutionOptions::grasp, &GraspOptions::lift), 0.0, 0.5,
+             "how high the target is lifted (m)")
+      .param("align_yaw", exec_field<O>(&ExecutionOptions::grasp, &GraspOptions::align_yaw),
+             "turn the wrist during the approach so that the fingers close across the "
+             "target's narrower side (its yaw from the scene); false: the IK's free yaw")
+      .param("yaw_clearance", exec_field<O>(&ExecutionOptions::grasp, &GraspOptions::yaw_clearance),
+             0.0, 0.2,
+             "with align_yaw: the fingers' clearance from the other objects (m, from the "
+             "scene) that counts as enough when choosing among the yaws that close across "
+             "the target (a round or square one has several); 0: the smallest turn")
+      .param("solver_iterations",
+             exec_field<O>(&ExecutionOptions::world, &WorldOptions::solver_iterations), 1, 1000,
+             "Bullet solver iterations per step")
+      .param("render", run_field<O>(&RobotRun::render),
+             "also draw each episode as <artifacts>/episode_<tick>.png (top and side view)")
+      .fingerprint([](const Params& p) {  // the robot description is data: its edits re-run
+        return sha256_file(urdf_path(p.options<O>().run));
+      })
       .reentrant()
       .version(1);
 }
 
-// Reads execution_contract's params.
-void read_execution_params(const Params& p, ExecutionOptions& options, std::string& label,
-                           bool& render) {
-  label = p.get_string("label");
-  options.goal_tolerance = p.get_float("goal_tolerance");
-  options.lift = p.get_float("lift");
-  options.align_yaw = p.get_bool("align_yaw");
-  options.yaw_clearance = p.get_float("yaw_clearance");
-  options.world.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
-  render = p.get_bool("render");
-}
-
 class ExecuteEpisode : public Node {
  public:
+  using O = EpisodeNodeOptions;
   static Contract contract() {
     Contract c("baxter.ExecuteEpisode",
                "Execute an approach trajectory on the simulated Baxter (IK per waypoint, joint "
@@ -178,20 +217,20 @@ class ExecuteEpisode : public Node {
         .input("trajectory", "Trajectory", Port::kStream,
                "the gripper's approach path, xyz of the tool frame in the base frame")
         .output("outcome", "Outcome", Port::kStream, "verdict, reason, planned and executed paths")
-        .param_float("approach_duration", 4.0, 0.1, 120.0, "seconds for the whole approach")
-        .param_float("velocity_margin", 1.0, 0.01, 10.0,
-                     "fraction of the URDF joint velocities the joint path may use")
-        .param_float("dt", 1.0 / 240.0, 1e-4, 0.1, "simulation step (s)");
-    return execution_contract(c);
+        .param("approach_duration",
+               exec_field<O>(&ExecutionOptions::approach, &ApproachOptions::duration), 0.1, 120.0,
+               "seconds for the whole approach")
+        .param("velocity_margin",
+               exec_field<O>(&ExecutionOptions::approach, &ApproachOptions::velocity_margin), 0.01,
+               10.0, "fraction of the URDF joint velocities the joint path may use")
+        .param("dt", exec_field<O>(&ExecutionOptions::world, &WorldOptions::dt), 1e-4, 0.1,
+               "simulation step (s)");
+    return execution_contract<O>(c);
   }
 
   void open(Context& ctx) override {
-    const Params& p = ctx.params();
-    model_ = load_model(p);
-    read_execution_params(p, options_, label_, render_);
-    options_.approach_duration = p.get_float("approach_duration");
-    options_.velocity_margin = p.get_float("velocity_margin");
-    options_.world.dt = p.get_float("dt");
+    opt_ = ctx.options<O>();
+    model_ = load_model(opt_.run);
   }
 
   void process(Context& ctx) override {
@@ -199,29 +238,29 @@ class ExecuteEpisode : public Node {
     const auto& task = ctx.in<common::Task>("task");
     const auto& trajectory = ctx.in<common::Trajectory>("trajectory");
     if (trajectory.dims() != 3 || trajectory.samples() < 1) {
-      throw Error("baxter.ExecuteEpisode: the trajectory must be T x 3 (xyz), found " +
+      throw Error("the trajectory must be T x 3 (xyz), found " +
                   std::to_string(trajectory.samples()) + " x " + std::to_string(trajectory.dims()));
     }
-    const EpisodeScene es = episode_scene(scene, task, "baxter.ExecuteEpisode");
+    const EpisodeScene es = episode_scene(scene, task);
     std::vector<Eigen::Vector3d> path;
     for (Eigen::Index t = 0; t < trajectory.samples(); ++t) {
       path.emplace_back(trajectory.positions.row(t).transpose());
     }
-    const EpisodeResult r = execute_path(*model_, es, path, options_);
-    ctx.out<std::string>("picture", render_ ? write_picture(ctx, *model_, es, path, r) : "");
-    ctx.out<common::Outcome>(
-        "outcome", to_outcome(r, ctx.tick(), label_, task.target_class, trajectory.positions));
+    const EpisodeResult r = execute_path(*model_, es, path, opt_.run.execution);
+    ctx.out<std::string>("picture",
+                         opt_.run.render ? write_picture(ctx, *model_, es, path, r) : "");
+    ctx.out<common::Outcome>("outcome", to_outcome(r, ctx.tick(), opt_.run.label, task.target_class,
+                                                   trajectory.positions));
   }
 
  private:
   std::unique_ptr<RobotModel> model_;
-  std::string label_;
-  ExecutionOptions options_;
-  bool render_ = false;
+  O opt_;
 };
 
 class ExecutePolicy : public Node {
  public:
+  using O = PolicyNodeOptions;
   static Contract contract() {
     Contract c("baxter.ExecutePolicy",
                "Run a movement primitive in closed loop on the simulated Baxter (the force-space "
@@ -233,57 +272,48 @@ class ExecutePolicy : public Node {
         .optional_input("goal", "Goal", Port::kStream,
                         "the goal (default: the target's ground-truth grasp point)")
         .output("outcome", "Outcome", Port::kStream, "verdict, reason, executed paths")
-        .param_float("duration", 4.0, 0.1, 120.0, "the primitive's duration (s)")
-        .param_float("feedback_threshold", 0.01, 0.0, 1.0,
-                     "the measured state is fed back beyond this distance from the command (m)")
-        .param_float("pregrasp_height", 0.0, 0.0, 0.5,
-                     "run the primitive to the goal raised by this much, then descend straight "
-                     "onto it (m; 0: the primitive goes to the goal itself)")
-        .param_float("descent_speed", 0.1, 0.005, 1.0, "speed of that descent (m/s)")
-        .param_int("descent_retries", 0, 0, 10,
-                   "guarded descent: times a finger landing on the target above the goal stops "
-                   "the descent, which rises, shifts towards that finger and comes down again "
-                   "(0: it runs through)")
-        .param_float("descent_shift", 0.005, 0.0, 0.05, "each retry's shift (m)")
-        .param_float("descent_retreat", 0.02, 0.0, 0.2, "how far each retry rises first (m)")
-        .param_float("push_phase", -1.0, -1.0, 1.0, "phase of a push on the arm (-1: none)")
-        .param_float("push_duration", 0.3, 0.0, 10.0, "how long the push lasts (s)")
-        .param_floats("push_force", {0.0, -100.0, 0.0}, "push force, base frame (N)")
-        .param_string("push_link", "left_lower_forearm", "the pushed link")
-        .param_float("move_phase", -1.0, -1.0, 1.0,
-                     "phase at which the target moves (-1: never); the policy gets the new goal")
-        .param_floats("move_offset", {0.0, 0.06, 0.0}, "how far the target moves (m)")
+        .param("duration", &O::duration, 0.1, 120.0, "the primitive's duration (s)")
+        .param("feedback_threshold",
+               exec_field<O>(&ExecutionOptions::approach, &ApproachOptions::feedback_threshold),
+               0.0, 1.0, "the measured state is fed back beyond this distance from the command (m)")
+        .param("pregrasp_height",
+               exec_field<O>(&ExecutionOptions::descent, &DescentOptions::pregrasp_height), 0.0,
+               0.5,
+               "run the primitive to the goal raised by this much, then descend straight "
+               "onto it (m; 0: the primitive goes to the goal itself)")
+        .param("descent_speed", exec_field<O>(&ExecutionOptions::descent, &DescentOptions::speed),
+               0.005, 1.0, "speed of that descent (m/s)")
+        .param("descent_retries",
+               exec_field<O>(&ExecutionOptions::descent, &DescentOptions::retries), 0, 10,
+               "guarded descent: times a finger landing on the target above the goal stops "
+               "the descent, which rises, shifts towards that finger and comes down again "
+               "(0: it runs through)")
+        .param("descent_shift", exec_field<O>(&ExecutionOptions::descent, &DescentOptions::shift),
+               0.0, 0.05, "each retry's shift (m)")
+        .param("descent_retreat",
+               exec_field<O>(&ExecutionOptions::descent, &DescentOptions::retreat), 0.0, 0.2,
+               "how far each retry rises first (m)")
+        .param("push_phase", field(&O::push, &Push::phase), -1.0, 1.0,
+               "phase of a push on the arm (-1: none)")
+        .param("push_duration", field(&O::push, &Push::duration), 0.0, 10.0,
+               "how long the push lasts (s)")
+        .param("push_force", &O::push_force, "push force, base frame (N)")
+        .param("push_link", field(&O::push, &Push::link), "the pushed link")
+        .param("move_phase", field(&O::move, &TargetMove::phase), -1.0, 1.0,
+               "phase at which the target moves (-1: never); the policy gets the new goal")
+        .param("move_offset", &O::move_offset, "how far the target moves (m)")
         .uncacheable();
-    return execution_contract(c);
+    return execution_contract<O>(c);
   }
 
   void open(Context& ctx) override {
-    const Params& p = ctx.params();
-    model_ = load_model(p);
-    read_execution_params(p, options_, label_, render_);
-    duration_ = p.get_float("duration");
-    options_.feedback_threshold = p.get_float("feedback_threshold");
-    options_.pregrasp_height = p.get_float("pregrasp_height");
-    options_.descent_speed = p.get_float("descent_speed");
-    options_.descent_retries = static_cast<int>(p.get_int("descent_retries"));
-    options_.descent_shift = p.get_float("descent_shift");
-    options_.descent_retreat = p.get_float("descent_retreat");
-    auto vec3 = [&](const std::string& name) {
-      const auto& v = p.get_floats(name);
-      if (v.size() != 3) {
-        throw Error("param '" + name + "' needs 3 numbers (x, y, z), found " +
-                    std::to_string(v.size()));
-      }
-      return Eigen::Vector3d(v[0], v[1], v[2]);
-    };
-    if (p.get_float("push_phase") >= 0.0) {
-      push_ = Push{p.get_float("push_phase"), p.get_float("push_duration"), vec3("push_force"),
-                   p.get_string("push_link")};
+    opt_ = ctx.options<O>();
+    model_ = load_model(opt_.run);
+    opt_.push.force = to_vector(opt_.push_force);
+    opt_.move.offset = to_vector(opt_.move_offset);
+    if (opt_.push.phase >= 0.0) {
       World probe(*model_);
-      probe.link_pose(push_->link);  // an unknown link is an error now, not on tick 0
-    }
-    if (p.get_float("move_phase") >= 0.0) {
-      move_ = TargetMove{p.get_float("move_phase"), vec3("move_offset")};
+      probe.link_pose(opt_.push.link);  // an unknown link is an error now, not on tick 0
     }
   }
 
@@ -291,70 +321,72 @@ class ExecutePolicy : public Node {
     const auto& scene = ctx.in<common::Scene>("scene");
     const auto& task = ctx.in<common::Task>("task");
     const auto& handle = ctx.in<common::PolicyHandle>("policy");
-    if (!handle.policy) throw Error("baxter.ExecutePolicy: the policy input is empty");
-    const EpisodeScene es = episode_scene(scene, task, "baxter.ExecutePolicy");
+    if (!handle.policy) throw Error("the policy input is empty");
+    const EpisodeScene es = episode_scene(scene, task);
     Eigen::Vector3d goal = es.grasp_point;
     if (ctx.has_input("goal")) {
       const auto& g = ctx.in<common::Goal>("goal");
       if (g.position.size() != 3) {
-        throw Error("baxter.ExecutePolicy: the goal must have 3 entries (xyz), found " +
+        throw Error("the goal must have 3 entries (xyz), found " +
                     std::to_string(g.position.size()));
       }
       goal = g.position;
     }
-    const EpisodeResult r =
-        execute_policy(*model_, es, *handle.policy, scene.start, goal, duration_, options_,
-                       push_ ? &*push_ : nullptr, move_ ? &*move_ : nullptr);
-    ctx.out<std::string>("picture",
-                         render_ ? write_picture(ctx, *model_, es, {scene.start, goal}, r) : "");
+    const Push* push = opt_.push.phase >= 0.0 ? &opt_.push : nullptr;
+    const TargetMove* move = opt_.move.phase >= 0.0 ? &opt_.move : nullptr;
+    const EpisodeResult r = execute_policy(*model_, es, *handle.policy, scene.start, goal,
+                                           opt_.duration, opt_.run.execution, push, move);
+    ctx.out<std::string>(
+        "picture", opt_.run.render ? write_picture(ctx, *model_, es, {scene.start, goal}, r) : "");
     Eigen::MatrixXd planned(2, 3);
     planned.row(0) = scene.start.transpose();
     planned.row(1) = goal.transpose();
     ctx.out<common::Outcome>("outcome",
-                             to_outcome(r, ctx.tick(), label_, task.target_class, planned));
+                             to_outcome(r, ctx.tick(), opt_.run.label, task.target_class, planned));
   }
 
  private:
   std::unique_ptr<RobotModel> model_;
-  std::string label_;
-  double duration_ = 4.0;
-  ExecutionOptions options_;
-  std::optional<Push> push_;
-  std::optional<TargetMove> move_;
-  bool render_ = false;
+  O opt_;
 };
 
 }  // namespace
 
 // The left arm's top-down reach on a grid, by the plugin's own IK: what scene.SampleScenes takes on
 // its `reach` port so that every sampled target is one this arm can grasp and lift.
+struct ReachMapOptions {
+  std::array<double, 3> min{0.30, -0.30, -0.16};
+  std::array<double, 3> max{1.00, 0.90, 0.12};
+  double step = 0.02;
+  double lift = 0.10;
+};
+
 class ReachMapNode : public Node {
  public:
+  using O = ReachMapOptions;
   static Contract contract() {
     return Contract("baxter.ReachMap",
                     "Where the left arm reaches with the gripper pointing down, on a grid (IK)")
         .output("reach", "ReachMap", Port::kValue, "the grid of reachable grasp points")
-        .param_floats("min", {0.30, -0.30, -0.16}, "grid corner x, y, z (base frame, m)")
-        .param_floats("max", {1.00, 0.90, 0.12}, "opposite grid corner (m)")
-        .param_float("step", 0.02, 0.005, 0.2, "grid spacing (m)")
-        .param_float("lift", 0.10, 0.0, 0.5,
-                     "each point must also be reachable this much higher (m)")
+        .param("min", &O::min, "grid corner x, y, z (base frame, m)")
+        .param("max", &O::max, "opposite grid corner (m)")
+        .param("step", &O::step, 0.005, 0.2, "grid spacing (m)")
+        .param("lift", &O::lift, 0.0, 0.5, "each point must also be reachable this much higher (m)")
         .fingerprint([](const Params&) { return sha256_file(default_urdf_path()); });
   }
   void process(Context& ctx) override {
-    const Params& p = ctx.params();
-    const auto& lo = p.get_floats("min");
-    const auto& hi = p.get_floats("max");
-    if (lo.size() != 3 || hi.size() != 3) throw Error("params 'min' and 'max' need 3 numbers each");
+    const O opt = ctx.options<O>();
+    const auto& lo = opt.min;
+    const auto& hi = opt.max;
     common::ReachMap m;
     m.origin = Eigen::Vector3d(lo[0], lo[1], lo[2]);
-    m.step = Eigen::Vector3d::Constant(p.get_float("step"));
+    m.step = Eigen::Vector3d::Constant(opt.step);
     const Eigen::Vector3d extent = Eigen::Vector3d(hi[0], hi[1], hi[2]) - m.origin;
     if ((extent.array() < 0).any()) throw Error("param 'max' must not be below 'min' on any axis");
     m.nx = static_cast<int>(std::floor(extent.x() / m.step.x() + 1e-9)) + 1;
     m.ny = static_cast<int>(std::floor(extent.y() / m.step.y() + 1e-9)) + 1;
     m.nz = static_cast<int>(std::floor(extent.z() / m.step.z() + 1e-9)) + 1;
-    m.lift = p.get_float("lift");
+    m.lift = opt.lift;
     m.robot = "baxter left arm, top-down IK (reachable_top_down)";
     m.reachable.assign(static_cast<std::size_t>(m.nx) * m.ny * m.nz, 0);
     // Planes of constant z in parallel; reachable_top_down is thread-safe.

@@ -4,21 +4,10 @@
 #include <cmath>
 
 #include "cmpflow/error.hpp"
+#include "cmpflow/seed.hpp"
 
 namespace cmpflow::baxter {
 namespace {
-
-// splitmix64 (Steele, Lea & Flood 2014): a tiny, fast, well-mixed stream for restart samples.
-struct SplitMix64 {
-  std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-};
 
 // The rotation vector (log map) of r: axis * angle, angle in [0, pi].
 Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& r) {
@@ -70,7 +59,7 @@ IkResult IkSolver::run(const Eigen::Isometry3d& target, const JointVector& seed)
   const IkOptions& o = options_;
   const JointVector lower = chain_.lower(), upper = chain_.upper(), range = upper - lower;
   const Eigen::Vector3d approach = target.linear().col(2);
-  SplitMix64 rng{o.seed};
+  SplitMix64 rng{o.seed};  // restart samples
 
   IkResult best;
   best.position_error = best.orientation_error = std::numeric_limits<double>::infinity();

@@ -14,94 +14,63 @@
 #include <string>
 #include <vector>
 
+#include "cmpflow/baxter/episode_scene.hpp"
+#include "cmpflow/baxter/grasp_geometry.hpp"
 #include "cmpflow/baxter/ik.hpp"
 #include "cmpflow/baxter/world.hpp"
 
 namespace cmpflow::baxter {
 
-// What the world is built from: the table and the objects, one of them the target.
-struct EpisodeScene {
-  Eigen::Vector3d table_centre = Eigen::Vector3d(0.65, 0.30, -0.155);  // top face centre
-  Eigen::Vector2d table_size = Eigen::Vector2d(0.90, 0.90);
-  std::vector<ObjectSpec> objects;
-  std::vector<std::string> names;  // per object, for reasons ("cube 7"); may be empty
-  int target = 0;                  // index into objects
-  Eigen::Vector3d grasp_point = Eigen::Vector3d::Zero();  // where the tool frame closes on it
+// The approach and its judgement.
+struct ApproachOptions {
+  double duration = 4.0;             // s for the whole path (waypoints evenly spaced in time)
+  double goal_tolerance = 0.02;      // m between the approach's end and the grasp point
+  double velocity_margin = 1.0;      // the joint path may use this fraction of the URDF velocities
+  double feedback_threshold = 0.01;  // m: execute_policy feeds the measured state back beyond it
 };
 
-struct ExecutionOptions {
-  double approach_duration = 4.0;  // s for the whole path (waypoints evenly spaced in time)
-  double goal_tolerance = 0.02;    // m between the approach's end and the grasp point
-  double lift = 0.10;              // m
-  double settle = 0.3;             // s held still after the approach, after closing, after lifting
-  double close_time = 0.6;         // s for the fingers to close
-  double lift_duration = 1.0;      // s
-  double return_duration = 2.0;    // s
-  double velocity_margin = 1.0;    // the joint path may use this fraction of the URDF velocities
-  int record_every = 4;            // steps between recorded samples of the executed path
-  double feedback_threshold = 0.01;  // m: execute_policy feeds the measured state back beyond it
-  // execute_policy's pre-grasp: > 0 runs the policy to the goal raised by this much, then descends
-  // straight down onto the goal at descent_speed (baxter_examples' pick-and-place hovers 15 cm
-  // over its block). 0 runs the policy to the goal itself.
-  double pregrasp_height = 0.0;  // m
-  double descent_speed = 0.1;    // m/s
-  // A guarded descent: when one finger meets the target while the tool is still more than 1 cm
-  // above the goal (it has landed on the target's rim or edge: the goal is off along the closing
-  // axis), the arm stops, rises by descent_retreat, moves descent_shift towards that finger's
-  // side and descends again, up to descent_retries times. The fingers' contact with the target is
-  // what a real gripper senses as force on a finger. 0 retries: the descent runs through.
-  int descent_retries = 0;
-  double descent_shift = 0.005;   // m
-  double descent_retreat = 0.02;  // m
-  // The scripted grasp's wrist: true turns the gripper about its (vertical) axis during the
-  // approach, linearly in phase, so that the fingers close across the target's narrower side
-  // (for equal sides, the turn closest to the start's); false leaves that rotation to the IK.
-  // The yaw is read from the scene's target pose (the approach being judged gives position only).
-  // Off by default: on 60 CMP episodes it did not help (docs/baxter.md, "Grasp failures").
+// The scripted grasp: the wrist's yaw, closing the fingers, the lift and the return.
+struct GraspOptions {
+  // true turns the gripper about its (vertical) axis during the approach, linearly in phase, so
+  // that the fingers close across the target's narrower side (for equal sides, the turn closest to
+  // the start's); false leaves that rotation to the IK. The yaw is read from the scene's target
+  // pose (the approach being judged gives position only).
   bool align_yaw = false;
   // With align_yaw, the finger clearance from the other objects (m) that counts as enough: of the
   // yaws that close across the target, the one whose open fingers keep the most clearance, counted
   // up to this, then the smallest turn (clear_grasp_yaw). 0: the smallest turn alone (grasp_yaw).
   // Like the yaw, the neighbours' poses are read from the scene (as a scene estimate gives them).
   double yaw_clearance = 0.0;
+  double close_time = 0.6;       // s for the fingers to close
+  double lift = 0.10;            // m
+  double lift_duration = 1.0;    // s
+  double return_duration = 2.0;  // s
+};
+
+// execute_policy's pre-grasp and descent: pregrasp_height > 0 runs the policy to the goal raised
+// by this much, then descends straight down onto the goal at `speed`; 0 runs the policy to the
+// goal itself. The descent is guarded: when one finger meets the target while the tool is still
+// more than 1 cm above the goal (it has landed on the target's rim or edge: the goal is off along
+// the closing axis), the arm stops, rises by `retreat`, moves `shift` towards that finger's side
+// and descends again, up to `retries` times. The fingers' contact with the target is what a real
+// gripper senses as force on a finger. 0 retries: the descent runs through.
+struct DescentOptions {
+  double pregrasp_height = 0.0;  // m
+  double speed = 0.1;            // m/s
+  int retries = 0;
+  double shift = 0.005;   // m
+  double retreat = 0.02;  // m
+};
+
+struct ExecutionOptions {
+  ApproachOptions approach;
+  GraspOptions grasp;
+  DescentOptions descent;
+  double settle = 0.3;   // s held still after the approach, after closing, after lifting
+  int record_every = 4;  // steps between recorded samples of the executed path
   IkOptions ik;
   WorldOptions world;
 };
-
-// The gripper yaw (top_down_rotation's angle) for grasping `object`: its fingers (the tool's y
-// axis) close across the object's narrower horizontal side; of the equivalent yaws (every 180
-// degrees, or every 90 for equal sides and round solids) the one nearest `current`.
-double grasp_yaw(const ObjectSpec& object, double current);
-
-// One open finger's footprint: the bounding box of its collision shapes in the tool frame, with the
-// gripper fully open (the finger joints at their limits away from closed).
-struct FingerFootprint {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // in the tool frame's xy
-  Eigen::Vector2d half = Eigen::Vector2d::Zero();    // half extents along the tool's x and y
-  double z_low = 0.0, z_high = 0.0;                  // the finger's extent along the tool's z
-};
-
-// The open fingers' footprints, read from the robot model: the links moved by the world's two
-// finger joints, relative to `tool_link`. Throws cmpflow::Error when a joint or link is missing.
-std::vector<FingerFootprint> open_finger_footprints(const RobotModel& model,
-                                                    const WorldOptions& world,
-                                                    const std::string& tool_link);
-
-struct GraspYaw {
-  double yaw = 0.0;
-  // The smallest signed distance (m) in the horizontal plane from an open finger to another
-  // object that reaches into the fingers' height band (< 0: they overlap); +infinity when no
-  // object does.
-  double clearance = 0.0;
-};
-
-// The grasp yaw with the neighbours in view, for the tool closing at `tool` (base frame): of the
-// yaws that close the fingers across the target (grasp_yaw's: every 180 degrees for a box, 90 for
-// equal sides, and for a round solid any, tried every 7.5 degrees), those within 90 degrees of
-// `current`, the one whose fingers keep the most clearance from every other object, counted up to
-// `enough` (m); among equals, the smallest turn. enough <= 0 gives grasp_yaw(target, current).
-GraspYaw clear_grasp_yaw(const EpisodeScene& scene, const Eigen::Vector3d& tool, double current,
-                         const std::vector<FingerFootprint>& fingers, double enough);
 
 enum class Verdict { kSuccess, kUnfeasible, kWrong };
 const char* to_string(Verdict verdict);
@@ -153,7 +122,7 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
 // Then the same grasp, lift and return as execute_path, and the same verdicts (IK failure at
 // control step k is "unfeasible at waypoint k"; the joint velocities are capped by the motors, not
 // judged, because a fed-back perturbation legitimately jumps the target). `push`, when given,
-// perturbs the arm mid-run. With options.pregrasp_height > 0 the policy's goal (and a moved
+// perturbs the arm mid-run. With options.descent.pregrasp_height > 0 the policy's goal (and a moved
 // target's new goal) is raised by that height and a straight vertical descent onto the goal
 // follows.
 EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
