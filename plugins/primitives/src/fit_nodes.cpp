@@ -16,8 +16,7 @@ enum class TimeLaw { kAsGiven, kMinJerk };
 
 struct FitOptions {
   common::Space space = common::Space::kPosition;
-  int kernels = 15;
-  double width = 1.5;
+  common::BasisSpec basis;  // kernels and width; its dims are the trajectory's
   double ridge = 1e-6;
   DmpGains gains;  // stiffness and damping; min_jerk_reference follows `reference`
   Reference reference = Reference::kNone;
@@ -39,8 +38,10 @@ class FitWeights : public Node {
         .param("space", &O::space,
                {{"position", common::Space::kPosition}, {"force", common::Space::kForce}},
                "position: tau = Phi^T w (ridge, eqs. 2-3); force: DMP forcing term (eq. 9)")
-        .param("kernels", &O::kernels, 2, 500, "RBF kernels per dimension")
-        .param("width", &O::width, 0.05, 20.0, "kernel std as a multiple of the centre spacing")
+        .param("kernels", field(&O::basis, &common::BasisSpec::kernels), 2, 500,
+               "RBF kernels per dimension")
+        .param("width", field(&O::basis, &common::BasisSpec::width), 0.05, 20.0,
+               "kernel std as a multiple of the centre spacing")
         .param("ridge", &O::ridge, 0.0, 1e3, "ridge regularisation lambda")
         .param("stiffness", field(&O::gains, &DmpGains::stiffness), 1e-3, 1e6,
                "force space: K, in phase time")
@@ -72,7 +73,7 @@ class FitWeights : public Node {
     const bool force = opt_.space == common::Space::kForce;
     const auto dims = static_cast<int>(t.dims());
     common::Weights w;
-    w.basis = {opt_.kernels, opt_.width, dims};
+    w.basis = {opt_.basis.kernels, opt_.basis.width, dims};
     w.space = opt_.space;
     const bool retime = opt_.time_law == TimeLaw::kMinJerk;
     const Eigen::MatrixXd retimed =
@@ -96,9 +97,9 @@ class FitWeights : public Node {
  private:
   void check_samples(const common::Trajectory& t) const {
     check_trajectory("trajectory", t);
-    if (t.samples() < opt_.kernels) {
+    if (t.samples() < opt_.basis.kernels) {
       throw Error("trajectory has " + std::to_string(t.samples()) + " samples, too few for " +
-                  std::to_string(opt_.kernels) +
+                  std::to_string(opt_.basis.kernels) +
                   " kernels (need at least as many samples as kernels)");
     }
     const int window = opt_.derivative_window;
@@ -125,14 +126,15 @@ class FitWeights : public Node {
   }
   std::shared_ptr<const PositionFit> position_fit(const Eigen::VectorXd& phase, int dims) const {
     return cached(position_, phase, dims, [&] {
-      return std::make_shared<const PositionFit>(RbfBasis(opt_.kernels, opt_.width, dims), phase,
-                                                 opt_.ridge);
+      return std::make_shared<const PositionFit>(
+          RbfBasis(opt_.basis.kernels, opt_.basis.width, dims), phase, opt_.ridge);
     });
   }
   std::shared_ptr<const ForceFit> force_fit(const Eigen::VectorXd& phase, int dims) const {
     return cached(force_fit_, phase, dims, [&] {
-      return std::make_shared<const ForceFit>(RbfBasis(opt_.kernels, opt_.width, dims), phase,
-                                              opt_.gains, opt_.ridge, opt_.derivative_window, 3);
+      return std::make_shared<const ForceFit>(RbfBasis(opt_.basis.kernels, opt_.basis.width, dims),
+                                              phase, opt_.gains, opt_.ridge, opt_.derivative_window,
+                                              3);
     });
   }
 
