@@ -30,6 +30,60 @@ Eigen::Vector3d rotation_between(const Eigen::Vector3d& a, const Eigen::Vector3d
   return axis * (std::atan2(s, c) / s);
 }
 
+// The task error at `tip` (Jacobian j) against `target`, weighted (orientation by w): the
+// position error ep, the rotation error er, the stacked error e and its Jacobian jr. Rows == 6:
+// full pose; Rows == 5: position + the tool z axis along `approach`.
+template <int Rows>
+void weighted_error(const Eigen::Isometry3d& target, const Eigen::Vector3d& approach,
+                    const Eigen::Isometry3d& tip, const Jacobian& j, double w, Eigen::Vector3d& ep,
+                    Eigen::Vector3d& er, Eigen::Matrix<double, Rows, 1>& e,
+                    Eigen::Matrix<double, Rows, kArmDof>& jr) {
+  ep = target.translation() - tip.translation();
+  if constexpr (Rows == 6) {
+    er = rotation_vector(target.linear() * tip.linear().transpose());
+    e.template head<3>() = ep;
+    e.template tail<3>() = w * er;
+    jr.template topRows<3>() = j.template topRows<3>();
+    jr.template bottomRows<3>() = w * j.template bottomRows<3>();
+  } else {
+    const Eigen::Vector3d z = tip.linear().col(2);
+    er = rotation_between(z, approach);
+    // Two directions orthogonal to the current tool axis: rotations about the axis itself are
+    // free, so they are not constrained.
+    const Eigen::Vector3d u1 = tip.linear().col(0), u2 = tip.linear().col(1);
+    e.template head<3>() = ep;
+    e(3) = w * u1.dot(er);
+    e(4) = w * u2.dot(er);
+    jr.template topRows<3>() = j.template topRows<3>();
+    jr.row(3) = w * u1.transpose() * j.template bottomRows<3>();
+    jr.row(4) = w * u2.transpose() * j.template bottomRows<3>();
+  }
+}
+
+// One damped least-squares step from q for the weighted error e (cost = |e|^2), with the
+// rest-pose pull in the null space; not yet limited to max_step.
+template <int Rows>
+JointVector damped_step(const Eigen::Matrix<double, Rows, kArmDof>& jr,
+                        const Eigen::Matrix<double, Rows, 1>& e, double cost, const JointVector& q,
+                        const IkOptions& o) {
+  using RowVector = Eigen::Matrix<double, Rows, 1>;
+  Eigen::Matrix<double, Rows, Rows> m;
+  const double lambda = cost + o.damping;
+  m.noalias() = jr * jr.transpose();
+  m.diagonal().array() += lambda;
+  // The pull fades out as the task error vanishes: a null-space move of finite size adds a
+  // second-order task error, which would otherwise keep the error above the tolerance.
+  const double fade = std::min(1.0, std::sqrt(cost) / o.null_space_fade);
+  const JointVector pull = (o.null_space_gain * fade) * (o.rest - q);
+  // dq = J^T (J J^T + lambda I)^-1 (e - J n) + n: the task step plus the rest-pose pull n with
+  // its task-space effect removed (the damped form of (I - J+ J) n).
+  RowVector rhs = e;
+  rhs.noalias() -= jr * pull;
+  JointVector dq = pull;
+  dq.noalias() += jr.transpose() * m.llt().solve(rhs);
+  return dq;
+}
+
 }  // namespace
 
 Eigen::Matrix3d top_down_rotation(double yaw) {
@@ -69,7 +123,6 @@ IkResult IkSolver::run(const Eigen::Isometry3d& target, const JointVector& seed)
   Jacobian j;
   RowVector e;
   RowJacobian jr;
-  Eigen::Matrix<double, Rows, Rows> m;
   const double w = o.orientation_weight;
 
   for (int attempt = 0; attempt < o.max_attempts; ++attempt) {
@@ -81,27 +134,8 @@ IkResult IkSolver::run(const Eigen::Isometry3d& target, const JointVector& seed)
     int since_progress = 0;
     for (int it = 0; it < o.max_iterations; ++it) {
       chain_.fk_jacobian(q, tip, j);
-      const Eigen::Vector3d ep = target.translation() - tip.translation();
-      Eigen::Vector3d er;
-      if constexpr (Rows == 6) {
-        er = rotation_vector(target.linear() * tip.linear().transpose());
-        e.template head<3>() = ep;
-        e.template tail<3>() = w * er;
-        jr.template topRows<3>() = j.template topRows<3>();
-        jr.template bottomRows<3>() = w * j.template bottomRows<3>();
-      } else {
-        const Eigen::Vector3d z = tip.linear().col(2);
-        er = rotation_between(z, approach);
-        // Two directions orthogonal to the current tool axis: rotations about the axis itself are
-        // free, so they are not constrained.
-        const Eigen::Vector3d u1 = tip.linear().col(0), u2 = tip.linear().col(1);
-        e.template head<3>() = ep;
-        e(3) = w * u1.dot(er);
-        e(4) = w * u2.dot(er);
-        jr.template topRows<3>() = j.template topRows<3>();
-        jr.row(3) = w * u1.transpose() * j.template bottomRows<3>();
-        jr.row(4) = w * u2.transpose() * j.template bottomRows<3>();
-      }
+      Eigen::Vector3d ep, er;
+      weighted_error<Rows>(target, approach, tip, j, w, ep, er, e, jr);
       ++best.iterations;
       const double pe = ep.norm(), oe = er.norm();
       const double cost = e.squaredNorm();
@@ -126,19 +160,7 @@ IkResult IkSolver::run(const Eigen::Isometry3d& target, const JointVector& seed)
       } else if (++since_progress >= 8) {
         break;
       }
-      const double lambda = cost + o.damping;
-      m.noalias() = jr * jr.transpose();
-      m.diagonal().array() += lambda;
-      // The pull fades out as the task error vanishes: a null-space move of finite size adds a
-      // second-order task error, which would otherwise keep the error above the tolerance.
-      const double fade = std::min(1.0, std::sqrt(cost) / o.null_space_fade);
-      const JointVector pull = (o.null_space_gain * fade) * (o.rest - q);
-      // dq = J^T (J J^T + lambda I)^-1 (e - J n) + n: the task step plus the rest-pose pull n with
-      // its task-space effect removed (the damped form of (I - J+ J) n).
-      RowVector rhs = e;
-      rhs.noalias() -= jr * pull;
-      JointVector dq = pull;
-      dq.noalias() += jr.transpose() * m.llt().solve(rhs);
+      JointVector dq = damped_step<Rows>(jr, e, cost, q, o);
       const double largest = dq.cwiseAbs().maxCoeff();
       if (largest > o.max_step) dq *= o.max_step / largest;
       q = (q + dq).cwiseMax(lower).cwiseMin(upper);

@@ -110,6 +110,119 @@ RobotModel RobotModel::from_file(const std::string& path) {
   return from_string(text.str(), path);
 }
 
+namespace {
+
+// A collision element's shape; throws for a mesh or a non-positive size.
+Shape collision_shape(const std::string& where, const urdf::Collision& c) {
+  Shape shape;
+  shape.origin = to_eigen(c.origin);
+  switch (c.geometry->type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(*c.geometry);
+      shape.kind = Shape::Kind::kBox;
+      shape.box_size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+      if (shape.box_size.minCoeff() <= 0.0) {
+        throw Error(where + ": collision box has a non-positive size; give all three > 0");
+      }
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& cy = static_cast<const urdf::Cylinder&>(*c.geometry);
+      shape.kind = Shape::Kind::kCylinder;
+      shape.radius = cy.radius;
+      shape.length = cy.length;
+      if (cy.radius <= 0.0 || cy.length <= 0.0) {
+        throw Error(where + ": collision cylinder needs radius > 0 and length > 0");
+      }
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      const auto& s = static_cast<const urdf::Sphere&>(*c.geometry);
+      shape.kind = Shape::Kind::kSphere;
+      shape.radius = s.radius;
+      if (s.radius <= 0.0) throw Error(where + ": collision sphere needs radius > 0");
+      break;
+    }
+    default:
+      throw Error(where + ": collision meshes are not supported; use a box, cylinder or sphere");
+  }
+  return shape;
+}
+
+// A link's name, inertial (checked) and collision shapes.
+Link read_link(const std::string& source, const urdf::Link& l) {
+  Link link;
+  link.name = l.name;
+  const std::string where = source + ": link '" + l.name + "'";
+  if (l.inertial) {
+    Inertial in;
+    in.mass = l.inertial->mass;
+    in.origin = to_eigen(l.inertial->origin);
+    const auto& u = *l.inertial;
+    in.inertia << u.ixx, u.ixy, u.ixz, u.ixy, u.iyy, u.iyz, u.ixz, u.iyz, u.izz;
+    check_inertial(where, in);
+    link.inertial = in;
+  }
+  for (const auto& c : l.collision_array) {
+    if (!c || !c->geometry) continue;
+    link.collisions.push_back(collision_shape(where, *c));
+  }
+  return link;
+}
+
+// A joint's kinematics and, when movable, its axis, limits and dynamics (checked).
+Joint read_joint(const std::string& source, const urdf::Joint& j) {
+  Joint joint;
+  joint.name = j.name;
+  joint.parent = j.parent_link_name;
+  joint.child = j.child_link_name;
+  joint.origin = to_eigen(j.parent_to_joint_origin_transform);
+  const std::string where = source + ": joint '" + j.name + "'";
+  switch (j.type) {
+    case urdf::Joint::FIXED:
+      joint.type = Joint::Type::kFixed;
+      break;
+    case urdf::Joint::REVOLUTE:
+      joint.type = Joint::Type::kRevolute;
+      break;
+    case urdf::Joint::PRISMATIC:
+      joint.type = Joint::Type::kPrismatic;
+      break;
+    default:
+      throw Error(where + ": only fixed, revolute and prismatic joints are supported");
+  }
+  if (joint.movable()) {
+    const Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+    if (axis.norm() < 1e-9) throw Error(where + ": axis is zero; give a unit axis, e.g. 0 0 1");
+    joint.axis = axis.normalized();
+    if (!j.limits) throw Error(where + ": a movable joint needs <limit>");
+    joint.lower = j.limits->lower;
+    joint.upper = j.limits->upper;
+    joint.effort = j.limits->effort;
+    joint.velocity = j.limits->velocity;
+    if (!(joint.lower < joint.upper)) {
+      throw Error(where + ": limit lower " + fmt(joint.lower) + " is not below upper " +
+                  fmt(joint.upper) + "; swap them or fix the range");
+    }
+    if (!(joint.velocity > 0.0)) {
+      throw Error(where + ": limit velocity " + fmt(joint.velocity) + " is not positive");
+    }
+    if (!(joint.effort > 0.0)) {
+      throw Error(where + ": limit effort " + fmt(joint.effort) + " is not positive");
+    }
+    if (j.dynamics) {
+      joint.damping = j.dynamics->damping;
+      joint.friction = j.dynamics->friction;
+      if (joint.damping < 0.0 || joint.friction < 0.0) {
+        throw Error(where + ": damping and friction must be >= 0");
+      }
+    }
+  }
+  return joint;
+}
+
+}  // namespace
+
 RobotModel RobotModel::from_string(const std::string& xml, const std::string& source) {
   std::string messages;
   const urdf::ModelInterfaceSharedPtr parsed = parse_collecting(xml, messages);
@@ -129,108 +242,12 @@ RobotModel RobotModel::from_string(const std::string& xml, const std::string& so
   for (std::size_t i = 0; i < order.size(); ++i) {
     for (const auto& child : order[i]->child_links) order.push_back(child);
   }
-  for (const auto& l : order) {
-    Link link;
-    link.name = l->name;
-    const std::string where = source + ": link '" + l->name + "'";
-    if (l->inertial) {
-      Inertial in;
-      in.mass = l->inertial->mass;
-      in.origin = to_eigen(l->inertial->origin);
-      const auto& u = *l->inertial;
-      in.inertia << u.ixx, u.ixy, u.ixz, u.ixy, u.iyy, u.iyz, u.ixz, u.iyz, u.izz;
-      check_inertial(where, in);
-      link.inertial = in;
-    }
-    for (const auto& c : l->collision_array) {
-      if (!c || !c->geometry) continue;
-      Shape shape;
-      shape.origin = to_eigen(c->origin);
-      switch (c->geometry->type) {
-        case urdf::Geometry::BOX: {
-          const auto& b = static_cast<const urdf::Box&>(*c->geometry);
-          shape.kind = Shape::Kind::kBox;
-          shape.box_size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
-          if (shape.box_size.minCoeff() <= 0.0) {
-            throw Error(where + ": collision box has a non-positive size; give all three > 0");
-          }
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          const auto& cy = static_cast<const urdf::Cylinder&>(*c->geometry);
-          shape.kind = Shape::Kind::kCylinder;
-          shape.radius = cy.radius;
-          shape.length = cy.length;
-          if (cy.radius <= 0.0 || cy.length <= 0.0) {
-            throw Error(where + ": collision cylinder needs radius > 0 and length > 0");
-          }
-          break;
-        }
-        case urdf::Geometry::SPHERE: {
-          const auto& s = static_cast<const urdf::Sphere&>(*c->geometry);
-          shape.kind = Shape::Kind::kSphere;
-          shape.radius = s.radius;
-          if (s.radius <= 0.0) throw Error(where + ": collision sphere needs radius > 0");
-          break;
-        }
-        default:
-          throw Error(where +
-                      ": collision meshes are not supported; use a box, cylinder or sphere");
-      }
-      link.collisions.push_back(shape);
-    }
-    model.links_.push_back(std::move(link));
-  }
+  for (const auto& l : order) model.links_.push_back(read_link(source, *l));
 
   for (std::size_t li = 0; li < order.size(); ++li) {
     const urdf::JointConstSharedPtr& j = order[li]->parent_joint;
     if (!j) continue;
-    Joint joint;
-    joint.name = j->name;
-    joint.parent = j->parent_link_name;
-    joint.child = j->child_link_name;
-    joint.origin = to_eigen(j->parent_to_joint_origin_transform);
-    const std::string where = source + ": joint '" + j->name + "'";
-    switch (j->type) {
-      case urdf::Joint::FIXED:
-        joint.type = Joint::Type::kFixed;
-        break;
-      case urdf::Joint::REVOLUTE:
-        joint.type = Joint::Type::kRevolute;
-        break;
-      case urdf::Joint::PRISMATIC:
-        joint.type = Joint::Type::kPrismatic;
-        break;
-      default:
-        throw Error(where + ": only fixed, revolute and prismatic joints are supported");
-    }
-    if (joint.movable()) {
-      const Eigen::Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
-      if (axis.norm() < 1e-9) throw Error(where + ": axis is zero; give a unit axis, e.g. 0 0 1");
-      joint.axis = axis.normalized();
-      if (!j->limits) throw Error(where + ": a movable joint needs <limit>");
-      joint.lower = j->limits->lower;
-      joint.upper = j->limits->upper;
-      joint.effort = j->limits->effort;
-      joint.velocity = j->limits->velocity;
-      if (!(joint.lower < joint.upper)) {
-        throw Error(where + ": limit lower " + fmt(joint.lower) + " is not below upper " +
-                    fmt(joint.upper) + "; swap them or fix the range");
-      }
-      if (!(joint.velocity > 0.0)) {
-        throw Error(where + ": limit velocity " + fmt(joint.velocity) + " is not positive");
-      }
-      if (!(joint.effort > 0.0)) {
-        throw Error(where + ": limit effort " + fmt(joint.effort) + " is not positive");
-      }
-      if (j->dynamics) {
-        joint.damping = j->dynamics->damping;
-        joint.friction = j->dynamics->friction;
-        if (joint.damping < 0.0 || joint.friction < 0.0) {
-          throw Error(where + ": damping and friction must be >= 0");
-        }
-      }
-    }
+    const Joint joint = read_joint(source, *j);
     const int index = static_cast<int>(model.joints_.size());
     model.joints_.push_back(joint);
     model.links_[li].parent_joint = index;

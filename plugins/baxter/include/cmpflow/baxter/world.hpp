@@ -22,7 +22,7 @@ namespace cmpflow::baxter {
 
 struct WorldOptions {
   double dt = 1.0 / 240.0;        // s, fixed step
-  int solver_iterations = 25;     // pybullet uses 50; 25 holds neutral to 1e-4 rad at 2x the speed
+  int solver_iterations = 25;     // Bullet solver iterations per step
   double solver_residual = 1e-7;  // pybullet's default early stop of the solver iterations
   double gravity = 9.81;          // m/s^2 along -z
   double position_gain = 0.3;     // motor kp: fraction of the position error corrected per step
