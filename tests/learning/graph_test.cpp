@@ -11,6 +11,7 @@
 #include <cmpflow/common/weights.hpp>
 #include <cmpflow/plugin.hpp>
 #include <cmpflow/session.hpp>
+#include <cmpflow/testing.hpp>
 #include <filesystem>
 
 #include "synthetic.hpp"
@@ -24,8 +25,8 @@ using cmpflow::Contract;
 using cmpflow::Port;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("cmpflow_learning_graph_" + std::to_string(::getpid())) / name;
+  const fs::path d =
+      fs::temp_directory_path() / ("cmpflow_learning_graph_" + std::to_string(::getpid())) / name;
   fs::create_directories(d);
   return d;
 }
@@ -40,8 +41,8 @@ class TestData : public cmpflow::Node {
         .uncacheable();
   }
   void process(Context& ctx) override {
-    ctx.out<cmpflow::common::Dataset>("dataset",
-                                      cmpflow::common::open_dataset(ctx.params().get_string("path")));
+    ctx.out<cmpflow::common::Dataset>(
+        "dataset", cmpflow::common::open_dataset(ctx.params().get_string("path")));
   }
 };
 
@@ -93,10 +94,12 @@ seed: 3
 nodes:
   data:
     type: learningtest.Data
-    params: {path: ")" + data.string() + R"("}
+    params: {path: ")" +
+         data.string() + R"("}
   images:
     type: learningtest.Images
-    params: {path: ")" + data.string() + R"("}
+    params: {path: ")" +
+         data.string() + R"("}
   cmp:
     type: learning.TrainCMP
     inputs: {dataset: data.dataset}
@@ -155,9 +158,9 @@ TEST(LearningGraph, TrainsScoresSamplesAndLocalizes) {
   ASSERT_TRUE(r.ok) << r.error;
   using namespace learning_test;
   const auto& cmp = r.outputs.at("cll_cmp").value;
-  EXPECT_EQ(table_columns(cmp), (std::vector<std::string>{"model", "dataset", "split", "n", "W",
-                                                          "samples", "CLL per dim",
-                                                          "CLL per demonstration"}));
+  EXPECT_EQ(table_columns(cmp),
+            (std::vector<std::string>{"model", "dataset", "split", "n", "W", "samples",
+                                      "CLL per dim", "CLL per demonstration"}));
   ASSERT_EQ(table_rows(cmp), 1u);
   EXPECT_EQ(table_text(cmp, 0, 0), "CMP (learned prior)");
   EXPECT_EQ(table_number(cmp, 0, 3), 12);
@@ -209,7 +212,8 @@ seed: 4
 nodes:
   data:
     type: learningtest.Data
-    params: {path: ")" + data.string() + R"("}
+    params: {path: ")" + data.string() +
+                           R"("}
   ln:
     type: learning.TrainLN
     inputs: {dataset: data.dataset}
@@ -249,6 +253,56 @@ TEST(LearningGraph, WrongModelKindIsAClearError) {
   EXPECT_NE(r.error.find("cll_cmp"), std::string::npos) << r.error;
   EXPECT_NE(r.error.find("scores cmp or nn models; got a 'ln' model"), std::string::npos)
       << r.error;
+}
+
+// Params bound to the nodes' options structs, one node at a time (testkit::NodeRun): TrainCMP's
+// enum choices prior and space reach the checkpoint's config; SampleWeights' mode: mean gives the
+// same weights on every tick for the same scene, mode: sample does not.
+TEST(LearningNodes, BoundChoicesReachTheModelAndTheSampler) {
+  const cmpflow::Registry& registry = session().registry();
+  if (registry.find_node("learning.TrainCMP") == nullptr) GTEST_SKIP();
+  const fs::path dir = temp_dir("noderun");
+  const auto dataset =
+      learning_test::write_synthetic_dataset(dir / "squares.h5", 32, 16, 4, 32, 3, 7);
+  const auto trained = cmpflow::testkit::NodeRun(registry, "learning.TrainCMP")
+                           .param("prior", "standard_normal")
+                           .param("space", "force")
+                           .param("image_size", 16)
+                           .param("channels", 4)
+                           .param("hidden", 8)
+                           .param("latent", 2)
+                           .param("epochs", 1)
+                           .param("batch", 32)
+                           .input<cmpflow::common::Dataset>("dataset", dataset)
+                           .artifacts_dir(dir / "cmp")
+                           .run();
+  const auto& model = trained.value<cmpflow::common::Model>("model");
+  EXPECT_EQ(model.kind, "cmp");
+  EXPECT_EQ(model.get("learned_prior"), "false");
+  EXPECT_EQ(model.get("space"), "force");
+  EXPECT_EQ(model.get("latent"), "2");
+
+  const auto split = cmpflow::common::read_split(dataset.path, "test");
+  cmpflow::common::Image image;
+  image.rgb = split.image(0);
+  image.camera = learning_test::test_camera(split.width);
+  cmpflow::common::Task task;
+  task.target_class = split.tasks[0];
+  task.num_classes = 3;
+  auto sample = [&](const char* mode) {
+    const auto out = cmpflow::testkit::NodeRun(registry, "learning.SampleWeights")
+                         .param("mode", mode)
+                         .input<cmpflow::common::Model>("model", model)
+                         .packets_of<cmpflow::common::Image>("image", {image, image})
+                         .packets_of<cmpflow::common::Task>("task", {task, task})
+                         .run();
+    return std::make_pair(out.packet<cmpflow::common::Weights>("weights", 0).w,
+                          out.packet<cmpflow::common::Weights>("weights", 1).w);
+  };
+  const auto mean = sample("mean");
+  EXPECT_EQ(mean.first, mean.second);
+  const auto drawn = sample("sample");
+  EXPECT_NE(drawn.first, drawn.second);
 }
 
 }  // namespace

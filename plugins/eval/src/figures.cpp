@@ -6,9 +6,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cmpflow/atomic_file.hpp"
 #include "cmpflow/common/goal.hpp"
-#include "cmpflow/common/outcome.hpp"
 #include "cmpflow/common/image.hpp"
+#include "cmpflow/common/outcome.hpp"
 #include "cmpflow/common/trajectory.hpp"
 #include "eval.hpp"
 
@@ -38,7 +39,7 @@ std::string ascii(const std::string& s) {
 }
 
 const std::vector<cv::Scalar>& palette() {  // BGR
-  static const std::vector<cv::Scalar> p = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44},
+  static const std::vector<cv::Scalar> p = {{180, 119, 31}, {14, 127, 255},  {44, 160, 44},
                                             {40, 39, 214},  {189, 103, 148}, {75, 86, 140}};
   return p;
 }
@@ -59,33 +60,43 @@ std::vector<std::string> split_list(const std::string& s) {
 }
 
 void write_png(const std::filesystem::path& path, const cv::Mat& bgr) {
-  const std::filesystem::path tmp = path.string() + ".tmp.png";
-  if (!cv::imwrite(tmp.string(), bgr)) throw Error("cannot write " + path.string());
-  std::filesystem::rename(tmp, path);
+  write_atomic(path, [&](const std::filesystem::path& tmp) {
+    if (!cv::imwrite(tmp.string(), bgr)) throw Error("cannot write " + path.string());
+  });
 }
+
+struct BarChartOptions {
+  std::string columns;
+  std::string file = "bars.png";
+  double max = 0.0;
+};
 
 class BarChart : public Node {
  public:
   static Contract contract() {
-    return Contract("eval.BarChart", "Draws grouped bars of a table's numeric columns, one group per row")
+    return Contract("eval.BarChart",
+                    "Draws grouped bars of a table's numeric columns, one group per row")
         .input("table", "Table", Port::kValue, "rows: groups; columns: bars")
         .output("png", "String", Port::kValue, "path of the PNG")
-        .param_string("columns", "", "comma-separated columns to draw (empty: every numeric column)")
-        .param_string("file", "bars.png", "file name in the node's artifacts")
-        .param_float("max", 0.0, 0.0, 1e9, "top of the axis (0: the largest value)");
+        .param("columns", &BarChartOptions::columns,
+               "comma-separated columns to draw (empty: every numeric column)")
+        .param("file", &BarChartOptions::file, "file name in the node's artifacts")
+        .param("max", &BarChartOptions::max, 0.0, 1e9, "top of the axis (0: the largest value)");
   }
   void process(Context& ctx) override {
+    const auto opt = ctx.options<BarChartOptions>();
     const auto& t = ctx.in<Table>("table");
     std::vector<std::size_t> cols;
-    const auto names = split_list(ctx.params().get_string("columns"));
+    const auto names = split_list(opt.columns);
     if (names.empty()) {
       for (std::size_t i = 1; i < t.columns().size(); ++i)
         if (!t.rows().empty() && t.rows()[0][i].is_number()) cols.push_back(i);
     } else {
       for (const auto& n : names) cols.push_back(t.column(n));
     }
-    if (cols.empty() || t.rows().empty()) throw Error("table '" + t.title() + "' has nothing to draw");
-    double top = ctx.params().get_float("max");
+    if (cols.empty() || t.rows().empty())
+      throw Error("table '" + t.title() + "' has nothing to draw");
+    double top = opt.max;
     if (top <= 0) {
       for (const auto& r : t.rows())
         for (auto c : cols) top = std::max(top, r[c].is_number() ? r[c].number() : 0.0);
@@ -116,7 +127,8 @@ class BarChart : public Node {
         std::snprintf(buf, sizeof buf, "%.1f", cell.number());
         cv::putText(img, buf, {x, y0 - h - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1);
       }
-      cv::putText(img, ascii(r[0].str()), {gx, y0 + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1);
+      cv::putText(img, ascii(r[0].str()), {gx, y0 + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0},
+                  1);
     }
     // Legend: each entry as wide as its text, wrapping to a second line when the image is full.
     int lx = x0, ly = H - 28;
@@ -133,10 +145,18 @@ class BarChart : public Node {
       cv::putText(img, name, {lx + 20, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1);
       lx += 20 + tw + 24;
     }
-    const auto path = ctx.artifacts_dir() / ctx.params().get_string("file");
+    const auto path = ctx.artifacts_dir() / opt.file;
     write_png(path, img);
     ctx.out<std::string>("png", path.string());
   }
+};
+
+struct TrajectoryFigureOptions {
+  std::string labels = "a,b,c";
+  int max_images = 8;
+  int columns = 4;
+  int scale = 3;
+  std::string file = "trajectories.png";
 };
 
 // The paper's figure 4: each model's trajectories drawn over held-out scene images.
@@ -151,16 +171,18 @@ class TrajectoryFigure : public Node {
         .optional_input("c", "Trajectory", Port::kStream, "third model's trajectory")
         .optional_input("goal", "Goal", Port::kStream, "a goal to mark (e.g. the localization's)")
         .output("png", "String", Port::kValue, "path of the PNG")
-        .param_string("labels", "a,b,c", "comma-separated legend names of a, b, c")
-        .param_int("max_images", 8, 1, 64, "how many scenes to draw")
-        .param_int("columns", 4, 1, 16, "scenes per row")
-        .param_int("scale", 3, 1, 8, "pixel magnification")
-        .param_string("file", "trajectories.png", "file name in the node's artifacts");
+        .param("labels", &TrajectoryFigureOptions::labels,
+               "comma-separated legend names of a, b, c")
+        .param("max_images", &TrajectoryFigureOptions::max_images, 1, 64, "how many scenes to draw")
+        .param("columns", &TrajectoryFigureOptions::columns, 1, 16, "scenes per row")
+        .param("scale", &TrajectoryFigureOptions::scale, 1, 8, "pixel magnification")
+        .param("file", &TrajectoryFigureOptions::file, "file name in the node's artifacts");
   }
+  void open(Context& ctx) override { opt_ = ctx.options<TrajectoryFigureOptions>(); }
   void process(Context& ctx) override {
-    if (static_cast<std::int64_t>(tiles_.size()) >= ctx.params().get_int("max_images")) return;
+    if (static_cast<std::int64_t>(tiles_.size()) >= opt_.max_images) return;
     const auto& im = ctx.in<common::Image>("image");
-    const int s = static_cast<int>(ctx.params().get_int("scale"));
+    const int s = opt_.scale;
     cv::Mat bgr;
     cv::cvtColor(im.rgb, bgr, cv::COLOR_RGB2BGR);
     cv::resize(bgr, bgr, {}, s, s, cv::INTER_NEAREST);
@@ -176,43 +198,54 @@ class TrajectoryFigure : public Node {
       const auto& tr = ctx.in<common::Trajectory>(port);
       if (tr.dims() != 3) throw Error(std::string("input '") + port + "' is not a 3-D trajectory");
       std::vector<cv::Point> pts;
-      for (Eigen::Index i = 0; i < tr.samples(); ++i) pts.push_back(to_px(tr.positions.row(i).transpose()));
+      for (Eigen::Index i = 0; i < tr.samples(); ++i)
+        pts.push_back(to_px(tr.positions.row(i).transpose()));
       cv::polylines(bgr, pts, false, color, 2, cv::LINE_AA);
       if (!pts.empty()) cv::circle(bgr, pts.back(), 4, color, cv::FILLED);
     }
     if (ctx.has_input("goal")) {
       const auto& g = ctx.in<common::Goal>("goal");
-      if (g.position.size() == 3) cv::drawMarker(bgr, to_px(g.position), {255, 255, 255}, cv::MARKER_CROSS, 14, 2);
+      if (g.position.size() == 3)
+        cv::drawMarker(bgr, to_px(g.position), {255, 255, 255}, cv::MARKER_CROSS, 14, 2);
     }
     tiles_.push_back(bgr);
   }
   void close(Context& ctx) override {
     if (tiles_.empty()) throw Error("no images to draw");
-    const int cols = static_cast<int>(std::min<std::size_t>(ctx.params().get_int("columns"), tiles_.size()));
+    const int cols = static_cast<int>(
+        std::min<std::size_t>(static_cast<std::size_t>(opt_.columns), tiles_.size()));
     const int rows = static_cast<int>((tiles_.size() + cols - 1) / cols);
     const int tw = tiles_[0].cols, th = tiles_[0].rows, pad = 6, legend = 30;
-    cv::Mat sheet(legend + rows * (th + pad), cols * (tw + pad), CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::Mat sheet(legend + rows * (th + pad), cols * (tw + pad), CV_8UC3,
+                  cv::Scalar(255, 255, 255));
     for (std::size_t i = 0; i < tiles_.size(); ++i) {
       const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
       cv::Mat t = tiles_[i];
       if (t.size() != tiles_[0].size()) cv::resize(t, t, tiles_[0].size());
       t.copyTo(sheet(cv::Rect(c * (tw + pad), legend + r * (th + pad), tw, th)));
     }
-    const auto labels = split_list(ctx.params().get_string("labels"));
+    const auto labels = split_list(opt_.labels);
     int x = 8;
     for (std::size_t i = 0; i < 3 && i < labels.size(); ++i) {
       if (!ctx.has_input(std::string(1, static_cast<char>('a' + i)))) continue;
       cv::line(sheet, {x, 15}, {x + 24, 15}, palette()[i], 3);
-      cv::putText(sheet, ascii(labels[i]), {x + 30, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1);
+      cv::putText(sheet, ascii(labels[i]), {x + 30, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0},
+                  1);
       x += 40 + 10 * static_cast<int>(labels[i].size());
     }
-    const auto path = ctx.artifacts_dir() / ctx.params().get_string("file");
+    const auto path = ctx.artifacts_dir() / opt_.file;
     write_png(path, sheet);
     ctx.out<std::string>("png", path.string());
   }
 
  private:
+  TrajectoryFigureOptions opt_;
   std::vector<cv::Mat> tiles_;
+};
+
+struct VerdictGalleryOptions {
+  std::string file = "verdicts.png";
+  int height = 360;
 };
 
 }  // namespace
@@ -229,9 +262,10 @@ class VerdictGallery : public Node {
         .input("picture", "String", Port::kStream,
                "their pictures (an execute node's picture port; empty: not drawn)")
         .output("png", "String", Port::kValue, "path of the PNG")
-        .param_string("file", "verdicts.png", "file name in the node's artifacts")
-        .param_int("height", 360, 64, 4096, "height of each panel (px)");
+        .param("file", &VerdictGalleryOptions::file, "file name in the node's artifacts")
+        .param("height", &VerdictGalleryOptions::height, 64, 4096, "height of each panel (px)");
   }
+  void open(Context& ctx) override { opt_ = ctx.options<VerdictGalleryOptions>(); }
   void process(Context& ctx) override {
     const auto& o = ctx.in<common::Outcome>("outcome");
     const auto& file = ctx.in<std::string>("picture");
@@ -242,20 +276,19 @@ class VerdictGallery : public Node {
     if (!panels_[v].empty()) return;
     cv::Mat img = cv::imread(file, cv::IMREAD_COLOR);
     if (img.empty()) {
-      throw Error("eval.VerdictGallery: cannot read the picture " + file + " of episode " +
-                  std::to_string(o.episode));
+      throw Error("cannot read the picture " + file + " of episode " + std::to_string(o.episode));
     }
-    const int h = static_cast<int>(ctx.params().get_int("height"));
+    const int h = opt_.height;
     cv::resize(img, panels_[v], {std::max(1, img.cols * h / img.rows), h}, 0, 0, cv::INTER_AREA);
-    captions_[v] = std::string(common::to_string(o.verdict)) + " (episode " +
-                   std::to_string(o.episode) + ")";
+    captions_[v] =
+        std::string(common::to_string(o.verdict)) + " (episode " + std::to_string(o.episode) + ")";
   }
   void close(Context& ctx) override {
     if (drawn_ == 0) {
-      throw Error("eval.VerdictGallery: none of the " + std::to_string(episodes_) +
+      throw Error("none of the " + std::to_string(episodes_) +
                   " episodes came with a picture; set render: true on the execute node");
     }
-    const int h = static_cast<int>(ctx.params().get_int("height"));
+    const int h = opt_.height;
     int w = 0;
     for (const auto& p : panels_) w += p.cols;
     cv::Mat img(h + 36, w, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -267,12 +300,13 @@ class VerdictGallery : public Node {
                   cv::LINE_AA);
       x += panels_[v].cols;
     }
-    const auto path = ctx.artifacts_dir() / ctx.params().get_string("file");
+    const auto path = ctx.artifacts_dir() / opt_.file;
     write_png(path, img);
     ctx.out<std::string>("png", path.string());
   }
 
  private:
+  VerdictGalleryOptions opt_;
   std::array<cv::Mat, 3> panels_;  // by Verdict: success, unfeasible, wrong
   std::array<std::string, 3> captions_;
   long episodes_ = 0, drawn_ = 0;

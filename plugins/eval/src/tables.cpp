@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
+#include "cmpflow/atomic_file.hpp"
 #include "cmpflow/common/outcome.hpp"
 #include "eval.hpp"
 
@@ -28,23 +28,35 @@ const std::map<std::pair<std::string, std::string>, double>& paper_table(const s
     return m;
   }();
   static const std::map<std::pair<std::string, std::string>, double> kTable2 = {
-      {{"NN", "success %"}, 39.7},           {{"NN", "unfeasible %"}, 14.0},
-      {{"NN", "wrong %"}, 46.3},             {{"CMP − SAS − LN", "success %"}, 24.3},
-      {{"CMP − SAS − LN", "unfeasible %"}, 12.3}, {{"CMP − SAS − LN", "wrong %"}, 63.4},
-      {{"CMP − LN", "success %"}, 56.7},     {{"CMP − LN", "unfeasible %"}, 2.3},
-      {{"CMP − LN", "wrong %"}, 41.0},       {{"CMP", "success %"}, 75.7},
-      {{"CMP", "unfeasible %"}, 13.0},       {{"CMP", "wrong %"}, 11.3}};
+      {{"NN", "success %"}, 39.7},
+      {{"NN", "unfeasible %"}, 14.0},
+      {{"NN", "wrong %"}, 46.3},
+      {{"CMP − SAS − LN", "success %"}, 24.3},
+      {{"CMP − SAS − LN", "unfeasible %"}, 12.3},
+      {{"CMP − SAS − LN", "wrong %"}, 63.4},
+      {{"CMP − LN", "success %"}, 56.7},
+      {{"CMP − LN", "unfeasible %"}, 2.3},
+      {{"CMP − LN", "wrong %"}, 41.0},
+      {{"CMP", "success %"}, 75.7},
+      {{"CMP", "unfeasible %"}, 13.0},
+      {{"CMP", "wrong %"}, 11.3}};
   if (name == "table1") return kTable1;
   if (name == "table2") return kTable2;
   throw Error("no paper table '" + name + "' (table1 or table2)");
 }
 
-void write_table_files(const Table& table, const std::filesystem::path& dir, const std::string& stem) {
+void write_table_files(const Table& table, const std::filesystem::path& dir,
+                       const std::string& stem) {
   table.write_markdown(dir / (stem + ".md"));
   table.write_csv(dir / (stem + ".csv"));
 }
 
 namespace {
+
+struct OutcomeTableOptions {
+  std::string label;
+  std::string title = "Outcomes";
+};
 
 // Counts verdicts of a stream of episodes into one row per label: Table 2's columns.
 class OutcomeTable : public Node {
@@ -54,26 +66,27 @@ class OutcomeTable : public Node {
                     "Counts episodes' verdicts: success / unfeasible / wrong in %, per model")
         .input("outcome", "Outcome", Port::kStream, "executed episodes")
         .output("table", "Table", Port::kValue, "model, episodes, success %, unfeasible %, wrong %")
-        .param_string("label", "", "row name; empty: each outcome's own label")
-        .param_string("title", "Outcomes", "the table's title");
+        .param("label", &OutcomeTableOptions::label, "row name; empty: each outcome's own label")
+        .param("title", &OutcomeTableOptions::title, "the table's title");
   }
+  void open(Context& ctx) override { opt_ = ctx.options<OutcomeTableOptions>(); }
   void process(Context& ctx) override {
     const auto& o = ctx.in<common::Outcome>("outcome");
-    std::string label = ctx.params().get_string("label");
+    std::string label = opt_.label;
     if (label.empty()) label = o.label.empty() ? "model" : o.label;
-    auto it = std::find_if(rows_.begin(), rows_.end(), [&](const auto& r) { return r.first == label; });
+    auto it =
+        std::find_if(rows_.begin(), rows_.end(), [&](const auto& r) { return r.first == label; });
     if (it == rows_.end()) {
       rows_.push_back({label, {0, 0, 0}});
       it = rows_.end() - 1;
     }
     ++it->second[static_cast<int>(o.verdict)];
-    lines_.push_back(std::to_string(o.episode) + "," + label + "," + std::to_string(o.target_class) +
-                     "," + common::to_string(o.verdict) + "," + std::to_string(o.approach_error_m) +
-                     ",\"" + o.reason + "\"");
+    lines_.push_back(std::to_string(o.episode) + "," + label + "," +
+                     std::to_string(o.target_class) + "," + common::to_string(o.verdict) + "," +
+                     std::to_string(o.approach_error_m) + ",\"" + o.reason + "\"");
   }
   void close(Context& ctx) override {
-    Table t(ctx.params().get_string("title"),
-            {"model", "episodes", "success %", "unfeasible %", "wrong %"});
+    Table t(opt_.title, {"model", "episodes", "success %", "unfeasible %", "wrong %"});
     for (const auto& [label, n] : rows_) {
       const double total = n[0] + n[1] + n[2];
       // The standard error of a proportion, sqrt(p (1 - p) / n), in percent.
@@ -85,15 +98,21 @@ class OutcomeTable : public Node {
     }
     t.set_note("Standard errors are binomial: sqrt(p(1-p)/n).");
     write_table_files(t, ctx.artifacts_dir(), "outcomes");
-    std::ofstream csv(ctx.artifacts_dir() / "episodes.csv");
-    csv << "episode,model,target,verdict,approach_error_m,reason\n";
-    for (const auto& l : lines_) csv << l << "\n";
+    std::string csv = "episode,model,target,verdict,approach_error_m,reason\n";
+    for (const auto& l : lines_) csv += l + "\n";
+    write_file_atomic(ctx.artifacts_dir() / "episodes.csv", csv);
     ctx.out<Table>("table", std::move(t));
   }
 
  private:
+  OutcomeTableOptions opt_;
   std::vector<std::pair<std::string, std::array<double, 3>>> rows_;
   std::vector<std::string> lines_;
+};
+
+// The title of a table a node makes from others (empty: the input's).
+struct TitleOptions {
+  std::string title;
 };
 
 // Stacks the rows of up to six tables with the same columns (e.g. one per ablation variant).
@@ -102,13 +121,14 @@ class MergeTables : public Node {
   static Contract contract() {
     Contract c("eval.MergeTables", "Stacks the rows of tables that share their columns");
     c.input("a", "Table", Port::kValue, "first table");
-    for (const char* p : {"b", "c", "d", "e", "f"}) c.optional_input(p, "Table", Port::kValue, "more rows");
+    for (const char* p : {"b", "c", "d", "e", "f"})
+      c.optional_input(p, "Table", Port::kValue, "more rows");
     return c.output("table", "Table", Port::kValue, "all rows, in input order")
-        .param_string("title", "", "title (empty: the first table's)");
+        .param("title", &TitleOptions::title, "title (empty: the first table's)");
   }
   void process(Context& ctx) override {
     const auto& first = ctx.in<Table>("a");
-    const std::string title = ctx.params().get_string("title");
+    const std::string title = ctx.options<TitleOptions>().title;
     Table t(title.empty() ? first.title() : title, first.columns());
     for (const char* p : {"a", "b", "c", "d", "e", "f"}) {
       if (!ctx.has_input(p)) continue;
@@ -124,30 +144,39 @@ class MergeTables : public Node {
   }
 };
 
+struct PaperComparisonOptions {
+  std::string paper = "table2";
+  std::string title;
+};
+
 // Puts the paper's number beside each of ours: for every numeric column C of the input, the output
 // has C and "C (paper)".
 class PaperComparison : public Node {
  public:
   static Contract contract() {
-    return Contract("eval.PaperComparison", "Sets the paper's numbers beside ours, column by column")
-        .input("table", "Table", Port::kValue, "our table: first column the model, as the paper names it")
+    return Contract("eval.PaperComparison",
+                    "Sets the paper's numbers beside ours, column by column")
+        .input("table", "Table", Port::kValue,
+               "our table: first column the model, as the paper names it")
         .output("table", "Table", Port::kValue, "ours and the paper's, interleaved")
-        .param_choice("paper", "table2", {"table1", "table2"}, "which of the paper's tables")
-        .param_string("title", "", "title (empty: the input's)");
+        .param("paper", &PaperComparisonOptions::paper, {"table1", "table2"},
+               "which of the paper's tables")
+        .param("title", &PaperComparisonOptions::title, "title (empty: the input's)");
   }
   void process(Context& ctx) override {
+    const auto opt = ctx.options<PaperComparisonOptions>();
     const auto& ours = ctx.in<Table>("table");
-    const auto& paper = paper_table(ctx.params().get_string("paper"));
+    const auto& paper = paper_table(opt.paper);
     std::vector<std::string> cols = {ours.columns()[0]};
     std::vector<bool> compared(ours.columns().size(), false);
     for (std::size_t i = 1; i < ours.columns().size(); ++i) {
       const std::string& c = ours.columns()[i];
       cols.push_back(c);
-      compared[i] = std::any_of(paper.begin(), paper.end(), [&](const auto& kv) { return kv.first.second == c; });
+      compared[i] = std::any_of(paper.begin(), paper.end(),
+                                [&](const auto& kv) { return kv.first.second == c; });
       if (compared[i]) cols.push_back(c + " (paper)");
     }
-    const std::string title = ctx.params().get_string("title");
-    Table t(title.empty() ? ours.title() : title, cols);
+    Table t(opt.title.empty() ? ours.title() : opt.title, cols);
     for (const auto& r : ours.rows()) {
       std::vector<Cell> row = {r[0]};
       for (std::size_t i = 1; i < r.size(); ++i) {
@@ -164,6 +193,26 @@ class PaperComparison : public Node {
   }
 };
 
+struct PivotOptions {
+  std::string rows = "model";
+  std::string columns = "dataset";
+  std::string value = "CLL per dim";
+  std::string rename;
+  std::string title;
+};
+
+// The ';'-separated old=new pairs of Pivot's rename param.
+std::map<std::string, std::string> parse_renames(const std::string& text) {
+  std::map<std::string, std::string> rename;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ';');) {
+    // The new name may contain '=' itself ("D=1000 sim"): split at the first one.
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw Error("param 'rename': '" + item + "' is not old=new");
+    rename[item.substr(0, eq)] = item.substr(eq + 1);
+  }
+  return rename;
+}
 
 // Reshapes a long table (one row per model and dataset) into the paper's layout: one row per
 // model, one column per dataset — what eval.PaperComparison (paper: table1) expects.
@@ -171,31 +220,25 @@ class Pivot : public Node {
  public:
   static Contract contract() {
     return Contract("eval.Pivot", "Reshapes rows (key, column, value) into a key × column grid")
-        .input("table", "Table", Port::kValue, "a long table, e.g. merged learning.EvaluateCLL rows")
-        .output("table", "Table", Port::kValue, "one row per key, one column per distinct column value")
-        .param_string("rows", "model", "the column whose values become rows")
-        .param_string("columns", "dataset", "the column whose values become columns")
-        .param_string("value", "CLL per dim", "the column whose cells fill the grid")
-        .param_string("rename", "",
-                      "';'-separated old=new names for the new columns, e.g. "
-                      "'cubes-1000=D=1000 sim;ycb-1000=D=1000 YCB'")
-        .param_string("title", "", "title (empty: the input's)");
+        .input("table", "Table", Port::kValue,
+               "a long table, e.g. merged learning.EvaluateCLL rows")
+        .output("table", "Table", Port::kValue,
+                "one row per key, one column per distinct column value")
+        .param("rows", &PivotOptions::rows, "the column whose values become rows")
+        .param("columns", &PivotOptions::columns, "the column whose values become columns")
+        .param("value", &PivotOptions::value, "the column whose cells fill the grid")
+        .param("rename", &PivotOptions::rename,
+               "';'-separated old=new names for the new columns, e.g. "
+               "'cubes-1000=D=1000 sim;ycb-1000=D=1000 YCB'")
+        .param("title", &PivotOptions::title, "title (empty: the input's)");
   }
   void process(Context& ctx) override {
+    const auto opt = ctx.options<PivotOptions>();
     const auto& in = ctx.in<Table>("table");
-    const std::size_t rk = in.column(ctx.params().get_string("rows"));
-    const std::size_t ck = in.column(ctx.params().get_string("columns"));
-    const std::size_t vk = in.column(ctx.params().get_string("value"));
-    std::map<std::string, std::string> rename;
-    {
-      std::stringstream ss(ctx.params().get_string("rename"));
-      for (std::string item; std::getline(ss, item, ';');) {
-        // The new name may contain '=' itself ("D=1000 sim"): split at the first one.
-        const auto eq = item.find('=');
-        if (eq == std::string::npos) throw Error("param 'rename': '" + item + "' is not old=new");
-        rename[item.substr(0, eq)] = item.substr(eq + 1);
-      }
-    }
+    const std::size_t rk = in.column(opt.rows);
+    const std::size_t ck = in.column(opt.columns);
+    const std::size_t vk = in.column(opt.value);
+    std::map<std::string, std::string> rename = parse_renames(opt.rename);
     std::vector<std::string> keys, cols;
     std::map<std::pair<std::string, std::string>, Cell> cells;
     for (const auto& r : in.rows()) {
@@ -209,8 +252,7 @@ class Pivot : public Node {
     }
     std::vector<std::string> header = {in.columns()[rk]};
     header.insert(header.end(), cols.begin(), cols.end());
-    const std::string title = ctx.params().get_string("title");
-    Table t(title.empty() ? in.title() : title, header);
+    Table t(opt.title.empty() ? in.title() : opt.title, header);
     for (const auto& key : keys) {
       std::vector<Cell> row = {Cell::text(key)};
       for (const auto& col : cols) {

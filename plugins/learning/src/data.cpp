@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cmpflow/atomic_file.hpp>
 #include <cmpflow/error.hpp>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -101,8 +102,8 @@ Eigen::MatrixXd trajectory_metric(const std::map<std::string, std::string>& basi
   const double width = std::stod(width_it->second);
   if (kernels < 2 || dims < 1 || kernels * dims != weight_dim || !(width > 0)) {
     throw Error("the weights' basis (" + std::to_string(kernels) + " kernels x " +
-                std::to_string(dims) + " dims) does not match their " +
-                std::to_string(weight_dim) + " entries");
+                std::to_string(dims) + " dims) does not match their " + std::to_string(weight_dim) +
+                " entries");
   }
   const auto space = basis.find("space");
   const bool gated = space != basis.end() && space->second == "force";
@@ -148,7 +149,8 @@ NetConfig NetConfig::from_map(const std::map<std::string, std::string>& m) {
     } catch (const std::exception&) {
       throw Error("network config entry " + key + "='" + s + "' is not an integer");
     }
-    if (v < lo) throw Error("network config entry " + key + "=" + s + " is below " + std::to_string(lo));
+    if (v < lo)
+      throw Error("network config entry " + key + "=" + s + " is below " + std::to_string(lo));
     return v;
   };
   auto boolean = [&](const std::string& key) {
@@ -183,8 +185,7 @@ void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind
                   const fs::path& csv, const fs::path& png) {
   fs::create_directories(csv.parent_path());
   {
-    const fs::path tmp = csv.string() + ".tmp";
-    std::ofstream out(tmp);
+    std::ostringstream out;
     const char* score = kind == "ln" ? "val_error_px" : "val_cll_per_dim";
     out << "epoch,train_loss,train_kl," << score << ",seconds\n";
     out.precision(9);
@@ -192,9 +193,7 @@ void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind
       out << r.epoch << "," << r.train_loss << "," << r.train_kl << "," << r.val_score << ","
           << r.seconds << "\n";
     }
-    out.close();
-    if (!out) throw Error("cannot write " + tmp.string());
-    fs::rename(tmp, csv);
+    write_file_atomic(csv, out.str());
   }
   // Two panels: training loss (left) and the validation score (right), against the epoch.
   const int pw = 420, ph = 300, margin = 48;
@@ -231,13 +230,15 @@ void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind
     if (pts.size() > 1) cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
     for (const auto& p : pts) cv::circle(img, p, 2, colour, -1);
   };
-  panel(0, kind + ": training loss per dim", [](const EpochRecord& r) { return r.train_loss; },
-        cv::Scalar(200, 80, 30));
-  panel(pw, kind == "ln" ? "validation goal error (px)" : "validation CLL per dim (w-space)",
-        [](const EpochRecord& r) { return r.val_score; }, cv::Scalar(30, 140, 30));
-  const fs::path tmp = png.string() + ".tmp.png";
-  if (!cv::imwrite(tmp.string(), img)) throw Error("cannot write " + tmp.string());
-  fs::rename(tmp, png);
+  panel(
+      0, kind + ": training loss per dim", [](const EpochRecord& r) { return r.train_loss; },
+      cv::Scalar(200, 80, 30));
+  panel(
+      pw, kind == "ln" ? "validation goal error (px)" : "validation CLL per dim (w-space)",
+      [](const EpochRecord& r) { return r.val_score; }, cv::Scalar(30, 140, 30));
+  write_atomic(png, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), img)) throw Error("cv::imwrite failed");
+  });
 }
 
 }  // namespace cmpflow::learning

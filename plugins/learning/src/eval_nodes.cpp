@@ -1,9 +1,10 @@
 // The evaluation nodes, which output report Tables: CLL (Table 1's metric) and the localization
 // error. The numbers come from nodes.cpp (run_cll, run_localization).
+#include <cmpflow/atomic_file.hpp>
 #include <cmpflow/common/table.hpp>
 #include <cmpflow/error.hpp>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 
 #include "node_support.hpp"
 
@@ -30,35 +31,39 @@ class EvaluateCLL : public Node {
         .output("table", "Table", Port::kValue,
                 "one row: model, dataset, split, n, W, samples, CLL per dim, CLL per "
                 "demonstration")
-        .param_string("split", "test", "the split scored")
-        .param_int("samples", 100, 1, 100000, "S, importance samples per demonstration (cmp)")
-        .param_string("label", "", "row label (empty: from the model, e.g. 'CMP (learned prior)')")
+        .param("split", &CllOptions::split, "the split scored")
+        .param("samples", &CllOptions::samples, 1, 100000,
+               "S, importance samples per demonstration (cmp)")
+        .param("label", &CllOptions::label,
+               "row label (empty: from the model, e.g. 'CMP (learned prior)')")
         .own_thread()
         .version(1);
   }
 
   void process(Context& ctx) override {
-    const CllSummary s = run_cll(ctx);
-    std::string label = ctx.params().get_string("label");
+    const auto opt = ctx.options<CllOptions>();
+    const CllSummary s = run_cll(ctx, opt);
+    std::string label = opt.label;
     if (label.empty()) label = model_label(s);
-    common::Table t("CLL log p(w | c, t), w-space (" + s.space + " weights)",
-                    {"model", "dataset", "split", "n", "W", "samples", "CLL per dim",
-                     "CLL per demonstration"});
+    common::Table t(
+        "CLL log p(w | c, t), w-space (" + s.space + " weights)",
+        {"model", "dataset", "split", "n", "W", "samples", "CLL per dim", "CLL per demonstration"});
     t.add_row({Cell::text(label), Cell::text(s.dataset), Cell::text(s.split),
                Cell::num(static_cast<double>(s.per_demo.size())), Cell::num(s.dims),
                Cell::num(s.samples), Cell::num(s.mean_per_dim, s.stderr_per_dim),
                Cell::num(s.mean, s.stderr_)});
-    t.set_note("nats; mean ± standard error over the split; w in the dataset's units (" +
-               s.space + " weights), the normalisation's log-Jacobian included");
+    t.set_note("nats; mean ± standard error over the split; w in the dataset's units (" + s.space +
+               " weights), the normalisation's log-Jacobian included");
     const auto dir = ctx.artifacts_dir();
     std::filesystem::create_directories(dir);
     t.write_markdown(dir / "cll.md");
     t.write_csv(dir / "cll.csv");
-    std::ofstream per(dir / "cll_per_demo.csv");
+    std::ostringstream per;
     per.precision(9);
     per << "index,task,cll\n";
     for (std::size_t i = 0; i < s.per_demo.size(); ++i)
       per << i << "," << s.tasks[i] << "," << s.per_demo[i] << "\n";
+    write_file_atomic(dir / "cll_per_demo.csv", per.str());
     ctx.out<common::Table>("table", std::move(t));
   }
 };
@@ -74,14 +79,15 @@ class EvaluateLocalization : public Node {
         .output("table", "Table", Port::kValue,
                 "rows: LN (every example), then one per target class if by_class; columns: "
                 "model, dataset, split, n, error cm, median cm, p90 cm, over 2 cm %, error px")
-        .param_string("split", "test", "the split evaluated")
-        .param_bool("by_class", false, "add a row per target class (object name)")
+        .param("split", &LocalizationOptions::split, "the split evaluated")
+        .param("by_class", &LocalizationOptions::by_class,
+               "add a row per target class (object name)")
         .own_thread()
         .version(2);
   }
 
   void process(Context& ctx) override {
-    const LocalizationSummary s = run_localization(ctx);
+    const LocalizationSummary s = run_localization(ctx, ctx.options<LocalizationOptions>());
     common::Table t("Localization error of the goal",
                     {"model", "dataset", "split", "n", "error cm", "median cm", "p90 cm",
                      "over 2 cm %", "error px"});
@@ -93,8 +99,9 @@ class EvaluateLocalization : public Node {
     };
     row("LN", s.all);
     for (const auto& [name, r] : s.classes) row("LN: " + name, r);
-    t.set_note("distance from the lifted soft-argmax pixel to the ground-truth grasp point; "
-               "2 cm is the grasp's tolerance (baxter verdicts)");
+    t.set_note(
+        "distance from the lifted soft-argmax pixel to the ground-truth grasp point; "
+        "2 cm is the grasp's tolerance (baxter verdicts)");
     ctx.out<common::Table>("table", std::move(t));
   }
 };
@@ -115,7 +122,7 @@ class TrainingCurves : public Node {
     const auto& m = ctx.in<common::Model>("model");
     const std::filesystem::path png = m.path.parent_path() / "curves.png";
     if (!std::filesystem::exists(png)) {
-      throw Error("learning.TrainingCurves: the model " + m.path.string() +
+      throw Error("the model " + m.path.string() +
                   " has no curves.png beside it (written by learning.TrainCMP, TrainNN, TrainLN; "
                   "a model cached by an older build has none: rerun its training node with "
                   "--rerun <id>)");

@@ -2,6 +2,7 @@
 #include "cmpflow/learning/networks.hpp"
 
 #include <cmath>
+#include <cmpflow/atomic_file.hpp>
 #include <cmpflow/error.hpp>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -29,8 +30,8 @@ SpatialSoftArgmaxImpl::SpatialSoftArgmaxImpl(double temperature, bool learnable)
 
 torch::Tensor SpatialSoftArgmaxImpl::forward(const torch::Tensor& x) {
   const auto b = x.size(0), c = x.size(1), h = x.size(2), w = x.size(3);
-  const auto p = torch::softmax((x / log_temperature_.exp()).reshape({b, c, h * w}), -1)
-                     .reshape({b, c, h, w});
+  const auto p =
+      torch::softmax((x / log_temperature_.exp()).reshape({b, c, h * w}), -1).reshape({b, c, h, w});
   const auto opts = x.options();
   // Pixel centres at -1 and 1 at the extreme pixels (linspace); a 1-pixel axis sits at 0.
   const auto xs = w > 1 ? torch::linspace(-1.0, 1.0, w, opts) : torch::zeros({1}, opts);
@@ -44,8 +45,8 @@ double SpatialSoftArgmaxImpl::temperature() const { return log_temperature_.exp(
 
 // --- ConvTrunk, ContextEmbedding ----------------------------------------------------------------
 ConvTrunkImpl::ConvTrunkImpl(int channels) {
-  conv1_ = register_module("conv1",
-                           nn::Conv2d(nn::Conv2dOptions(3, channels, 5).stride(2).padding(2)));
+  conv1_ =
+      register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, channels, 5).stride(2).padding(2)));
   conv2_ = register_module(
       "conv2", nn::Conv2d(nn::Conv2dOptions(channels, channels, 3).stride(2).padding(1)));
 }
@@ -153,8 +154,8 @@ torch::Tensor NnNetImpl::forward(const torch::Tensor& images, const torch::Tenso
 LnNetImpl::LnNetImpl(const NetConfig& c) : config(c) {
   const int ch = c.channels;
   trunk = register_module("trunk", ConvTrunk(ch));
-  conv1 = register_module("conv1",
-                          nn::Conv2d(nn::Conv2dOptions(ch + c.num_classes, ch, 3).padding(1)));
+  conv1 =
+      register_module("conv1", nn::Conv2d(nn::Conv2dOptions(ch + c.num_classes, ch, 3).padding(1)));
   conv2 = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(ch, ch, 3).padding(1)));
   head = register_module("head", nn::Conv2d(nn::Conv2dOptions(ch, 1, 1)));
   sas = register_module("sas", SpatialSoftArgmax(1.0, true));
@@ -228,13 +229,25 @@ void save_checkpoint(const fs::path& path, Network& net,
   net.module().save(tensors);
   archive.write("net", tensors);
   fs::create_directories(path.parent_path().empty() ? fs::path(".") : path.parent_path());
-  const fs::path tmp = path.string() + ".tmp";
-  try {
-    archive.save_to(tmp.string());
-  } catch (const c10::Error& e) {
-    throw Error("cannot write checkpoint " + tmp.string() + ": " + e.what_without_backtrace());
-  }
-  fs::rename(tmp, path);
+  // torch names the archive's top folder after the file it writes ("model.pt" for
+  // model.pt.tmp): the archive is written under that name in a scratch folder, then moved.
+  write_atomic(path, [&](const fs::path& tmp) {
+    const fs::path scratch = tmp.string() + ".d";
+    const fs::path file = scratch / (path.filename().string() + ".tmp");
+    std::error_code ec;
+    try {
+      fs::create_directory(scratch);
+      archive.save_to(file.string());
+      fs::rename(file, tmp);
+    } catch (const c10::Error& e) {
+      fs::remove_all(scratch, ec);
+      throw Error(e.what_without_backtrace());
+    } catch (...) {
+      fs::remove_all(scratch, ec);
+      throw;
+    }
+    fs::remove_all(scratch, ec);
+  });
 }
 
 Network load_checkpoint(const fs::path& path, std::map<std::string, std::string>* config) {
@@ -249,8 +262,7 @@ Network load_checkpoint(const fs::path& path, std::map<std::string, std::string>
                 "); retrain the model (--rerun the training node)");
   }
   c10::IValue v;
-  if (!archive.try_read("format", v) || !v.isString() ||
-      v.toStringRef() != kCheckpointFormat) {
+  if (!archive.try_read("format", v) || !v.isString() || v.toStringRef() != kCheckpointFormat) {
     throw Error(where + " is a torch archive but not a cmpflow learning checkpoint (no '" +
                 std::string(kCheckpointFormat) + "' format entry)");
   }
@@ -356,9 +368,8 @@ torch::Tensor gaussian_log_density(const torch::Tensor& x, const torch::Tensor& 
 }
 
 torch::Tensor gaussian_kl(const Gaussian& q, const Gaussian& p) {
-  return (0.5 * (p.logvar - q.logvar + (q.logvar.exp() + (q.mean - p.mean).pow(2)) *
-                                           (-p.logvar).exp() -
-                 1.0))
+  return (0.5 * (p.logvar - q.logvar +
+                 (q.logvar.exp() + (q.mean - p.mean).pow(2)) * (-p.logvar).exp() - 1.0))
       .sum(-1);
 }
 

@@ -1,6 +1,5 @@
-// Between the plugin's two node files: nodes.cpp (datasets, models, training, sampling) and
-// eval_nodes.cpp (the nodes that output a report Table). They are apart because common's report
-// Table (table.hpp) and its scene Table (scene.hpp, via dataset.hpp) share a name.
+// Between the plugin's two node files: nodes.cpp (training, the evaluations' numbers, sampling,
+// localization) and eval_nodes.cpp (the evaluation nodes, which output report Tables).
 #pragma once
 
 #include <cmpflow/plugin.hpp>
@@ -33,9 +32,20 @@ struct LocalizationSummary {
   std::vector<std::pair<std::string, LocalizationStats>> classes;
 };
 
-// Read the node's "model" and "dataset" inputs and "split" (and "samples") params; score.
-CllSummary run_cll(Context& ctx);
-LocalizationSummary run_localization(Context& ctx);
+// The evaluation nodes' settings (learning.EvaluateCLL, learning.EvaluateLocalization).
+struct CllOptions {
+  std::string split = "test";
+  int samples = 100;  // importance samples per demonstration (cmp)
+  std::string label;  // row label; empty: from the model
+};
+struct LocalizationOptions {
+  std::string split = "test";
+  bool by_class = false;  // also a row per target class
+};
+
+// Read the node's "model" and "dataset" inputs and score them.
+CllSummary run_cll(Context& ctx, const CllOptions& options);
+LocalizationSummary run_localization(Context& ctx, const LocalizationOptions& options);
 
 void register_evaluation_nodes(Registrar& r);
 

@@ -8,7 +8,6 @@
 #include <cmpflow/common/weights.hpp>
 #include <cmpflow/error.hpp>
 #include <cmpflow/plugin.hpp>
-#include <fstream>
 
 #include "cmpflow/learning/learning.hpp"
 #include "node_support.hpp"
@@ -19,66 +18,75 @@ namespace {
 using common::Dataset;
 using common::Model;
 
+enum class Prior { kLearned, kStandardNormal };
+
+// A training node's settings: the network's shape and the training options are the library's
+// own structs (their defaults are the params' defaults); the rest is the node's.
+struct WeightTrainingOptions {  // learning.TrainCMP, learning.TrainNN
+  int image_size = 64;
+  std::string val_split = "val";
+  common::Space space = common::Space::kPosition;
+  Prior prior = Prior::kLearned;
+  NetConfig net;
+  TrainOptions train;
+};
+
+struct LnTrainingOptions {  // learning.TrainLN
+  int image_size = 64;
+  std::string val_split = "val";
+  NetConfig net;
+  TrainOptions train = [] {
+    TrainOptions o;
+    o.epochs = 40;
+    return o;
+  }();
+};
+
 // Params every training node shares.
-Contract& training_params(Contract& c, int default_epochs) {
-  return c.param_int("image_size", 64, 16, 512, "network input width in pixels (aspect kept)")
-      .param_int("channels", 32, 4, 256, "feature maps of every convolution")
-      .param_int("epochs", default_epochs, 1, 100000, "maximum epochs")
-      .param_int("batch", 64, 1, 4096, "minibatch size")
-      .param_float("lr", 1e-3, 1e-7, 1.0, "Adam learning rate")
-      .param_float("weight_decay", 0.0, 0.0, 1.0, "Adam weight decay")
-      .param_int("patience", 10, 1, 100000, "early stopping: epochs without a better validation "
-                                            "score")
-      .param_float("lr_drop", 1.0, 1e-3, 1.0,
-                   "multiply the learning rate by this after lr_patience epochs without a better "
-                   "validation score (1: constant)")
-      .param_int("lr_patience", 3, 1, 100000, "epochs on a plateau before a learning-rate drop")
-      .param_string("val_split", "val", "split validated on every epoch")
+template <class O>
+Contract& training_params(Contract& c) {
+  const auto train = [](auto member) { return field(&O::train, member); };
+  return c
+      .param("image_size", &O::image_size, 16, 512, "network input width in pixels (aspect kept)")
+      .param("channels", field(&O::net, &NetConfig::channels), 4, 256,
+             "feature maps of every convolution")
+      .param("epochs", train(&TrainOptions::epochs), 1, 100000, "maximum epochs")
+      .param("batch", train(&TrainOptions::batch), 1, 4096, "minibatch size")
+      .param("lr", train(&TrainOptions::lr), 1e-7, 1.0, "Adam learning rate")
+      .param("weight_decay", train(&TrainOptions::weight_decay), 0.0, 1.0, "Adam weight decay")
+      .param("patience", train(&TrainOptions::patience), 1, 100000,
+             "early stopping: epochs without a better validation score")
+      .param("lr_drop", train(&TrainOptions::lr_drop), 1e-3, 1.0,
+             "multiply the learning rate by this after lr_patience epochs without a better "
+             "validation score (1: constant)")
+      .param("lr_patience", train(&TrainOptions::lr_patience), 1, 100000,
+             "epochs on a plateau before a learning-rate drop")
+      .param("val_split", &O::val_split, "split validated on every epoch")
       .own_thread();
 }
 
 // What the two weight models (TrainCMP, TrainNN) share: the weight space and the context
-// network's options; context_config() reads them.
+// network's options.
 Contract& context_params(Contract& c) {
+  using O = WeightTrainingOptions;
+  const auto net = [](auto member) { return field(&O::net, member); };
   return c
-      .param_choice("space", "position", {"position", "force"}, "which weights are learned")
-      .param_bool("spatial_softmax", true, "spatial soft-argmax features (false: flattened "
-                                           "feature map, the ablation '- SAS')")
-      .param_int("hidden", 128, 8, 4096, "width of the MLP layers")
+      .param("space", &O::space,
+             {{"position", common::Space::kPosition}, {"force", common::Space::kForce}},
+             "which weights are learned")
+      .param("spatial_softmax", net(&NetConfig::spatial_softmax),
+             "spatial soft-argmax features (false: flattened feature map, the ablation '- SAS')")
+      .param("hidden", net(&NetConfig::hidden), 8, 4096, "width of the MLP layers")
       .optional_input("trunk", "Model", Port::kValue,
                       "a localization network (learning.TrainLN) whose first convolutions "
                       "initialise the context network's (the layers the method shares)")
-      .param_bool("freeze_trunk", true, "with a trunk input: keep those layers fixed")
-      .param_float("sas_temperature", 1.0, 1e-4, 100.0,
-                   "initial temperature of the context network's soft-argmax (learned)")
-      .param_choice("task_fusion", "early", {"early", "late"},
-                    "the task also tiled into the convolutions after the trunk (early), or only "
-                    "concatenated to the image features before the MLP (late, the paper's)");
-}
-
-NetConfig context_config(const Params& p, const std::string& kind) {
-  NetConfig net;
-  net.kind = kind;
-  net.spatial_softmax = p.get_bool("spatial_softmax");
-  net.hidden = static_cast<int>(p.get_int("hidden"));
-  net.sas_temperature = p.get_float("sas_temperature");
-  net.task_fusion = p.get_string("task_fusion");
-  return net;
-}
-
-TrainOptions training_options(const Context& ctx) {
-  const Params& p = ctx.params();
-  TrainOptions o;
-  o.epochs = static_cast<int>(p.get_int("epochs"));
-  o.batch = static_cast<int>(p.get_int("batch"));
-  o.lr = p.get_float("lr");
-  o.weight_decay = p.get_float("weight_decay");
-  o.patience = static_cast<int>(p.get_int("patience"));
-  o.lr_drop = p.get_float("lr_drop");
-  o.lr_patience = static_cast<int>(p.get_int("lr_patience"));
-  o.threads = ctx.threads();
-  o.seed = ctx.seed();
-  return o;
+      .param("freeze_trunk", field(&O::train, &TrainOptions::freeze_trunk),
+             "with a trunk input: keep those layers fixed")
+      .param("sas_temperature", net(&NetConfig::sas_temperature), 1e-4, 100.0,
+             "initial temperature of the context network's soft-argmax (learned)")
+      .param("task_fusion", net(&NetConfig::task_fusion), {"early", "late"},
+             "the task also tiled into the convolutions after the trunk (early), or only "
+             "concatenated to the image features before the MLP (late, the paper's)");
 }
 
 TrainCallbacks callbacks(Context& ctx) {
@@ -89,16 +97,15 @@ TrainCallbacks callbacks(Context& ctx) {
   return cb;
 }
 
-void run_training(Context& ctx, NetConfig net, const std::string& space, TrainOptions o) {
+// Trains `net` on the dataset input's train split (space: the weights', "" for ln).
+void run_training(Context& ctx, const NetConfig& net, TrainOptions o, int image_size,
+                  const std::string& val_split, const std::string& space) {
   const Dataset& d = ctx.in<Dataset>("dataset");
-  const int size = static_cast<int>(ctx.params().get_int("image_size"));
-  const Examples train = load_examples(d, "train", size, space);
-  const Examples val = load_examples(d, ctx.params().get_string("val_split"), size, space);
-  net.channels = static_cast<int>(ctx.params().get_int("channels"));
-  if (ctx.has_input("trunk")) {
-    o.trunk_from = ctx.in<Model>("trunk").path;
-    o.freeze_trunk = ctx.params().get_bool("freeze_trunk");
-  }
+  const Examples train = load_examples(d, "train", image_size, space);
+  const Examples val = load_examples(d, val_split, image_size, space);
+  o.threads = ctx.threads();
+  o.seed = ctx.seed();
+  if (ctx.has_input("trunk")) o.trunk_from = ctx.in<Model>("trunk").path;
   ctx.log("training " + net.kind + " on " + d.summary() + ", " + std::to_string(o.threads) +
           " threads");
   TrainReport r = learning::train(net, train, val, o, ctx.artifacts_dir(), callbacks(ctx));
@@ -107,38 +114,40 @@ void run_training(Context& ctx, NetConfig net, const std::string& space, TrainOp
   ctx.out<Model>("model", r.model);
 }
 
+void run_weight_training(Context& ctx, const std::string& kind) {
+  auto opt = ctx.options<WeightTrainingOptions>();
+  opt.net.kind = kind;
+  opt.net.learned_prior = opt.prior == Prior::kLearned;
+  run_training(ctx, opt.net, opt.train, opt.image_size, opt.val_split,
+               common::to_string(opt.space));
+}
+
 // ---------------------------------------------------------------------------------------------
 class TrainCMP : public Node {
  public:
   static Contract contract() {
+    using O = WeightTrainingOptions;
     Contract c("learning.TrainCMP",
                "Train the CMP conditional VAE p(w | c, t) on a dataset's train split (negative "
                "ELBO, Adam, early stopping on the validation CLL, best checkpoint kept)");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind cmp)")
-        .param_int("latent", 16, 1, 256, "dimension of z")
-        .param_choice("prior", "learned", {"learned", "standard_normal"},
-                      "p(z | c, t) from the prior network, or fixed to N(0, I)")
-        .param_int("val_samples", 20, 1, 10000, "importance samples per validation demonstration")
-        .param_int("kl_warmup", 0, 0, 10000, "epochs over which the KL weight rises to 1")
-        .param_float("gsnn_weight", 0.0, 0.0, 1.0,
-                     "weight of the GSNN term of Sohn et al. 2015's hybrid objective (w "
-                     "reconstructed from a prior sample too); 0: the ELBO alone")
+        .param("latent", field(&O::net, &NetConfig::latent), 1, 256, "dimension of z")
+        .param("prior", &O::prior,
+               {{"learned", Prior::kLearned}, {"standard_normal", Prior::kStandardNormal}},
+               "p(z | c, t) from the prior network, or fixed to N(0, I)")
+        .param("val_samples", field(&O::train, &TrainOptions::val_samples), 1, 10000,
+               "importance samples per validation demonstration")
+        .param("kl_warmup", field(&O::train, &TrainOptions::kl_warmup), 0, 10000,
+               "epochs over which the KL weight rises to 1")
+        .param("gsnn_weight", field(&O::train, &TrainOptions::gsnn_weight), 0.0, 1.0,
+               "weight of the GSNN term of Sohn et al. 2015's hybrid objective (w "
+               "reconstructed from a prior sample too); 0: the ELBO alone")
         .version(1);
-    return training_params(context_params(c), 100);
+    return training_params<O>(context_params(c));
   }
 
-  void process(Context& ctx) override {
-    const Params& p = ctx.params();
-    NetConfig net = context_config(p, "cmp");
-    net.latent = static_cast<int>(p.get_int("latent"));
-    net.learned_prior = p.get_string("prior") == "learned";
-    TrainOptions o = training_options(ctx);
-    o.val_samples = static_cast<int>(p.get_int("val_samples"));
-    o.kl_warmup = static_cast<int>(p.get_int("kl_warmup"));
-    o.gsnn_weight = p.get_float("gsnn_weight");
-    run_training(ctx, net, p.get_string("space"), o);
-  }
+  void process(Context& ctx) override { run_weight_training(ctx, "cmp"); }
 };
 
 class TrainNN : public Node {
@@ -150,13 +159,10 @@ class TrainNN : public Node {
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind nn)")
         .version(1);
-    return training_params(context_params(c), 100);
+    return training_params<WeightTrainingOptions>(context_params(c));
   }
 
-  void process(Context& ctx) override {
-    const Params& p = ctx.params();
-    run_training(ctx, context_config(p, "nn"), p.get_string("space"), training_options(ctx));
-  }
+  void process(Context& ctx) override { run_weight_training(ctx, "nn"); }
 };
 
 class TrainLN : public Node {
@@ -167,26 +173,24 @@ class TrainLN : public Node {
                "against the target's box mask) whose spatial soft-argmax is the goal pixel");
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and target boxes")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind ln)")
-        .param_float("coord_weight", 100.0, 0.0, 10000.0,
-                     "weight of the squared soft-argmax error to the grasp point's pixel "
-                     "([-1, 1] units; at 1 the box's BCE outweighs a 3-px error, "
-                     "docs/learning.md)")
+        .param("coord_weight", field(&LnTrainingOptions::train, &TrainOptions::coord_weight), 0.0,
+               10000.0,
+               "weight of the squared soft-argmax error to the grasp point's pixel "
+               "([-1, 1] units; at 1 the box's BCE outweighs a 3-px error, "
+               "docs/learning.md)")
         .version(2);
-    return training_params(c, 40);
+    return training_params<LnTrainingOptions>(c);
   }
 
   void process(Context& ctx) override {
-    NetConfig net;
-    net.kind = "ln";
-    TrainOptions o = training_options(ctx);
-    o.coord_weight = ctx.params().get_float("coord_weight");
-    run_training(ctx, net, "", o);
+    auto opt = ctx.options<LnTrainingOptions>();
+    opt.net.kind = "ln";
+    run_training(ctx, opt.net, opt.train, opt.image_size, opt.val_split, "");
   }
 };
 
 // ---------------------------------------------------------------------------------------------
-// Evaluation: the numbers here; the Table-making nodes in eval_nodes.cpp (common's report Table
-// and its scene Table share a name, so no file can include both table.hpp and dataset.hpp).
+// Evaluation: the numbers here; the nodes that make Tables of them are in eval_nodes.cpp.
 int image_width_of(const Model& m) {
   try {
     return std::stoi(m.get("width"));
@@ -197,17 +201,17 @@ int image_width_of(const Model& m) {
 
 }  // namespace
 
-CllSummary run_cll(Context& ctx) {
+CllSummary run_cll(Context& ctx, const CllOptions& opt) {
   const Model& m = ctx.in<Model>("model");
   const Dataset& d = ctx.in<Dataset>("dataset");
   if (m.kind != "cmp" && m.kind != "nn") {
-    throw Error("learning.EvaluateCLL scores cmp or nn models; got a '" + m.kind +
+    throw Error("this node scores cmp or nn models; got a '" + m.kind +
                 "' model (use learning.EvaluateLocalization for ln)");
   }
   CllSummary s;
-  s.split = ctx.params().get_string("split");
+  s.split = opt.split;
   const Examples data = load_examples(d, s.split, image_width_of(m), m.get("space"));
-  s.samples = m.kind == "cmp" ? static_cast<int>(ctx.params().get_int("samples")) : 1;
+  s.samples = m.kind == "cmp" ? opt.samples : 1;
   ctx.progress(0, 1, "scoring " + std::to_string(data.size()) + " demonstrations");
   const CllResult r = evaluate_cll(m, data, s.samples, ctx.seed(), ctx.threads());
   s.mean = r.mean;
@@ -228,22 +232,23 @@ CllSummary run_cll(Context& ctx) {
   return s;
 }
 
-LocalizationSummary run_localization(Context& ctx) {
+LocalizationSummary run_localization(Context& ctx, const LocalizationOptions& opt) {
   const Model& m = ctx.in<Model>("model");
   const Dataset& d = ctx.in<Dataset>("dataset");
   LocalizationSummary s;
-  s.split = ctx.params().get_string("split");
+  s.split = opt.split;
   const common::DatasetSplit split = common::read_split(d.path, s.split);
-  const common::Camera camera = split.scenes.empty() ? common::Camera{} : split.scenes.front().camera;
+  const common::Camera camera =
+      split.scenes.empty() ? common::Camera{} : split.scenes.front().camera;
   const Examples data = make_examples(split, camera, d.num_classes, image_width_of(m), "");
   const LocalizationResult all = evaluate_localization(m, data);
   auto stats = [](const LocalizationResult& r) {
-    return LocalizationStats{r.error_m.size(), r.mean_cm, r.stderr_cm, r.median_cm,
+    return LocalizationStats{r.error_m.size(), r.mean_cm,  r.stderr_cm, r.median_cm,
                              r.p90_cm,         r.over_2cm, r.mean_px};
   };
   s.all = stats(all);
   s.dataset = d.object_set + "-" + std::to_string(d.count("train"));
-  if (ctx.params().get_bool("by_class")) {
+  if (opt.by_class) {
     std::vector<LocalizationResult> per(d.num_classes);
     std::vector<std::string> names(d.num_classes);
     for (std::int64_t i = 0; i < data.size(); ++i) {
@@ -287,6 +292,11 @@ void check_task(const common::Task& task, const NetConfig& c) {
   }
 }
 
+enum class Draw { kSample, kMean };
+struct SampleOptions {
+  Draw mode = Draw::kSample;
+};
+
 class SampleWeights : public Node {
  public:
   static Contract contract() {
@@ -297,8 +307,8 @@ class SampleWeights : public Node {
         .input("task", "Task", Port::kStream, "the target")
         .input("model", "Model", Port::kValue, "a cmp or nn model (side input)")
         .output("weights", "Weights", Port::kStream, "w in the model's space, with its basis")
-        .param_choice("mode", "sample", {"sample", "mean"},
-                      "z ~ p(z | c, t), or z = its mean (cmp; nn always predicts its mean)")
+        .param("mode", &SampleOptions::mode, {{"sample", Draw::kSample}, {"mean", Draw::kMean}},
+               "z ~ p(z | c, t), or z = its mean (cmp; nn always predicts its mean)")
         .reentrant()
         .version(1);
   }
@@ -306,10 +316,10 @@ class SampleWeights : public Node {
   void open(Context& ctx) override {
     const Model& m = ctx.in<Model>("model");
     if (m.kind != "cmp" && m.kind != "nn") {
-      throw Error("learning.SampleWeights needs a cmp or nn model; got a '" + m.kind + "' model");
+      throw Error("needs a cmp or nn model; got a '" + m.kind + "' model");
     }
     predictor_ = Predictor::load(m);
-    mean_ = ctx.params().get_string("mode") == "mean";
+    mean_ = ctx.options<SampleOptions>().mode == Draw::kMean;
     basis_.kernels = static_cast<int>(config_number(m, "basis_kernels", basis_.kernels));
     basis_.width = config_number(m, "basis_width", basis_.width);
     basis_.dims = static_cast<int>(config_number(m, "basis_dims", basis_.dims));
@@ -353,8 +363,9 @@ class Localize : public Node {
         .input("image", "Image", Port::kStream, "the scene image (with its camera)")
         .input("task", "Task", Port::kStream, "the target")
         .input("model", "Model", Port::kValue, "an ln model (side input)")
-        .output("goal", "Goal", Port::kStream, "grasp point in the base frame (source: "
-                                               "localization)")
+        .output("goal", "Goal", Port::kStream,
+                "grasp point in the base frame (source: "
+                "localization)")
         .reentrant()
         .version(1);
   }

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cmpflow/error.hpp>
+#include <initializer_list>
+#include <memory>
 #include <mutex>
 #include <numeric>
 #include <random>
@@ -68,8 +70,8 @@ std::vector<double> log_likelihoods(Network& net, const Examples& data, int samp
     const auto onehot = one_hot(data.tasks, idx, net.config.num_classes);
     torch::Tensor ll;
     if (net.cmp) {
-      const auto w = normalize_weights(w_all.index_select(0, idx), net.cmp->w_mean,
-                                       net.cmp->w_std, net.cmp->w_metric);
+      const auto w = normalize_weights(w_all.index_select(0, idx), net.cmp->w_mean, net.cmp->w_std,
+                                       net.cmp->w_metric);
       const auto h = net.cmp->embed(images, onehot);
       ll = cmp_log_likelihood(net.cmp, h, w, samples, gen) -
            weight_log_jacobian(net.cmp->w_std, net.cmp->w_metric);
@@ -91,12 +93,13 @@ std::vector<double> log_likelihoods(Network& net, const Examples& data, int samp
 void fit_nn_sigma(Network& net, const Examples& data) {
   torch::NoGradGuard no_grad;
   net.module().eval();
-  const auto w_all =
-      normalize_weights(weights_tensor(data.weights), net.nn->w_mean, net.nn->w_std, net.nn->w_metric);
+  const auto w_all = normalize_weights(weights_tensor(data.weights), net.nn->w_mean, net.nn->w_std,
+                                       net.nn->w_metric);
   auto sq = torch::zeros({net.config.weight_dim}, torch::kFloat64);
   for (std::int64_t b = 0; b < data.size(); b += kEvalBatch) {
     const auto idx = range_index(b, std::min(data.size(), b + kEvalBatch));
-    const auto pred = net.nn->forward(image_batch(data, idx), one_hot(data.tasks, idx, net.config.num_classes));
+    const auto pred =
+        net.nn->forward(image_batch(data, idx), one_hot(data.tasks, idx, net.config.num_classes));
     sq += (pred - w_all.index_select(0, idx)).pow(2).sum(0).to(torch::kFloat64);
   }
   const auto var = (sq / static_cast<double>(data.size())).clamp_min(1e-10);
@@ -105,10 +108,8 @@ void fit_nn_sigma(Network& net, const Examples& data) {
 }
 
 // LN: the pixel (source image) the goal is read from: the camera's projection of the
-// demonstration's grasp point. Not the box centre: the camera looks down at an angle, so a box
-// around the solid's silhouette (top and visible sides) is centred up to a centimetre away from
-// the grasp point's ray, and lifting that pixel to the grasp height carried the offset into the
-// goal (docs/learning.md, "Localization").
+// demonstration's grasp point (not the box centre, which for a solid seen at an angle is up to a
+// centimetre off the grasp point's ray; docs/learning.md, "Goal from the LN").
 Eigen::Vector2d goal_pixel(const Examples& data, std::int64_t i) {
   return data.camera.project(data.goals.row(i).transpose());
 }
@@ -149,8 +150,8 @@ Eigen::MatrixX2d ln_pixels(Network& net, const Examples& data) {
         net.ln->forward(image_batch(data, idx), one_hot(data.tasks, idx, net.config.num_classes)));
     const auto a = loc.accessor<float, 2>();
     for (std::int64_t i = 0; i < loc.size(0); ++i) {
-      px.row(b + i) = to_source_pixel(a[i][0], a[i][1], data.width, data.height,
-                                      data.source_width, data.source_height)
+      px.row(b + i) = to_source_pixel(a[i][0], a[i][1], data.width, data.height, data.source_width,
+                                      data.source_height)
                           .transpose();
     }
   }
@@ -160,21 +161,44 @@ Eigen::MatrixX2d ln_pixels(Network& net, const Examples& data) {
 
 double mean_pixel_error(const Eigen::MatrixX2d& px, const Examples& data) {
   double sum = 0;
-  for (std::int64_t i = 0; i < data.size(); ++i) sum += (px.row(i).transpose() - goal_pixel(data, i)).norm();
+  for (std::int64_t i = 0; i < data.size(); ++i)
+    sum += (px.row(i).transpose() - goal_pixel(data, i)).norm();
   return sum / static_cast<double>(std::max<std::int64_t>(1, data.size()));
 }
 
-void check_examples(const NetConfig& net, const Examples& data, const char* split) {
+// The three kinds of model, as NetConfig::kind names them.
+enum class Kind { kCmp, kNn, kLn };
+
+Kind kind_of(const std::string& kind) {
+  if (kind == "cmp") return Kind::kCmp;
+  if (kind == "nn") return Kind::kNn;
+  if (kind == "ln") return Kind::kLn;
+  throw Error("unknown model kind '" + kind + "'; expected one of: cmp, nn, ln");
+}
+
+const char* name(Kind kind) {
+  switch (kind) {
+    case Kind::kCmp:
+      return "cmp";
+    case Kind::kNn:
+      return "nn";
+    case Kind::kLn:
+      break;
+  }
+  return "ln";
+}
+
+void check_examples(Kind kind, const Examples& data, const char* split) {
   if (data.size() == 0) throw Error(std::string("the ") + split + " split is empty");
-  if (net.kind != "ln" && data.weights.rows() != data.size()) {
+  if (kind != Kind::kLn && data.weights.rows() != data.size()) {
     throw Error(std::string("the ") + split + " split has no weights to train on");
   }
 }
 
 // Copies the first convolutions of an LN checkpoint into the context network of `n` (the layers
 // the method shares between the localization and the context networks), frozen or not.
-void share_trunk(Network& n, const NetConfig& net, const fs::path& from, bool freeze) {
-  if (net.kind == "ln") throw Error("trunk_from is for cmp and nn models, not ln");
+void share_trunk(Network& n, Kind kind, const NetConfig& net, const fs::path& from, bool freeze) {
+  if (kind == Kind::kLn) throw Error("trunk_from is for cmp and nn models, not ln");
   std::map<std::string, std::string> meta;
   Network src = load_checkpoint(from, &meta);
   if (!src.ln) {
@@ -183,11 +207,11 @@ void share_trunk(Network& n, const NetConfig& net, const fs::path& from, bool fr
   }
   const NetConfig& c = src.config;
   if (c.channels != net.channels || c.width != net.width || c.height != net.height) {
-    throw Error("the localization network " + from.string() + " has " +
-                std::to_string(c.channels) + " channels at " + std::to_string(c.width) + "x" +
-                std::to_string(c.height) + " px; this model needs " +
-                std::to_string(net.channels) + " channels at " + std::to_string(net.width) + "x" +
-                std::to_string(net.height) + " px (set the same image_size and channels)");
+    throw Error("the localization network " + from.string() + " has " + std::to_string(c.channels) +
+                " channels at " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                " px; this model needs " + std::to_string(net.channels) + " channels at " +
+                std::to_string(net.width) + "x" + std::to_string(net.height) +
+                " px (set the same image_size and channels)");
   }
   ConvTrunk& to = n.cmp ? n.cmp->embedding->trunk() : n.nn->embedding->trunk();
   torch::NoGradGuard g;
@@ -198,12 +222,439 @@ void share_trunk(Network& n, const NetConfig& net, const fs::path& from, bool fr
   }
 }
 
+// A new network of `net`, its parameters drawn from torch's generator seeded with `seed`.
+Network initialised_network(const NetConfig& net, std::uint64_t seed) {
+  std::lock_guard<std::mutex> lock(init_mutex());
+  torch::manual_seed(seed);
+  return make_network(net);
+}
+
+// The weight normalisation of a cmp or nn network, from the train split: centred, in the
+// trajectory metric R of the basis (trajectory_metric()), then scaled by one std per spatial
+// dimension (per weight without a basis, R = I), so that the losses weigh what the weights do to
+// the path, not each weight alike. Stores mean, std, R and R⁻¹ in the network and returns the
+// train split's weights normalised.
+torch::Tensor normalise_train_weights(Network& n, const Examples& train, int weight_dim) {
+  const torch::Tensor w_train = weights_tensor(train.weights);
+  const auto mean = w_train.mean(0);
+  const Eigen::MatrixXd r = trajectory_metric(train.basis, weight_dim);
+  const Eigen::MatrixXd r_inv =
+      r.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(weight_dim, weight_dim));
+  auto to_tensor = [](const Eigen::MatrixXd& m) {
+    const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> f = m.cast<float>();
+    return torch::from_blob(const_cast<float*>(f.data()), {f.rows(), f.cols()}, torch::kFloat32)
+        .clone();
+  };
+  const auto metric = to_tensor(r), metric_inv = to_tensor(r_inv);
+  const auto rotated = torch::matmul(w_train - mean, metric.t());
+  torch::Tensor std;
+  const auto kernels = train.basis.find("basis_kernels");
+  if (kernels != train.basis.end() && !r.isIdentity()) {
+    const std::int64_t k = std::stoll(kernels->second);
+    std = rotated.reshape({rotated.size(0), -1, k})
+              .pow(2)
+              .mean(std::vector<std::int64_t>{0, 2})
+              .sqrt()
+              .clamp_min(1e-9)
+              .repeat_interleave(k);
+  } else {
+    std = w_train.std(0, /*unbiased=*/false).clamp_min(1e-6);
+  }
+  torch::NoGradGuard g;
+  (n.cmp ? n.cmp->w_mean : n.nn->w_mean).copy_(mean);
+  (n.cmp ? n.cmp->w_std : n.nn->w_std).copy_(std);
+  (n.cmp ? n.cmp->w_metric : n.nn->w_metric).copy_(metric);
+  (n.cmp ? n.cmp->w_metric_inv : n.nn->w_metric_inv).copy_(metric_inv);
+  return rotated / std;
+}
+
+// LN: the grasp height per class (mean goal z over the train split), the plane the goal pixel is
+// lifted to, as the checkpoint's "grasp_height" entry. A class absent from the split gets the
+// overall mean.
+std::string grasp_heights(const Examples& train, int num_classes) {
+  std::vector<double> sum(num_classes, 0.0), count(num_classes, 0.0);
+  for (std::int64_t i = 0; i < train.size(); ++i) {
+    sum[train.tasks[i]] += train.goals(i, 2);
+    count[train.tasks[i]] += 1;
+  }
+  const double overall = train.goals.col(2).mean();
+  std::string heights;
+  for (int k = 0; k < num_classes; ++k) {
+    std::ostringstream s;
+    s.precision(17);
+    s << (count[k] > 0 ? sum[k] / count[k] : overall);
+    heights += (k ? "," : "") + s.str();
+  }
+  return heights;
+}
+
+// ---- objectives: what each kind of model is trained to minimise, and how it is validated ----
+
+// One minibatch of the train split.
+struct Batch {
+  torch::Tensor idx, images, onehot;
+  double progress = 0;  // epochs done, fractional: epoch - 1 + step / steps per epoch
+};
+
+struct BatchLoss {
+  torch::Tensor loss;  // what is minimised
+  torch::Tensor kl;    // cmp: the KL per dimension; undefined for the others
+};
+
+class Objective {
+ public:
+  virtual ~Objective() = default;
+  virtual BatchLoss loss(const Batch& b) = 0;
+  // cmp, nn: the validation CLL per dimension (higher is better); ln: the goal error in pixels.
+  virtual double validate(const Examples& val) = 0;
+};
+
+// CMP: the negative ELBO (with the GSNN term when gsnn_weight > 0), one z sample per
+// demonstration, the KL weight rising over kl_warmup epochs.
+class CmpObjective : public Objective {
+ public:
+  CmpObjective(Network& n, torch::Tensor w_train, const TrainOptions& o, int weight_dim)
+      : n_(n),
+        w_train_(std::move(w_train)),
+        o_(o),
+        weight_dim_(weight_dim),
+        gen_(at::detail::createCPUGenerator(o.seed ^ 0x5bd1e9955bd1e995ULL)) {}
+
+  BatchLoss loss(const Batch& b) override {
+    const auto w = w_train_.index_select(0, b.idx);
+    const auto h = n_.cmp->embed(b.images, b.onehot);
+    const auto q = n_.cmp->posterior(h, w);
+    const auto eps = torch::randn(q.mean.sizes(), gen_, q.mean.options());
+    const auto z = q.mean + (0.5 * q.logvar).exp() * eps;
+    const auto dec = n_.cmp->decode(h, z);
+    track_decoder_sigma(w, dec);
+    // In the loss the decoder σ is one fixed train_sigma for every dimension (docs/learning.md,
+    // "Posterior collapse"); the tracked maximum-likelihood σ is the likelihoods'.
+    const auto logvar = torch::full_like(dec, 2.0 * std::log(o_.train_sigma));
+    const auto nll = -gaussian_log_density(w, dec, logvar);
+    torch::Tensor kl = gaussian_kl(q, n_.cmp->prior(h));
+    const double beta = o_.kl_warmup > 0 ? std::min(1.0, b.progress / o_.kl_warmup) : 1.0;
+    torch::Tensor loss = (nll + beta * kl).mean() / weight_dim_;
+    if (o_.gsnn_weight > 0) {
+      const Gaussian p = n_.cmp->prior(h);
+      const auto eps_p = torch::randn(p.mean.sizes(), gen_, p.mean.options());
+      const auto dec_p = n_.cmp->decode(h, p.mean + (0.5 * p.logvar).exp() * eps_p);
+      const auto nll_p = -gaussian_log_density(w, dec_p, logvar);
+      loss = (1.0 - o_.gsnn_weight) * loss + o_.gsnn_weight * nll_p.mean() / weight_dim_;
+    }
+    return {loss, kl.mean() / weight_dim_};
+  }
+
+  double validate(const Examples& val) override {
+    const auto ll = log_likelihoods(n_, val, o_.val_samples, o_.seed + 17);
+    return std::accumulate(ll.begin(), ll.end(), 0.0) / ll.size() / weight_dim_;
+  }
+
+ private:
+  // The maximum-likelihood decoder σ per dimension: the running average of the batch RMS
+  // residual (log σ), kept in the network for validation, the CLL and inference.
+  void track_decoder_sigma(const torch::Tensor& w, const torch::Tensor& dec) {
+    const auto sq = (w - dec).pow(2).mean(0).detach().clamp_min(1e-6);
+    torch::NoGradGuard g;
+    const auto log_sigma = 0.5 * sq.log();
+    if (first_step_) {
+      n_.cmp->dec_log_sigma.copy_(log_sigma);
+    } else {
+      n_.cmp->dec_log_sigma.mul_(0.9).add_(0.1 * log_sigma);
+    }
+    first_step_ = false;
+  }
+
+  Network& n_;
+  torch::Tensor w_train_;
+  const TrainOptions& o_;
+  int weight_dim_;
+  at::Generator gen_;  // the reparameterisation noise
+  bool first_step_ = true;
+};
+
+// NN: the MSE of the regressed weights; σ per dimension fitted on the validation split.
+class NnObjective : public Objective {
+ public:
+  NnObjective(Network& n, torch::Tensor w_train, int weight_dim)
+      : n_(n), w_train_(std::move(w_train)), weight_dim_(weight_dim) {}
+
+  BatchLoss loss(const Batch& b) override {
+    const auto w = w_train_.index_select(0, b.idx);
+    return {(n_.nn->forward(b.images, b.onehot) - w).pow(2).mean(), {}};
+  }
+
+  double validate(const Examples& val) override {
+    fit_nn_sigma(n_, val);
+    const auto ll = log_likelihoods(n_, val, 1, 0);
+    return std::accumulate(ll.begin(), ll.end(), 0.0) / ll.size() / weight_dim_;
+  }
+
+ private:
+  Network& n_;
+  torch::Tensor w_train_;
+  int weight_dim_;
+};
+
+// LN: per-pixel BCE against the target's box mask (positives weighted by the box's rarity), plus
+// coord_weight times the squared soft-argmax error to the grasp point's pixel.
+class LnObjective : public Objective {
+ public:
+  LnObjective(Network& n, const Examples& train, double coord_weight)
+      : n_(n), coord_weight_(coord_weight) {
+    masks_ = torch::from_blob(const_cast<std::uint8_t*>(train.masks.data()),
+                              {train.size(), 1, train.height, train.width}, torch::kUInt8)
+                 .to(torch::kFloat32)
+                 .div_(255.0);
+    centres_ = goal_coordinates(train);
+    const double p = masks_.mean().item<double>();
+    pos_weight_ = torch::full({1}, std::clamp((1.0 - p) / std::max(p, 1e-6), 1.0, 100.0));
+  }
+
+  BatchLoss loss(const Batch& b) override {
+    const auto logits = n_.ln->forward(b.images, b.onehot);
+    const auto target = masks_.index_select(0, b.idx);
+    namespace F = torch::nn::functional;
+    torch::Tensor loss = F::binary_cross_entropy_with_logits(
+        logits, target, F::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(pos_weight_));
+    if (coord_weight_ > 0) {
+      const auto loc = n_.ln->locate(logits);
+      loss = loss + coord_weight_ * (loc - centres_.index_select(0, b.idx)).pow(2).sum(1).mean();
+    }
+    return {loss, {}};
+  }
+
+  double validate(const Examples& val) override {
+    return mean_pixel_error(ln_pixels(n_, val), val);
+  }
+
+ private:
+  Network& n_;
+  double coord_weight_;
+  torch::Tensor masks_, centres_, pos_weight_;
+};
+
+std::unique_ptr<Objective> make_objective(Kind kind, Network& n, const Examples& train,
+                                          const TrainOptions& o, int weight_dim) {
+  switch (kind) {
+    case Kind::kCmp:
+      return std::make_unique<CmpObjective>(n, normalise_train_weights(n, train, weight_dim), o,
+                                            weight_dim);
+    case Kind::kNn:
+      return std::make_unique<NnObjective>(n, normalise_train_weights(n, train, weight_dim),
+                                           weight_dim);
+    case Kind::kLn:
+      break;
+  }
+  return std::make_unique<LnObjective>(n, train, o.coord_weight);
+}
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// ---- the epoch loop: minibatch Adam, validation, the best checkpoint, early stopping ----
+class TrainingLoop {
+ public:
+  TrainingLoop(Kind kind, const NetConfig& net, Network& n, Objective& objective,
+               const Examples& train, const Examples& val, const TrainOptions& o,
+               const fs::path& out_dir, const TrainCallbacks& cb,
+               std::map<std::string, std::string> meta)
+      : kind_(kind),
+        net_(net),
+        n_(n),
+        objective_(objective),
+        train_(train),
+        val_(val),
+        o_(o),
+        out_dir_(out_dir),
+        cb_(cb),
+        meta_(std::move(meta)),
+        optimizer_(n.module().parameters(),
+                   torch::optim::AdamOptions(o.lr).weight_decay(o.weight_decay)),
+        ckpt_(out_dir / "model.pt"),
+        lr_(o.lr),
+        steps_per_epoch_((train.size() + o.batch - 1) / o.batch),
+        order_(train.size()),
+        shuffle_rng_(o.seed) {
+    fs::create_directories(out_dir);
+    std::iota(order_.begin(), order_.end(), 0);
+  }
+
+  TrainReport run() {
+    t_start_ = Clock::now();
+    for (int epoch = 1; epoch <= o_.epochs; ++epoch) {
+      const auto t_epoch = Clock::now();
+      const EpochSums sums = train_epoch(epoch);
+      train_seconds_ += seconds_since(t_epoch);
+      trained_examples_ += sums.seen;
+      const double score = objective_.validate(val_);
+      EpochRecord r;
+      r.epoch = epoch;
+      r.train_loss = sums.loss / std::max<std::int64_t>(1, sums.seen);
+      r.train_kl = sums.kl / std::max<std::int64_t>(1, sums.seen);
+      r.val_score = score;
+      r.seconds = seconds_since(t_epoch);
+      report_.curve.push_back(r);
+      if (!std::isfinite(score)) {
+        finish_curves();
+        throw Error("training " + net_.kind + ": the validation score became " +
+                    std::to_string(score) + " at epoch " + std::to_string(epoch));
+      }
+      keep_if_better(epoch, score);
+      finish_curves();
+      announce(r);
+      if (o_.max_steps > 0 && report_.steps >= o_.max_steps) break;
+      if (epoch - report_.best_epoch >= o_.patience) {
+        log("early stop: no better validation score for " + std::to_string(o_.patience) +
+            " epochs; best epoch " + std::to_string(report_.best_epoch));
+        break;
+      }
+      drop_lr_on_plateau(epoch);
+    }
+    return finish();
+  }
+
+ private:
+  struct EpochSums {
+    double loss = 0, kl = 0;  // summed over the demonstrations
+    std::int64_t seen = 0;
+  };
+
+  EpochSums train_epoch(int epoch) {
+    std::shuffle(order_.begin(), order_.end(), shuffle_rng_);
+    const auto perm = torch::tensor(order_, torch::kInt64);
+    EpochSums sums;
+    for (std::int64_t step = 0; step < steps_per_epoch_; ++step) {
+      if (cb_.stop && cb_.stop()) {
+        finish_curves();
+        log("stopped at epoch " + std::to_string(epoch) + "; the best checkpoint (epoch " +
+            std::to_string(report_.best_epoch) + ") is kept at " + ckpt_.string());
+        throw Cancelled();
+      }
+      const auto b0 = step * o_.batch, b1 = std::min(train_.size(), b0 + o_.batch);
+      Batch b;
+      b.idx = perm.slice(0, b0, b1);
+      b.images = image_batch(train_, b.idx);
+      b.onehot = one_hot(train_.tasks, b.idx, net_.num_classes);
+      b.progress = (epoch - 1) + double(step) / steps_per_epoch_;
+      const BatchLoss l = objective_.loss(b);
+      const double lv = l.loss.item<double>();
+      if (!std::isfinite(lv)) {
+        finish_curves();
+        throw Error("training " + net_.kind + ": the loss became " + std::to_string(lv) +
+                    " at epoch " + std::to_string(epoch) + ", step " + std::to_string(step + 1) +
+                    " of " + std::to_string(steps_per_epoch_) + "; lower lr (now " +
+                    std::to_string(o_.lr) + ") or check the data");
+      }
+      optimizer_.zero_grad();
+      l.loss.backward();
+      optimizer_.step();
+      const auto bs = b1 - b0;
+      sums.loss += lv * bs;
+      if (l.kl.defined()) sums.kl += l.kl.item<double>() * bs;
+      sums.seen += bs;
+      ++report_.steps;
+      if (o_.max_steps > 0 && report_.steps >= o_.max_steps) break;
+    }
+    return sums;
+  }
+
+  // Saves the checkpoint when `score` is the best so far.
+  void keep_if_better(int epoch, double score) {
+    const bool lower_is_better = kind_ == Kind::kLn;
+    const bool better = report_.best_epoch < 0 ||
+                        (lower_is_better ? score < report_.best_score : score > report_.best_score);
+    if (!better) return;
+    report_.best_epoch = epoch;
+    report_.best_score = score;
+    auto cfg = meta_;
+    cfg["best_epoch"] = std::to_string(epoch);
+    cfg[kind_ == Kind::kLn ? "val_error_px" : "val_cll_per_dim"] = fmt(score, 6);
+    save_checkpoint(ckpt_, n_, cfg);
+  }
+
+  // The epoch's line: "epoch 3/100 loss … kl … val CLL … best …@2, <= 1m20s left".
+  void announce(const EpochRecord& r) {
+    const int epoch = r.epoch;
+    const double elapsed = seconds_since(t_start_);
+    const int left = std::min(o_.epochs - epoch, o_.patience - (epoch - report_.best_epoch));
+    const bool ln = kind_ == Kind::kLn;
+    const std::string score_name = ln ? "val err " : "val CLL ";
+    const std::string msg = "epoch " + std::to_string(epoch) + "/" + std::to_string(o_.epochs) +
+                            " loss " + fmt(r.train_loss) +
+                            (kind_ == Kind::kCmp ? " kl " + fmt(r.train_kl) : std::string()) + " " +
+                            score_name + fmt(r.val_score) + (ln ? " px" : "") + " best " +
+                            fmt(report_.best_score) + "@" + std::to_string(report_.best_epoch) +
+                            ", <= " + duration(elapsed / epoch * std::max(0, left)) + " left";
+    if (cb_.progress) cb_.progress(epoch, o_.epochs, msg);
+    log(msg);
+  }
+
+  void drop_lr_on_plateau(int epoch) {
+    if (!(o_.lr_drop < 1.0 && epoch - std::max(report_.best_epoch, last_drop_) >= o_.lr_patience)) {
+      return;
+    }
+    lr_ *= o_.lr_drop;
+    last_drop_ = epoch;
+    for (auto& group : optimizer_.param_groups()) {
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr_);
+    }
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%.3g", lr_);
+    log(std::string("learning rate now ") + rate + " (no better validation score for " +
+        std::to_string(o_.lr_patience) + " epochs)");
+  }
+
+  TrainReport finish() {
+    report_.seconds = seconds_since(t_start_);
+    report_.examples_per_second = train_seconds_ > 0 ? trained_examples_ / train_seconds_ : 0;
+    std::map<std::string, std::string> config;
+    load_checkpoint(ckpt_, &config);  // what was written, read back (and checked)
+    report_.model.path = ckpt_;
+    report_.model.kind = net_.kind;
+    report_.model.format_version = kCheckpointVersion;
+    report_.model.config = config;
+    return report_;
+  }
+
+  void finish_curves() {
+    write_curves(report_.curve, net_.kind, out_dir_ / "curves.csv", out_dir_ / "curves.png");
+  }
+  void log(const std::string& m) {
+    if (cb_.log) cb_.log(m);
+  }
+
+  const Kind kind_;
+  const NetConfig& net_;
+  Network& n_;
+  Objective& objective_;
+  const Examples& train_;
+  const Examples& val_;
+  const TrainOptions& o_;
+  const fs::path out_dir_;
+  const TrainCallbacks& cb_;
+  const std::map<std::string, std::string> meta_;  // kept in the checkpoint and the Model
+  torch::optim::Adam optimizer_;
+  const fs::path ckpt_;
+  double lr_;
+  int last_drop_ = 0;  // epoch of the last learning-rate drop
+  const std::int64_t steps_per_epoch_;
+  std::vector<std::int64_t> order_;
+  std::mt19937_64 shuffle_rng_;  // the minibatch order
+  Clock::time_point t_start_;
+  double train_seconds_ = 0;
+  std::int64_t trained_examples_ = 0;
+  TrainReport report_;
+};
+
 }  // namespace
 
-TrainReport train(NetConfig net, const Examples& train, const Examples& val,
-                  const TrainOptions& o, const fs::path& out_dir, const TrainCallbacks& cb) {
-  check_examples(net, train, "train");
-  check_examples(net, val, "validation");
+TrainReport train(NetConfig net, const Examples& train, const Examples& val, const TrainOptions& o,
+                  const fs::path& out_dir, const TrainCallbacks& cb) {
+  const Kind kind = kind_of(net.kind);
+  check_examples(kind, train, "train");
+  check_examples(kind, val, "validation");
   if (val.width != train.width || val.height != train.height ||
       val.num_classes != train.num_classes) {
     throw Error("the train and validation splits differ in image size or classes");
@@ -211,279 +662,19 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
   net.width = train.width;
   net.height = train.height;
   net.num_classes = train.num_classes;
-  net.weight_dim = net.kind == "ln" ? 0 : static_cast<int>(train.weights.cols());
-  if (net.kind != "ln" && net.weight_dim == 0) throw Error("the weights have no dimensions");
-
-  if (net.kind == "cmp" && !(o.train_sigma > 0 && std::isfinite(o.train_sigma))) {
+  net.weight_dim = kind == Kind::kLn ? 0 : static_cast<int>(train.weights.cols());
+  if (kind != Kind::kLn && net.weight_dim == 0) throw Error("the weights have no dimensions");
+  if (kind == Kind::kCmp && !(o.train_sigma > 0 && std::isfinite(o.train_sigma))) {
     throw Error("train_sigma must be a positive number, got " + std::to_string(o.train_sigma));
   }
   torch::set_num_threads(std::max(1, o.threads));
   at::globalContext().setDeterministicAlgorithms(true, false);
-  Network n;
-  {
-    std::lock_guard<std::mutex> lock(init_mutex());
-    torch::manual_seed(o.seed);
-    n = make_network(net);
-  }
-  if (!o.trunk_from.empty()) share_trunk(n, net, o.trunk_from, o.freeze_trunk);
-  auto gen = at::detail::createCPUGenerator(o.seed ^ 0x5bd1e9955bd1e995ULL);
-  std::mt19937_64 shuffle_rng(o.seed);
-
-  // Metadata kept in the checkpoint and in the Model value.
+  Network n = initialised_network(net, o.seed);
+  if (!o.trunk_from.empty()) share_trunk(n, kind, net, o.trunk_from, o.freeze_trunk);
   std::map<std::string, std::string> meta = train.basis;
-  torch::Tensor w_train;
-  if (net.kind != "ln") {
-    // The normalisation: centred, in the trajectory metric R of the basis (trajectory_metric()),
-    // then scaled by one std per spatial dimension (per weight without a basis, R = I), so that
-    // the losses weigh what the weights do to the path, not each weight alike.
-    w_train = weights_tensor(train.weights);
-    const auto mean = w_train.mean(0);
-    const Eigen::MatrixXd r = trajectory_metric(train.basis, net.weight_dim);
-    const Eigen::MatrixXd r_inv = r.triangularView<Eigen::Upper>().solve(
-        Eigen::MatrixXd::Identity(net.weight_dim, net.weight_dim));
-    auto to_tensor = [](const Eigen::MatrixXd& m) {
-      const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> f = m.cast<float>();
-      return torch::from_blob(const_cast<float*>(f.data()), {f.rows(), f.cols()}, torch::kFloat32)
-          .clone();
-    };
-    const auto metric = to_tensor(r), metric_inv = to_tensor(r_inv);
-    const auto rotated = torch::matmul(w_train - mean, metric.t());
-    torch::Tensor std;
-    const auto kernels = train.basis.find("basis_kernels");
-    if (kernels != train.basis.end() && !r.isIdentity()) {
-      const std::int64_t k = std::stoll(kernels->second);
-      std = rotated.reshape({rotated.size(0), -1, k}).pow(2).mean(std::vector<std::int64_t>{0, 2}).sqrt()
-                .clamp_min(1e-9).repeat_interleave(k);
-    } else {
-      std = w_train.std(0, /*unbiased=*/false).clamp_min(1e-6);
-    }
-    torch::NoGradGuard g;
-    (n.cmp ? n.cmp->w_mean : n.nn->w_mean).copy_(mean);
-    (n.cmp ? n.cmp->w_std : n.nn->w_std).copy_(std);
-    (n.cmp ? n.cmp->w_metric : n.nn->w_metric).copy_(metric);
-    (n.cmp ? n.cmp->w_metric_inv : n.nn->w_metric_inv).copy_(metric_inv);
-    w_train = rotated / std;
-  } else {
-    // Grasp height per class (mean goal z over the train split): the plane the goal pixel is
-    // lifted to. A class absent from the split gets the overall mean.
-    std::vector<double> sum(net.num_classes, 0.0), count(net.num_classes, 0.0);
-    for (std::int64_t i = 0; i < train.size(); ++i) {
-      sum[train.tasks[i]] += train.goals(i, 2);
-      count[train.tasks[i]] += 1;
-    }
-    const double overall = train.goals.col(2).mean();
-    std::string heights;
-    for (int k = 0; k < net.num_classes; ++k) {
-      std::ostringstream s;
-      s.precision(17);
-      s << (count[k] > 0 ? sum[k] / count[k] : overall);
-      heights += (k ? "," : "") + s.str();
-    }
-    meta["grasp_height"] = heights;
-  }
-  torch::Tensor masks, centres;
-  double pos_weight = 1.0;
-  if (net.kind == "ln") {
-    masks = torch::from_blob(const_cast<std::uint8_t*>(train.masks.data()),
-                             {train.size(), 1, train.height, train.width}, torch::kUInt8)
-                .to(torch::kFloat32)
-                .div_(255.0);
-    centres = goal_coordinates(train);
-    const double p = masks.mean().item<double>();
-    pos_weight = std::clamp((1.0 - p) / std::max(p, 1e-6), 1.0, 100.0);
-  }
-  const auto pos_weight_t = torch::full({1}, pos_weight);
-
-  torch::optim::Adam optimizer(n.module().parameters(),
-                               torch::optim::AdamOptions(o.lr).weight_decay(o.weight_decay));
-  const fs::path ckpt = out_dir / "model.pt";
-  fs::create_directories(out_dir);
-
-  TrainReport report;
-  double lr = o.lr;
-  int last_drop = 0;  // epoch of the last learning-rate drop
-  const std::int64_t steps_per_epoch = (train.size() + o.batch - 1) / o.batch;
-  std::vector<std::int64_t> order(train.size());
-  std::iota(order.begin(), order.end(), 0);
-  const auto t_start = Clock::now();
-  double train_seconds = 0;
-  std::int64_t trained_examples = 0;
-  bool better_lower = net.kind == "ln";
-  auto log = [&](const std::string& m) {
-    if (cb.log) cb.log(m);
-  };
-  auto finish_curves = [&] {
-    write_curves(report.curve, net.kind, out_dir / "curves.csv", out_dir / "curves.png");
-  };
-
-  for (int epoch = 1; epoch <= o.epochs; ++epoch) {
-    const auto t_epoch = Clock::now();
-    std::shuffle(order.begin(), order.end(), shuffle_rng);
-    const auto perm = torch::tensor(order, torch::kInt64);
-    double loss_sum = 0, kl_sum = 0;
-    std::int64_t seen = 0;
-    for (std::int64_t step = 0; step < steps_per_epoch; ++step) {
-      if (cb.stop && cb.stop()) {
-        finish_curves();
-        log("stopped at epoch " + std::to_string(epoch) + "; the best checkpoint (epoch " +
-            std::to_string(report.best_epoch) + ") is kept at " + ckpt.string());
-        throw Cancelled();
-      }
-      const auto b0 = step * o.batch, b1 = std::min(train.size(), b0 + o.batch);
-      const auto idx = perm.slice(0, b0, b1);
-      const auto images = image_batch(train, idx);
-      const auto onehot = one_hot(train.tasks, idx, net.num_classes);
-      torch::Tensor loss, kl;
-      if (n.cmp) {
-        const auto w = w_train.index_select(0, idx);
-        const auto h = n.cmp->embed(images, onehot);
-        const auto q = n.cmp->posterior(h, w);
-        const auto eps = torch::randn(q.mean.sizes(), gen, q.mean.options());
-        const auto z = q.mean + (0.5 * q.logvar).exp() * eps;
-        const auto dec = n.cmp->decode(h, z);
-        // The decoder σ in the loss is one fixed σ_train for every dimension (normalised
-        // w-space). It used to be calibrated per dimension to the batch MSE (σ-VAE), floored at
-        // 0.1, and that is what made the posterior collapse (docs/learning.md, "Posterior
-        // collapse"): dimensions the context already predicts got weight 1/0.1² = 100, the
-        // multimodal ones that only z can explain got 1/MSE ≈ 1, so the still-noisy z only
-        // hurt the heavy dimensions and the decoder learned to ignore it, even at KL weight 0;
-        // and a calibrated σ of an unexplained dimension pays ≈ 1 nat per nat of KL, so nothing
-        // pulls the encoder out. The maximum-likelihood σ (the running average of the batch
-        // RMS residual) is still kept, for validation, the CLL and inference.
-        const auto sq = (w - dec).pow(2).mean(0).detach().clamp_min(1e-6);
-        {
-          torch::NoGradGuard g;
-          const auto log_sigma = 0.5 * sq.log();
-          if (report.steps == 0) {
-            n.cmp->dec_log_sigma.copy_(log_sigma);
-          } else {
-            n.cmp->dec_log_sigma.mul_(0.9).add_(0.1 * log_sigma);
-          }
-        }
-        const auto logvar = torch::full_like(dec, 2.0 * std::log(o.train_sigma));
-        const auto nll = -gaussian_log_density(w, dec, logvar);
-        kl = gaussian_kl(q, n.cmp->prior(h));
-        const double progress = (epoch - 1) + double(step) / steps_per_epoch;
-        const double beta = o.kl_warmup > 0 ? std::min(1.0, progress / o.kl_warmup) : 1.0;
-        loss = (nll + beta * kl).mean() / net.weight_dim;
-        if (o.gsnn_weight > 0) {
-          const Gaussian p = n.cmp->prior(h);
-          const auto eps_p = torch::randn(p.mean.sizes(), gen, p.mean.options());
-          const auto dec_p = n.cmp->decode(h, p.mean + (0.5 * p.logvar).exp() * eps_p);
-          const auto nll_p = -gaussian_log_density(w, dec_p, logvar);
-          loss = (1.0 - o.gsnn_weight) * loss + o.gsnn_weight * nll_p.mean() / net.weight_dim;
-        }
-        kl = kl.mean() / net.weight_dim;
-      } else if (n.nn) {
-        const auto w = w_train.index_select(0, idx);
-        loss = (n.nn->forward(images, onehot) - w).pow(2).mean();
-      } else {
-        const auto logits = n.ln->forward(images, onehot);
-        const auto target = masks.index_select(0, idx);
-        namespace F = torch::nn::functional;
-        loss = F::binary_cross_entropy_with_logits(
-            logits, target, F::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(pos_weight_t));
-        if (o.coord_weight > 0) {
-          const auto loc = n.ln->locate(logits);
-          loss = loss + o.coord_weight * (loc - centres.index_select(0, idx)).pow(2).sum(1).mean();
-        }
-      }
-      const double lv = loss.item<double>();
-      if (!std::isfinite(lv)) {
-        finish_curves();
-        throw Error("training " + net.kind + ": the loss became " + std::to_string(lv) +
-                    " at epoch " + std::to_string(epoch) + ", step " + std::to_string(step + 1) +
-                    " of " + std::to_string(steps_per_epoch) +
-                    "; lower lr (now " + std::to_string(o.lr) + ") or check the data");
-      }
-      optimizer.zero_grad();
-      loss.backward();
-      optimizer.step();
-      const auto bs = b1 - b0;
-      loss_sum += lv * bs;
-      if (kl.defined()) kl_sum += kl.item<double>() * bs;
-      seen += bs;
-      ++report.steps;
-      if (o.max_steps > 0 && report.steps >= o.max_steps) break;
-    }
-    const double epoch_train = std::chrono::duration<double>(Clock::now() - t_epoch).count();
-    train_seconds += epoch_train;
-    trained_examples += seen;
-
-    // Validation.
-    double score = 0;
-    if (n.cmp) {
-      const auto ll = log_likelihoods(n, val, o.val_samples, o.seed + 17);
-      score = std::accumulate(ll.begin(), ll.end(), 0.0) / ll.size() / net.weight_dim;
-    } else if (n.nn) {
-      fit_nn_sigma(n, val);
-      const auto ll = log_likelihoods(n, val, 1, 0);
-      score = std::accumulate(ll.begin(), ll.end(), 0.0) / ll.size() / net.weight_dim;
-    } else {
-      score = mean_pixel_error(ln_pixels(n, val), val);
-    }
-    EpochRecord r;
-    r.epoch = epoch;
-    r.train_loss = loss_sum / std::max<std::int64_t>(1, seen);
-    r.train_kl = kl_sum / std::max<std::int64_t>(1, seen);
-    r.val_score = score;
-    r.seconds = std::chrono::duration<double>(Clock::now() - t_epoch).count();
-    report.curve.push_back(r);
-    if (!std::isfinite(score)) {
-      finish_curves();
-      throw Error("training " + net.kind + ": the validation score became " +
-                  std::to_string(score) + " at epoch " + std::to_string(epoch));
-    }
-    const bool better = report.best_epoch < 0 ||
-                        (better_lower ? score < report.best_score : score > report.best_score);
-    if (better) {
-      report.best_epoch = epoch;
-      report.best_score = score;
-      auto cfg = meta;
-      cfg["best_epoch"] = std::to_string(epoch);
-      cfg[net.kind == "ln" ? "val_error_px" : "val_cll_per_dim"] = fmt(score, 6);
-      save_checkpoint(ckpt, n, cfg);
-    }
-    finish_curves();
-    const double elapsed = std::chrono::duration<double>(Clock::now() - t_start).count();
-    const int left = std::min(o.epochs - epoch, o.patience - (epoch - report.best_epoch));
-    const std::string score_name = net.kind == "ln" ? "val err " : "val CLL ";
-    const std::string msg = "epoch " + std::to_string(epoch) + "/" + std::to_string(o.epochs) +
-                            " loss " + fmt(r.train_loss) +
-                            (n.cmp ? " kl " + fmt(r.train_kl) : std::string()) + " " +
-                            score_name + fmt(score) + (net.kind == "ln" ? " px" : "") +
-                            " best " + fmt(report.best_score) + "@" +
-                            std::to_string(report.best_epoch) + ", <= " +
-                            duration(elapsed / epoch * std::max(0, left)) + " left";
-    if (cb.progress) cb.progress(epoch, o.epochs, msg);
-    log(msg);
-    if (o.max_steps > 0 && report.steps >= o.max_steps) break;
-    if (epoch - report.best_epoch >= o.patience) {
-      log("early stop: no better validation score for " + std::to_string(o.patience) +
-          " epochs; best epoch " + std::to_string(report.best_epoch));
-      break;
-    }
-    if (o.lr_drop < 1.0 && epoch - std::max(report.best_epoch, last_drop) >= o.lr_patience) {
-      lr *= o.lr_drop;
-      last_drop = epoch;
-      for (auto& group : optimizer.param_groups()) {
-        static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-      }
-      char rate[32];
-      std::snprintf(rate, sizeof rate, "%.3g", lr);
-      log(std::string("learning rate now ") + rate + " (no better validation score for " +
-          std::to_string(o.lr_patience) + " epochs)");
-    }
-  }
-  report.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
-  report.examples_per_second = train_seconds > 0 ? trained_examples / train_seconds : 0;
-  std::map<std::string, std::string> config;
-  load_checkpoint(ckpt, &config);  // what was written, read back (and checked)
-  report.model.path = ckpt;
-  report.model.kind = net.kind;
-  report.model.format_version = kCheckpointVersion;
-  report.model.config = config;
-  return report;
+  if (kind == Kind::kLn) meta["grasp_height"] = grasp_heights(train, net.num_classes);
+  const auto objective = make_objective(kind, n, train, o, net.weight_dim);
+  return TrainingLoop(kind, net, n, *objective, train, val, o, out_dir, cb, std::move(meta)).run();
 }
 
 // --- evaluation ---------------------------------------------------------------------------------
@@ -497,12 +688,15 @@ std::pair<double, double> mean_se(const std::vector<double>& v) {
   return {m, v.size() > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0};
 }
 
-Network load_for(const common::Model& model, const std::string& kind,
+// The checkpoint of `model`, which must hold a model of one of `kinds`.
+Network load_for(const common::Model& model, std::initializer_list<Kind> kinds,
                  std::map<std::string, std::string>* config) {
-  Network n = load_checkpoint(model.path, config);
-  if (!kind.empty() && n.config.kind != kind && !(kind == "cll" && n.config.kind != "ln")) {
+  Network n = load_checkpoint(model.path, config);  // its kind is one of the three
+  if (std::find(kinds.begin(), kinds.end(), kind_of(n.config.kind)) == kinds.end()) {
+    std::string expected;
+    for (const Kind k : kinds) expected += (expected.empty() ? "" : " or ") + std::string(name(k));
     throw Error("checkpoint " + model.path.string() + " is a '" + n.config.kind +
-                "' model; expected " + (kind == "cll" ? std::string("cmp or nn") : kind));
+                "' model; expected " + expected);
   }
   return n;
 }
@@ -511,7 +705,7 @@ Network load_for(const common::Model& model, const std::string& kind,
 CllResult evaluate_cll(const common::Model& model, const Examples& data, int samples,
                        std::uint64_t seed, int threads) {
   torch::set_num_threads(std::max(1, threads));
-  Network n = load_for(model, "cll", nullptr);
+  Network n = load_for(model, {Kind::kCmp, Kind::kNn}, nullptr);
   if (data.weights.cols() != n.config.weight_dim || data.weights.rows() != data.size()) {
     throw Error("the data have " + std::to_string(data.weights.cols()) +
                 "-dimensional weights; the model " + model.path.string() + " was trained on " +
@@ -533,7 +727,7 @@ CllResult evaluate_cll(const common::Model& model, const Examples& data, int sam
 
 LocalizationResult evaluate_localization(const common::Model& model, const Examples& data) {
   std::map<std::string, std::string> config;
-  Network n = load_for(model, "ln", &config);
+  Network n = load_for(model, {Kind::kLn}, &config);
   const auto heights = parse_heights(config, model.path.string(), n.config.num_classes);
   const auto px = ln_pixels(n, data);
   LocalizationResult r;

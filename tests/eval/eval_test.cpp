@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmpflow/session.hpp>
+#include <cmpflow/testing.hpp>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
@@ -35,7 +36,9 @@ class FakeOutcomes : public Node {
     o.episode = ctx.tick();
     o.label = ctx.params().get_string("label");
     const int k = static_cast<int>(ctx.tick() % 5);
-    o.verdict = k < 3 ? common::Verdict::kSuccess : k == 3 ? common::Verdict::kUnfeasible : common::Verdict::kWrong;
+    o.verdict = k < 3    ? common::Verdict::kSuccess
+                : k == 3 ? common::Verdict::kUnfeasible
+                         : common::Verdict::kWrong;
     ctx.out<common::Outcome>("outcome", o);
   }
 };
@@ -116,7 +119,8 @@ Session& session() {
 
 RunResult run(const std::string& yaml) {
   RunOptions o;
-  o.run_dir = std::filesystem::temp_directory_path() / ("cmpflow-eval-" + std::to_string(::getpid()));
+  o.run_dir =
+      std::filesystem::temp_directory_path() / ("cmpflow-eval-" + std::to_string(::getpid()));
   auto r = session().run(session().check_text(yaml), o);
   EXPECT_TRUE(r.ok) << r.error;
   return r;
@@ -175,7 +179,8 @@ nodes:
   m: {type: eval.MergeTables, inputs: {a: a.table, b: b.table}}
 )"));
   ASSERT_FALSE(r.ok);
-  EXPECT_THAT(r.error, HasSubstr("table on input 'b' ('t') has other columns than the table on 'a'"));
+  EXPECT_THAT(r.error,
+              HasSubstr("table on input 'b' ('t') has other columns than the table on 'a'"));
 }
 
 TEST(Eval, FiguresAndReport) {
@@ -199,10 +204,10 @@ outputs: {report: report.path, bars: bars.png}
   const cv::Mat bars = cv::imread(r.outputs.at("bars").value.get<std::string>());
   ASSERT_FALSE(bars.empty());
   EXPECT_GT(bars.cols, 100);
-  const cv::Mat fig = cv::imread((std::filesystem::path(path).parent_path() / "figure_2.png").string());
+  const cv::Mat fig =
+      cv::imread((std::filesystem::path(path).parent_path() / "figure_2.png").string());
   ASSERT_FALSE(fig.empty());
 }
-
 
 // One panel per verdict, the first drawn episode of each: ticks 0 (success; drawn), 3
 // (unfeasible; not drawn) then 8 (unfeasible; drawn), 4 (wrong; drawn). Without pictures: an
@@ -227,7 +232,8 @@ outputs: {png: g.png}
   EXPECT_EQ(img.at<cv::Vec3b>(100, 320 + 80)[0], 80);
 
   RunOptions o;
-  o.run_dir = std::filesystem::temp_directory_path() / ("cmpflow-eval-g-" + std::to_string(::getpid()));
+  o.run_dir =
+      std::filesystem::temp_directory_path() / ("cmpflow-eval-g-" + std::to_string(::getpid()));
   const auto bad = session().run(session().check_text(R"(cmpflow: 1
 name: gallery
 nodes:
@@ -235,7 +241,8 @@ nodes:
   p: {type: fake.Pictures, params: {count: 4, draw: false}}
   g: {type: eval.VerdictGallery, inputs: {outcome: o.outcome, picture: p.picture}}
 outputs: {png: g.png}
-)"), o);
+)"),
+                                 o);
   EXPECT_FALSE(bad.ok);
   EXPECT_THAT(bad.error, HasSubstr("none of the 4 episodes came with a picture; set render: true"));
 }
@@ -244,7 +251,8 @@ outputs: {png: g.png}
 // says both counts (a ';' inside a caption shifted every later one).
 TEST(Eval, ReportRefusesCaptionsThatDoNotMatchTheFigures) {
   RunOptions o;
-  o.run_dir = std::filesystem::temp_directory_path() / ("cmpflow-eval-c-" + std::to_string(::getpid()));
+  o.run_dir =
+      std::filesystem::temp_directory_path() / ("cmpflow-eval-c-" + std::to_string(::getpid()));
   const auto r = session().run(session().check_text(R"(cmpflow: 1
 name: captions
 nodes:
@@ -253,7 +261,8 @@ nodes:
   report: {type: eval.Report, inputs: {figure_1: bars.png, figure_2: bars.png},
            params: {captions: "bars (left; right);more bars"}}
 outputs: {report: report.path}
-)"), o);
+)"),
+                               o);
   EXPECT_FALSE(r.ok);
   EXPECT_THAT(r.error, HasSubstr("'captions' has 3 ';'-separated entries but the figures run to "
                                  "figure_2"));
@@ -275,7 +284,8 @@ class FakeLong : public Node {
 
 TEST(Eval, PivotMakesThePapersLayoutAndThePaperStandsBeside) {
   static const bool once = [] {
-    session().registry().register_in_process("fake_long", [](Registrar& r) { r.add_node<FakeLong>(); });
+    session().registry().register_in_process("fake_long",
+                                             [](Registrar& r) { r.add_node<FakeLong>(); });
     return true;
   }();
   (void)once;
@@ -295,6 +305,27 @@ outputs: {pivot: pivot.table, paper: paper.table}
   EXPECT_FALSE(p.row("CMP, learned prior")[2].is_number());  // no such run: an empty cell
   const auto& t = r.outputs.at("paper").value.get<Table>();
   EXPECT_DOUBLE_EQ(t.row("CMP, learned prior")[t.column("D=1000 sim (paper)")].number(), 1.704);
+}
+
+// Pivot's params, bound to its options struct, on one node (testkit::NodeRun): the columns it
+// pivots on, the renames and the title reach it; a malformed rename is the node's own error.
+TEST(Eval, PivotParamsReachTheNode) {
+  Table in("cll", {"variant", "data", "score"});
+  in.add_row({Cell::text("NN"), Cell::text("cubes-1000"), Cell::num(-0.2)});
+  in.add_row({Cell::text("CMP"), Cell::text("cubes-1000"), Cell::num(0.5)});
+  auto pivot = [&] {
+    return testkit::NodeRun(session().registry(), "eval.Pivot")
+        .param("rows", "variant")
+        .param("columns", "data")
+        .param("value", "score")
+        .input<Table>("table", in);
+  };
+  const auto out = pivot().param("rename", "cubes-1000=D=1000 sim").param("title", "T").run();
+  const auto& t = out.value<Table>("table");
+  EXPECT_EQ(t.title(), "T");
+  EXPECT_EQ(t.columns(), (std::vector<std::string>{"variant", "D=1000 sim"}));
+  EXPECT_DOUBLE_EQ(t.row("CMP")[1].number(), 0.5);
+  EXPECT_EQ(pivot().param("rename", "cubes").error(), "param 'rename': 'cubes' is not old=new");
 }
 
 }  // namespace
