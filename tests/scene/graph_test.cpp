@@ -3,9 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmpflow/common/dataset.hpp>
-#include <cmpflow/common/goal.hpp>
-#include <cmpflow/common/trajectory.hpp>
-#include <cmpflow/common/weights.hpp>
 #include <cmpflow/session.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -61,18 +58,7 @@ std::string bytes(const fs::path& p) {
 class SceneGraph : public ::testing::Test {
  protected:
   static cmpflow::Session& session() {
-    static cmpflow::Session* session = [] {
-      auto* s = new cmpflow::Session;  // lives for the whole test program
-      // Until plugins/common registers the primitives' types, stand in for them here.
-      if (s->registry().find_type("Trajectory") == nullptr) {
-        s->registry().register_in_process("scene-test-types", [](cmpflow::Registrar& r) {
-          r.add_type<cmpflow::common::Trajectory>("Trajectory", "stand-in");
-          r.add_type<cmpflow::common::Goal>("Goal", "stand-in");
-          r.add_type<cmpflow::common::Weights>("Weights", "stand-in");
-        });
-      }
-      return s;
-    }();
+    static auto* session = new cmpflow::Session;  // lives for the whole test program
     return *session;
   }
   cmpflow::RunResult run(const std::string& yaml, const fs::path& dir,

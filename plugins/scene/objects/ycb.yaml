@@ -2,10 +2,8 @@
 # banana lying), with their published sizes (baxter-arm.md) and their packaging's dominant colour.
 # The ten are ones the simulated Baxter's parallel gripper can hold: its fingers close from 3.0 to
 # 7.17 cm apart (plugins/baxter/urdf), so every object's narrowest side lies between them. The
-# master chef can (10.2 cm), the tuna can (8.5 cm), the apple (7.5 cm) and the gelatin box
-# (2.8 cm), in this set before, do not fit (the first two and the last failed even along the
-# planner's own demonstrations); the foam brick and the banana (baxter-arm.md), a standard 57-mm
-# Rubik's cube (YCB 077) and a regulation tennis ball (YCB 056, 6.5 cm) replace them.
+# Rubik's cube is a standard 57-mm one (YCB 077), the tennis ball a regulation one (YCB 056,
+# 6.5 cm); docs/scene.md says which objects the set had before and why they went.
 # Box size: [x, y, height]; cylinder: [diameter, diameter, height]; sphere: [d, d, d].
 # Units: metres, kilograms, RGB 0-255.
 name: ycb

@@ -1,6 +1,7 @@
 // The scene plugin's nodes: sample scenes (a stream source), render them, plan demonstrations,
 // aggregate the streams into an HDF5 dataset, and load a dataset. Every random draw is seeded by
 // the node's or the tick's seed, so a dataset is reproducible bit for bit.
+#include <array>
 #include <atomic>
 #include <cmpflow/common/dataset.hpp>
 #include <cmpflow/common/goal.hpp>
@@ -32,14 +33,65 @@ using common::Task;
 using common::Trajectory;
 using common::Weights;
 
-Eigen::Vector3d vec3(const Params& p, const std::string& name) {
-  const auto& v = p.get_floats(name);
-  if (v.size() != 3) {
-    throw Error("param '" + name + "' needs 3 numbers (x, y, z), found " +
-                std::to_string(v.size()));
+Eigen::Vector3d vector_of(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+std::array<double, 3> array_of(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// SampleScenes' settings. The sampler's own are bound in place (their defaults are the
+// library's); the workspace's vectors are lists of numbers here, defaulting to the library's too,
+// and go into the sampler's workspace in config().
+struct SampleOptions {
+  std::string objects = "cubes";
+  std::string objects_dir;
+  std::int64_t count = 100;
+  std::int64_t demos_per_scene = 1;
+  std::int64_t first = 0;
+  SamplerConfig sampler;
+  std::array<double, 4> region{sampler.workspace.region_min.x(), sampler.workspace.region_min.y(),
+                               sampler.workspace.region_max.x(), sampler.workspace.region_max.y()};
+  std::array<double, 3> start = array_of(sampler.workspace.start);
+  std::array<double, 3> camera_eye = array_of(sampler.workspace.camera_eye);
+  std::array<double, 3> camera_target = array_of(sampler.workspace.camera_target);
+
+  SamplerConfig config() const {
+    SamplerConfig c = sampler;
+    c.workspace.region_min = Eigen::Vector2d(region[0], region[1]);
+    c.workspace.region_max = Eigen::Vector2d(region[2], region[3]);
+    c.workspace.start = vector_of(start);
+    c.workspace.camera_eye = vector_of(camera_eye);
+    c.workspace.camera_target = vector_of(camera_target);
+    return c;
   }
-  return {v[0], v[1], v[2]};
+};
+// A field of SampleOptions::sampler, or of its workspace.
+template <class F>
+FieldRef<SampleOptions, F> sampler_field(F SamplerConfig::*m) {
+  return field(&SampleOptions::sampler, m);
 }
+template <class F>
+FieldRef<SampleOptions, F> workspace_field(F Workspace::*m) {
+  return {[m](SampleOptions& o) -> F& { return o.sampler.workspace.*m; }};
+}
+
+// PlanDemonstration's settings: the planner's (bound in place) and the node's retries.
+struct PlanOptions {
+  PlannerConfig planner;
+  int retries = 3;
+};
+template <class F>
+FieldRef<PlanOptions, F> planner_field(F PlannerConfig::*m) {
+  return field(&PlanOptions::planner, m);
+}
+
+struct BuildOptions {
+  std::int64_t train = 1000;
+  std::int64_t val = 200;
+  std::int64_t test = 1000;
+  std::string name;
+};
+
+struct LoadOptions {
+  std::string path;
+};
 
 // ---------------------------------------------------------------------------------------------
 class SampleScenes : public Node {
@@ -52,68 +104,60 @@ class SampleScenes : public Node {
                         "the executing arm's reach (baxter.ReachMap); default: a kinematic check")
         .output("scene", "Scene", Port::kStream, "the scene: table, objects, camera, start")
         .output("task", "Task", Port::kStream, "the target's class (approach object k)")
-        .param_string("objects", "cubes",
-                      "object set: a name in the objects directory or a .yaml path")
-        .param_string("objects_dir", "",
-                      "where object sets are looked up (empty: the plugin's own)")
-        .param_int("count", 100, 1, 10000000, "ticks: demonstrations to emit")
-        .param_int("demos_per_scene", 1, 1, 1000,
-                   "consecutive ticks that share a scene and target (demos then differ by the "
-                   "planner's seed)")
-        .param_int("first", 0, 0, 1000000000000,
-                   "index of the first scene drawn: scene k is drawn from (node seed, first + k), "
-                   "so ranges that do not overlap give disjoint scene sets (e.g. validation "
-                   "scenes for choosing deployment settings, apart from the test scenes)")
-        .param_int("min_objects", 3, 1, 50, "fewest objects in a scene")
-        .param_int("max_objects", 7, 1, 50, "most objects in a scene (at most the set's classes)")
-        .param_float("gap", 0.02, 0.0, 0.5, "least free distance between two objects (m)")
-        .param_float(
-            "margin", 0.03, 0.0, 0.5,
-            "obstacle inflation of the planner: the target must be approachable with it (m)")
-        .param_bool("reach_paths", true,
-                    "the target must also be approachable through the arm's reach (for "
-                    "scene.PlanDemonstration's `reach`, which keeps whole paths in it)")
-        .param_floats("region", {0.45, -0.15, 0.85, 0.75},
-                      "placement box of object centres: x_min, y_min, x_max, y_max (base frame, m)")
-        .param_floats("start", {0.40, 0.30, 0.145}, "gripper start of the demonstrations (m)")
-        .param_int("image_size", 128, 16, 2048, "square image size (px)")
-        .param_floats("camera_eye", {0.45, 0.30, 0.995}, "camera position (base frame, m)")
-        .param_floats("camera_target", {0.65, 0.30, -0.155}, "point the camera looks at (m)")
-        .param_float("camera_fov", 47.0, 5.0, 150.0, "horizontal field of view (degrees)")
+        .param("objects", &SampleOptions::objects,
+               "object set: a name in the objects directory or a .yaml path")
+        .param("objects_dir", &SampleOptions::objects_dir,
+               "where object sets are looked up (empty: the plugin's own)")
+        .param("count", &SampleOptions::count, 1, 10000000, "ticks: demonstrations to emit")
+        .param("demos_per_scene", &SampleOptions::demos_per_scene, 1, 1000,
+               "consecutive ticks that share a scene and target (demos then differ by the "
+               "planner's seed)")
+        .param("first", &SampleOptions::first, 0, 1000000000000,
+               "index of the first scene drawn: scene k is drawn from (node seed, first + k), "
+               "so ranges that do not overlap give disjoint scene sets (e.g. validation "
+               "scenes for choosing deployment settings, apart from the test scenes)")
+        .param("min_objects", sampler_field(&SamplerConfig::min_objects), 1, 50,
+               "fewest objects in a scene")
+        .param("max_objects", sampler_field(&SamplerConfig::max_objects), 1, 50,
+               "most objects in a scene (at most the set's classes)")
+        .param("gap", sampler_field(&SamplerConfig::gap), 0.0, 0.5,
+               "least free distance between two objects (m)")
+        .param("margin", sampler_field(&SamplerConfig::margin), 0.0, 0.5,
+               "obstacle inflation of the planner: the target must be approachable with it (m)")
+        .param("reach_paths", sampler_field(&SamplerConfig::reach_paths),
+               "the target must also be approachable through the arm's reach (for "
+               "scene.PlanDemonstration's `reach`, which keeps whole paths in it)")
+        .param("region", &SampleOptions::region,
+               "placement box of object centres: x_min, y_min, x_max, y_max (base frame, m)")
+        .param("start", &SampleOptions::start, "gripper start of the demonstrations (m)")
+        .param("image_size", workspace_field(&Workspace::image_size), 16, 2048,
+               "square image size (px)")
+        .param("camera_eye", &SampleOptions::camera_eye, "camera position (base frame, m)")
+        .param("camera_target", &SampleOptions::camera_target, "point the camera looks at (m)")
+        .param("camera_fov", workspace_field(&Workspace::camera_fov_deg), 5.0, 150.0,
+               "horizontal field of view (degrees)")
         .fingerprint([](const Params& p) {  // the object set is data: its edits re-sample
-          return sha256_file(object_set_file(p.get_string("objects"), p.get_string("objects_dir")));
+          const auto o = p.options<SampleOptions>();
+          return sha256_file(object_set_file(o.objects, o.objects_dir));
         })
         .reentrant();
   }
 
   void open(Context& ctx) override {
-    const Params& p = ctx.params();
-    set_ = load_object_set(p.get_string("objects"), p.get_string("objects_dir"));
-    cfg_.min_objects = static_cast<int>(p.get_int("min_objects"));
-    cfg_.max_objects = static_cast<int>(p.get_int("max_objects"));
-    cfg_.gap = p.get_float("gap");
-    cfg_.margin = p.get_float("margin");
-    cfg_.reach_paths = p.get_bool("reach_paths");
-    const auto& r = p.get_floats("region");
-    if (r.size() != 4) throw Error("param 'region' needs 4 numbers: x_min, y_min, x_max, y_max");
-    cfg_.workspace.region_min = Eigen::Vector2d(r[0], r[1]);
-    cfg_.workspace.region_max = Eigen::Vector2d(r[2], r[3]);
-    cfg_.workspace.start = vec3(p, "start");
-    cfg_.workspace.image_size = static_cast<int>(p.get_int("image_size"));
-    cfg_.workspace.camera_eye = vec3(p, "camera_eye");
-    cfg_.workspace.camera_target = vec3(p, "camera_target");
-    cfg_.workspace.camera_fov_deg = p.get_float("camera_fov");
+    const auto o = ctx.options<SampleOptions>();
+    set_ = load_object_set(o.objects, o.objects_dir);
+    cfg_ = o.config();
     if (cfg_.max_objects > static_cast<int>(set_.classes.size())) {
       throw Error("max_objects = " + std::to_string(cfg_.max_objects) + " but object set '" +
                   set_.name + "' has " + std::to_string(set_.classes.size()) +
                   " classes; objects in a scene have distinct classes");
     }
-    (void)cfg_.workspace.camera();  // a degenerate camera is an error now, not on tick 0
+    (void)cfg_.workspace.camera();  // a degenerate camera fails here, not on tick 0
     if (ctx.has_input("reach")) cfg_.reach_map = &ctx.in<common::ReachMap>("reach");
-    per_scene_ = p.get_int("demos_per_scene");
+    per_scene_ = o.demos_per_scene;
+    first_ = o.first;
     seed_ = ctx.seed();
-    first_ = p.get_int("first");
-    ctx.set_ticks(p.get_int("count"));
+    ctx.set_ticks(o.count);
   }
 
   void process(Context& ctx) override {
@@ -147,22 +191,18 @@ class Render : public Node {
         .input("scene", "Scene", Port::kStream, "the scene to draw")
         .optional_input("task", "Task", Port::kStream, "its target (for the mask and box)")
         .output("image", "Image", Port::kStream, "RGB image with camera and target ground truth")
-        .param_int("supersample", 3, 1, 4, "render this many times larger, then area-reduce")
-        .param_float("light_jitter", 0.10, 0.0, 0.5, "relative brightness / light direction jitter")
-        .param_float("colour_jitter", 0.05, 0.0, 0.5, "relative per-object colour jitter")
-        .param_float("noise", 2.0, 0.0, 50.0, "sensor noise sd (8-bit levels)")
-        .param_bool("shadows", true, "soft cast shadows on the table")
+        .param("supersample", &RenderConfig::supersample, 1, 4,
+               "render this many times larger, then area-reduce")
+        .param("light_jitter", &RenderConfig::light_jitter, 0.0, 0.5,
+               "relative brightness / light direction jitter")
+        .param("colour_jitter", &RenderConfig::colour_jitter, 0.0, 0.5,
+               "relative per-object colour jitter")
+        .param("noise", &RenderConfig::noise, 0.0, 50.0, "sensor noise sd (8-bit levels)")
+        .param("shadows", &RenderConfig::shadows, "soft cast shadows on the table")
         .reentrant();
   }
 
-  void open(Context& ctx) override {
-    const Params& p = ctx.params();
-    cfg_.supersample = static_cast<int>(p.get_int("supersample"));
-    cfg_.light_jitter = p.get_float("light_jitter");
-    cfg_.colour_jitter = p.get_float("colour_jitter");
-    cfg_.noise = p.get_float("noise");
-    cfg_.shadows = p.get_bool("shadows");
-  }
+  void open(Context& ctx) override { cfg_ = ctx.options<RenderConfig>(); }
 
   void process(Context& ctx) override {
     const Scene& scene = ctx.in<Scene>("scene");
@@ -188,37 +228,35 @@ class PlanDemonstration : public Node {
                         "the executing arm's reach (baxter.ReachMap); default: a kinematic check")
         .output("trajectory", "Trajectory", Port::kStream, "T x 3 gripper positions (base frame)")
         .output("goal", "Goal", Port::kStream, "the target's grasp point (ground truth)")
-        .param_choice("planner", "rrtconnect", {"rrtconnect", "prm"}, "OMPL planner")
-        .param_float("margin", 0.03, 0.0, 0.5, "inflation of the other objects' footprints (m)")
-        .param_float("approach_height", 0.05, 0.0, 0.5,
-                     "final straight descent onto the target (m)")
-        .param_int("samples", 100, 2, 100000, "T, phase samples by arc length")
-        .param_float("noise", 0.01, 0.0, 1.0, "sd of the cosine-shaped noise at mid-phase (m)")
-        .param_int("max_iterations", 20000, 10, 10000000, "planner iterations (PRM: milestones)")
-        .param_float("range", 0.0, 0.0, 10.0, "RRT-Connect step (m); 0: OMPL's default")
-        .param_int("simplify_rounds", 3, 0, 100, "shortcut + reduce-vertices rounds")
-        .param_bool("bspline", true, "round the corners after shortcutting")
-        .param_int("retries", 3, 0, 100, "new seeds tried when the planner fails")
-        .param_bool("reach", true,
-                    "keep the whole path within the arm's top-down reach (the `reach` input, "
-                    "else a kinematic check), not only its target")
+        .param("planner", planner_field(&PlannerConfig::planner), {"rrtconnect", "prm"},
+               "OMPL planner")
+        .param("margin", planner_field(&PlannerConfig::margin), 0.0, 0.5,
+               "inflation of the other objects' footprints (m)")
+        .param("approach_height", planner_field(&PlannerConfig::approach_height), 0.0, 0.5,
+               "final straight descent onto the target (m)")
+        .param("samples", planner_field(&PlannerConfig::samples), 2, 100000,
+               "T, phase samples by arc length")
+        .param("noise", planner_field(&PlannerConfig::noise), 0.0, 1.0,
+               "sd of the cosine-shaped noise at mid-phase (m)")
+        .param("max_iterations", planner_field(&PlannerConfig::max_iterations), 10, 10000000,
+               "planner iterations (PRM: milestones)")
+        .param("range", planner_field(&PlannerConfig::range), 0.0, 10.0,
+               "RRT-Connect step (m); 0: OMPL's default")
+        .param("simplify_rounds", planner_field(&PlannerConfig::simplify_rounds), 0, 100,
+               "shortcut + reduce-vertices rounds")
+        .param("bspline", planner_field(&PlannerConfig::bspline),
+               "round the corners after shortcutting")
+        .param("retries", &PlanOptions::retries, 0, 100,
+               "new seeds tried when the planner finds no path")
+        .param("reach", planner_field(&PlannerConfig::reach),
+               "keep the whole path within the arm's top-down reach (the `reach` input, "
+               "else a kinematic check), not only its target")
         .reentrant();
   }
 
   void open(Context& ctx) override {
-    const Params& p = ctx.params();
-    cfg_.planner = p.get_string("planner");
-    cfg_.margin = p.get_float("margin");
-    cfg_.approach_height = p.get_float("approach_height");
-    cfg_.samples = static_cast<int>(p.get_int("samples"));
-    cfg_.noise = p.get_float("noise");
-    cfg_.max_iterations = static_cast<int>(p.get_int("max_iterations"));
-    cfg_.range = p.get_float("range");
-    cfg_.simplify_rounds = static_cast<int>(p.get_int("simplify_rounds"));
-    cfg_.bspline = p.get_bool("bspline");
-    cfg_.reach = p.get_bool("reach");
-    if (ctx.has_input("reach")) cfg_.reach_map = &ctx.in<common::ReachMap>("reach");
-    retries_ = static_cast<int>(p.get_int("retries"));
+    opt_ = ctx.options<PlanOptions>();
+    if (ctx.has_input("reach")) opt_.planner.reach_map = &ctx.in<common::ReachMap>("reach");
   }
 
   void process(Context& ctx) override {
@@ -226,8 +264,8 @@ class PlanDemonstration : public Node {
     const Task& task = ctx.in<Task>("task");
     for (int attempt = 0;; ++attempt) {
       try {
-        const Demonstration d =
-            plan_demonstration(scene, task.target_class, cfg_, derive_seed(ctx.seed(), attempt));
+        const Demonstration d = plan_demonstration(scene, task.target_class, opt_.planner,
+                                                   derive_seed(ctx.seed(), attempt));
         Trajectory t;
         t.phase = d.phase;
         t.positions = d.positions;
@@ -237,18 +275,14 @@ class PlanDemonstration : public Node {
         g.source = common::GoalSource::kGroundTruth;
         ctx.out<Goal>("goal", std::move(g));
         return;
-      } catch (const Error& e) {
-        if (attempt >= retries_ ||
-            std::string(e.what()).find("found no path") == std::string::npos) {
-          throw;
-        }
+      } catch (const NoPathFound&) {
+        if (attempt >= opt_.retries) throw;
       }
     }
   }
 
  private:
-  PlannerConfig cfg_;
-  int retries_ = 3;
+  PlanOptions opt_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -266,18 +300,17 @@ class BuildDataset : public Node {
         .optional_input("weights_position", "Weights", Port::kStream, "position-space weights")
         .optional_input("weights_force", "Weights", Port::kStream, "force-space weights")
         .output("dataset", "Dataset", Port::kValue, "handle to the HDF5 file")
-        .param_int("train", 1000, 0, 10000000, "first ticks: the training split")
-        .param_int("val", 200, 0, 10000000, "next ticks: the validation split")
-        .param_int("test", 1000, 0, 10000000, "last ticks: the test split")
-        .param_string("name", "", "file name without .h5 (empty: <object set>-<train>)")
+        .param("train", &BuildOptions::train, 0, 10000000, "first ticks: the training split")
+        .param("val", &BuildOptions::val, 0, 10000000, "next ticks: the validation split")
+        .param("test", &BuildOptions::test, 0, 10000000, "last ticks: the test split")
+        .param("name", &BuildOptions::name, "file name without .h5 (empty: <object set>-<train>)")
         .version(1);
   }
 
   void open(Context& ctx) override {
-    const Params& p = ctx.params();
-    sizes_ = {
-        {"train", p.get_int("train")}, {"val", p.get_int("val")}, {"test", p.get_int("test")}};
-    name_ = p.get_string("name");
+    const auto o = ctx.options<BuildOptions>();
+    sizes_ = {{"train", o.train}, {"val", o.val}, {"test", o.test}};
+    name_ = o.name;
     seed_ = ctx.seed();
   }
 
@@ -302,50 +335,19 @@ class BuildDataset : public Node {
                   std::to_string(total()) + "; make the source's count equal their sum");
     }
     if (n == 0) throw Error("no demonstrations: train + val + test is 0");
-    common::DatasetContents c;
-    auto it = records_.begin();
-    const Scene& first = it->second.scene.get<Scene>();
-    std::tie(c.class_names, c.class_labels) = classes_of(first.num_classes);
-    c.object_set = first.object_set;
-    c.camera = first.camera;
-    c.table = first.table;
-    c.start = first.start;
+    common::DatasetContents c = header();
     std::int64_t rejected = 0;
+    auto it = records_.begin();
     for (const auto& [name, count] : sizes_) {
       common::DatasetSplit s;
       s.name = name;
       for (std::int64_t i = 0; i < count; ++i, ++it) {
         ctx.throw_if_stopped();
-        const Record& r = it->second;
-        const Scene& scene = r.scene.get<Scene>();
-        const Task& task = r.task.get<Task>();
-        const Image& image = r.image.get<Image>();
-        const Trajectory& t = r.trajectory.get<Trajectory>();
-        const common::SceneObject* target = scene.find_class(task.target_class);
-        if (target == nullptr)
-          throw Error("tick " + std::to_string(it->first) + ": target not in scene");
-        if (!image.has_target()) {
-          throw Error("tick " + std::to_string(it->first) +
-                      ": the image has no target mask; wire scene.Render's task input");
-        }
-        if (t.positions.cols() != 3) {
-          throw Error("tick " + std::to_string(it->first) + ": trajectory has " +
-                      std::to_string(t.positions.cols()) + " dims, expected 3 (xyz)");
-        }
-        const Eigen::Vector3d goal = r.goal.empty()
-                                         ? common::grasp_point(*target)
-                                         : Eigen::Vector3d(r.goal.get<Goal>().position.head<3>());
-        const Eigen::VectorXd wp = r.wp.empty() ? Eigen::VectorXd() : r.wp.get<Weights>().w;
-        const Eigen::VectorXd wf = r.wf.empty() ? Eigen::VectorXd() : r.wf.get<Weights>().w;
-        if (s.size() == 0) {
-          s.phase = t.phase;
-          if (!r.wp.empty()) s.weights_position = table_of(r.wp.get<Weights>());
-          if (!r.wf.empty()) s.weights_force = table_of(r.wf.get<Weights>());
-        }
-        s.append(image.rgb, image.target_mask, task.target_class, t.positions, wp, wf, goal,
-                 image.target_box, scene);
-        rejected += scene.rejected;
+        append(s, it->first, it->second);
+        rejected += it->second.scene.get<Scene>().rejected;
       }
+      // An empty split has the phase samples of the others all the same.
+      if (s.size() == 0) s.phase = records_.begin()->second.trajectory.get<Trajectory>().phase;
       c.splits.push_back(std::move(s));
     }
     c.attributes["seed"] = std::to_string(seed_);
@@ -365,6 +367,50 @@ class BuildDataset : public Node {
   struct Record {
     Value scene, task, image, trajectory, goal, wp, wf;
   };
+
+  // What the file says of all its splits, from the first scene: classes, object set, camera,
+  // table and start.
+  common::DatasetContents header() const {
+    common::DatasetContents c;
+    const Scene& first = records_.begin()->second.scene.get<Scene>();
+    std::tie(c.class_names, c.class_labels) = classes_of(first.num_classes);
+    c.object_set = first.object_set;
+    c.camera = first.camera;
+    c.table = first.table;
+    c.start = first.start;
+    return c;
+  }
+
+  // Appends tick `tick`'s record to a split; its first record also sets the split's phase and
+  // weight tables.
+  static void append(common::DatasetSplit& s, std::int64_t tick, const Record& r) {
+    const Scene& scene = r.scene.get<Scene>();
+    const Task& task = r.task.get<Task>();
+    const Image& image = r.image.get<Image>();
+    const Trajectory& t = r.trajectory.get<Trajectory>();
+    const common::SceneObject* target = scene.find_class(task.target_class);
+    if (target == nullptr) throw Error("tick " + std::to_string(tick) + ": target not in scene");
+    if (!image.has_target()) {
+      throw Error("tick " + std::to_string(tick) +
+                  ": the image has no target mask; wire scene.Render's task input");
+    }
+    if (t.positions.cols() != 3) {
+      throw Error("tick " + std::to_string(tick) + ": trajectory has " +
+                  std::to_string(t.positions.cols()) + " dims, expected 3 (xyz)");
+    }
+    const Eigen::Vector3d goal = r.goal.empty()
+                                     ? common::grasp_point(*target)
+                                     : Eigen::Vector3d(r.goal.get<Goal>().position.head<3>());
+    const Eigen::VectorXd wp = r.wp.empty() ? Eigen::VectorXd() : r.wp.get<Weights>().w;
+    const Eigen::VectorXd wf = r.wf.empty() ? Eigen::VectorXd() : r.wf.get<Weights>().w;
+    if (s.size() == 0) {
+      s.phase = t.phase;
+      if (!r.wp.empty()) s.weights_position = table_of(r.wp.get<Weights>());
+      if (!r.wf.empty()) s.weights_force = table_of(r.wf.get<Weights>());
+    }
+    s.append(image.rgb, image.target_mask, task.target_class, t.positions, wp, wf, goal,
+             image.target_box, scene);
+  }
 
   std::int64_t total() const {
     std::int64_t t = 0;
@@ -394,12 +440,10 @@ class BuildDataset : public Node {
   static common::WeightsTable table_of(const Weights& w) {
     common::WeightsTable t;
     t.space = common::to_string(w.space);
-    t.attributes = {{"kernels", w.basis.kernels},
-                    {"width", w.basis.width},
-                    {"dims", w.basis.dims},
-                    {"stiffness", w.stiffness},
-                    {"damping", w.damping},
-                    {"min_jerk_reference", w.min_jerk_reference ? 1.0 : 0.0}};
+    t.attributes = {
+        {"kernels", w.basis.kernels}, {"width", w.basis.width},
+        {"dims", w.basis.dims},       {"stiffness", w.stiffness},
+        {"damping", w.damping},       {"min_jerk_reference", w.min_jerk_reference ? 1.0 : 0.0}};
     return t;
   }
 
@@ -417,11 +461,12 @@ class LoadDataset : public Node {
     return Contract("scene.LoadDataset",
                     "A dataset from an HDF5 file written by scene.BuildDataset")
         .output("dataset", "Dataset", Port::kValue, "handle to the file (checked: format, version)")
-        .param_required("path", Param::kString, "the .h5 file")
+        .param("path", &LoadOptions::path, "the .h5 file")
+        .required()
         .uncacheable();
   }
   void process(Context& ctx) override {
-    const common::Dataset d = common::open_dataset(ctx.params().get_string("path"));
+    const common::Dataset d = common::open_dataset(ctx.options<LoadOptions>().path);
     ctx.log(d.summary());
     ctx.out<Dataset>("dataset", d);
   }

@@ -234,6 +234,97 @@ Eigen::MatrixXd resample(const std::vector<Eigen::Vector3d>& pts, int T, double*
   return out;
 }
 
+// The planning space: the box over the table (and the start) from the lower of the pre-grasp
+// point and the start to 5 cm over the higher, with seeded samplers and the prism and reach
+// checks (which keep references to `obs` and `reach`).
+ob::SpaceInformationPtr planning_space(const common::Scene& scene, const Eigen::Vector3d& pregrasp,
+                                       const Obstacles& obs, const Reach& reach,
+                                       std::uint64_t seed) {
+  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds bounds(3);
+  const Eigen::Vector2d lo =
+      (scene.table.centre - 0.5 * scene.table.size).cwiseMin(scene.start.head<2>());
+  const Eigen::Vector2d hi =
+      (scene.table.centre + 0.5 * scene.table.size).cwiseMax(scene.start.head<2>());
+  bounds.setLow(0, lo.x());
+  bounds.setHigh(0, hi.x());
+  bounds.setLow(1, lo.y());
+  bounds.setHigh(1, hi.y());
+  bounds.setLow(2, std::min(pregrasp.z(), scene.start.z()));
+  bounds.setHigh(2, std::max(pregrasp.z(), scene.start.z()) + 0.05);
+  space->setBounds(bounds);
+  auto counter = std::make_shared<std::uint64_t>(0);
+  space->setStateSamplerAllocator([seed, counter](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededSampler>(s, seed32(seed, 100 + (*counter)++));
+  });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker(std::make_shared<PrismValidity>(si, obs, reach));
+  si->setMotionValidator(std::make_shared<PrismMotion>(si, obs, reach));
+  si->setup();
+  return si;
+}
+
+// A path from `from` to `to` by the configured planner, within max_iterations (RRT-Connect) or
+// milestones (PRM); nullptr when there is none.
+std::shared_ptr<og::PathGeometric> find_path(const ob::SpaceInformationPtr& si,
+                                             const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                                             const PlannerConfig& cfg, std::uint64_t seed) {
+  ob::ScopedState<ob::RealVectorStateSpace> start(si->getStateSpace()), end(si->getStateSpace());
+  for (int k = 0; k < 3; ++k) {
+    start[k] = from[k];
+    end[k] = to[k];
+  }
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  pdef->setStartAndGoalStates(start, end);
+  if (cfg.planner == "prm") {
+    auto planner = std::make_shared<SeededPRM>(si, seed32(seed, 2));
+    planner->setProblemDefinition(pdef);
+    return planner->solve_rounds(start.get(), end.get(), cfg.max_iterations, 50);
+  }
+  auto planner = std::make_shared<SeededRRTConnect>(si, seed32(seed, 1));
+  if (cfg.range > 0) planner->setRange(cfg.range);
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+  int iterations = 0;
+  const ob::PlannerStatus status = planner->solve(
+      ob::PlannerTerminationCondition([&] { return ++iterations > cfg.max_iterations; }));
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return nullptr;
+  return std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
+}
+
+// The demonstration from the planner's path: smoothed, the descent to the goal added, resampled
+// by arc length, and perturbed by a Gaussian vector times the raised cosine (1 - cos 2πs) / 2.
+Demonstration demonstration_of(og::PathGeometric p, const ob::SpaceInformationPtr& si,
+                               const Eigen::Vector3d& goal, const PlannerConfig& cfg,
+                               std::uint64_t seed) {
+  Demonstration demo;
+  demo.raw_path = to_points(p);
+  SeededSimplifier simplifier(si, seed32(seed, 3));
+  for (int r = 0; r < cfg.simplify_rounds; ++r) {
+    simplifier.reduceVertices(p);
+    simplifier.shortcutPath(p);
+  }
+  if (cfg.bspline && p.getStateCount() > 2) simplifier.smoothBSpline(p, 3);
+  demo.smoothed_path = to_points(p);
+
+  std::vector<Eigen::Vector3d> full = demo.smoothed_path;
+  if (cfg.approach_height > 0.0) full.push_back(goal);
+  demo.goal = goal;
+  demo.phase = Eigen::VectorXd::LinSpaced(cfg.samples, 0.0, 1.0);
+  demo.clean = resample(full, cfg.samples, &demo.length);
+  Random rng(derive_seed(seed, 4));
+  const Eigen::Vector3d eps(rng.normal(0, cfg.noise), rng.normal(0, cfg.noise),
+                            rng.normal(0, cfg.noise));
+  demo.positions = demo.clean;
+  for (int k = 0; k < cfg.samples; ++k) {
+    const double w = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * demo.phase[k]));
+    demo.positions.row(k) += w * eps.transpose();
+  }
+  demo.positions.row(0) = demo.clean.row(0);
+  demo.positions.row(cfg.samples - 1) = demo.clean.row(cfg.samples - 1);
+  return demo;
+}
+
 }  // namespace
 
 Demonstration plan_demonstration(const common::Scene& scene, int target_class,
@@ -257,93 +348,19 @@ Demonstration plan_demonstration(const common::Scene& scene, int target_class,
     throw Error("plan: the target '" + target->class_name +
                 "' lies within the margin of another object; resample the scene");
   }
-
-  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
-  ob::RealVectorBounds bounds(3);
-  const Eigen::Vector2d lo =
-      (scene.table.centre - 0.5 * scene.table.size).cwiseMin(scene.start.head<2>());
-  const Eigen::Vector2d hi =
-      (scene.table.centre + 0.5 * scene.table.size).cwiseMax(scene.start.head<2>());
-  bounds.setLow(0, lo.x());
-  bounds.setHigh(0, hi.x());
-  bounds.setLow(1, lo.y());
-  bounds.setHigh(1, hi.y());
-  bounds.setLow(2, std::min(pregrasp.z(), scene.start.z()));
-  bounds.setHigh(2, std::max(pregrasp.z(), scene.start.z()) + 0.05);
-  space->setBounds(bounds);
-  auto counter = std::make_shared<std::uint64_t>(0);
-  space->setStateSamplerAllocator([seed, counter](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-    return std::make_shared<SeededSampler>(s, seed32(seed, 100 + (*counter)++));
-  });
-  auto si = std::make_shared<ob::SpaceInformation>(space);
   const Reach reach{cfg.reach, &cfg.reach_model, cfg.reach_map};
   if (!reach.at(scene.start) || !reach.along(pregrasp, goal)) {
     throw Error("plan: the start or the target '" + target->class_name +
                 "' is out of the arm's top-down reach; resample the scene");
   }
-  si->setStateValidityChecker(std::make_shared<PrismValidity>(si, obs, reach));
-  si->setMotionValidator(std::make_shared<PrismMotion>(si, obs, reach));
-  si->setup();
-
-  ob::ScopedState<ob::RealVectorStateSpace> start(space), end(space);
-  for (int k = 0; k < 3; ++k) {
-    start[k] = scene.start[k];
-    end[k] = pregrasp[k];
-  }
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  pdef->setStartAndGoalStates(start, end);
-
-  std::shared_ptr<og::PathGeometric> path;
-  if (cfg.planner == "rrtconnect") {
-    auto planner = std::make_shared<SeededRRTConnect>(si, seed32(seed, 1));
-    if (cfg.range > 0) planner->setRange(cfg.range);
-    planner->setProblemDefinition(pdef);
-    planner->setup();
-    int iterations = 0;
-    const ob::PlannerStatus status = planner->solve(
-        ob::PlannerTerminationCondition([&] { return ++iterations > cfg.max_iterations; }));
-    if (status == ob::PlannerStatus::EXACT_SOLUTION) {
-      path = std::dynamic_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
-    }
-  } else {
-    auto planner = std::make_shared<SeededPRM>(si, seed32(seed, 2));
-    planner->setProblemDefinition(pdef);
-    path = planner->solve_rounds(start.get(), end.get(), cfg.max_iterations, 50);
-  }
+  const ob::SpaceInformationPtr si = planning_space(scene, pregrasp, obs, reach, seed);
+  const std::shared_ptr<og::PathGeometric> path = find_path(si, scene.start, pregrasp, cfg, seed);
   if (!path) {
-    throw Error("plan: " + cfg.planner + " found no path to '" + target->class_name + "' in " +
-                std::to_string(cfg.max_iterations) +
-                " iterations; raise max_iterations or lower the margin");
+    throw NoPathFound("plan: " + cfg.planner + " found no path to '" + target->class_name +
+                      "' in " + std::to_string(cfg.max_iterations) +
+                      " iterations; raise max_iterations or lower the margin");
   }
-  // Copy: the solution belongs to the problem definition.
-  og::PathGeometric p(*path);
-  Demonstration demo;
-  demo.raw_path = to_points(p);
-  SeededSimplifier simplifier(si, seed32(seed, 3));
-  for (int r = 0; r < cfg.simplify_rounds; ++r) {
-    simplifier.reduceVertices(p);
-    simplifier.shortcutPath(p);
-  }
-  if (cfg.bspline && p.getStateCount() > 2) simplifier.smoothBSpline(p, 3);
-  demo.smoothed_path = to_points(p);
-
-  std::vector<Eigen::Vector3d> full = demo.smoothed_path;
-  if (cfg.approach_height > 0.0) full.push_back(goal);
-  demo.goal = goal;
-  demo.phase = Eigen::VectorXd::LinSpaced(cfg.samples, 0.0, 1.0);
-  demo.clean = resample(full, cfg.samples, &demo.length);
-  // Noise: a Gaussian vector per demonstration times the raised cosine (1 - cos 2πs) / 2.
-  Random rng(derive_seed(seed, 4));
-  const Eigen::Vector3d eps(rng.normal(0, cfg.noise), rng.normal(0, cfg.noise),
-                            rng.normal(0, cfg.noise));
-  demo.positions = demo.clean;
-  for (int k = 0; k < cfg.samples; ++k) {
-    const double w = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * demo.phase[k]));
-    demo.positions.row(k) += w * eps.transpose();
-  }
-  demo.positions.row(0) = demo.clean.row(0);
-  demo.positions.row(cfg.samples - 1) = demo.clean.row(cfg.samples - 1);
-  return demo;
+  return demonstration_of(*path, si, goal, cfg, seed);  // a copy: the path is the problem's
 }
 
 double path_clearance(const common::Scene& scene, int target_class, const Eigen::MatrixXd& points,

@@ -244,6 +244,114 @@ std::vector<Eigen::Vector3d> outline(const SceneObject& o) {
   return pts;
 }
 
+// Soft cast shadows of the objects on the table: their outlines projected along the light,
+// filled, blurred and applied (darkening) only inside their common bounding box.
+void draw_shadows(cv::Mat& rgb, const Camera& cs, const common::Scene& scene, const Light& light,
+                  int supersample) {
+  const double table_z = scene.table.z;
+  std::vector<std::vector<cv::Point>> hulls;
+  cv::Rect box;
+  for (const auto& o : scene.objects) {
+    std::vector<cv::Point> px;
+    for (const auto& p : outline(o)) {
+      const double lift = (p.z() - table_z) / light.direction.z();
+      px.push_back(to_fixed(cs.project(p - lift * light.direction)));
+    }
+    std::vector<cv::Point> hull;
+    cv::convexHull(px, hull);
+    const cv::Rect r = cv::boundingRect(hull);
+    const cv::Rect pr(r.x >> kShift, r.y >> kShift, (r.width >> kShift) + 2,
+                      (r.height >> kShift) + 2);
+    box = hulls.empty() ? pr : (box | pr);
+    hulls.push_back(std::move(hull));
+  }
+  const int pad = 4 * supersample;
+  box = cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+        cv::Rect(0, 0, cs.width, cs.height);
+  if (hulls.empty() || box.area() <= 0) return;
+  cv::Mat shadow(box.size(), CV_8UC1, cv::Scalar(0));
+  const cv::Point offset(-box.x * static_cast<int>(kOne), -box.y * static_cast<int>(kOne));
+  for (auto& hull : hulls) {
+    for (auto& p : hull) p += offset;
+    cv::fillConvexPoly(shadow, hull, cv::Scalar(255), cv::LINE_AA, kShift);
+  }
+  cv::GaussianBlur(shadow, shadow, cv::Size(0, 0), 1.2 * supersample);
+  cv::Mat region = rgb(box);
+  for (int y = 0; y < region.rows; ++y) {
+    auto* p = region.ptr<cv::Vec3b>(y);
+    const auto* sh = shadow.ptr<std::uint8_t>(y);
+    for (int x = 0; x < region.cols; ++x) {
+      if (sh[x] == 0) continue;
+      const int k = 255 * 255 - 100 * sh[x];
+      for (int c = 0; c < 3; ++c) p[x][c] = static_cast<std::uint8_t>(p[x][c] * k / (255 * 255));
+    }
+  }
+}
+
+// The objects far to near (by the depth of each one's centre along the optical axis), each
+// colour jittered by a draw from `rng`.
+void draw_objects(Canvas& canvas, const common::Scene& scene, const Light& light,
+                  double colour_jitter, Random& rng) {
+  std::vector<const SceneObject*> order;
+  for (const auto& o : scene.objects) order.push_back(&o);
+  std::stable_sort(order.begin(), order.end(), [&](const SceneObject* a, const SceneObject* b) {
+    return canvas.cam_.to_camera(a->position).z() > canvas.cam_.to_camera(b->position).z();
+  });
+  std::vector<Eigen::Vector3d> jitter(scene.objects.size());
+  for (auto& j : jitter) {
+    j = Eigen::Vector3d::Constant(1.0) +
+        colour_jitter * Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  }
+  for (const SceneObject* o : order) {
+    const Eigen::Vector3d colour = o->colour.cwiseProduct(jitter[o->id % jitter.size()]);
+    switch (o->shape) {
+      case Shape::kBox:
+        draw_box(canvas, *o, colour, light);
+        break;
+      case Shape::kCylinder:
+        draw_cylinder(canvas, *o, colour, light);
+        break;
+      case Shape::kSphere:
+        draw_sphere(canvas, *o, colour, light);
+        break;
+    }
+  }
+}
+
+// Sensor noise: OpenCV's RNG (multiply-with-carry, Ziggurat normals) seeded from ours, fast and
+// fixed.
+void add_noise(cv::Mat& rgb, double sd, std::uint64_t seed) {
+  cv::Mat f, n(rgb.size(), CV_32FC3);
+  cv::RNG cvrng(seed);
+  cvrng.fill(n, cv::RNG::NORMAL, 0.0, sd);
+  rgb.convertTo(f, CV_32FC3);
+  f += n;
+  f.convertTo(rgb, CV_8UC3);
+}
+
+// The target's visible silhouette at the image's size (from the supersampled id buffer) and its
+// tight box; a target hidden or below a pixel gets the box of its centre's projection.
+void target_ground_truth(Rendered& out, const cv::Mat& ids, const Camera& cam,
+                         const SceneObject& target) {
+  cv::Mat m = (ids == target.id + 1);  // 255 where the target is visible
+  cv::Mat small;
+  cv::resize(m, small, out.mask.size(), 0, 0, cv::INTER_AREA);
+  out.mask = small >= 128;
+  out.mask /= 255;
+  cv::Mat nz;
+  cv::findNonZero(out.mask, nz);
+  if (!nz.empty()) {
+    const cv::Rect r = cv::boundingRect(nz);
+    out.bbox = Eigen::Vector4d(r.x, r.y, r.x + r.width - 1, r.y + r.height - 1);
+  } else {
+    const Eigen::Vector2d c = cam.project(target.position);
+    out.bbox =
+        Eigen::Vector4d(std::round(c.x()), std::round(c.y()), std::round(c.x()), std::round(c.y()));
+  }
+  out.image.target_mask = out.mask;
+  out.image.target_box = out.bbox;
+}
+
 }  // namespace
 
 Rendered render_scene(const common::Scene& scene, int target_class, const RenderConfig& cfg,
@@ -291,110 +399,15 @@ Rendered render_scene(const common::Scene& scene, int target_class, const Render
                                               {t.centre.x() - h.x(), t.centre.y() + h.y(), t.z}};
   const cv::Scalar table_colour = to_scalar(t.colour, light.shade(Eigen::Vector3d::UnitZ()));
   cv::fillConvexPoly(rgb, canvas.project(table), table_colour, cv::LINE_AA, kShift);
-
-  if (cfg.shadows) {
-    // Shadows are drawn, blurred and applied only inside their bounding box.
-    std::vector<std::vector<cv::Point>> hulls;
-    cv::Rect box;
-    for (const auto& o : scene.objects) {
-      std::vector<cv::Point> px;
-      for (const auto& p : outline(o)) {
-        const double lift = (p.z() - t.z) / light.direction.z();
-        px.push_back(to_fixed(cs.project(p - lift * light.direction)));
-      }
-      std::vector<cv::Point> hull;
-      cv::convexHull(px, hull);
-      const cv::Rect r = cv::boundingRect(hull);
-      const cv::Rect pr(r.x >> kShift, r.y >> kShift, (r.width >> kShift) + 2,
-                        (r.height >> kShift) + 2);
-      box = hulls.empty() ? pr : (box | pr);
-      hulls.push_back(std::move(hull));
-    }
-    const int pad = 4 * cfg.supersample;
-    box = cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
-          cv::Rect(0, 0, cs.width, cs.height);
-    if (!hulls.empty() && box.area() > 0) {
-      cv::Mat shadow(box.size(), CV_8UC1, cv::Scalar(0));
-      const cv::Point offset(-box.x * static_cast<int>(kOne), -box.y * static_cast<int>(kOne));
-      for (auto& hull : hulls) {
-        for (auto& p : hull) p += offset;
-        cv::fillConvexPoly(shadow, hull, cv::Scalar(255), cv::LINE_AA, kShift);
-      }
-      cv::GaussianBlur(shadow, shadow, cv::Size(0, 0), 1.2 * cfg.supersample);
-      cv::Mat region = rgb(box);
-      for (int y = 0; y < region.rows; ++y) {
-        auto* p = region.ptr<cv::Vec3b>(y);
-        const auto* sh = shadow.ptr<std::uint8_t>(y);
-        for (int x = 0; x < region.cols; ++x) {
-          if (sh[x] == 0) continue;
-          const int k = 255 * 255 - 100 * sh[x];
-          for (int c = 0; c < 3; ++c)
-            p[x][c] = static_cast<std::uint8_t>(p[x][c] * k / (255 * 255));
-        }
-      }
-    }
-  }
-
-  // Far to near by the depth of each object's centre along the optical axis.
-  std::vector<const SceneObject*> order;
-  for (const auto& o : scene.objects) order.push_back(&o);
-  std::stable_sort(order.begin(), order.end(), [&](const SceneObject* a, const SceneObject* b) {
-    return cs.to_camera(a->position).z() > cs.to_camera(b->position).z();
-  });
-  std::vector<Eigen::Vector3d> jitter(scene.objects.size());
-  for (auto& j : jitter) {
-    j = Eigen::Vector3d::Constant(1.0) + cfg.colour_jitter * Eigen::Vector3d(rng.uniform(-1, 1),
-                                                                             rng.uniform(-1, 1),
-                                                                             rng.uniform(-1, 1));
-  }
-  for (const SceneObject* o : order) {
-    const Eigen::Vector3d colour = o->colour.cwiseProduct(jitter[o->id % jitter.size()]);
-    switch (o->shape) {
-      case Shape::kBox:
-        draw_box(canvas, *o, colour, light);
-        break;
-      case Shape::kCylinder:
-        draw_cylinder(canvas, *o, colour, light);
-        break;
-      case Shape::kSphere:
-        draw_sphere(canvas, *o, colour, light);
-        break;
-    }
-  }
+  if (cfg.shadows) draw_shadows(rgb, cs, scene, light, cfg.supersample);
+  draw_objects(canvas, scene, light, cfg.colour_jitter, rng);
 
   Rendered out;
   out.image.camera = cam;
   cv::resize(rgb, out.image.rgb, cv::Size(cam.width, cam.height), 0, 0, cv::INTER_AREA);
-  if (cfg.noise > 0.0) {
-    // OpenCV's RNG (multiply-with-carry, Ziggurat normals) seeded from ours: fast and fixed.
-    cv::Mat f, n(out.image.rgb.size(), CV_32FC3);
-    cv::RNG cvrng(rng.bits());
-    cvrng.fill(n, cv::RNG::NORMAL, 0.0, cfg.noise);
-    out.image.rgb.convertTo(f, CV_32FC3);
-    f += n;
-    f.convertTo(out.image.rgb, CV_8UC3);
-  }
+  if (cfg.noise > 0.0) add_noise(out.image.rgb, cfg.noise, rng.bits());
   out.mask = cv::Mat::zeros(cam.height, cam.width, CV_8UC1);
-  if (target != nullptr) {
-    cv::Mat m = (ids == target->id + 1);  // 255 where the target is visible
-    cv::Mat small;
-    cv::resize(m, small, out.mask.size(), 0, 0, cv::INTER_AREA);
-    out.mask = small >= 128;
-    out.mask /= 255;
-    cv::Mat nz;
-    cv::findNonZero(out.mask, nz);
-    if (!nz.empty()) {
-      const cv::Rect r = cv::boundingRect(nz);
-      out.bbox = Eigen::Vector4d(r.x, r.y, r.x + r.width - 1, r.y + r.height - 1);
-    } else {
-      // Fully hidden or below a pixel: the box of its centre's projection.
-      const Eigen::Vector2d c = cam.project(target->position);
-      out.bbox = Eigen::Vector4d(std::round(c.x()), std::round(c.y()), std::round(c.x()),
-                                 std::round(c.y()));
-    }
-    out.image.target_mask = out.mask;
-    out.image.target_box = out.bbox;
-  }
+  if (target != nullptr) target_ground_truth(out, ids, cam, *target);
   return out;
 }
 

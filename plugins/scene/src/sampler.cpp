@@ -74,6 +74,51 @@ bool target_approachable(const common::Scene& scene, const common::SceneObject& 
   return false;
 }
 
+namespace {
+
+// Object `id` of a scene, of class `class_index` of the set, not yet placed.
+common::SceneObject object_of(const ObjectClass& oc, int class_index, int id) {
+  common::SceneObject o;
+  o.id = id;
+  o.class_index = class_index;
+  o.class_name = oc.name;
+  o.shape = oc.shape;
+  o.size = oc.size;
+  o.colour = oc.colour;
+  o.label = oc.label;
+  o.mass = oc.mass;
+  return o;
+}
+
+// Draws `o`'s pose on the table (boxes get a yaw) until its grasp point is reachable and its
+// footprint clears the start by the margin and the scene's objects by the gap, at most
+// placement_tries times; false when no draw passes. Counts the rejected draws.
+bool place(common::SceneObject& o, const common::Scene& scene, const SamplerConfig& cfg,
+           Random& rng, SamplerStats& stats) {
+  const Workspace& ws = cfg.workspace;
+  for (int t = 0; t < cfg.placement_tries; ++t) {
+    o.position = Eigen::Vector3d(rng.uniform(ws.region_min.x(), ws.region_max.x()),
+                                 rng.uniform(ws.region_min.y(), ws.region_max.y()),
+                                 ws.table.z + 0.5 * o.size.z());
+    o.yaw = o.shape == common::Shape::kBox ? rng.uniform(-0.5, 0.5) * std::numbers::pi : 0.0;
+    if (!reachable_top_down(common::grasp_point(o), cfg.reach, cfg.reach_map)) {
+      ++stats.placements_rejected_reach;
+      continue;
+    }
+    const Footprint f = Footprint::of(o);
+    bool ok = distance(f, ws.start.head<2>()) > cfg.margin;
+    for (const auto& other : scene.objects) {
+      if (!ok) break;
+      ok = distance(f, Footprint::of(other)) >= cfg.gap;
+    }
+    if (ok) return true;
+    ++stats.placements_rejected_overlap;
+  }
+  return false;
+}
+
+}  // namespace
+
 SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& cfg, std::uint64_t seed) {
   const int nclasses = static_cast<int>(set.classes.size());
   if (cfg.min_objects < 1 || cfg.min_objects > cfg.max_objects) {
@@ -97,6 +142,12 @@ SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& cfg, std::u
   base.start = ws.start;
   base.seed = seed;
 
+  std::function<bool(const Eigen::Vector3d&)> reach;  // empty: obstacles only
+  if (cfg.reach_paths) {
+    reach = [&cfg](const Eigen::Vector3d& p) {
+      return reachable_top_down(p, cfg.reach, cfg.reach_map);
+    };
+  }
   Random rng(seed);
   SamplerStats stats;
   for (int attempt = 0; attempt < cfg.max_scenes; ++attempt) {
@@ -108,56 +159,15 @@ SampledScene sample_scene(const ObjectSet& set, const SamplerConfig& cfg, std::u
     for (int i = nclasses - 1; i > 0; --i) std::swap(classes[i], classes[rng.uniform_int(0, i)]);
     bool crowded = false;
     for (int k = 0; k < n && !crowded; ++k) {
-      const ObjectClass& oc = set.classes[classes[k]];
-      common::SceneObject o;
-      o.id = k;
-      o.class_index = classes[k];
-      o.class_name = oc.name;
-      o.shape = oc.shape;
-      o.size = oc.size;
-      o.colour = oc.colour;
-      o.label = oc.label;
-      o.mass = oc.mass;
-      bool placed = false;
-      for (int t = 0; t < cfg.placement_tries && !placed; ++t) {
-        o.position = Eigen::Vector3d(rng.uniform(ws.region_min.x(), ws.region_max.x()),
-                                     rng.uniform(ws.region_min.y(), ws.region_max.y()),
-                                     ws.table.z + 0.5 * oc.size.z());
-        o.yaw = o.shape == common::Shape::kBox ? rng.uniform(-0.5, 0.5) * std::numbers::pi : 0.0;
-        const Eigen::Vector3d grasp = common::grasp_point(o);
-        if (!reachable_top_down(grasp, cfg.reach, cfg.reach_map)) {
-          ++stats.placements_rejected_reach;
-          continue;
-        }
-        const Footprint f = Footprint::of(o);
-        bool ok = distance(f, ws.start.head<2>()) > cfg.margin;
-        for (const auto& other : scene.objects) {
-          if (!ok) break;
-          ok = distance(f, Footprint::of(other)) >= cfg.gap;
-        }
-        if (!ok) {
-          ++stats.placements_rejected_overlap;
-          continue;
-        }
-        placed = true;
-      }
-      if (!placed) {
-        crowded = true;
-        break;
-      }
-      scene.objects.push_back(o);
+      common::SceneObject o = object_of(set.classes[classes[k]], classes[k], k);
+      crowded = !place(o, scene, cfg, rng, stats);
+      if (!crowded) scene.objects.push_back(o);
     }
     if (crowded) {
       ++stats.scenes_rejected_crowded;
       continue;
     }
     const common::SceneObject& target = scene.objects[rng.uniform_int(0, n - 1)];
-    std::function<bool(const Eigen::Vector3d&)> reach;  // empty: obstacles only
-    if (cfg.reach_paths) {
-      reach = [&cfg](const Eigen::Vector3d& p) {
-        return reachable_top_down(p, cfg.reach, cfg.reach_map);
-      };
-    }
     if (!target_approachable(scene, target, cfg.margin, reach)) {
       ++stats.scenes_rejected_blocked;
       continue;

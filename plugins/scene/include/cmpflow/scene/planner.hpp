@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmpflow/error.hpp>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -54,8 +55,14 @@ struct Demonstration {
   double length = 0.0;                             // of the clean path (m)
 };
 
-// Throws cmpflow::Error when the target class is not in the scene, the start or goal lies inside
-// an obstacle, or no path is found within max_iterations.
+// The planner found no path within max_iterations (another seed may find one).
+class NoPathFound : public Error {
+ public:
+  using Error::Error;
+};
+
+// Throws cmpflow::Error when the target class is not in the scene or the start or goal lies inside
+// an obstacle or out of reach, NoPathFound when no path is found within max_iterations.
 Demonstration plan_demonstration(const common::Scene& scene, int target_class,
                                  const PlannerConfig& config, std::uint64_t seed);
 

@@ -8,15 +8,12 @@
 #include <numbers>
 #include <random>
 
+#include <cmpflow/seed.hpp>
+
 namespace cmpflow::scene {
 
-// SplitMix64 finaliser: decorrelates seeds derived by adding small integers.
-inline std::uint64_t mix_seed(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+// One splitmix64 step (cmpflow/seed.hpp): decorrelates seeds derived by adding small integers.
+inline std::uint64_t mix_seed(std::uint64_t x) { return splitmix64(x); }
 inline std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
   return mix_seed(seed ^ mix_seed(stream + 0x632be59bd9b4e019ULL));
 }
