@@ -8,6 +8,9 @@
 #include <fstream>
 
 #include "cmpflow/archive.hpp"
+#include "cmpflow/executor.hpp"
+#include "cmpflow/hash.hpp"
+#include "cmpflow/node.hpp"
 
 namespace cmpflow::cache {
 namespace fs = std::filesystem;
@@ -136,3 +139,39 @@ void clean_stale_temps(const fs::path& cache_dir) {
 }
 
 }  // namespace cmpflow::cache
+
+namespace cmpflow {
+
+std::vector<std::string> cache_keys(const ResolvedGraph& g) {
+  std::vector<std::string> keys(g.nodes.size());
+  for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+    const ResolvedNode& n = g.nodes[i];
+    const Contract& c = n.contract();
+    bool cacheable = c.is_cacheable();
+    for (const auto& in : n.inputs) cacheable = cacheable && !keys[in.producer].empty();
+    if (!cacheable) continue;
+    Sha256 h;
+    h.field("cmpflow-node-key-1").field(c.type()).field(std::to_string(c.node_version()));
+    h.field(n.type->plugin ? n.type->plugin->version : "");
+    h.field(n.type->plugin ? n.type->plugin->build_hash : "");
+    for (const auto& [k, v] : n.params.all()) h.field(k).field(to_string(v));
+    h.field(std::to_string(n.seed));
+    if (const auto& fingerprint = c.fingerprint_fn()) {
+      std::string extra;
+      try {
+        extra = fingerprint(n.params);
+      } catch (const std::exception& e) {
+        throw Error("node '" + n.id + "' (" + c.type() + "): cannot compute its cache key: " +
+                    e.what());
+      }
+      h.field("fingerprint").field(extra);
+    }
+    for (const auto& in : n.inputs) {
+      h.field(in.port->name).field(keys[in.producer]).field(in.out_port->name);
+    }
+    keys[i] = h.hex();
+  }
+  return keys;
+}
+
+}  // namespace cmpflow

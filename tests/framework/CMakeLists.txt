@@ -19,7 +19,7 @@ endforeach()
 
 cmpflow_add_test(framework_tests
   SOURCES test_validation.cpp test_overlays.cpp test_plugins.cpp test_executor.cpp test_cache.cpp
-          test_cli.cpp options_test.cpp
+          test_cli.cpp options_test.cpp atomic_file_test.cpp
   LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET})
 target_compile_definitions(framework_tests PRIVATE
   CMPFLOW_TEST_PLUGIN_ROOT="${test_plugin_root}"

@@ -1,16 +1,23 @@
 // Framework benchmarks, each against a baseline in the same run:
-//   - dispatch overhead per node (chain and fan-out of 10,000 trivial nodes) vs a plain loop of
-//     std::function calls doing the same work;
+//   - dispatch cost per node (chain and fan-out of 10,000 trivial nodes, each making a shared
+//     Int payload from its input's) against the same graph in tbb::flow (function_node chain;
+//     broadcast fan-out), and against a plain loop of std::function calls doing the same work.
+//     cmpflow runs as `cmpflow run --no-cache` without a trace: its run directory (graph.yaml,
+//     manifest, log, timings) is written each time and counted. The TBB graph is built once,
+//     outside the timed loop (the stricter baseline: cmpflow makes its node instances per run);
 //   - parallel speed-up of 16 independent ~10 ms CPU nodes on 2 threads vs 1 thread;
 //   - `cmpflow check` (load + resolve) of a 1,000-node graph.
 // Run: build/bin/bench_framework   (figures and machine in docs/benchmarks.md)
 #include <benchmark/benchmark.h>
+#include <oneapi/tbb/flow_graph.h>
+#include <oneapi/tbb/global_control.h>
 
 #include <chrono>
 #include <functional>
 #include <sstream>
 
 #include <cmpflow/graph.hpp>
+#include <filesystem>
 #include <cmpflow/session.hpp>
 
 namespace {
@@ -82,13 +89,17 @@ cmpflow::ResolvedGraph resolve(const std::string& yaml) {
 }
 
 void run_graph(benchmark::State& state, const cmpflow::ResolvedGraph& g, int threads) {
+  const auto dir = std::filesystem::temp_directory_path() / "cmpflow-bench-runs";
   cmpflow::RunOptions o;
   o.threads = threads;
-  o.write_run_dir = false;
+  o.runs_root = dir;  // a run directory per run, as the CLI writes; no cache, no trace
   for (auto _ : state) {
     auto r = cmpflow::run_graph(g, registry(), o);
     if (!r.ok) state.SkipWithError(r.error.c_str());
     benchmark::DoNotOptimize(r);
+    state.PauseTiming();
+    std::filesystem::remove_all(dir);
+    state.ResumeTiming();
   }
   state.counters["per_node"] = benchmark::Counter(
       static_cast<double>(g.nodes.size()),
@@ -108,6 +119,49 @@ void BM_FanOut(benchmark::State& state) {
   run_graph(state, g, static_cast<int>(state.range(0)));
 }
 BENCHMARK(BM_FanOut)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same graphs in tbb::flow: each node makes a shared payload from its input's.
+using Payload = std::shared_ptr<const std::int64_t>;
+using TbbNode = tbb::flow::function_node<Payload, Payload>;
+
+Payload inc(const Payload& x) { return std::make_shared<const std::int64_t>(*x + 1); }
+
+void BM_TbbChain(benchmark::State& state) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                            static_cast<std::size_t>(state.range(0)));
+  tbb::flow::graph g;
+  std::vector<std::unique_ptr<TbbNode>> nodes;
+  for (int i = 0; i < kNodes; ++i) {
+    nodes.push_back(std::make_unique<TbbNode>(g, tbb::flow::serial, inc));
+    if (i > 0) tbb::flow::make_edge(*nodes[i - 1], *nodes[i]);
+  }
+  for (auto _ : state) {
+    nodes.front()->try_put(std::make_shared<const std::int64_t>(0));
+    g.wait_for_all();
+  }
+  state.counters["per_node"] = benchmark::Counter(
+      kNodes, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_TbbChain)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TbbFanOut(benchmark::State& state) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                            static_cast<std::size_t>(state.range(0)));
+  tbb::flow::graph g;
+  tbb::flow::broadcast_node<Payload> root(g);
+  std::vector<std::unique_ptr<TbbNode>> nodes;
+  for (int i = 1; i < kNodes; ++i) {
+    nodes.push_back(std::make_unique<TbbNode>(g, tbb::flow::unlimited, inc));
+    tbb::flow::make_edge(root, *nodes.back());
+  }
+  for (auto _ : state) {
+    root.try_put(inc(std::make_shared<const std::int64_t>(0)));  // the root's own node
+    g.wait_for_all();
+  }
+  state.counters["per_node"] = benchmark::Counter(
+      kNodes, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_TbbFanOut)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Baseline: the same work as plain std::function calls, each producing a shared value, as the
 // framework's values are; the difference per node is the dispatch overhead.

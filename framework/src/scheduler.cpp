@@ -1,0 +1,561 @@
+#include "scheduler.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <set>
+
+#include "cache.hpp"
+#include "node_context.hpp"
+
+namespace cmpflow::detail {
+namespace fs = std::filesystem;
+
+Scheduler::Scheduler(const ResolvedGraph& graph, const Registry& registry,
+                     const RunOptions& options)
+    : g_(graph), reg_(registry), opt_(options), st_(graph.nodes.size()) {
+  threads_ = opt_.threads > 0 ? opt_.threads
+                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+// ---- what runs, what is restored ----
+
+void Scheduler::plan() {
+  const bool lookup = !opt_.cache_dir.empty() && opt_.use_cache;
+  keys_ = lookup ? cache_keys(g_) : std::vector<std::string>(g_.nodes.size());
+  reports_.resize(g_.nodes.size());
+  std::vector<char> is_output(g_.nodes.size(), 0);
+  for (const auto& o : g_.outputs) is_output[o.node] = 1;
+  const std::set<std::string> rerun(opt_.rerun.begin(), opt_.rerun.end());
+  for (const auto& id : opt_.rerun) (void)g_.index_of(id);  // throws with "did you mean"
+
+  std::vector<char> cached(g_.nodes.size(), 0);
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    const ResolvedNode& n = g_.nodes[i];
+    NodeReport& r = reports_[i];
+    r.id = n.id;
+    r.type = n.contract().type();
+    if (!lookup) {
+      if (!opt_.cache_dir.empty()) r.reason = "--no-cache";
+      continue;
+    }
+    bool serializable = true;
+    for (const auto& p : n.contract().outputs()) {
+      const TypeInfo* t = reg_.find_type(p.type);
+      serializable = serializable && t != nullptr && t->serializable();
+    }
+    if (keys_[i].empty() || !serializable) {
+      keys_[i].clear();  // nothing downstream may trust a key built on it either
+      r.reason = !n.contract().is_cacheable() ? "its contract says uncacheable"
+                 : !serializable             ? "an output type has no serializer"
+                                             : "an upstream node is uncacheable";
+      continue;
+    }
+    r.key = keys_[i];
+    if (rerun.count(n.id)) {
+      r.reason = "--rerun " + n.id;
+    } else if (cache::has_entry(opt_.cache_dir, keys_[i])) {
+      cached[i] = 1;
+      r.reason = "restored from the cache (key " + keys_[i].substr(0, 12) + ")";
+    } else {
+      r.reason = "not in the cache (key " + keys_[i].substr(0, 12) + ")";
+    }
+  }
+  // Keys downstream of an unserializable node are not trusted either.
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    for (const auto& in : g_.nodes[i].inputs) {
+      if (keys_[in.producer].empty() && !keys_[i].empty()) {
+        keys_[i].clear();
+        reports_[i].key.clear();
+        cached[i] = 0;
+        reports_[i].reason = "an upstream node is uncacheable";
+      }
+    }
+  }
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) st_[i].run = !cached[i];
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    if (!cached[i]) continue;
+    bool needed = is_output[i];
+    for (std::size_t c : g_.nodes[i].consumers) needed = needed || st_[c].run;
+    st_[i].restore = needed;
+    if (!needed) {
+      st_[i].phase = NodeState::kSkipped;
+      reports_[i].status = NodeReport::kSkipped;
+      reports_[i].reason = "cached, and nothing that runs needs its outputs";
+    }
+  }
+}
+
+void Scheduler::prepare_states() {
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    const ResolvedNode& n = g_.nodes[i];
+    NodeState& s = st_[i];
+    for (const auto& in : n.inputs) {
+      if (in.out_port->kind == Port::kStream) s.stream_fed.push_back(&in);
+    }
+    s.per_tick = n.contract().has_stream_output() || n.contract().has_stream_input();
+    s.values.resize(n.contract().outputs().size());
+    s.packets.resize(n.contract().outputs().size());
+    if (!s.per_tick) {
+      std::vector<std::size_t> producers;
+      for (const auto& in : n.inputs) producers.push_back(in.producer);
+      std::sort(producers.begin(), producers.end());
+      s.pending = static_cast<int>(std::unique(producers.begin(), producers.end()) -
+                                   producers.begin());
+    }
+  }
+}
+
+// ---- tasks ----
+
+void Scheduler::post(std::size_t i, TaskKind kind, std::int64_t tick) {
+  active_.fetch_add(1);
+  const Task task{static_cast<std::uint32_t>(i), kind, tick};
+  if (g_.nodes[i].contract().needs_own_thread()) {
+    std::lock_guard<std::mutex> l(own_threads_m_);
+    own_threads_.emplace_back([this, task] { run_task(task); });
+  } else {
+    pool_->post(task);
+  }
+}
+
+void Scheduler::run_task(const Task& task) {
+  static const char* const kNames[] = {"node", "open", "tick", "close", "restore"};
+  const auto start = Clock::now();
+  switch (task.kind) {
+    case kSingle: do_single(task.node); break;
+    case kOpen: do_open(task.node); break;
+    case kTick: do_tick(task.node, task.tick); break;
+    case kClose: do_close(task.node); break;
+    case kRestore: do_restore(task.node); break;
+  }
+  if (trace_) {
+    std::string name = g_.nodes[task.node].id;
+    if (task.tick >= 0) name += " #" + std::to_string(task.tick);
+    trace_->record(std::move(name), kNames[task.kind], start, Clock::now());
+  }
+  if (active_.fetch_sub(1) == 1 || stop_) {
+    std::lock_guard<std::mutex> l(m_);
+    cv_.notify_all();
+  }
+}
+
+bool Scheduler::stop_requested() const {
+  return stop_.load() || (opt_.interrupt != nullptr && opt_.interrupt->load());
+}
+
+std::string Scheduler::where(std::size_t i) const {
+  const ResolvedNode& n = g_.nodes[i];
+  const std::string w = n.where.str();
+  return "node '" + n.id + "' (" + n.contract().type() + (w.empty() ? "" : ", " + w) + ")";
+}
+
+void Scheduler::fail_locked(std::size_t i, const std::string& message, bool cancelled) {
+  st_[i].phase = NodeState::kFailed;
+  reports_[i].status = cancelled ? NodeReport::kCancelled : NodeReport::kFailed;
+  if (!cancelled && error_.empty()) error_ = where(i) + " failed: " + message;
+  stop_ = true;
+  cv_.notify_all();
+}
+
+void Scheduler::fail(std::size_t i, const std::string& message, bool cancelled) {
+  std::lock_guard<std::mutex> l(m_);
+  fail_locked(i, message, cancelled);
+}
+
+// Called under m_ whenever something a stream node waits for changed. Nodes without streams are
+// started by node_done's countdown instead.
+void Scheduler::advance(std::size_t i) {
+  NodeState& s = st_[i];
+  if (!s.per_tick || stop_requested()) return;
+  const ResolvedNode& n = g_.nodes[i];
+  if (s.phase == NodeState::kWaiting) {
+    if (!s.run) return;
+    for (const auto& in : n.inputs) {
+      const NodeState& p = st_[in.producer];
+      if (in.out_port->kind == Port::kStream ? !p.opened : p.phase != NodeState::kDone) return;
+    }
+    s.phase = NodeState::kBusy;
+    post(i, kOpen);
+    return;
+  }
+  if (s.phase != NodeState::kOpen) return;
+  const bool reentrant = n.contract().is_reentrant();
+  while (s.next < s.ticks && (reentrant || s.running == 0)) {
+    const std::int64_t t = s.next;
+    for (const ResolvedInput* in : s.stream_fed) {
+      if (!st_[in->producer].tick_ready[static_cast<std::size_t>(t)]) return;
+    }
+    ++s.next;
+    ++s.running;
+    post(i, kTick, t);
+    if (reentrant && s.running >= 2 * threads_) break;  // keep the queue short; more on completion
+  }
+  if (s.finished == s.ticks && s.running == 0) {
+    s.phase = NodeState::kBusy;
+    post(i, kClose);
+  }
+}
+
+// Node i's outputs are complete: count its consumers down, or let them advance.
+void Scheduler::node_done(std::size_t i) {
+  st_[i].phase = NodeState::kDone;
+  done_count_.fetch_add(1);
+  bool streams = false;
+  for (std::size_t c : g_.nodes[i].consumers) {
+    NodeState& sc = st_[c];
+    if (sc.per_tick) {
+      streams = true;
+    } else if (sc.run && sc.pending.fetch_sub(1) == 1 && !stop_requested()) {
+      sc.phase = NodeState::kBusy;
+      post(c, kSingle);
+    }
+  }
+  if (!streams) return;
+  std::lock_guard<std::mutex> l(m_);
+  for (std::size_t c : g_.nodes[i].consumers) advance(c);
+}
+
+void Scheduler::do_restore(std::size_t i) {
+  const ResolvedNode& n = g_.nodes[i];
+  const auto start = Clock::now();
+  std::vector<cache::Output> outs(n.contract().outputs().size());
+  for (std::size_t k = 0; k < outs.size(); ++k) outs[k].port = &n.contract().outputs()[k];
+  try {
+    const std::int64_t ticks =
+        cache::read_entry(opt_.cache_dir, keys_[i], reg_, n.contract(), outs);
+    NodeState& s = st_[i];
+    {
+      std::lock_guard<std::mutex> l(m_);
+      s.ticks = ticks;
+      for (std::size_t k = 0; k < outs.size(); ++k) {
+        s.values[k] = std::move(outs[k].value);
+        s.packets[k] = std::move(outs[k].packets);
+      }
+      s.tick_ready.assign(static_cast<std::size_t>(std::max<std::int64_t>(ticks, 0)), 1);
+      s.opened = true;
+    }
+    s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    reports_[i].status = NodeReport::kRestored;
+    reports_[i].ticks = ticks;
+    reports_[i].seconds = s.seconds;
+    node_done(i);
+  } catch (const std::exception& e) {
+    fail(i, e.what(), false);
+  }
+}
+
+void Scheduler::check_outputs(std::size_t i, std::int64_t tick) const {
+  const Contract& c = g_.nodes[i].contract();
+  const NodeState& s = st_[i];
+  for (std::size_t k = 0; k < c.outputs().size(); ++k) {
+    const Port& p = c.outputs()[k];
+    if (tick >= 0 && p.kind == Port::kStream &&
+        s.packets[k][static_cast<std::size_t>(tick)].empty()) {
+      throw Error("emitted no packet on stream output '" + p.name + "' for tick " +
+                  std::to_string(tick) + " (each tick must emit one)");
+    }
+    if (tick < 0 && p.kind == Port::kValue && s.values[k].empty()) {
+      throw Error("finished without setting its value output '" + p.name + "'");
+    }
+  }
+}
+
+// A node without streams: open, process, close in one task.
+void Scheduler::do_single(std::size_t i) {
+  NodeState& s = st_[i];
+  const auto start = Clock::now();
+  try {
+    if (stop_requested()) throw Cancelled();
+    s.node = g_.nodes[i].type->factory();
+    NodeContext ctx(*this, i, -1);
+    s.node->open(ctx);
+    s.node->process(ctx);
+    s.node->close(ctx);
+    check_outputs(i, -1);
+  } catch (const Cancelled&) {
+    fail(i, "cancelled", true);
+    return;
+  } catch (const std::exception& e) {
+    fail(i, e.what(), false);
+    return;
+  }
+  s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  finish_node(i);
+}
+
+void Scheduler::do_open(std::size_t i) {
+  const ResolvedNode& n = g_.nodes[i];
+  NodeState& s = st_[i];
+  s.started = Clock::now();
+  try {
+    {
+      std::lock_guard<std::mutex> l(m_);
+      std::int64_t ticks = -1;
+      for (const ResolvedInput* in : s.stream_fed) {
+        const std::int64_t t = st_[in->producer].ticks;
+        if (ticks >= 0 && t != ticks) {
+          throw Error("its stream inputs carry different numbers of ticks (" +
+                      std::to_string(ticks) + " and " + std::to_string(t) + " on '" +
+                      in->port->name + "')");
+        }
+        ticks = t;
+      }
+      s.ticks = ticks;
+    }
+    s.node = n.type->factory();
+    NodeContext ctx(*this, i, -1);
+    s.node->open(ctx);
+    std::lock_guard<std::mutex> l(m_);
+    if (s.ticks < 0) {
+      if (s.stream_fed.empty() && n.contract().has_stream_output()) {
+        throw Error("is a stream source but did not call ctx.set_ticks(n) in open()");
+      }
+      s.ticks = 1;  // stream ports fed only by side inputs: one tick
+    }
+    for (auto& p : s.packets) p.resize(static_cast<std::size_t>(s.ticks));
+    s.tick_ready.assign(static_cast<std::size_t>(s.ticks), 0);
+    reports_[i].ticks = s.ticks;
+    s.phase = NodeState::kOpen;
+    s.opened = true;
+    for (std::size_t c : n.consumers) advance(c);  // they may open now that ticks are known
+    advance(i);
+  } catch (const Cancelled&) {
+    fail(i, "cancelled", true);
+  } catch (const std::exception& e) {
+    fail(i, std::string("in open(): ") + e.what(), false);
+  }
+}
+
+void Scheduler::do_tick(std::size_t i, std::int64_t t) {
+  const ResolvedNode& n = g_.nodes[i];
+  NodeState& s = st_[i];
+  try {
+    if (stop_) throw Cancelled();
+    NodeContext ctx(*this, i, t);
+    s.node->process(ctx);
+    check_outputs(i, t);
+  } catch (const Cancelled&) {
+    std::lock_guard<std::mutex> l(m_);
+    --s.running;
+    fail_locked(i, "cancelled", true);
+    return;
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> l(m_);
+    --s.running;
+    fail_locked(i, "on tick " + std::to_string(t) + ": " + e.what(), false);
+    return;
+  }
+  std::lock_guard<std::mutex> l(m_);
+  --s.running;
+  ++s.finished;
+  s.tick_ready[static_cast<std::size_t>(t)] = 1;
+  const double elapsed = std::chrono::duration<double>(Clock::now() - s.started).count();
+  if (s.ticks >= 20 && (s.finished == s.ticks || elapsed - s.last_progress_s > 0.5)) {
+    s.last_progress_s = elapsed;
+    progress(i, static_cast<double>(s.finished), static_cast<double>(s.ticks), "ticks");
+  }
+  for (std::size_t c : n.consumers) advance(c);
+  advance(i);
+}
+
+void Scheduler::do_close(std::size_t i) {
+  NodeState& s = st_[i];
+  try {
+    NodeContext ctx(*this, i, -1);
+    s.node->close(ctx);
+    check_outputs(i, -1);
+  } catch (const Cancelled&) {
+    fail(i, "cancelled", true);
+    return;
+  } catch (const std::exception& e) {
+    fail(i, std::string("in close(): ") + e.what(), false);
+    return;
+  }
+  s.seconds = std::chrono::duration<double>(Clock::now() - s.started).count();
+  finish_node(i);
+}
+
+// Stores a finished node's outputs before anyone is told: a run stopped now keeps a complete
+// entry or none.
+void Scheduler::store_in_cache(std::size_t i) {
+  const ResolvedNode& n = g_.nodes[i];
+  const NodeState& s = st_[i];
+  try {
+    std::vector<cache::Output> outs(n.contract().outputs().size());
+    for (std::size_t k = 0; k < outs.size(); ++k) {
+      outs[k].port = &n.contract().outputs()[k];
+      outs[k].value = s.values[k];
+      if (outs[k].port->kind == Port::kStream) outs[k].packets = s.packets[k];
+    }
+    cache::write_entry(opt_.cache_dir, keys_[i], n.id, n.contract(), s.per_tick ? s.ticks : -1,
+                       outs);
+  } catch (const std::exception& e) {
+    log(n.id, std::string("warning: not cached: ") + e.what());
+  }
+}
+
+void Scheduler::finish_node(std::size_t i) {
+  NodeState& s = st_[i];
+  s.node.reset();
+  if (!keys_[i].empty() && opt_.use_cache && !opt_.cache_dir.empty() && !stop_) store_in_cache(i);
+  if (!s.per_tick) s.ticks = -1;
+  reports_[i].status = NodeReport::kRan;
+  reports_[i].seconds = s.seconds;
+  node_done(i);
+}
+
+// ---- what a node's context reads and writes ----
+
+const Value& Scheduler::value_of(const ResolvedInput& in) const {
+  return st_[in.producer].values[in.out_index];
+}
+
+const Value& Scheduler::packet_of(const ResolvedInput& in, std::int64_t tick) const {
+  return st_[in.producer].packets[in.out_index][static_cast<std::size_t>(tick)];
+}
+
+void Scheduler::set_value(std::size_t node, std::size_t out, Value value,
+                          const std::string& port) {
+  NodeState& s = st_[node];
+  // A node without streams runs in one task; per-tick nodes may set values from any tick.
+  std::unique_lock<std::mutex> l(m_, std::defer_lock);
+  if (s.per_tick) l.lock();
+  if (!s.values[out].empty()) throw Error("value output '" + port + "' was set twice");
+  s.values[out] = std::move(value);
+}
+
+void Scheduler::set_packet(std::size_t node, std::size_t out, std::int64_t tick, Value value,
+                           const std::string& port) {
+  Value& slot = st_[node].packets[out][static_cast<std::size_t>(tick)];
+  if (!slot.empty()) {
+    throw Error("stream output '" + port + "' got two packets on tick " + std::to_string(tick));
+  }
+  slot = std::move(value);
+}
+
+void Scheduler::set_ticks(std::size_t node, std::int64_t caller_tick, std::int64_t n) {
+  NodeState& s = st_[node];
+  if (caller_tick >= 0 || s.phase != NodeState::kBusy || (s.ticks >= 0 && !s.stream_fed.empty())) {
+    throw Error("set_ticks() is for stream sources, in open()");
+  }
+  if (n < 0) throw Error("set_ticks(" + std::to_string(n) + "): the count must be >= 0");
+  s.ticks = n;
+}
+
+void Scheduler::progress(std::size_t node, double done, double total, const std::string& message) {
+  std::lock_guard<std::mutex> l(log_m_);
+  if (opt_.progress) opt_.progress->progress(g_.nodes[node].id, done, total, message);
+}
+
+void Scheduler::log(const std::string& node, const std::string& message) {
+  std::lock_guard<std::mutex> l(log_m_);
+  if (run_dir_) run_dir_->log(node, message);
+  if (opt_.progress) opt_.progress->log(node, message);
+}
+
+// ---- the run ----
+
+void Scheduler::start() {
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    if (st_[i].phase == NodeState::kSkipped) done_count_.fetch_add(1);
+  }
+  std::lock_guard<std::mutex> l(m_);
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    NodeState& s = st_[i];
+    if (s.phase != NodeState::kWaiting) continue;
+    if (s.restore) {
+      s.phase = NodeState::kBusy;
+      post(i, kRestore);
+    } else if (s.run && !s.per_tick && s.pending == 0) {
+      s.phase = NodeState::kBusy;
+      post(i, kSingle);
+    } else {
+      advance(i);
+    }
+  }
+}
+
+void Scheduler::wait() {
+  std::unique_lock<std::mutex> l(m_);
+  for (;;) {
+    if (opt_.interrupt && opt_.interrupt->load()) {
+      interrupted_ = true;  // nodes may have seen the flag and stopped before this loop did
+      stop_ = true;
+    }
+    if (active_ == 0) break;
+    cv_.wait_for(l, std::chrono::milliseconds(50));
+  }
+  if (opt_.interrupt && opt_.interrupt->load()) interrupted_ = true;
+}
+
+RunResult Scheduler::collect() {
+  RunResult result;
+  result.interrupted = interrupted_;
+  if (!error_.empty()) {
+    result.error = error_;
+  } else if (interrupted_) {
+    result.error = "interrupted (SIGINT): stopped cleanly; nodes that finished before it are cached";
+  } else if (done_count_ != g_.nodes.size()) {
+    result.error = "internal error: the run stalled with nodes left to run";
+  }
+  result.ok = result.error.empty();
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    if (reports_[i].status == NodeReport::kNotRun && st_[i].phase == NodeState::kDone) {
+      reports_[i].status = NodeReport::kRan;
+    }
+  }
+  if (result.ok) {
+    for (const auto& o : g_.outputs) {
+      const NodeState& s = st_[o.node];
+      OutputData d;
+      d.stream = g_.nodes[o.node].contract().outputs()[o.out_index].kind == Port::kStream;
+      if (d.stream) {
+        d.packets = s.packets[o.out_index];
+      } else {
+        d.value = s.values[o.out_index];
+      }
+      result.outputs[o.name] = std::move(d);
+    }
+  }
+  result.nodes = std::move(reports_);
+  return result;
+}
+
+RunResult Scheduler::execute() {
+  const auto t0 = Clock::now();
+  try {
+    plan();
+  } catch (const std::exception& e) {
+    RunResult result;
+    result.nodes = reports_;
+    result.error = e.what();
+    return result;
+  }
+  if (!opt_.trace_file.empty()) trace_.emplace(t0);
+  if (opt_.write_run_dir) {
+    run_dir_.emplace(g_, reg_, opt_, threads_);
+    run_dir_->begin();
+    run_dir_path_ = run_dir_->path();
+  } else {
+    run_dir_path_ = fs::temp_directory_path() / ("cmpflow-" + std::to_string(getpid()));
+  }
+  if (!opt_.cache_dir.empty() && opt_.use_cache) cache::clean_stale_temps(opt_.cache_dir);
+  prepare_states();
+  pool_ = std::make_unique<Pool>(threads_, [this](const Task& t) { run_task(t); });
+  start();
+  wait();
+  for (auto& t : own_threads_) t.join();
+  pool_.reset();
+
+  RunResult result = collect();
+  if (run_dir_) {
+    result.run_dir = run_dir_->path();
+    run_dir_->finish(result);
+  }
+  if (trace_) trace_->write(opt_.trace_file);
+  if (opt_.progress) opt_.progress->finish();
+  return result;
+}
+
+}  // namespace cmpflow::detail

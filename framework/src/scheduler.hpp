@@ -1,0 +1,118 @@
+// The scheduler (internal): runs one resolved graph. It decides what runs and what is restored
+// from the cache (plan), then starts each node as soon as its inputs allow: a node without
+// streams when its producers are done (counted down without a lock), a stream node's open when
+// its stream producers know their tick counts, tick t when its producers have emitted tick t,
+// close after the last tick. The first error (or an interrupt) stops it: nothing more starts,
+// running nodes see stop_requested(), and no cache entry is written for an unfinished node.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cmpflow/executor.hpp"
+#include "cmpflow/node.hpp"
+#include "pool.hpp"
+#include "run_dir.hpp"
+#include "trace.hpp"
+
+namespace cmpflow::detail {
+
+using Clock = std::chrono::steady_clock;
+
+struct NodeState {
+  enum Phase { kWaiting, kBusy, kOpen, kDone, kSkipped, kFailed };
+  std::atomic<int> phase{kWaiting};
+  bool run = false;      // execute (not cached)
+  bool restore = false;  // restore from the cache
+  bool per_tick = false;  // process() once per tick (a stream port)
+  std::atomic<int> pending{0};  // nodes without streams: producers not done yet
+  std::unique_ptr<Node> node;
+  std::int64_t ticks = -1;
+  std::int64_t next = 0, running = 0, finished = 0;
+  std::vector<Value> values;                // by output index
+  std::vector<std::vector<Value>> packets;  // by output index, then tick
+  std::vector<char> tick_ready;
+  std::vector<const ResolvedInput*> stream_fed;
+  bool opened = false;  // ticks known and packet slots allocated (consumers may open)
+  Clock::time_point started;
+  double seconds = 0;
+  double last_progress_s = 0;
+};
+
+class Scheduler {
+ public:
+  Scheduler(const ResolvedGraph& graph, const Registry& registry, const RunOptions& options);
+  RunResult execute();
+
+  // ---- what a node's context reads and writes (node_context.cpp) ----
+  const ResolvedGraph& graph() const { return g_; }
+  const Registry& registry() const { return reg_; }
+  const Value& value_of(const ResolvedInput& in) const;
+  const Value& packet_of(const ResolvedInput& in, std::int64_t tick) const;
+  void set_value(std::size_t node, std::size_t out, Value value, const std::string& port);
+  void set_packet(std::size_t node, std::size_t out, std::int64_t tick, Value value,
+                  const std::string& port);
+  void set_ticks(std::size_t node, std::int64_t caller_tick, std::int64_t n);
+  std::int64_t ticks(std::size_t node) const { return st_[node].ticks; }
+  const std::filesystem::path& run_dir() const { return run_dir_path_; }
+  int threads() const { return threads_; }
+  void progress(std::size_t node, double done, double total, const std::string& message);
+  void log(const std::string& node, const std::string& message);
+  bool stop_requested() const;
+
+ private:
+  enum TaskKind : std::uint32_t { kSingle, kOpen, kTick, kClose, kRestore };
+
+  void plan();
+  void prepare_states();
+  void start();
+  void wait();
+  RunResult collect();
+  void post(std::size_t i, TaskKind kind, std::int64_t tick = -1);
+  void run_task(const Task& task);
+  void advance(std::size_t i);  // under m_: starts what a stream node can do now
+  void node_done(std::size_t i);
+  void fail(std::size_t i, const std::string& message, bool cancelled);  // under m_
+  void fail_locked(std::size_t i, const std::string& message, bool cancelled);
+  void do_restore(std::size_t i);
+  void do_single(std::size_t i);
+  void do_open(std::size_t i);
+  void do_tick(std::size_t i, std::int64_t tick);
+  void do_close(std::size_t i);
+  void finish_node(std::size_t i);
+  void store_in_cache(std::size_t i);
+  void check_outputs(std::size_t i, std::int64_t tick) const;
+  std::string where(std::size_t i) const;
+
+  const ResolvedGraph& g_;
+  const Registry& reg_;
+  const RunOptions& opt_;
+  int threads_ = 1;
+  std::vector<NodeState> st_;
+  std::vector<std::string> keys_;
+  std::vector<NodeReport> reports_;
+  std::optional<RunDirectory> run_dir_;
+  std::filesystem::path run_dir_path_;
+  std::optional<Trace> trace_;
+
+  std::atomic<bool> stop_{false};
+  std::atomic<int> active_{0};
+  std::atomic<std::size_t> done_count_{0};
+  std::mutex m_;  // stream nodes' state, the first error, the main thread's wait
+  std::condition_variable cv_;
+  std::string error_;
+  bool interrupted_ = false;
+  std::mutex log_m_;
+  std::unique_ptr<Pool> pool_;
+  std::mutex own_threads_m_;
+  std::vector<std::thread> own_threads_;
+};
+
+}  // namespace cmpflow::detail
