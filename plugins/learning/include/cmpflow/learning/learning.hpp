@@ -66,10 +66,8 @@ Examples make_examples(const common::DatasetSplit& split, const common::Camera& 
 // (basis_kernels, basis_width, basis_dims, space): the W x W block-diagonal upper triangular R
 // with R^T R = the Gram matrix of the (gated, in force space) normalised RBFs over the phase, so
 // that |R (w - w')|^2 is the mean squared distance of the two paths (or forcing terms). The
-// networks learn in that metric, not in per-weight standardised units: with overlapping kernels the
-// single weights are ill-conditioned, and on the cube datasets the goal explains 92 % of the
-// trajectories' variance but 13 % of the standardised weights' (docs/learning.md, "Weight
-// metric"). Identity when the basis is not known (hand-made examples).
+// networks learn in that metric (docs/learning.md, "Normalisation: the trajectory metric").
+// Identity when the basis is not known (hand-made examples).
 Eigen::MatrixXd trajectory_metric(const std::map<std::string, std::string>& basis, int weight_dim);
 
 // The network's shape: what a checkpoint must agree with.
@@ -80,15 +78,15 @@ struct NetConfig {
   bool spatial_softmax = true;  // false: flattened last feature map (ablation "- SAS")
   // Where the task enters the context network: "early", also tiled as feature maps into the
   // convolutions after the trunk (as in the LN), so that the feature points can be the target's;
-  // or "late", only concatenated to the image features before the MLP (the paper's two streams),
-  // with which the networks did not learn where the target is (docs/learning.md).
+  // or "late", only concatenated to the image features before the MLP (the paper's two streams;
+  // docs/learning.md, "Task fusion").
   std::string task_fusion = "early";
   // Initial soft-argmax temperature of the context network (learned from there on; the trained
   // value is a tensor of the checkpoint, so this is not part of the config map).
   double sas_temperature = 1.0;
-  int hidden = 128;             // MLP width
-  int latent = 16;              // cmp: dimension of z
-  bool learned_prior = true;    // cmp: false = z ~ N(0, I) in training and inference
+  int hidden = 128;           // MLP width
+  int latent = 16;            // cmp: dimension of z
+  bool learned_prior = true;  // cmp: false = z ~ N(0, I) in training and inference
   int num_classes = 1;
   int weight_dim = 0;  // W (cmp, nn)
 
@@ -102,14 +100,14 @@ struct TrainOptions {
   int batch = 64;
   double lr = 1e-3;
   double weight_decay = 0.0;
-  int patience = 10;       // epochs without a better validation score before stopping
+  int patience = 10;  // epochs without a better validation score before stopping
   // Learning-rate drop on a plateau: after lr_patience epochs without a better validation score
   // (counted from the best epoch or the last drop), the learning rate is multiplied by lr_drop.
   // 1: off (a constant learning rate).
   double lr_drop = 1.0;
   int lr_patience = 3;
-  int val_samples = 20;    // cmp: importance samples per validation demonstration
-  int kl_warmup = 0;       // cmp: epochs over which the KL weight rises linearly to 1
+  int val_samples = 20;  // cmp: importance samples per validation demonstration
+  int kl_warmup = 0;     // cmp: epochs over which the KL weight rises linearly to 1
   // cmp: weight g of the GSNN term of Sohn et al. 2015's hybrid objective,
   // (1 - g) * negative ELBO + g * (- log p(w | z ~ p(z | c, t))): the decoder also learns to
   // reconstruct w from a z drawn from the prior, as at test time, so that what the prior cannot
@@ -165,8 +163,8 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val,
 struct CllResult {
   std::vector<double> per_demo;  // nats per demonstration (sum over the W dimensions)
   int dims = 0;
-  double mean = 0, stderr_ = 0;                  // per demonstration
-  double mean_per_dim = 0, stderr_per_dim = 0;   // per weight dimension
+  double mean = 0, stderr_ = 0;                 // per demonstration
+  double mean_per_dim = 0, stderr_per_dim = 0;  // per weight dimension
 };
 // cmp: importance sampling with `samples` draws from q per demonstration; nn: its Gaussian.
 CllResult evaluate_cll(const common::Model& model, const Examples& data, int samples,
@@ -176,8 +174,8 @@ CllResult evaluate_cll(const common::Model& model, const Examples& data, int sam
 struct LocalizationResult {
   std::vector<double> error_m, error_px;  // per example, in the data's order
   double mean_cm = 0, stderr_cm = 0, median_cm = 0, mean_px = 0;
-  double p90_cm = 0;        // 90th percentile of the error
-  double over_2cm = 0;      // fraction of examples more than 2 cm off (the grasp's tolerance)
+  double p90_cm = 0;    // 90th percentile of the error
+  double over_2cm = 0;  // fraction of examples more than 2 cm off (the grasp's tolerance)
 };
 LocalizationResult evaluate_localization(const common::Model& model, const Examples& data);
 // Fills r's statistics (mean ± s.e., median, p90 in cm; mean px; share over 2 cm) from its
@@ -200,8 +198,8 @@ class Predictor {
   // cmp, nn: n weight vectors (rows, w-space) for each (image, task), batched: rows
   // [i·n, (i+1)·n) belong to image i. cmp: z from the prior (mean: its mean), w = decoder mean;
   // nn: its prediction (n copies). Images: CV_8UC3 RGB of any size (resized here).
-  Eigen::MatrixXd sample(const std::vector<cv::Mat>& images, const std::vector<int>& tasks,
-                         int n, bool mean, std::uint64_t seed) const;
+  Eigen::MatrixXd sample(const std::vector<cv::Mat>& images, const std::vector<int>& tasks, int n,
+                         bool mean, std::uint64_t seed) const;
   // ln: the goal pixel (u, v) in each image's own pixel coordinates.
   Eigen::MatrixX2d localize_pixels(const std::vector<cv::Mat>& images,
                                    const std::vector<int>& tasks) const;
