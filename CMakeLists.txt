@@ -39,6 +39,9 @@ foreach(dir ${cmpflow_plugin_dirs})
   endif()
 endforeach()
 
+# Programs that draw the docs' pictures (built, never run as tests).
+add_subdirectory(tools)
+
 if(CMPFLOW_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

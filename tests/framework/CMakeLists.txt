@@ -1,7 +1,7 @@
 # Framework tests: an in-process test plugin, plugins the loader must refuse, and gtest suites.
 set(test_plugin_root ${CMAKE_BINARY_DIR}/tests/plugins)
 
-add_library(cmpflow_test_plugin MODULE test_plugin.cpp)
+add_library(cmpflow_test_plugin MODULE fixture_plugin.cpp)
 target_link_libraries(cmpflow_test_plugin PRIVATE cmpflow_framework)
 set_target_properties(cmpflow_test_plugin PROPERTIES PREFIX "lib" OUTPUT_NAME cmpflow_test
   LIBRARY_OUTPUT_DIRECTORY ${test_plugin_root}/good CXX_VISIBILITY_PRESET hidden)
@@ -18,8 +18,8 @@ foreach(bad BAD_ABI NO_ENTRY DUPLICATE)
 endforeach()
 
 cmpflow_add_test(framework_tests
-  SOURCES test_validation.cpp test_overlays.cpp test_plugins.cpp test_executor.cpp test_cache.cpp
-          test_cli.cpp options_test.cpp atomic_file_test.cpp
+  SOURCES validation_test.cpp overlays_test.cpp plugins_test.cpp executor_test.cpp cache_test.cpp
+          cli_test.cpp options_test.cpp atomic_file_test.cpp
   LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET})
 target_compile_definitions(framework_tests PRIVATE
   CMPFLOW_TEST_PLUGIN_ROOT="${test_plugin_root}"

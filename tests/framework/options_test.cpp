@@ -219,5 +219,17 @@ TEST(Options, AGraphWithAListOfTheWrongLengthFailsTheCheck) {
   EXPECT_TRUE(r.ok) << r.error;
 }
 
+TEST(Options, TheReadmesNodeTestOfTheHelloPlugin) {
+  Registry registry;
+  load_plugin_file(registry,
+                   std::filesystem::path(CMPFLOW_TEST_PLUGIN_ROOT) / "hello" / "libcmpflow_hello.so");
+  auto out = cmpflow::testkit::NodeRun(registry, "hello.Greet")
+                 .param("times", 2)
+                 .param("style", "loud")
+                 .input<std::string>("name", "robot")
+                 .run();
+  EXPECT_EQ(out.value<std::string>("greeting"), "HELLO ROBOT! HELLO ROBOT! ");
+}
+
 }  // namespace
 }  // namespace cmpflow::test

@@ -14,8 +14,3 @@ foreach(t nodes types graph)
   add_dependencies(primitives_${t}_test cmpflow_primitives cmpflow_common_types)
 endforeach()
 
-# The figure of docs/primitives.md (a program, not a test): build/bin/primitives_make_figure.
-add_executable(primitives_make_figure make_figure.cpp)
-target_link_libraries(primitives_make_figure PRIVATE cmpflow_primitives_lib ${OpenCV_LIBS})
-target_include_directories(primitives_make_figure SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-cmpflow_warnings(primitives_make_figure)

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# A restructuring changes no result: runs graphs with two builds of cmpflow (same seed, same
+# --threads, each from an empty cache) and compares every file the runs wrote, byte for byte —
+# tables, datasets, models, verdicts, pictures — except the run's own bookkeeping (manifest.yaml,
+# log.txt, timings.csv), which records times, paths and machine.
+#
+#   tools/identity-check.sh OLD_BUILD_DIR NEW_BUILD_DIR [GRAPH...]   (default: demo, tiny-e2e)
+#
+# Each build is run from its own source tree (the build's CMakeCache names it), so graphs,
+# object sets and URDF are that checkout's. Exit 0 when every file is identical.
+set -euo pipefail
+[ $# -ge 2 ] || { sed -n 2,9p "$0" >&2; exit 2; }
+old=$(cd "$1" && pwd); new=$(cd "$2" && pwd); shift 2
+graphs=("$@"); [ ${#graphs[@]} -gt 0 ] || graphs=(tiny-e2e demo)
+threads=${CMPFLOW_THREADS:-2}
+work=$(mktemp -d /tmp/cmpflow-identity.XXXXXX)
+src_of() { sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$1/CMakeCache.txt"; }
+status=0
+for g in "${graphs[@]}"; do
+  for side in old new; do
+    b=${!side}; src=$(src_of "$b")
+    (cd "$src" && "$b/bin/cmpflow" run "graphs/$g.yaml" --threads "$threads" --quiet \
+        --out "$work/$side-$g" --cache "$work/cache-$side") > "$work/$side-$g.log" 2>&1 ||
+      { echo "$g: the $side build failed, see $work/$side-$g.log"; status=1; continue 2; }
+  done
+  list() { (cd "$1" && find . -type f ! -name manifest.yaml ! -name log.txt ! -name timings.csv |
+            sort); }
+  if ! diff <(list "$work/old-$g") <(list "$work/new-$g") > "$work/$g.files.diff"; then
+    echo "$g: the runs wrote different files:"; cat "$work/$g.files.diff"; status=1
+  fi
+  same=0; differ=0
+  while read -r f; do
+    if cmp -s "$work/old-$g/$f" "$work/new-$g/$f"; then
+      same=$((same + 1))
+    else
+      differ=$((differ + 1)); echo "$g: differs: $f"; status=1
+    fi
+  done < <(comm -12 <(list "$work/old-$g") <(list "$work/new-$g"))
+  echo "$g: $same files identical, $differ different (--threads $threads)"
+done
+[ $status -eq 0 ] && rm -rf "$work" || echo "runs kept in $work"
+exit $status
