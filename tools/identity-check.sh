@@ -2,10 +2,12 @@
 # A restructuring changes no result: runs graphs with two builds of cmpflow (same seed, same
 # --threads, each from an empty cache) and compares every file the runs wrote, byte for byte —
 # tables, datasets, models, verdicts, pictures — except the run's own bookkeeping (manifest.yaml,
-# log.txt, timings.csv), which records times, paths and machine.
+# log.txt, timings.csv), which records times, paths and machine, and a `seconds` column of a CSV
+# table (a training curve's wall time per epoch), which is compared with that column removed.
 #
 #   tools/identity-check.sh OLD_BUILD_DIR NEW_BUILD_DIR [GRAPH...]   (default: demo, tiny-e2e)
 #
+# CMPFLOW_IDENTITY_RUNS=DIR compares the runs kept in DIR (by an earlier call) without running.
 # Each build is run from its own source tree (the build's CMakeCache names it), so graphs,
 # object sets and URDF are that checkout's. Exit 0 when every file is identical.
 set -euo pipefail
@@ -13,11 +15,26 @@ set -euo pipefail
 old=$(cd "$1" && pwd); new=$(cd "$2" && pwd); shift 2
 graphs=("$@"); [ ${#graphs[@]} -gt 0 ] || graphs=(tiny-e2e demo)
 threads=${CMPFLOW_THREADS:-2}
-work=$(mktemp -d /tmp/cmpflow-identity.XXXXXX)
+work=${CMPFLOW_IDENTITY_RUNS:-}
+reuse=1
+[ -n "$work" ] || { work=$(mktemp -d /tmp/cmpflow-identity.XXXXXX); reuse=0; }
 src_of() { sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$1/CMakeCache.txt"; }
+# A CSV file without its `seconds` column (the whole file when it has none).
+without_seconds() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "seconds") c = i }
+           { if (c) { $c = ""; } print }' OFS=, "$1"
+}
+same_file() {
+  cmp -s "$1" "$2" && return 0
+  case "$1" in
+    *.csv) head -1 "$1" | grep -q seconds && cmp -s <(without_seconds "$1") <(without_seconds "$2") ;;
+    *) return 1 ;;
+  esac
+}
 status=0
 for g in "${graphs[@]}"; do
   for side in old new; do
+    [ $reuse -eq 1 ] && continue
     b=${!side}; src=$(src_of "$b")
     (cd "$src" && "$b/bin/cmpflow" run "graphs/$g.yaml" --threads "$threads" --quiet \
         --out "$work/$side-$g" --cache "$work/cache-$side") > "$work/$side-$g.log" 2>&1 ||
@@ -30,7 +47,7 @@ for g in "${graphs[@]}"; do
   fi
   same=0; differ=0
   while read -r f; do
-    if cmp -s "$work/old-$g/$f" "$work/new-$g/$f"; then
+    if same_file "$work/old-$g/$f" "$work/new-$g/$f"; then
       same=$((same + 1))
     else
       differ=$((differ + 1)); echo "$g: differs: $f"; status=1
@@ -38,5 +55,5 @@ for g in "${graphs[@]}"; do
   done < <(comm -12 <(list "$work/old-$g") <(list "$work/new-$g"))
   echo "$g: $same files identical, $differ different (--threads $threads)"
 done
-[ $status -eq 0 ] && rm -rf "$work" || echo "runs kept in $work"
+if [ $status -eq 0 ] && [ $reuse -eq 0 ]; then rm -rf "$work"; else echo "runs kept in $work"; fi
 exit $status
