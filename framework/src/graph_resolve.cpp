@@ -202,44 +202,62 @@ std::uint64_t tick_seed(std::uint64_t seed, std::int64_t tick) {
   return splitmix64_mix(seed + kSplitMixIncrement * static_cast<std::uint64_t>(tick + 1));
 }
 
-ResolvedGraph resolve(const GraphSpec& spec, const Registry& registry) {
-  Resolver r{spec, registry, {}};
-  if (spec.name.empty()) r.error(spec.where, "missing required key 'name' (names the run directory)");
-  if (spec.nodes.empty()) r.error(spec.where, "the graph has no nodes (add them under 'nodes:')");
+namespace {
 
-  std::map<std::string, std::size_t> index;  // spec order
-  std::vector<std::string> ids;
-  for (std::size_t i = 0; i < spec.nodes.size(); ++i) {
-    index[spec.nodes[i].id] = i;
-    ids.push_back(spec.nodes[i].id);
+// resolve() as named passes over one graph: types and params, wiring, order (cycles), outputs,
+// then either every diagnostic at once or the graph in topological order.
+class Resolution {
+ public:
+  Resolution(const GraphSpec& spec, const Registry& registry)
+      : spec_(spec), registry_(registry), r_{spec, registry, {}}, nodes_(spec.nodes.size()),
+        deps_(spec.nodes.size()) {
+    for (std::size_t i = 0; i < spec.nodes.size(); ++i) {
+      index_[spec.nodes[i].id] = i;
+      ids_.push_back(spec.nodes[i].id);
+    }
   }
 
-  // Pass 1: types and params.
-  std::vector<ResolvedNode> nodes(spec.nodes.size());
-  for (std::size_t i = 0; i < spec.nodes.size(); ++i) {
-    const NodeSpec& ns = spec.nodes[i];
-    ResolvedNode& rn = nodes[i];
+  ResolvedGraph run() {
+    if (spec_.name.empty()) {
+      r_.error(spec_.where, "missing required key 'name' (names the run directory)");
+    }
+    if (spec_.nodes.empty()) {
+      r_.error(spec_.where, "the graph has no nodes (add them under 'nodes:')");
+    }
+    for (std::size_t i = 0; i < spec_.nodes.size(); ++i) type_and_params(i);
+    for (std::size_t i = 0; i < spec_.nodes.size(); ++i) wire(i);
+    order();
+    outputs();
+    report_errors();
+    return assemble();
+  }
+
+ private:
+  // Pass 1: the node's type, and its params typed, ranged and defaulted.
+  void type_and_params(std::size_t i) {
+    const NodeSpec& ns = spec_.nodes[i];
+    ResolvedNode& rn = nodes_[i];
     rn.id = ns.id;
     rn.where = ns.where;
-    rn.seed = node_seed(spec.seed, ns.id);
+    rn.seed = node_seed(spec_.seed, ns.id);
     if (ns.type.empty()) {
-      r.error(ns.where, "node '" + ns.id + "' has no 'type'");
-      continue;
+      r_.error(ns.where, "node '" + ns.id + "' has no 'type'");
+      return;
     }
-    rn.type = registry.find_node(ns.type);
+    rn.type = registry_.find_node(ns.type);
     if (rn.type == nullptr) {
-      r.error(ns.type_where, "node '" + ns.id + "': unknown node type '" + ns.type + "'" +
-                                 did_you_mean(ns.type, registry.node_type_names()) +
-                                 " (`cmpflow inspect` lists the types)");
-      continue;
+      r_.error(ns.type_where, "node '" + ns.id + "': unknown node type '" + ns.type + "'" +
+                                  did_you_mean(ns.type, registry_.node_type_names()) +
+                                  " (`cmpflow inspect` lists the types)");
+      return;
     }
     const Contract& c = rn.type->contract;
     std::vector<std::string> param_names;
     for (const auto& p : c.params()) param_names.push_back(p.name);
     for (const auto& [name, raw] : ns.params) {
       if (c.find_param(name) == nullptr) {
-        r.error(raw.where, "node '" + ns.id + "' (" + c.type() + ") has no param '" + name + "'" +
-                               did_you_mean(name, param_names));
+        r_.error(raw.where, "node '" + ns.id + "' (" + c.type() + ") has no param '" + name +
+                                "'" + did_you_mean(name, param_names));
       }
     }
     std::vector<std::pair<std::string, ParamValue>> values;
@@ -248,172 +266,205 @@ ResolvedGraph resolve(const GraphSpec& spec, const Registry& registry) {
                              [&](const auto& kv) { return kv.first == p.name; });
       if (it == ns.params.end()) {
         if (!p.default_value) {
-          r.error(ns.where, "node '" + ns.id + "' (" + c.type() + ") needs param '" + p.name +
-                                "' (" + to_string(p.kind) + ": " + p.doc + ")");
+          r_.error(ns.where, "node '" + ns.id + "' (" + c.type() + ") needs param '" + p.name +
+                                 "' (" + to_string(p.kind) + ": " + p.doc + ")");
           continue;
         }
         values.emplace_back(p.name, *p.default_value);
         continue;
       }
-      auto v = r.typed(p, it->second, "param '" + p.name + "' of node '" + ns.id + "' (" + c.type() + ")");
+      auto v = r_.typed(p, it->second,
+                        "param '" + p.name + "' of node '" + ns.id + "' (" + c.type() + ")");
       if (v) values.emplace_back(p.name, std::move(*v));
     }
     rn.params = Params(&c, std::move(values));
   }
 
-  // Pass 2: wiring.
-  std::vector<std::vector<std::size_t>> deps(spec.nodes.size());
-  for (std::size_t i = 0; i < spec.nodes.size(); ++i) {
-    const NodeSpec& ns = spec.nodes[i];
-    ResolvedNode& rn = nodes[i];
-    if (rn.type == nullptr) continue;
+  // Pass 2: every input to its producer's output, the types and kinds checked at both ends.
+  void wire(std::size_t i) {
+    const NodeSpec& ns = spec_.nodes[i];
+    ResolvedNode& rn = nodes_[i];
+    if (rn.type == nullptr) return;
     const Contract& c = rn.type->contract;
-    std::vector<std::string> in_names;
-    for (const auto& p : c.inputs()) in_names.push_back(p.name);
-    for (const auto& [port_name, ref] : ns.inputs) {
-      const Port* in = c.find_input(port_name);
-      if (in == nullptr) {
-        r.error(ref.where, "node '" + ns.id + "' (" + c.type() + ") has no input port '" +
-                               port_name + "'" + did_you_mean(port_name, in_names));
-        continue;
-      }
-      if (ref.node.empty()) continue;  // malformed reference, reported while loading
-      auto pit = index.find(ref.node);
-      if (pit == index.end()) {
-        r.error(ref.where, "input '" + port_name + "' of node '" + ns.id +
-                               "' reads from node '" + ref.node + "', which the graph does not have" +
-                               did_you_mean(ref.node, ids));
-        continue;
-      }
-      const ResolvedNode& producer = nodes[pit->second];
-      if (producer.type == nullptr) continue;
-      const Contract& pc = producer.type->contract;
-      const Port* out = pc.find_output(ref.port);
-      if (out == nullptr) {
-        std::vector<std::string> outs;
-        for (const auto& p : pc.outputs()) outs.push_back(p.name);
-        r.error(ref.where, "node '" + ref.node + "' (" + pc.type() + ") has no output port '" +
-                               ref.port + "'" + did_you_mean(ref.port, outs));
-        continue;
-      }
-      const std::string from = "output '" + out->name + "' of node '" + ref.node + "' (" +
-                               pc.type() + ", " + to_string(out->kind) + " of " + out->type + ")";
-      const std::string to = "input '" + in->name + "' of node '" + ns.id + "' (" + c.type() +
-                             ", " + to_string(in->kind) + " of " + in->type + ")";
-      if (!Resolver::type_matches(out->type, in->type)) {
-        r.error(ref.where, "type mismatch: " + from + " cannot feed " + to);
-        continue;
-      }
-      if (out->kind == Port::kStream && in->kind == Port::kValue) {
-        r.error(ref.where, "kind mismatch: " + from + " cannot feed " + to +
-                               "; a stream reaches a value input only through an aggregating node");
-        continue;
-      }
-      std::size_t out_index = 0;
-      while (&pc.outputs()[out_index] != out) ++out_index;
-      rn.inputs.push_back({in, pit->second, out, out_index});
-      deps[i].push_back(pit->second);
-    }
+    for (const auto& [port_name, ref] : ns.inputs) wire_input(i, port_name, ref);
     for (const auto& p : c.inputs()) {
       const bool wired = std::any_of(rn.inputs.begin(), rn.inputs.end(),
                                      [&](const ResolvedInput& x) { return x.port == &p; });
       const bool written = std::any_of(ns.inputs.begin(), ns.inputs.end(),
                                        [&](const auto& kv) { return kv.first == p.name; });
       if (!p.optional && !wired && !written) {
-        r.error(ns.where, "node '" + ns.id + "' (" + c.type() + ") needs input '" + p.name +
-                              "' (" + to_string(p.kind) + " of " + p.type + ": " + p.doc + ")");
+        r_.error(ns.where, "node '" + ns.id + "' (" + c.type() + ") needs input '" + p.name +
+                               "' (" + to_string(p.kind) + " of " + p.type + ": " + p.doc + ")");
       }
     }
     // Keep the inputs in contract order.
-    std::sort(rn.inputs.begin(), rn.inputs.end(), [&](const ResolvedInput& a, const ResolvedInput& b) {
-      return a.port - c.inputs().data() < b.port - c.inputs().data();
-    });
+    std::sort(rn.inputs.begin(), rn.inputs.end(),
+              [&](const ResolvedInput& a, const ResolvedInput& b) {
+                return a.port - c.inputs().data() < b.port - c.inputs().data();
+              });
   }
 
-  // Cycles (depth-first; the first cycle found is named) and topological order.
-  std::vector<int> state(spec.nodes.size(), 0);  // 0 new, 1 on stack, 2 done
-  std::vector<std::size_t> order, stack;
-  bool cyclic = false;
-  std::function<void(std::size_t)> visit = [&](std::size_t n) {
-    if (cyclic) return;
-    state[n] = 1;
-    stack.push_back(n);
-    for (std::size_t d : deps[n]) {
-      if (state[d] == 1) {
-        // The stack runs consumer → producer; print it in data-flow order.
-        auto it = std::find(stack.begin(), stack.end(), d);
-        std::string cycle = spec.nodes[d].id;
-        for (auto back = stack.end(); back != it + 1;) cycle += " -> " + spec.nodes[*--back].id;
-        cycle += " -> " + spec.nodes[d].id;
-        r.error(spec.nodes[d].where, "cycle: " + cycle + " (each node feeds the next)");
-        cyclic = true;
-        return;
-      }
-      if (state[d] == 0) visit(d);
+  void wire_input(std::size_t i, const std::string& port_name, const PortRef& ref) {
+    const NodeSpec& ns = spec_.nodes[i];
+    ResolvedNode& rn = nodes_[i];
+    const Contract& c = rn.type->contract;
+    const Port* in = c.find_input(port_name);
+    if (in == nullptr) {
+      std::vector<std::string> in_names;
+      for (const auto& p : c.inputs()) in_names.push_back(p.name);
+      r_.error(ref.where, "node '" + ns.id + "' (" + c.type() + ") has no input port '" +
+                              port_name + "'" + did_you_mean(port_name, in_names));
+      return;
+    }
+    if (ref.node.empty()) return;  // malformed reference, reported while loading
+    auto pit = index_.find(ref.node);
+    if (pit == index_.end()) {
+      r_.error(ref.where, "input '" + port_name + "' of node '" + ns.id + "' reads from node '" +
+                              ref.node + "', which the graph does not have" +
+                              did_you_mean(ref.node, ids_));
+      return;
+    }
+    const ResolvedNode& producer = nodes_[pit->second];
+    if (producer.type == nullptr) return;
+    const Contract& pc = producer.type->contract;
+    const Port* out = pc.find_output(ref.port);
+    if (out == nullptr) {
+      std::vector<std::string> outs;
+      for (const auto& p : pc.outputs()) outs.push_back(p.name);
+      r_.error(ref.where, "node '" + ref.node + "' (" + pc.type() + ") has no output port '" +
+                              ref.port + "'" + did_you_mean(ref.port, outs));
+      return;
+    }
+    const std::string from = "output '" + out->name + "' of node '" + ref.node + "' (" +
+                             pc.type() + ", " + to_string(out->kind) + " of " + out->type + ")";
+    const std::string to = "input '" + in->name + "' of node '" + ns.id + "' (" + c.type() +
+                           ", " + to_string(in->kind) + " of " + in->type + ")";
+    if (!Resolver::type_matches(out->type, in->type)) {
+      r_.error(ref.where, "type mismatch: " + from + " cannot feed " + to);
+      return;
+    }
+    if (out->kind == Port::kStream && in->kind == Port::kValue) {
+      r_.error(ref.where, "kind mismatch: " + from + " cannot feed " + to +
+                              "; a stream reaches a value input only through an aggregating node");
+      return;
+    }
+    std::size_t out_index = 0;
+    while (&pc.outputs()[out_index] != out) ++out_index;
+    rn.inputs.push_back({in, pit->second, out, out_index});
+    deps_[i].push_back(pit->second);
+  }
+
+  // Pass 3: cycles (depth-first; the first cycle found is named) and topological order.
+  void order() {
+    std::vector<int> state(spec_.nodes.size(), 0);  // 0 new, 1 on stack, 2 done
+    std::vector<std::size_t> stack;
+    bool cyclic = false;
+    std::function<void(std::size_t)> visit = [&](std::size_t n) {
       if (cyclic) return;
-    }
-    stack.pop_back();
-    state[n] = 2;
-    order.push_back(n);
-  };
-  for (std::size_t i = 0; i < spec.nodes.size() && !cyclic; ++i)
-    if (state[i] == 0) visit(i);
-
-  // Graph outputs.
-  std::vector<ResolvedOutput> outputs;
-  for (const auto& [name, ref] : spec.outputs) {
-    if (ref.node.empty()) continue;
-    auto pit = index.find(ref.node);
-    if (pit == index.end()) {
-      r.error(ref.where, "graph output '" + name + "' reads from node '" + ref.node +
-                             "', which the graph does not have" + did_you_mean(ref.node, ids));
-      continue;
-    }
-    const ResolvedNode& producer = nodes[pit->second];
-    if (producer.type == nullptr) continue;
-    const auto& outs = producer.type->contract.outputs();
-    auto oit = std::find_if(outs.begin(), outs.end(), [&](const Port& p) { return p.name == ref.port; });
-    if (oit == outs.end()) {
-      std::vector<std::string> names;
-      for (const auto& p : outs) names.push_back(p.name);
-      r.error(ref.where, "node '" + ref.node + "' (" + producer.type->contract.type() +
-                             ") has no output port '" + ref.port + "'" + did_you_mean(ref.port, names));
-      continue;
-    }
-    outputs.push_back({name, pit->second, static_cast<std::size_t>(oit - outs.begin())});
+      state[n] = 1;
+      stack.push_back(n);
+      for (std::size_t d : deps_[n]) {
+        if (state[d] == 1) {
+          // The stack runs consumer → producer; print it in data-flow order.
+          auto it = std::find(stack.begin(), stack.end(), d);
+          std::string cycle = spec_.nodes[d].id;
+          for (auto back = stack.end(); back != it + 1;) cycle += " -> " + spec_.nodes[*--back].id;
+          cycle += " -> " + spec_.nodes[d].id;
+          r_.error(spec_.nodes[d].where, "cycle: " + cycle + " (each node feeds the next)");
+          cyclic = true;
+          return;
+        }
+        if (state[d] == 0) visit(d);
+        if (cyclic) return;
+      }
+      stack.pop_back();
+      state[n] = 2;
+      order_.push_back(n);
+    };
+    for (std::size_t i = 0; i < spec_.nodes.size() && !cyclic; ++i)
+      if (state[i] == 0) visit(i);
   }
 
-  if (!r.diags.empty()) {
-    std::stable_sort(r.diags.begin(), r.diags.end(), [](const Diagnostic& a, const Diagnostic& b) {
-      if (a.where.file != b.where.file) return false;
-      return std::tie(a.where.line, a.where.column) < std::tie(b.where.line, b.where.column);
-    });
-    throw GraphError(std::move(r.diags));
-  }
-
-  // Renumber into topological order.
-  std::vector<std::size_t> new_index(spec.nodes.size());
-  for (std::size_t k = 0; k < order.size(); ++k) new_index[order[k]] = k;
-  ResolvedGraph g;
-  g.name = spec.name;
-  g.doc = spec.doc;
-  g.seed = spec.seed;
-  g.files = spec.files;
-  for (const auto& [k, a] : spec.args) g.args.emplace_back(k, a.value);
-  for (std::size_t k : order) {
-    ResolvedNode n = std::move(nodes[k]);
-    for (auto& in : n.inputs) in.producer = new_index[in.producer];
-    g.nodes.push_back(std::move(n));
-  }
-  for (std::size_t k = 0; k < g.nodes.size(); ++k) {
-    for (const auto& in : g.nodes[k].inputs) {
-      auto& cons = g.nodes[in.producer].consumers;
-      if (std::find(cons.begin(), cons.end(), k) == cons.end()) cons.push_back(k);
+  // Pass 4: the graph's outputs.
+  void outputs() {
+    for (const auto& [name, ref] : spec_.outputs) {
+      if (ref.node.empty()) continue;
+      auto pit = index_.find(ref.node);
+      if (pit == index_.end()) {
+        r_.error(ref.where, "graph output '" + name + "' reads from node '" + ref.node +
+                                "', which the graph does not have" + did_you_mean(ref.node, ids_));
+        continue;
+      }
+      const ResolvedNode& producer = nodes_[pit->second];
+      if (producer.type == nullptr) continue;
+      const auto& outs = producer.type->contract.outputs();
+      auto oit = std::find_if(outs.begin(), outs.end(),
+                              [&](const Port& p) { return p.name == ref.port; });
+      if (oit == outs.end()) {
+        std::vector<std::string> names;
+        for (const auto& p : outs) names.push_back(p.name);
+        r_.error(ref.where, "node '" + ref.node + "' (" + producer.type->contract.type() +
+                                ") has no output port '" + ref.port + "'" +
+                                did_you_mean(ref.port, names));
+        continue;
+      }
+      outputs_.push_back({name, pit->second, static_cast<std::size_t>(oit - outs.begin())});
     }
   }
-  for (auto& o : outputs) o.node = new_index[o.node];
-  g.outputs = std::move(outputs);
-  return g;
+
+  // Every problem at once, in file order.
+  void report_errors() {
+    if (r_.diags.empty()) return;
+    std::stable_sort(r_.diags.begin(), r_.diags.end(),
+                     [](const Diagnostic& a, const Diagnostic& b) {
+                       if (a.where.file != b.where.file) return false;
+                       return std::tie(a.where.line, a.where.column) <
+                              std::tie(b.where.line, b.where.column);
+                     });
+    throw GraphError(std::move(r_.diags));
+  }
+
+  // The graph, renumbered into topological order, with each node's consumers.
+  ResolvedGraph assemble() {
+    std::vector<std::size_t> new_index(spec_.nodes.size());
+    for (std::size_t k = 0; k < order_.size(); ++k) new_index[order_[k]] = k;
+    ResolvedGraph g;
+    g.name = spec_.name;
+    g.doc = spec_.doc;
+    g.seed = spec_.seed;
+    g.files = spec_.files;
+    for (const auto& [k, a] : spec_.args) g.args.emplace_back(k, a.value);
+    for (std::size_t k : order_) {
+      ResolvedNode n = std::move(nodes_[k]);
+      for (auto& in : n.inputs) in.producer = new_index[in.producer];
+      g.nodes.push_back(std::move(n));
+    }
+    for (std::size_t k = 0; k < g.nodes.size(); ++k) {
+      for (const auto& in : g.nodes[k].inputs) {
+        auto& cons = g.nodes[in.producer].consumers;
+        if (std::find(cons.begin(), cons.end(), k) == cons.end()) cons.push_back(k);
+      }
+    }
+    for (auto& o : outputs_) o.node = new_index[o.node];
+    g.outputs = std::move(outputs_);
+    return g;
+  }
+
+  const GraphSpec& spec_;
+  const Registry& registry_;
+  Resolver r_;
+  std::map<std::string, std::size_t> index_;  // spec order
+  std::vector<std::string> ids_;
+  std::vector<ResolvedNode> nodes_;
+  std::vector<std::vector<std::size_t>> deps_;
+  std::vector<std::size_t> order_;
+  std::vector<ResolvedOutput> outputs_;
+};
+
+}  // namespace
+
+ResolvedGraph resolve(const GraphSpec& spec, const Registry& registry) {
+  return Resolution(spec, registry).run();
 }
 
 std::string ResolvedGraph::to_yaml() const {
