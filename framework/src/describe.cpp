@@ -164,6 +164,8 @@ std::string graph_json_schema(const Registry& registry) {
     << "    \"doc\": {\"type\": \"string\"},\n"
     << "    \"seed\": {\"type\": \"integer\", \"minimum\": 0},\n"
     << "    \"extends\": {\"type\": \"string\", \"description\": \"a graph file this one overlays\"},\n"
+    << "    \"include\": {\"type\": \"array\", \"items\": {\"type\": \"string\"}, "
+       "\"description\": \"fragments (args and nodes) merged before this file's own\"},\n"
     << "    \"remove\": {\"type\": \"array\", \"items\": {\"type\": \"string\"}},\n"
     << "    \"args\": {\"type\": \"object\", \"additionalProperties\": {\"type\": [\"string\", \"number\", \"boolean\"]}},\n"
     << "    \"outputs\": {\"type\": \"object\", \"additionalProperties\": {\"$ref\": \"#/$defs/portRef\"}},\n"

@@ -1,8 +1,10 @@
-// Loading graph files: YAML → GraphSpec, with `extends` overlays, `remove`, and --set overrides.
+// Loading graph files: YAML → GraphSpec, with `extends` overlays, `include`d fragments, `remove`,
+// and --set overrides.
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -114,8 +116,10 @@ struct Reader {
   }
 };
 
-const std::vector<std::string> kTopKeys = {"cmpflow", "name", "doc",     "seed",  "args",
-                                           "nodes",   "outputs", "extends", "remove"};
+const std::vector<std::string> kTopKeys = {"cmpflow", "name",    "doc",     "seed",  "args",
+                                           "nodes",   "outputs", "extends", "include", "remove"};
+// A fragment (a file named by `include`) holds nodes and the args they read, nothing else.
+const std::vector<std::string> kFragmentKeys = {"cmpflow", "doc", "args", "nodes", "include"};
 const std::vector<std::string> kNodeKeys = {"type", "params", "inputs", "doc"};
 
 template <class T>
@@ -146,83 +150,214 @@ void read_file_text(const fs::path& file, std::string& text, const Location& fro
   text = s.str();
 }
 
-// Reads one document; merges it over `parent` when it extends one. `chain` detects loops.
-void load_into(GraphSpec& spec, const std::string& text, const std::string& file,
-               const fs::path& base_dir, std::vector<fs::path>& chain,
-               std::vector<Diagnostic>& diags);
+// What one load shares across the files it reads: the chain of files being read (a file that
+// extends or includes itself, directly or not, is a loop) and the fragments already included
+// (a fragment is merged once, however many files include it).
+struct LoadState {
+  std::vector<fs::path> chain;
+  std::set<fs::path> included;
+  std::vector<Diagnostic>& diags;
+};
 
-void load_file_into(GraphSpec& spec, const fs::path& path, const Location& from,
-                    std::vector<fs::path>& chain, std::vector<Diagnostic>& diags) {
+// Reads one document; merges it over `parent` when it extends one.
+void load_into(GraphSpec& spec, const std::string& text, const std::string& file,
+               const fs::path& base_dir, LoadState& st);
+void include_fragment(GraphSpec& spec, const fs::path& path, const Location& from, LoadState& st);
+
+// Reads a file named by `extends` or `include`: nullopt (and a diagnostic) when it is missing,
+// unreadable or already being read.
+std::optional<std::string> open_graph_file(const fs::path& path, const Location& from,
+                                           const char* how, LoadState& st, fs::path& canon) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
-    diags.push_back({from, "graph file " + path.string() + " does not exist"});
-    return;
+    st.diags.push_back({from, "graph file " + path.string() + " does not exist"});
+    return std::nullopt;
   }
-  const fs::path canon = fs::weakly_canonical(path, ec);
-  if (std::find(chain.begin(), chain.end(), canon) != chain.end()) {
+  canon = fs::weakly_canonical(path, ec);
+  if (std::find(st.chain.begin(), st.chain.end(), canon) != st.chain.end()) {
     std::string cycle;
-    for (const auto& c : chain) cycle += c.filename().string() + " -> ";
-    diags.push_back({from, "extends loop: " + cycle + canon.filename().string()});
-    return;
+    for (const auto& c : st.chain) cycle += c.filename().string() + " -> ";
+    st.diags.push_back({from, std::string(how) + " loop: " + cycle + canon.filename().string()});
+    return std::nullopt;
   }
   std::string text;
-  read_file_text(path, text, from, diags);
-  if (!diags.empty()) return;
-  chain.push_back(canon);
-  load_into(spec, text, path.string(), path.parent_path(), chain, diags);
-  chain.pop_back();
+  const std::size_t before = st.diags.size();
+  read_file_text(path, text, from, st.diags);
+  if (st.diags.size() > before) return std::nullopt;
+  return text;
 }
 
-void load_into(GraphSpec& spec, const std::string& text, const std::string& file,
-               const fs::path& base_dir, std::vector<fs::path>& chain,
-               std::vector<Diagnostic>& diags) {
-  Reader r{file, diags};
+void load_file_into(GraphSpec& spec, const fs::path& path, const Location& from, LoadState& st) {
+  fs::path canon;
+  const auto text = open_graph_file(path, from, "extends", st, canon);
+  if (!text) return;
+  st.chain.push_back(canon);
+  load_into(spec, *text, path.string(), path.parent_path(), st);
+  st.chain.pop_back();
+}
+
+// Parses a document; nullopt (and a diagnostic) when it is not YAML, not a mapping, or of another
+// format version: nothing else is read from such a file.
+std::optional<YAML::Node> parse_document(Reader& r, const std::string& text, const char* what,
+                                         const char* needs) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    Location where{file, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.mark.column + 1};
+    Location where{r.file, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.mark.column + 1};
     r.error(where, "malformed YAML: " + e.msg);
-    return;
+    return std::nullopt;
   }
   if (!root.IsMap()) {
-    r.error(Location{file, 1, 1}, "a graph file must be a mapping with 'cmpflow: " +
-                                      std::to_string(kGraphFormatVersion) + "', 'name' and 'nodes'");
-    return;
+    r.error(Location{r.file, 1, 1}, std::string(what) + " must be a mapping with 'cmpflow: " +
+                                        std::to_string(kGraphFormatVersion) + "'" + needs);
+    return std::nullopt;
   }
-  const std::size_t before = diags.size();
-
-  // The format version comes first: nothing else is read from a file of another version.
   const YAML::Node version = root["cmpflow"];
   if (!version) {
-    r.error(Location{file, 1, 1}, "missing required key 'cmpflow' (the format version; this "
-                                  "cmpflow reads 'cmpflow: " +
-                                      std::to_string(kGraphFormatVersion) + "')");
-    return;
+    r.error(Location{r.file, 1, 1}, "missing required key 'cmpflow' (the format version; this "
+                                    "cmpflow reads 'cmpflow: " +
+                                        std::to_string(kGraphFormatVersion) + "')");
+    return std::nullopt;
   }
   if (!version.IsScalar() || version.Scalar() != std::to_string(kGraphFormatVersion)) {
     r.error(version, "unsupported graph format version '" +
                          (version.IsScalar() ? version.Scalar() : std::string("?")) +
                          "': this cmpflow reads version " + std::to_string(kGraphFormatVersion));
-    return;
+    return std::nullopt;
   }
+  return root;
+}
 
-  r.each_key(root, "the graph", [&](const std::string& k, const YAML::Node& key, const YAML::Node&) {
-    if (std::find(kTopKeys.begin(), kTopKeys.end(), k) == kTopKeys.end()) {
-      r.unknown_key(key, k, "the graph", kTopKeys);
+void check_keys(Reader& r, const YAML::Node& root, const std::string& what,
+                const std::vector<std::string>& allowed) {
+  r.each_key(root, what, [&](const std::string& k, const YAML::Node& key, const YAML::Node&) {
+    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
+      r.unknown_key(key, k, what, allowed);
     }
   });
+}
 
-  if (const YAML::Node ext = root["extends"]) {
-    std::string parent;
-    if (r.scalar(ext, "'extends'", parent)) {
-      load_file_into(spec, base_dir / parent, loc(file, ext), chain, diags);
+// `include: [a.yaml, ...]`: each fragment's args and nodes, merged before the file's own.
+void read_includes(GraphSpec& spec, Reader& r, const YAML::Node& root, const fs::path& base_dir,
+                   LoadState& st) {
+  const YAML::Node inc = root["include"];
+  if (!inc) return;
+  if (!inc.IsSequence()) {
+    r.error(inc, "'include' must be a list of fragment files, e.g. [datasets/cubes-5000.yaml]");
+    return;
+  }
+  for (const auto& item : inc) {
+    std::string name;
+    if (r.scalar(item, "an element of 'include'", name)) {
+      include_fragment(spec, base_dir / name, loc(r.file, item), st);
     }
   }
-  if (diags.size() > before) return;
-  spec.files.insert(spec.files.begin(), fs::path(file));
-  spec.where = Location{file, 1, 1};
+}
 
+// `args`; a fragment's only fill in what is not set yet (the including graph's own win).
+void read_args(GraphSpec& spec, Reader& r, const YAML::Node& root, bool defaults_only) {
+  const YAML::Node args = root["args"];
+  if (!args || !r.expect_map(args, "'args'")) return;
+  r.each_key(args, "'args'", [&](const std::string& k, const YAML::Node&, const YAML::Node& v) {
+    std::string value;
+    if (!r.scalar(v, "argument '" + k + "'", value)) return;
+    if (defaults_only && find_pair(spec.args, k) != nullptr) return;
+    set_pair(spec.args, k, ArgSpec{value, loc(r.file, v)});
+  });
+}
+
+void read_remove(GraphSpec& spec, Reader& r, const YAML::Node& root) {
+  const YAML::Node rm = root["remove"];
+  if (!rm) return;
+  if (!rm.IsSequence()) {
+    r.error(rm, "'remove' must be a list of node ids");
+    return;
+  }
+  for (const auto& item : rm) {
+    std::string id;
+    if (!r.scalar(item, "an element of 'remove'", id)) continue;
+    auto it = std::find_if(spec.nodes.begin(), spec.nodes.end(),
+                           [&](const NodeSpec& n) { return n.id == id; });
+    if (it == spec.nodes.end()) {
+      std::vector<std::string> ids;
+      for (const auto& n : spec.nodes) ids.push_back(n.id);
+      r.error(item, "'remove' names node '" + id + "', which the graphs it extends do not have" +
+                        did_you_mean(id, ids));
+    } else {
+      spec.nodes.erase(it);
+    }
+  }
+}
+
+// One node's body merged into `node` (a new node, or the parent's of the same id).
+void read_node_body(NodeSpec& node, Reader& r, const std::string& id, const YAML::Node& body) {
+  r.each_key(body, "node '" + id + "'",
+             [&](const std::string& k, const YAML::Node& kk, const YAML::Node& v) {
+               std::string sv;
+               if (k == "type") {
+                 if (r.scalar(v, "'type'", sv)) {
+                   node.type = sv;
+                   node.type_where = loc(r.file, v);
+                 }
+               } else if (k == "doc") {
+                 if (r.scalar(v, "'doc'", sv)) node.doc = sv;
+               } else if (k == "params") {
+                 if (!r.expect_map(v, "'params' of node '" + id + "'")) return;
+                 r.each_key(v, "the params of node '" + id + "'",
+                            [&](const std::string& pk, const YAML::Node&, const YAML::Node& pv) {
+                              set_pair(node.params, pk, r.raw_param(pv, "param '" + pk + "'"));
+                            });
+               } else if (k == "inputs") {
+                 if (!r.expect_map(v, "'inputs' of node '" + id + "'")) return;
+                 r.each_key(v, "the inputs of node '" + id + "'",
+                            [&](const std::string& ik, const YAML::Node&, const YAML::Node& iv) {
+                              set_pair(node.inputs, ik,
+                                       r.port_ref(iv, "input '" + ik + "' of node '" + id + "'"));
+                            });
+               } else {
+                 r.unknown_key(kk, k, "node '" + id + "'", kNodeKeys);
+               }
+             });
+}
+
+void read_nodes(GraphSpec& spec, Reader& r, const YAML::Node& root) {
+  const YAML::Node nodes = root["nodes"];
+  if (!nodes || !r.expect_map(nodes, "'nodes'")) return;
+  std::unordered_map<std::string, std::size_t> by_id;  // the nodes so far, for merge by id
+  for (std::size_t i = 0; i < spec.nodes.size(); ++i) by_id.emplace(spec.nodes[i].id, i);
+  r.each_key(nodes, "'nodes'", [&](const std::string& id, const YAML::Node& key,
+                                   const YAML::Node& body) {
+    NodeSpec* node = nullptr;
+    if (auto it = by_id.find(id); it != by_id.end()) {
+      node = &spec.nodes[it->second];  // merge by id
+    } else {
+      by_id.emplace(id, spec.nodes.size());
+      spec.nodes.push_back(NodeSpec{});
+      node = &spec.nodes.back();
+      node->id = id;
+    }
+    node->where = loc(r.file, key);
+    if (id.find('.') != std::string::npos || id.empty()) {
+      r.error(key, "node id '" + id + "' may not contain '.' (inputs are written 'node.port')");
+    }
+    if (!body.IsMap()) {
+      if (!body.IsNull()) r.error(body, "node '" + id + "' must be a mapping with 'type'");
+      return;
+    }
+    read_node_body(*node, r, id, body);
+  });
+}
+
+void read_outputs(GraphSpec& spec, Reader& r, const YAML::Node& root) {
+  const YAML::Node outs = root["outputs"];
+  if (!outs || !r.expect_map(outs, "'outputs'")) return;
+  r.each_key(outs, "'outputs'", [&](const std::string& k, const YAML::Node&, const YAML::Node& v) {
+    set_pair(spec.outputs, k, r.port_ref(v, "output '" + k + "'"));
+  });
+}
+
+void read_header(GraphSpec& spec, Reader& r, const YAML::Node& root) {
   std::string s;
   if (const YAML::Node n = root["name"]; n && r.scalar(n, "'name'", s)) spec.name = s;
   if (const YAML::Node n = root["doc"]; n && r.scalar(n, "'doc'", s)) spec.doc = s;
@@ -236,84 +371,10 @@ void load_into(GraphSpec& spec, const std::string& text, const std::string& file
       r.error(n, "'seed' must be a non-negative integer, found '" + s + "'");
     }
   }
-  if (const YAML::Node args = root["args"]; args && r.expect_map(args, "'args'")) {
-    r.each_key(args, "'args'", [&](const std::string& k, const YAML::Node&, const YAML::Node& v) {
-      std::string value;
-      if (r.scalar(v, "argument '" + k + "'", value)) set_pair(spec.args, k, ArgSpec{value, loc(file, v)});
-    });
-  }
-  if (const YAML::Node rm = root["remove"]) {
-    if (!rm.IsSequence()) {
-      r.error(rm, "'remove' must be a list of node ids");
-    } else {
-      for (const auto& item : rm) {
-        std::string id;
-        if (!r.scalar(item, "an element of 'remove'", id)) continue;
-        auto it = std::find_if(spec.nodes.begin(), spec.nodes.end(),
-                               [&](const NodeSpec& n) { return n.id == id; });
-        if (it == spec.nodes.end()) {
-          std::vector<std::string> ids;
-          for (const auto& n : spec.nodes) ids.push_back(n.id);
-          r.error(item, "'remove' names node '" + id + "', which the graphs it extends do not have" +
-                            did_you_mean(id, ids));
-        } else {
-          spec.nodes.erase(it);
-        }
-      }
-    }
-  }
-  if (const YAML::Node nodes = root["nodes"]; nodes && r.expect_map(nodes, "'nodes'")) {
-    std::unordered_map<std::string, std::size_t> by_id;  // the parent's nodes, for merge by id
-    for (std::size_t i = 0; i < spec.nodes.size(); ++i) by_id.emplace(spec.nodes[i].id, i);
-    r.each_key(nodes, "'nodes'", [&](const std::string& id, const YAML::Node& key, const YAML::Node& body) {
-      NodeSpec* node = nullptr;
-      if (auto it = by_id.find(id); it != by_id.end()) {
-        node = &spec.nodes[it->second];  // merge by id
-      } else {
-        by_id.emplace(id, spec.nodes.size());
-        spec.nodes.push_back(NodeSpec{});
-        node = &spec.nodes.back();
-        node->id = id;
-      }
-      node->where = loc(file, key);
-      if (id.find('.') != std::string::npos || id.empty()) {
-        r.error(key, "node id '" + id + "' may not contain '.' (inputs are written 'node.port')");
-      }
-      if (!body.IsMap()) {
-        if (!body.IsNull()) r.error(body, "node '" + id + "' must be a mapping with 'type'");
-        return;
-      }
-      r.each_key(body, "node '" + id + "'", [&](const std::string& k, const YAML::Node& kk, const YAML::Node& v) {
-        std::string sv;
-        if (k == "type") {
-          if (r.scalar(v, "'type'", sv)) {
-            node->type = sv;
-            node->type_where = loc(file, v);
-          }
-        } else if (k == "doc") {
-          if (r.scalar(v, "'doc'", sv)) node->doc = sv;
-        } else if (k == "params") {
-          if (!r.expect_map(v, "'params' of node '" + id + "'")) return;
-          r.each_key(v, "the params of node '" + id + "'", [&](const std::string& pk, const YAML::Node&, const YAML::Node& pv) {
-            set_pair(node->params, pk, r.raw_param(pv, "param '" + pk + "'"));
-          });
-        } else if (k == "inputs") {
-          if (!r.expect_map(v, "'inputs' of node '" + id + "'")) return;
-          r.each_key(v, "the inputs of node '" + id + "'", [&](const std::string& ik, const YAML::Node&, const YAML::Node& iv) {
-            set_pair(node->inputs, ik, r.port_ref(iv, "input '" + ik + "' of node '" + id + "'"));
-          });
-        } else {
-          r.unknown_key(kk, k, "node '" + id + "'", kNodeKeys);
-        }
-      });
-    });
-  }
-  if (const YAML::Node outs = root["outputs"]; outs && r.expect_map(outs, "'outputs'")) {
-    r.each_key(outs, "'outputs'", [&](const std::string& k, const YAML::Node&, const YAML::Node& v) {
-      set_pair(spec.outputs, k, r.port_ref(v, "output '" + k + "'"));
-    });
-  }
-  // Overlay nulls have done their job once merged: drop them.
+}
+
+// Overlay nulls have done their job once merged: drop them.
+void drop_nulls(GraphSpec& spec) {
   for (auto& n : spec.nodes) {
     std::erase_if(n.params, [](const auto& p) { return p.second.is_null; });
     std::erase_if(n.inputs, [](const auto& p) { return p.second.is_null; });
@@ -321,13 +382,57 @@ void load_into(GraphSpec& spec, const std::string& text, const std::string& file
   std::erase_if(spec.outputs, [](const auto& p) { return p.second.is_null; });
 }
 
+void include_fragment(GraphSpec& spec, const fs::path& path, const Location& from, LoadState& st) {
+  fs::path canon;
+  std::error_code ec;
+  if (st.included.count(fs::weakly_canonical(path, ec))) return;  // merged once already
+  const auto text = open_graph_file(path, from, "include", st, canon);
+  if (!text) return;
+  Reader r{path.string(), st.diags};
+  const auto root = parse_document(r, *text, "a fragment", " and 'nodes'");
+  if (!root) return;
+  check_keys(r, *root, "the fragment", kFragmentKeys);
+  st.included.insert(canon);
+  st.chain.push_back(canon);
+  read_includes(spec, r, *root, path.parent_path(), st);
+  st.chain.pop_back();
+  spec.files.push_back(path);
+  read_args(spec, r, *root, /*defaults_only=*/true);
+  read_nodes(spec, r, *root);
+}
+
+void load_into(GraphSpec& spec, const std::string& text, const std::string& file,
+               const fs::path& base_dir, LoadState& st) {
+  Reader r{file, st.diags};
+  const auto root = parse_document(r, text, "a graph file", ", 'name' and 'nodes'");
+  if (!root) return;
+  const std::size_t before = st.diags.size();
+  check_keys(r, *root, "the graph", kTopKeys);
+  if (const YAML::Node ext = (*root)["extends"]) {
+    std::string parent;
+    if (r.scalar(ext, "'extends'", parent)) {
+      load_file_into(spec, base_dir / parent, loc(file, ext), st);
+    }
+  }
+  if (st.diags.size() > before) return;
+  spec.files.insert(spec.files.begin(), fs::path(file));
+  spec.where = Location{file, 1, 1};
+  read_header(spec, r, *root);
+  read_includes(spec, r, *root, base_dir, st);
+  read_args(spec, r, *root, /*defaults_only=*/false);
+  read_remove(spec, r, *root);
+  read_nodes(spec, r, *root);
+  read_outputs(spec, r, *root);
+  drop_nulls(spec);
+}
+
 }  // namespace
 
 GraphSpec load_graph_file(const fs::path& file) {
   GraphSpec spec;
   std::vector<Diagnostic> diags;
-  std::vector<fs::path> chain;
-  load_file_into(spec, file, Location{file.string(), 0, 0}, chain, diags);
+  LoadState st{{}, {}, diags};
+  load_file_into(spec, file, Location{file.string(), 0, 0}, st);
   if (!diags.empty()) throw GraphError(std::move(diags));
   return spec;
 }
@@ -336,8 +441,8 @@ GraphSpec load_graph_text(const std::string& text, const std::string& file,
                           const fs::path& base_dir) {
   GraphSpec spec;
   std::vector<Diagnostic> diags;
-  std::vector<fs::path> chain;
-  load_into(spec, text, file, base_dir, chain, diags);
+  LoadState st{{}, {}, diags};
+  load_into(spec, text, file, base_dir, st);
   if (!diags.empty()) throw GraphError(std::move(diags));
   return spec;
 }

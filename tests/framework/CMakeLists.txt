@@ -19,7 +19,7 @@ endforeach()
 
 cmpflow_add_test(framework_tests
   SOURCES validation_test.cpp overlays_test.cpp plugins_test.cpp executor_test.cpp cache_test.cpp
-          cli_test.cpp options_test.cpp atomic_file_test.cpp
+          cli_test.cpp options_test.cpp atomic_file_test.cpp include_test.cpp
   LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET})
 target_compile_definitions(framework_tests PRIVATE
   CMPFLOW_TEST_PLUGIN_ROOT="${test_plugin_root}"
