@@ -1,9 +1,9 @@
 cmpflow: 1
-extends: datasets.yaml
+include: [datasets/cubes-5000.yaml]
 name: deploy
 doc: >-
-  CMP deployed (the paper's Table 2 row "CMP"): trained on the 5000-demonstration cube dataset of
-  datasets.yaml (same node ids and seed, so the dataset is built once for both graphs), then a
+  CMP deployed (the paper's Table 2 row "CMP"): trained on the 5000-demonstration cube dataset
+  (datasets/cubes-5000.yaml: same node ids and seed as datasets.yaml, so it is built once), then a
   stream of episodes on held-out scenes: render -> CMP sample (force-space weights) ->
   localization network goal -> force-space MCS run in closed loop on the Baxter in Bullet (the
   DMP steps on the measured state, towards the localization network's goal) -> verdict ->
@@ -11,38 +11,21 @@ doc: >-
   times with a fresh CMP sample: 300 episodes, as the paper's Table 2. The ablations in
   graphs/ablation/ overlay this file; graphs/table2-ablation.yaml runs all four at once.
 seed: 2024
-# demos/train/val/test default to datasets.yaml's cubes_5000 values, so that the dataset's cache
-# entry is shared with it; smaller values (e.g. --set demos=2200 --set train=1000 --set val=200
-# --set test=1000) make a quicker, separate dataset.
-# The localization network has its own epoch budget (its goal is what CMP's success hangs on).
-# first_scene: the held-out scenes are scene.SampleScenes' scenes first_scene ... (0: the test
-# scenes every table reports); deployment settings are chosen on a disjoint range, the validation
-# scenes (--set first_scene=1000000, docs/results.md).
-# The scripted grasp (docs/baxter.md, "Grasp failures"), chosen on the validation scenes: the
-# closed-loop primitive runs to a pre-grasp point pregrasp_height over the goal and descends
-# straight onto it; align_yaw turns every model's wrist so that the fingers close across the
-# cube's sides (the yaw is read from the scene, as a pose estimate would give it); of the yaws
-# that do (a square or round target has several), yaw_clearance picks one whose open fingers keep
-# that much clearance from the neighbours, else the one that keeps the most; the descent is
-# guarded (descent_retries: a finger landing on the target's rim stops it, and it comes down again
-# 5 mm towards that finger; docs/baxter.md, "The yaw by clearance and the guarded
-# descent").
-# net_image_size: every network's input width (the LN's trunk is shared, so one size); the LN's
-# goal precision is what CMP's grasps hang on (docs/learning.md, "Goal from the LN").
-# objects, gap, margin: the object set of the training and the held-out scenes, the least gap
-# between objects and the keep-out margin around each (scene.SampleScenes and the planner);
-# graphs/table2-ablation-ycb.yaml sets them for the ycb set (the node ids keep their cube names).
+# demos, train, val, test: the training dataset's size (datasets/cubes-5000.yaml's by default, so
+# its cache entry is shared); episodes, tries: held-out episodes, and the tries per scene
+# configuration (each with a fresh sample); epochs, ln_epochs, patience: the weight models' and the
+# localization network's epoch caps, and the early stopping's patience; net_image_size: every
+# network's input width (the LN's trunk is shared, so one size); first_scene: the first held-out
+# scene (0: the test scenes the tables report; 1000000: the validation scenes settings are chosen
+# on); pregrasp_height: the pre-grasp point's height over the goal (m); align_yaw: turn the wrist
+# so that the fingers close across the target's sides; yaw_clearance: the clearance to neighbours
+# a yaw must keep to be chosen (m); descent_retries: how often a guarded descent comes down again;
+# objects, gap, margin: the object set, the least gap between objects and the planner's keep-out
+# margin (m). docs/baxter.md ("Grasp failures") and docs/results.md say how each was chosen.
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
        ln_epochs: 40, net_image_size: 96, patience: 5, first_scene: 0, pregrasp_height: 0.08,
        align_yaw: true, yaw_clearance: 0.02, descent_retries: 3, objects: cubes, gap: 0.02,
        margin: 0.03}
-remove: [cubes_1000_scenes, cubes_1000_render, cubes_1000_plan, cubes_1000_fit_position,
-         cubes_1000_fit_force, cubes_1000, cubes_2000_scenes, cubes_2000_render, cubes_2000_plan,
-         cubes_2000_fit_position, cubes_2000_fit_force, cubes_2000, ycb_1000_scenes,
-         ycb_1000_render, ycb_1000_plan, ycb_1000_fit_position, ycb_1000_fit_force, ycb_1000,
-         ycb_2000_scenes, ycb_2000_render, ycb_2000_plan, ycb_2000_fit_position,
-         ycb_2000_fit_force, ycb_2000, ycb_5000_scenes, ycb_5000_render, ycb_5000_plan,
-         ycb_5000_fit_position, ycb_5000_fit_force, ycb_5000]
 nodes:
   cubes_5000_scenes:
     params: {count: "${demos}", objects: "${objects}", gap: "${gap}", margin: "${margin}"}
@@ -128,10 +111,5 @@ nodes:
         success / unfeasible / wrong.
       captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP training curves (loss, validation CLL per weight dimension);Localization network training curves (loss, validation error in px)"
 outputs:
-  cubes_1000: ~
-  cubes_2000: ~
-  ycb_1000: ~
-  ycb_2000: ~
-  ycb_5000: ~
   outcomes: comparison.table
   report: report.path

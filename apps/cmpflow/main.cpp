@@ -60,10 +60,12 @@ const char* kRunHelp = R"(usage: cmpflow run GRAPH [options]
   --quiet           no progress output
 )";
 
-const char* kCheckHelp = R"(usage: cmpflow check GRAPH [--set KEY=VALUE]...
+const char* kCheckHelp = R"(usage: cmpflow check GRAPH [--set KEY=VALUE]... [--print]
 
-Loads the plugins' contracts and validates the whole graph (after extends, remove and --set)
-without opening or running any node. Exit 0 when valid, 2 with every problem listed otherwise.
+Loads the plugins' contracts and validates the whole graph (after extends, include, remove and
+--set) without opening or running any node. Exit 0 when valid, 2 with every problem listed
+otherwise. --print writes the resolved graph (every node, every param: the graph.yaml a run
+would write) and its hash, e.g. to see what an overlay changes: diff two graphs' --print.
 )";
 
 const char* kInspectHelp = R"(usage: cmpflow inspect [TYPE]
@@ -84,7 +86,7 @@ struct Args {
   std::optional<std::uint64_t> seed;
   int threads = 0;
   fs::path out, cache, trace, schema_out;
-  bool no_cache = false, explain = false, quiet = false, help = false;
+  bool no_cache = false, explain = false, quiet = false, help = false, print = false;
   std::vector<std::string> rerun;
 };
 
@@ -144,11 +146,14 @@ Args parse(int argc, char** argv) {
       a.explain = true;
     } else if (s == "--quiet" || s == "-q") {
       a.quiet = true;
+    } else if (s == "--print") {
+      a.print = true;
     } else if (!s.empty() && s[0] == '-') {
       usage_error("unknown option '" + s + "'" +
                   cmpflow::did_you_mean(s, {"--help", "--version", "--plugin-path", "--set",
                                             "--seed", "--threads", "--out", "--cache", "--trace",
-                                            "--rerun", "--no-cache", "--explain", "--quiet"}));
+                                            "--rerun", "--no-cache", "--explain", "--quiet",
+                                            "--print"}));
     } else if (a.command.empty()) {
       a.command = s;
     } else {
@@ -231,6 +236,10 @@ int cmd_run(const Args& a, cmpflow::Registry& registry) {
 int cmd_check(const Args& a, cmpflow::Registry& registry) {
   cmpflow::ResolvedGraph g;
   if (int rc = with_graph(a, registry, g)) return rc;
+  if (a.print) {
+    std::cout << g.to_yaml() << "\n# graph_hash: " << g.hash() << "\n";
+    return kOk;
+  }
   std::cout << a.positional[0] << ": ok (" << g.nodes.size() << " nodes)\n";
   return kOk;
 }

@@ -118,8 +118,10 @@ struct Reader {
 
 const std::vector<std::string> kTopKeys = {"cmpflow", "name",    "doc",     "seed",  "args",
                                            "nodes",   "outputs", "extends", "include", "remove"};
-// A fragment (a file named by `include`) holds nodes and the args they read, nothing else.
-const std::vector<std::string> kFragmentKeys = {"cmpflow", "doc", "args", "nodes", "include"};
+// A fragment (a file named by `include`) holds nodes, the args they read and the outputs they
+// offer; the graph that includes it names, seeds and overlays.
+const std::vector<std::string> kFragmentKeys = {"cmpflow", "doc",     "args",
+                                                "nodes",   "outputs", "include"};
 const std::vector<std::string> kNodeKeys = {"type", "params", "inputs", "doc"};
 
 template <class T>
@@ -399,6 +401,7 @@ void include_fragment(GraphSpec& spec, const fs::path& path, const Location& fro
   spec.files.push_back(path);
   read_args(spec, r, *root, /*defaults_only=*/true);
   read_nodes(spec, r, *root);
+  read_outputs(spec, r, *root);
 }
 
 void load_into(GraphSpec& spec, const std::string& text, const std::string& file,

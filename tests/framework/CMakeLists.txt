@@ -33,9 +33,14 @@ add_test(NAME schema_is_fresh COMMAND ${CMAKE_COMMAND}
   -DCMPFLOW=$<TARGET_FILE:cmpflow> -DSCHEMA=${CMAKE_SOURCE_DIR}/schemas/graph.schema.json
   -DOUT=${CMAKE_BINARY_DIR}/graph.schema.json -P ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.cmake)
 
-# Every graph in graphs/ must pass `cmpflow check`.
+# Every graph in graphs/ must pass `cmpflow check` (fragments, the files without a `name:` that
+# graphs `include`, are checked through the graphs that include them).
 file(GLOB_RECURSE cmpflow_graph_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/graphs/*.yaml)
 foreach(g ${cmpflow_graph_files})
+  file(STRINGS ${g} named REGEX "^name:")
+  if(NOT named)
+    continue()
+  endif()
   file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${g})
   add_test(NAME "check:${rel}" COMMAND cmpflow check ${g})
 endforeach()

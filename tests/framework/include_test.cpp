@@ -76,7 +76,7 @@ TEST(Include, AFragmentMayNotNameOrSeedAGraph) {
   const auto p = dir.write("g.yaml", "cmpflow: 1\nname: g\ninclude: [f.yaml]\n");
   const std::string e = errors_of(p);
   EXPECT_THAT(e, HasSubstr("f.yaml:2:1: error: unknown key 'name' in the fragment"));
-  EXPECT_THAT(e, HasSubstr("allowed: cmpflow, doc, args, nodes, include"));
+  EXPECT_THAT(e, HasSubstr("allowed: cmpflow, doc, args, nodes, outputs, include"));
 }
 
 TEST(Include, FragmentsThatIncludeEachOtherAreEachMergedOnce) {

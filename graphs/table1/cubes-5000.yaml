@@ -1,0 +1,43 @@
+cmpflow: 1
+doc: >-
+  Table 1's column "D=5000 sim": NN, CMP with z ~ N(0, I) and CMP with the learned prior trained on
+  the cubes_5000 dataset (after its localization network, whose trunk they start from), each scored
+  by its test-split CLL, and the column's three rows.
+include: [../datasets/cubes-5000.yaml, settings.yaml]
+nodes:
+  cubes_5000_ln:
+    type: learning.TrainLN
+    inputs: {dataset: cubes_5000.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${ln_patience}"}
+  cubes_5000_nn:
+    type: learning.TrainNN
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
+  cubes_5000_cmp_n01:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
+    params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
+  cubes_5000_cmp:
+    type: learning.TrainCMP
+    inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
+    params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             lr_drop: "${lr_drop}", lr_patience: "${lr_patience}"}
+  cubes_5000_nn_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_5000_nn.model, dataset: cubes_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "NN"}
+  cubes_5000_cmp_n01_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_5000_cmp_n01.model, dataset: cubes_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, z ~ N(0, I)"}
+  cubes_5000_cmp_cll:
+    type: learning.EvaluateCLL
+    inputs: {model: cubes_5000_cmp.model, dataset: cubes_5000.dataset}
+    params: {split: test, samples: "${cll_samples}", label: "CMP, learned prior"}
+  cubes_5000_cll:
+    type: eval.MergeTables
+    inputs: {a: cubes_5000_nn_cll.table, b: cubes_5000_cmp_n01_cll.table,
+             c: cubes_5000_cmp_cll.table}
+    params: {title: "CLL, cubes_5000"}
