@@ -10,6 +10,7 @@
 
 #include "cmpflow/graph.hpp"
 #include "cmpflow/seed.hpp"
+#include "yaml_out.hpp"
 #include "cmpflow/hash.hpp"
 
 namespace cmpflow {
@@ -468,58 +469,48 @@ ResolvedGraph resolve(const GraphSpec& spec, const Registry& registry) {
 }
 
 std::string ResolvedGraph::to_yaml() const {
-  YAML::Emitter e;
-  e << YAML::BeginMap;
-  e << YAML::Key << "cmpflow" << YAML::Value << kGraphFormatVersion;
-  e << YAML::Key << "name" << YAML::Value << name;
-  if (!doc.empty()) e << YAML::Key << "doc" << YAML::Value << doc;
-  e << YAML::Key << "seed" << YAML::Value << seed;
+  detail::YamlLines y;
+  y.pair_raw(0, "cmpflow", std::to_string(kGraphFormatVersion)).pair(0, "name", name);
+  if (!doc.empty()) y.pair(0, "doc", doc);
+  y.pair_raw(0, "seed", std::to_string(seed));
   if (!args.empty()) {
-    e << YAML::Key << "args" << YAML::Value << YAML::BeginMap;
-    for (const auto& [k, v] : args) e << YAML::Key << k << YAML::Value << v;
-    e << YAML::EndMap;
+    y.key(0, "args");
+    for (const auto& [k, v] : args) y.pair(1, k, v);
   }
-  e << YAML::Key << "nodes" << YAML::Value << YAML::BeginMap;
+  y.key(0, "nodes");
   for (const auto& n : nodes) {
-    e << YAML::Key << n.id << YAML::Value << YAML::BeginMap;
-    e << YAML::Key << "type" << YAML::Value << n.contract().type();
+    y.key(1, n.id).pair(2, "type", n.contract().type());
     if (!n.params.all().empty()) {
-      e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+      y.key(2, "params");
       for (const auto& [k, v] : n.params.all()) {
-        e << YAML::Key << k << YAML::Value;
         if (const auto* list = std::get_if<std::vector<double>>(&v)) {
-          e << YAML::Flow << YAML::BeginSeq;
-          for (double x : *list) e << to_string(ParamValue(x));
-          e << YAML::EndSeq;
+          std::string flow = "[";
+          for (std::size_t i = 0; i < list->size(); ++i) {
+            flow += (i ? ", " : "") + detail::yaml_scalar(to_string(ParamValue((*list)[i])));
+          }
+          y.pair_raw(3, k, flow + "]");
         } else if (std::holds_alternative<std::string>(v)) {
-          e << YAML::DoubleQuoted << to_string(v);
+          y.pair_raw(3, k, detail::yaml_quoted(to_string(v)));
         } else {
-          e << to_string(v);
+          y.pair(3, k, to_string(v));
         }
       }
-      e << YAML::EndMap;
     }
     if (!n.inputs.empty()) {
-      e << YAML::Key << "inputs" << YAML::Value << YAML::BeginMap;
+      y.key(2, "inputs");
       for (const auto& in : n.inputs) {
-        e << YAML::Key << in.port->name << YAML::Value
-          << nodes[in.producer].id + "." + in.out_port->name;
+        y.pair(3, in.port->name, nodes[in.producer].id + "." + in.out_port->name);
       }
-      e << YAML::EndMap;
     }
-    e << YAML::EndMap;
   }
-  e << YAML::EndMap;
   if (!outputs.empty()) {
-    e << YAML::Key << "outputs" << YAML::Value << YAML::BeginMap;
+    y.key(0, "outputs");
     for (const auto& o : outputs) {
-      e << YAML::Key << o.name << YAML::Value
-        << nodes[o.node].id + "." + nodes[o.node].contract().outputs()[o.out_index].name;
+      y.pair(1, o.name,
+             nodes[o.node].id + "." + nodes[o.node].contract().outputs()[o.out_index].name);
     }
-    e << YAML::EndMap;
   }
-  e << YAML::EndMap;
-  return std::string(e.c_str()) + "\n";
+  return y.str();
 }
 
 std::string ResolvedGraph::hash() const { return sha256_hex(to_yaml()); }

@@ -2,7 +2,6 @@
 
 #include <sys/utsname.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cstdio>
 #include <ctime>
@@ -11,6 +10,7 @@
 
 #include "cmpflow/atomic_file.hpp"
 #include "cmpflow/hash.hpp"
+#include "yaml_out.hpp"
 
 namespace cmpflow::detail {
 namespace fs = std::filesystem;
@@ -41,15 +41,13 @@ std::string git_revision(const std::vector<fs::path>& files) {
   return out;
 }
 
-void emit_machine(YAML::Emitter& e) {
+RunDirectory::Machine this_machine() {
   utsname u{};
   uname(&u);
   char host[256] = {0};
   gethostname(host, sizeof host - 1);
-  e << YAML::Key << "machine" << YAML::Value << YAML::BeginMap << YAML::Key << "host"
-    << YAML::Value << host << YAML::Key << "system" << YAML::Value
-    << std::string(u.sysname) + " " + u.release + " " + u.machine << YAML::Key << "cores"
-    << YAML::Value << std::thread::hardware_concurrency() << YAML::EndMap;
+  return {host, std::string(u.sysname) + " " + u.release + " " + u.machine,
+          std::thread::hardware_concurrency()};
 }
 
 }  // namespace
@@ -67,6 +65,7 @@ RunDirectory::RunDirectory(const ResolvedGraph& graph, const Registry& registry,
 void RunDirectory::begin() {
   fs::create_directories(path_);
   git_revision_ = git_revision(g_.files);
+  machine_ = this_machine();
   const std::string yaml = g_.to_yaml();
   graph_hash_ = sha256_hex(yaml);  // = g_.hash(), without making the YAML again
   write_file_atomic(path_ / "graph.yaml", yaml);
@@ -92,49 +91,38 @@ void RunDirectory::finish(const RunResult& result) {
 }
 
 void RunDirectory::write_manifest(const std::string& status, const RunResult* result) const {
-  YAML::Emitter e;
-  e << YAML::BeginMap;
-  e << YAML::Key << "graph" << YAML::Value << g_.name;
-  e << YAML::Key << "graph_hash" << YAML::Value << graph_hash_;
-  e << YAML::Key << "files" << YAML::Value << YAML::BeginSeq;
-  for (const auto& f : g_.files) e << f.string();
-  e << YAML::EndSeq;
-  e << YAML::Key << "status" << YAML::Value << status;
-  if (result && !result->error.empty()) e << YAML::Key << "error" << YAML::Value << result->error;
-  e << YAML::Key << "seed" << YAML::Value << g_.seed;
-  e << YAML::Key << "args" << YAML::Value << YAML::BeginMap;
-  for (const auto& [k, v] : g_.args) e << YAML::Key << k << YAML::Value << v;
-  e << YAML::EndMap;
-  e << YAML::Key << "threads" << YAML::Value << threads_;
-  e << YAML::Key << "framework_version" << YAML::Value << CMPFLOW_VERSION;
-  e << YAML::Key << "plugins" << YAML::Value << YAML::BeginSeq;
+  YamlLines y;
+  y.pair(0, "graph", g_.name).pair(0, "graph_hash", graph_hash_).key(0, "files");
+  for (const auto& f : g_.files) y.item_raw(1, yaml_scalar(f.string()));
+  y.pair(0, "status", status);
+  if (result && !result->error.empty()) y.pair(0, "error", result->error);
+  y.pair_raw(0, "seed", std::to_string(g_.seed));
+  y.key(0, "args");
+  for (const auto& [k, v] : g_.args) y.pair(1, k, v);
+  y.pair_raw(0, "threads", std::to_string(threads_)).pair(0, "framework_version", CMPFLOW_VERSION);
+  y.key(0, "plugins");
   for (const auto& p : reg_.plugins()) {
-    e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << p->name
-      << YAML::Key << "version" << YAML::Value << p->version;
-    if (!p->file.empty()) e << YAML::Key << "file" << YAML::Value << p->file.string();
-    e << YAML::EndMap;
+    std::string flow = "{name: " + yaml_scalar(p->name) + ", version: " + yaml_scalar(p->version);
+    if (!p->file.empty()) flow += ", file: " + yaml_scalar(p->file.string());
+    y.item_raw(1, flow + "}");
   }
-  e << YAML::EndSeq;
-  if (!git_revision_.empty()) e << YAML::Key << "git_revision" << YAML::Value << git_revision_;
-  emit_machine(e);
-  for (const auto& [k, v] : opt_.manifest_extra) e << YAML::Key << k << YAML::Value << v;
-  e << YAML::Key << "nodes" << YAML::Value << YAML::BeginMap;
+  if (!git_revision_.empty()) y.pair(0, "git_revision", git_revision_);
+  y.key(0, "machine").pair(1, "host", machine_.host).pair(1, "system", machine_.system);
+  y.pair_raw(1, "cores", std::to_string(machine_.cores));
+  for (const auto& [k, v] : opt_.manifest_extra) y.pair(0, k, v);
+  y.key(0, "nodes");
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
-    e << YAML::Key << g_.nodes[i].id << YAML::Value << YAML::BeginMap;
-    e << YAML::Key << "type" << YAML::Value << g_.nodes[i].contract().type();
-    e << YAML::Key << "seed" << YAML::Value << g_.nodes[i].seed;
+    y.key(1, g_.nodes[i].id).pair(2, "type", g_.nodes[i].contract().type());
+    y.pair_raw(2, "seed", std::to_string(g_.nodes[i].seed));
     if (result) {
       const NodeReport& r = result->nodes[i];
-      e << YAML::Key << "status" << YAML::Value << to_string(r.status);
-      if (!r.key.empty()) e << YAML::Key << "key" << YAML::Value << r.key;
-      e << YAML::Key << "seconds" << YAML::Value << r.seconds;
+      y.pair(2, "status", to_string(r.status));
+      if (!r.key.empty()) y.pair(2, "key", r.key);
+      y.pair(2, "seconds", to_string(ParamValue(r.seconds)));
     }
-    e << YAML::EndMap;
   }
-  e << YAML::EndMap;
-  e << YAML::EndMap;
   // The final manifest is synced to disk; the "running" one only renamed into place.
-  write_file_atomic(path_ / "manifest.yaml", std::string(e.c_str()) + "\n",
+  write_file_atomic(path_ / "manifest.yaml", y.str(),
                     result ? Durability::kSync : Durability::kRename);
 }
 

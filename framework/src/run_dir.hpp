@@ -28,6 +28,11 @@ class RunDirectory {
   // timings.csv and the final manifest ("ok", "failed" or "interrupted").
   void finish(const RunResult& result);
 
+ struct Machine {
+    std::string host, system;
+    unsigned cores = 0;
+  };
+
  private:
   void write_manifest(const std::string& status, const RunResult* result) const;
 
@@ -38,6 +43,7 @@ class RunDirectory {
   std::filesystem::path path_;
   std::string git_revision_;  // of the graph file's checkout, found once
   std::string graph_hash_;    // of the resolved graph's YAML, made once
+  Machine machine_;
   std::mutex log_m_;
   std::ofstream log_;
 };

@@ -96,12 +96,14 @@ void Scheduler::prepare_states() {
     s.per_tick = n.contract().has_stream_output() || n.contract().has_stream_input();
     s.values.resize(n.contract().outputs().size());
     s.packets.resize(n.contract().outputs().size());
-    if (!s.per_tick) {
-      std::vector<std::size_t> producers;
-      for (const auto& in : n.inputs) producers.push_back(in.producer);
-      std::sort(producers.begin(), producers.end());
-      s.pending = static_cast<int>(std::unique(producers.begin(), producers.end()) -
-                                   producers.begin());
+    if (!s.per_tick) {  // distinct producers (a node has a few inputs)
+      int distinct = 0;
+      for (std::size_t k = 0; k < n.inputs.size(); ++k) {
+        bool seen = false;
+        for (std::size_t j = 0; j < k; ++j) seen = seen || n.inputs[j].producer == n.inputs[k].producer;
+        distinct += seen ? 0 : 1;
+      }
+      s.pending = distinct;
     }
   }
 }
@@ -121,7 +123,7 @@ void Scheduler::post(std::size_t i, TaskKind kind, std::int64_t tick) {
 
 void Scheduler::run_task(const Task& task) {
   static const char* const kNames[] = {"node", "open", "tick", "close", "restore"};
-  const auto start = Clock::now();
+  const auto start = trace_ ? Clock::now() : Clock::time_point();
   switch (task.kind) {
     case kSingle: do_single(task.node); break;
     case kOpen: do_open(task.node); break;

@@ -88,11 +88,13 @@ cmpflow::ResolvedGraph resolve(const std::string& yaml) {
   return cmpflow::resolve(cmpflow::load_graph_text(yaml, "bench.yaml"), registry());
 }
 
-void run_graph(benchmark::State& state, const cmpflow::ResolvedGraph& g, int threads) {
+void run_graph(benchmark::State& state, const cmpflow::ResolvedGraph& g, int threads,
+               bool run_dir = true) {
   const auto dir = std::filesystem::temp_directory_path() / "cmpflow-bench-runs";
   cmpflow::RunOptions o;
   o.threads = threads;
   o.runs_root = dir;  // a run directory per run, as the CLI writes; no cache, no trace
+  o.write_run_dir = run_dir;
   for (auto _ : state) {
     auto r = cmpflow::run_graph(g, registry(), o);
     if (!r.ok) state.SkipWithError(r.error.c_str());
@@ -119,6 +121,19 @@ void BM_FanOut(benchmark::State& state) {
   run_graph(state, g, static_cast<int>(state.range(0)));
 }
 BENCHMARK(BM_FanOut)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same without a run directory: the scheduler's own cost (in-process use, tests).
+void BM_ChainInMemory(benchmark::State& state) {
+  static const auto g = resolve(chain_yaml(kNodes));
+  run_graph(state, g, static_cast<int>(state.range(0)), false);
+}
+BENCHMARK(BM_ChainInMemory)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FanOutInMemory(benchmark::State& state) {
+  static const auto g = resolve(fanout_yaml(kNodes));
+  run_graph(state, g, static_cast<int>(state.range(0)), false);
+}
+BENCHMARK(BM_FanOutInMemory)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same graphs in tbb::flow: each node makes a shared payload from its input's.
 using Payload = std::shared_ptr<const std::int64_t>;
