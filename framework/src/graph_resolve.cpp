@@ -9,9 +9,9 @@
 #include <map>
 
 #include "cmpflow/graph.hpp"
+#include "cmpflow/hash.hpp"
 #include "cmpflow/seed.hpp"
 #include "yaml_out.hpp"
-#include "cmpflow/hash.hpp"
 
 namespace cmpflow {
 
@@ -87,37 +87,42 @@ struct Resolver {
     return (!p.min || x >= *p.min) && (!p.max || x <= *p.max);
   }
 
-  std::optional<ParamValue> typed(const Param& p, const RawParam& raw, const std::string& what) {
-    if (p.kind == Param::kFloatList) {
-      if (!raw.is_list) {
-        error(raw.where, what + " must be a list of numbers, e.g. [0.1, 0.2], found '" +
-                             raw.scalar + "'");
-        return std::nullopt;
-      }
-      std::vector<double> v;
-      for (std::size_t i = 0; i < raw.items.size(); ++i) {
-        std::string s;
-        if (!substitute(raw.items[i], raw.item_where[i], s)) return std::nullopt;
-        double x = 0;
-        if (!parse_float(s, x)) {
-          error(raw.item_where[i], what + ": element " + std::to_string(i) +
-                                       " must be a number, found '" + s + "'");
-          return std::nullopt;
-        }
-        if (!in_range(p, x)) {
-          error(raw.item_where[i], what + ": element " + std::to_string(i) + " = " + s +
-                                       " is out of range " + range_text(p));
-          return std::nullopt;
-        }
-        v.push_back(x);
-      }
-      if (p.length && v.size() != *p.length) {
-        error(raw.where, what + " needs exactly " + std::to_string(*p.length) + " numbers, found " +
-                             std::to_string(v.size()));
-        return std::nullopt;
-      }
-      return ParamValue(std::move(v));
+  // A float-list param: each element substituted, parsed and ranged, the length checked.
+  std::optional<ParamValue> typed_list(const Param& p, const RawParam& raw,
+                                       const std::string& what) {
+    if (!raw.is_list) {
+      error(raw.where,
+            what + " must be a list of numbers, e.g. [0.1, 0.2], found '" + raw.scalar + "'");
+      return std::nullopt;
     }
+    std::vector<double> v;
+    for (std::size_t i = 0; i < raw.items.size(); ++i) {
+      std::string s;
+      if (!substitute(raw.items[i], raw.item_where[i], s)) return std::nullopt;
+      double x = 0;
+      if (!parse_float(s, x)) {
+        error(raw.item_where[i],
+              what + ": element " + std::to_string(i) + " must be a number, found '" + s + "'");
+        return std::nullopt;
+      }
+      if (!in_range(p, x)) {
+        error(raw.item_where[i], what + ": element " + std::to_string(i) + " = " + s +
+                                     " is out of range " + range_text(p));
+        return std::nullopt;
+      }
+      v.push_back(x);
+    }
+    if (p.length && v.size() != *p.length) {
+      error(raw.where, what + " needs exactly " + std::to_string(*p.length) + " numbers, found " +
+                           std::to_string(v.size()));
+      return std::nullopt;
+    }
+    return ParamValue(std::move(v));
+  }
+
+  // A param's value, typed, ranged and with its choices checked; nullopt after an error.
+  std::optional<ParamValue> typed(const Param& p, const RawParam& raw, const std::string& what) {
+    if (p.kind == Param::kFloatList) return typed_list(p, raw, what);
     if (raw.is_list) {
       error(raw.where, what + " must be a single " + to_string(p.kind) + ", found a list");
       return std::nullopt;
@@ -210,7 +215,10 @@ namespace {
 class Resolution {
  public:
   Resolution(const GraphSpec& spec, const Registry& registry)
-      : spec_(spec), registry_(registry), r_{spec, registry, {}}, nodes_(spec.nodes.size()),
+      : spec_(spec),
+        registry_(registry),
+        r_{spec, registry, {}},
+        nodes_(spec.nodes.size()),
         deps_(spec.nodes.size()) {
     for (std::size_t i = 0; i < spec.nodes.size(); ++i) {
       index_[spec.nodes[i].id] = i;
@@ -257,8 +265,8 @@ class Resolution {
     for (const auto& p : c.params()) param_names.push_back(p.name);
     for (const auto& [name, raw] : ns.params) {
       if (c.find_param(name) == nullptr) {
-        r_.error(raw.where, "node '" + ns.id + "' (" + c.type() + ") has no param '" + name +
-                                "'" + did_you_mean(name, param_names));
+        r_.error(raw.where, "node '" + ns.id + "' (" + c.type() + ") has no param '" + name + "'" +
+                                did_you_mean(name, param_names));
       }
     }
     std::vector<std::pair<std::string, ParamValue>> values;
@@ -336,10 +344,10 @@ class Resolution {
                               ref.port + "'" + did_you_mean(ref.port, outs));
       return;
     }
-    const std::string from = "output '" + out->name + "' of node '" + ref.node + "' (" +
-                             pc.type() + ", " + to_string(out->kind) + " of " + out->type + ")";
-    const std::string to = "input '" + in->name + "' of node '" + ns.id + "' (" + c.type() +
-                           ", " + to_string(in->kind) + " of " + in->type + ")";
+    const std::string from = "output '" + out->name + "' of node '" + ref.node + "' (" + pc.type() +
+                             ", " + to_string(out->kind) + " of " + out->type + ")";
+    const std::string to = "input '" + in->name + "' of node '" + ns.id + "' (" + c.type() + ", " +
+                           to_string(in->kind) + " of " + in->type + ")";
     if (!Resolver::type_matches(out->type, in->type)) {
       r_.error(ref.where, "type mismatch: " + from + " cannot feed " + to);
       return;
@@ -399,8 +407,8 @@ class Resolution {
       const ResolvedNode& producer = nodes_[pit->second];
       if (producer.type == nullptr) continue;
       const auto& outs = producer.type->contract.outputs();
-      auto oit = std::find_if(outs.begin(), outs.end(),
-                              [&](const Port& p) { return p.name == ref.port; });
+      auto oit =
+          std::find_if(outs.begin(), outs.end(), [&](const Port& p) { return p.name == ref.port; });
       if (oit == outs.end()) {
         std::vector<std::string> names;
         for (const auto& p : outs) names.push_back(p.name);
@@ -416,12 +424,11 @@ class Resolution {
   // Every problem at once, in file order.
   void report_errors() {
     if (r_.diags.empty()) return;
-    std::stable_sort(r_.diags.begin(), r_.diags.end(),
-                     [](const Diagnostic& a, const Diagnostic& b) {
-                       if (a.where.file != b.where.file) return false;
-                       return std::tie(a.where.line, a.where.column) <
-                              std::tie(b.where.line, b.where.column);
-                     });
+    std::stable_sort(
+        r_.diags.begin(), r_.diags.end(), [](const Diagnostic& a, const Diagnostic& b) {
+          if (a.where.file != b.where.file) return false;
+          return std::tie(a.where.line, a.where.column) < std::tie(b.where.line, b.where.column);
+        });
     throw GraphError(std::move(r_.diags));
   }
 

@@ -260,7 +260,14 @@ struct World::Impl {
     body->setAngularDamping(0.0);
     body->setHasSelfCollision(false);
     world->addMultiBody(body.get());
+    add_colliders(model, n);
+    add_limits_and_motors(model, n);
+    find_joints(model, n);
+    sync();
+  }
 
+  // One collider per group, the base's static.
+  void add_colliders(const RobotModel& model, int n) {
     for (int gi = 0; gi <= n; ++gi) {
       auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), gi - 1);
       collider->setCollisionShape(make_compound(model, gi));
@@ -278,7 +285,10 @@ struct World::Impl {
       }
       colliders.push_back(std::move(collider));
     }
-    // Limits and motors, created once all links exist (bullet3 #401).
+  }
+
+  // Limits and motors, created once all links exist (bullet3 #401).
+  void add_limits_and_motors(const RobotModel& model, int n) {
     const double dt = options.dt;
     for (int gi = 1; gi <= n; ++gi) {
       const Joint& j = model.joints()[groups[gi].joint];
@@ -297,7 +307,10 @@ struct World::Impl {
       c->finalizeMultiDof();
       world->addMultiBodyConstraint(c.get());
     }
-    // Joint indices of the arm and the fingers.
+  }
+
+  // Joint indices of the arm and the fingers.
+  void find_joints(const RobotModel& model, int n) {
     auto mb_of_joint = [&](const std::string& name) {
       for (int gi = 1; gi <= n; ++gi) {
         if (model.joints()[groups[gi].joint].name == name) return gi - 1;
@@ -314,7 +327,6 @@ struct World::Impl {
     // The grasp attaches objects to the group that carries the fingers (the wrist, hand and
     // gripper base merged).
     gripper_mb = link_index.at(lf.parent).first - 1;
-    sync();
   }
 
   void sync() {
