@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cmpflow/atomic_file.hpp"
 #include "cmpflow/describe.hpp"
 #include "cmpflow/executor.hpp"
 #include "cmpflow/graph.hpp"
@@ -267,9 +268,7 @@ int cmd_schema(const Args& a, cmpflow::Registry& registry) {
     std::cout << schema;
     return kOk;
   }
-  const fs::path tmp = a.schema_out.string() + ".tmp";
-  std::ofstream(tmp) << schema;
-  fs::rename(tmp, a.schema_out);
+  cmpflow::write_file_atomic(a.schema_out, schema);
   return kOk;
 }
 

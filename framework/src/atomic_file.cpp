@@ -27,6 +27,8 @@ void fsync_path(const fs::path& p, bool directory) {
 
 }  // namespace
 
+void sync_path(const fs::path& path) { fsync_path(path, fs::is_directory(path)); }
+
 fs::path atomic_temp_path(const fs::path& path) {
   static std::atomic<unsigned> counter{0};
   const std::string name = "." + path.stem().string() + ".tmp-" + std::to_string(::getpid()) +

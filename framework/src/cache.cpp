@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "cmpflow/archive.hpp"
+#include "cmpflow/atomic_file.hpp"
 #include "cmpflow/executor.hpp"
 #include "cmpflow/hash.hpp"
 #include "cmpflow/node.hpp"
@@ -75,10 +76,16 @@ void write_entry(const fs::path& cache_dir, const std::string& key, const std::s
       m << meta.c_str() << "\n";
       if (!m) throw Error("cannot write cache entry for node '" + node_id + "'");
     }
+    // Durable before visible: every file and the directory reach the disk, then the rename.
+    for (const auto& f : fs::recursive_directory_iterator(tmp)) {
+      if (f.is_regular_file()) sync_path(f.path());
+    }
+    sync_path(tmp);
     const fs::path dest = entry_dir(cache_dir, key);
     fs::create_directories(dest.parent_path());
     std::error_code ec;
     fs::rename(tmp, dest, ec);  // the commit point
+    if (!ec) sync_path(dest.parent_path());
     if (ec) fs::remove_all(tmp);  // another run stored the same key first: keep theirs
   } catch (...) {
     std::error_code ec;

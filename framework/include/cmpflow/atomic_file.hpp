@@ -30,6 +30,9 @@ void write_atomic(const std::filesystem::path& path,
                   const std::function<void(const std::filesystem::path& tmp)>& write,
                   Durability durability = Durability::kRename);
 
+// fsync of one file or directory (for writers of whole directories, such as cache entries).
+void sync_path(const std::filesystem::path& path);
+
 // The temporary name write_atomic uses for `path` (".<stem>.tmp-<pid>-<n><ext>" beside it).
 std::filesystem::path atomic_temp_path(const std::filesystem::path& path);
 // True for names of that form.
