@@ -121,21 +121,40 @@ void Scheduler::post(std::size_t i, TaskKind kind, std::int64_t tick) {
   }
 }
 
-void Scheduler::run_task(const Task& task) {
+namespace {
+// The node the running task made ready and will run next itself, without queueing it (a chain
+// then costs no queue round trip per node). Only tasks on pool workers keep one.
+thread_local std::optional<std::size_t> next_here;
+thread_local bool may_keep_next = false;
+}  // namespace
+
+void Scheduler::run_task(const Task& first) {
   static const char* const kNames[] = {"node", "open", "tick", "close", "restore"};
-  const auto start = trace_ ? Clock::now() : Clock::time_point();
-  switch (task.kind) {
-    case kSingle: do_single(task.node); break;
-    case kOpen: do_open(task.node); break;
-    case kTick: do_tick(task.node, task.tick); break;
-    case kClose: do_close(task.node); break;
-    case kRestore: do_restore(task.node); break;
+  may_keep_next = !g_.nodes[first.node].contract().needs_own_thread();
+  Task task = first;
+  for (;;) {
+    const auto start = trace_ ? Clock::now() : Clock::time_point();
+    switch (task.kind) {
+      case kSingle: do_single(task.node); break;
+      case kOpen: do_open(task.node); break;
+      case kTick: do_tick(task.node, task.tick); break;
+      case kClose: do_close(task.node); break;
+      case kRestore: do_restore(task.node); break;
+    }
+    if (trace_) {
+      std::string name = g_.nodes[task.node].id;
+      if (task.tick >= 0) name += " #" + std::to_string(task.tick);
+      trace_->record(std::move(name), kNames[task.kind], start, Clock::now());
+    }
+    if (!next_here) break;
+    task = Task{static_cast<std::uint32_t>(*next_here), kSingle, -1};
+    next_here.reset();
+    if (stop_requested()) {  // started nowhere else: count it as cancelled
+      fail(task.node, "cancelled", true);
+      break;
+    }
   }
-  if (trace_) {
-    std::string name = g_.nodes[task.node].id;
-    if (task.tick >= 0) name += " #" + std::to_string(task.tick);
-    trace_->record(std::move(name), kNames[task.kind], start, Clock::now());
-  }
+  may_keep_next = false;
   if (active_.fetch_sub(1) == 1 || stop_) {
     std::lock_guard<std::mutex> l(m_);
     cv_.notify_all();
@@ -210,7 +229,11 @@ void Scheduler::node_done(std::size_t i) {
       streams = true;
     } else if (sc.run && sc.pending.fetch_sub(1) == 1 && !stop_requested()) {
       sc.phase = NodeState::kBusy;
-      post(c, kSingle);
+      if (may_keep_next && !next_here && !g_.nodes[c].contract().needs_own_thread()) {
+        next_here = c;  // this thread runs it next (run_task)
+      } else {
+        post(c, kSingle);
+      }
     }
   }
   if (!streams) return;
