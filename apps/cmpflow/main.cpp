@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,11 +23,16 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kOk = 0, kFailed = 1, kUsage = 2;
+constexpr int kMaxThreads = 256;
 
+// SIGINT and SIGTERM stop a run cleanly (the manifest says "interrupted"); the exit code is then
+// 128 + the signal (130, 143). A second signal ends the process at once.
 std::atomic<bool> g_interrupt{false};
-extern "C" void on_sigint(int) {
+std::atomic<int> g_signal{0};
+extern "C" void on_signal(int sig) {
+  g_signal = sig;
   g_interrupt = true;
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+  std::signal(sig, SIG_DFL);
 }
 
 const char* kUsageText = R"(cmpflow — Contextual Movement Primitives on a typed dataflow graph
@@ -96,25 +102,49 @@ struct Args {
   std::exit(kUsage);
 }
 
-long parse_number(const std::string& flag, const std::string& v, long min) {
+long long parse_number(const std::string& flag, const std::string& v, long long min,
+                       long long max) {
   try {
     std::size_t used = 0;
-    const long x = std::stol(v, &used);
-    if (used != v.size() || x < min) throw std::invalid_argument(v);
+    const long long x = std::stoll(v, &used);
+    if (used != v.size() || x < min || x > max) throw std::invalid_argument(v);
     return x;
   } catch (const std::exception&) {
-    usage_error(flag + " expects an integer >= " + std::to_string(min) + ", got '" + v + "'");
+    usage_error(flag + " expects an integer in [" + std::to_string(min) + ", " +
+                std::to_string(max) + "], got '" + v + "'");
   }
 }
 
+// The options each command takes; any other is refused (it would mean nothing there).
+const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOptions = {
+    {"run", {"--set", "--seed", "--threads", "--out", "--cache", "--no-cache", "--rerun",
+             "--explain", "--trace", "--quiet"}},
+    {"check", {"--set", "--seed", "--print"}},
+    {"dot", {"--set", "--seed"}},
+    {"inspect", {}},
+    {"schema", {"--out"}},
+};
+
+// `--opt value` and `--opt=value` both work; every option is checked against its command.
 Args parse(int argc, char** argv) {
   Args a;
+  std::vector<std::string> given;  // the options used, for the per-command check
   for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
+    std::string s = argv[i];
+    std::optional<std::string> inline_value;
+    if (s.rfind("--", 0) == 0 && s.find('=') != std::string::npos) {
+      inline_value = s.substr(s.find('=') + 1);
+      s = s.substr(0, s.find('='));
+    }
     auto value = [&](const std::string& flag) -> std::string {
+      if (inline_value) return *inline_value;
       if (i + 1 >= argc) usage_error(flag + " needs a value");
       return argv[++i];
     };
+    if (s.size() > 1 && s[0] == '-' && s != "--help" && s != "-h" && s != "--version" &&
+        s != "--plugin-path") {
+      given.push_back(s == "-q" ? "--quiet" : s);
+    }
     if (s == "--help" || s == "-h") {
       a.help = true;
     } else if (s == "--version") {
@@ -129,9 +159,10 @@ Args parse(int argc, char** argv) {
         usage_error(e.what());
       }
     } else if (s == "--seed") {
-      a.seed = static_cast<std::uint64_t>(parse_number(s, value(s), 0));
+      a.seed = static_cast<std::uint64_t>(
+          parse_number(s, value(s), 0, std::numeric_limits<long long>::max()));
     } else if (s == "--threads") {
-      a.threads = static_cast<int>(parse_number(s, value(s), 1));
+      a.threads = static_cast<int>(parse_number(s, value(s), 1, kMaxThreads));
     } else if (s == "--out") {
       a.out = value(s);
       a.schema_out = a.out;
@@ -160,8 +191,39 @@ Args parse(int argc, char** argv) {
     } else {
       a.positional.push_back(s);
     }
+    if (inline_value && (s == "--no-cache" || s == "--explain" || s == "--quiet" ||
+                         s == "--print" || s == "--help")) {
+      usage_error(s + " takes no value");
+    }
+  }
+  for (const auto& [command, allowed] : kCommandOptions) {
+    if (command != a.command) continue;
+    for (const auto& o : given) {
+      if (std::find(allowed.begin(), allowed.end(), o) == allowed.end()) {
+        usage_error("option " + o + " means nothing to `cmpflow " + command + "`");
+      }
+    }
   }
   return a;
+}
+
+// --cache and --trace name places the run writes to: refused before anything runs when they
+// cannot be (a file where the cache directory should be, a trace in a missing directory).
+void check_output_paths(const cmpflow::RunOptions& opt) {
+  std::error_code ec;
+  if (opt.use_cache && fs::exists(opt.cache_dir, ec) && !fs::is_directory(opt.cache_dir, ec)) {
+    usage_error("--cache " + opt.cache_dir.string() + " is a file, not a directory");
+  }
+  if (!opt.trace_file.empty()) {
+    const fs::path dir = opt.trace_file.parent_path();
+    if (!dir.empty() && !fs::is_directory(dir, ec)) {
+      usage_error("--trace " + opt.trace_file.string() + ": directory " + dir.string() +
+                  " does not exist");
+    }
+    if (fs::is_directory(opt.trace_file, ec)) {
+      usage_error("--trace " + opt.trace_file.string() + " is a directory, not a file");
+    }
+  }
 }
 
 fs::path binary_plugin_dir() {
@@ -206,15 +268,19 @@ int cmd_run(const Args& a, cmpflow::Registry& registry) {
   opt.rerun = a.rerun;
   opt.trace_file = a.trace;
   opt.interrupt = &g_interrupt;
+  opt.interrupt_signal = &g_signal;
   const bool tty = isatty(STDERR_FILENO) != 0 && std::getenv("CI") == nullptr;
   auto progress = a.quiet ? cmpflow::make_silent_progress() : cmpflow::make_console_progress(std::cerr, tty);
   opt.progress = progress.get();
   std::string command = "cmpflow run " + a.positional[0];
   for (const auto& s : a.sets) command += " --set " + s.key + "=" + s.value;
   opt.manifest_extra.emplace_back("command", command);
-  std::signal(SIGINT, on_sigint);
+  check_output_paths(opt);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   const cmpflow::RunResult r = cmpflow::run_graph(g, registry, opt);
   std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 
   std::cout << "graph " << g.name << " (" << g.nodes.size() << " nodes, seed " << g.seed << ")\n";
   for (const auto& n : r.nodes) {
@@ -229,7 +295,7 @@ int cmd_run(const Args& a, cmpflow::Registry& registry) {
   if (!r.run_dir.empty()) std::cout << "run directory: " << r.run_dir.string() << "\n";
   if (!r.ok) {
     std::cerr << "error: " << r.error << "\n";
-    return kFailed;
+    return r.interrupted && g_signal != 0 ? 128 + g_signal.load() : kFailed;
   }
   return kOk;
 }

@@ -1,5 +1,10 @@
 #include "cmpflow/archive.hpp"
 
+#include <fcntl.h>
+#include <linux/fs.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
+
 #include <istream>
 #include <ostream>
 #include <system_error>
@@ -8,6 +13,22 @@
 
 namespace cmpflow {
 namespace fs = std::filesystem;
+
+namespace {
+bool reflink(const fs::path& source, const fs::path& target) {
+  const int in = ::open(source.c_str(), O_RDONLY);
+  if (in < 0) return false;
+  const int out = ::open(target.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  bool ok = false;
+  if (out >= 0) {
+    ok = ::ioctl(out, FICLONE, in) == 0;
+    ::close(out);
+    if (!ok) ::unlink(target.c_str());
+  }
+  ::close(in);
+  return ok;
+}
+}  // namespace
 
 OutArchive::OutArchive(std::ostream& out, fs::path files_dir)
     : out_(out), files_dir_(std::move(files_dir)) {}
@@ -30,8 +51,9 @@ void OutArchive::attach_file(const fs::path& source, const std::string& name) {
   const fs::path target = files_dir_ / name;
   std::error_code ec;
   fs::remove(target, ec);
-  fs::create_hard_link(source, target, ec);  // cheap when on the same file system
-  if (ec) fs::copy_file(source, target, fs::copy_options::overwrite_existing);
+  // A copy, never a hard link: editing the run's file must not change the cache. A reflink
+  // (copy-on-write clone) where the file system has them, else the bytes.
+  if (!reflink(source, target)) fs::copy_file(source, target, fs::copy_options::overwrite_existing);
 }
 
 InArchive::InArchive(std::istream& in, fs::path files_dir, std::string what)

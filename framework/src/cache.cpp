@@ -3,6 +3,8 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <atomic>
 #include <chrono>
 #include <fstream>
@@ -17,11 +19,25 @@ namespace cmpflow::cache {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr int kEntryFormat = 1;
+// 2: meta.yaml records the SHA-256 of every file of the entry, verified on restore.
+constexpr int kEntryFormat = 2;
 
 fs::path files_dir(const fs::path& entry, std::size_t i, std::int64_t tick) {
   fs::path d = entry / ("out_" + std::to_string(i) + ".files");
   return tick < 0 ? d : d / std::to_string(tick);
+}
+
+// "<size> <SHA-256>" of every regular file under `dir` but meta.yaml, by path relative to it,
+// sorted.
+std::vector<std::pair<std::string, std::string>> file_digests(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> v;
+  for (const auto& f : fs::recursive_directory_iterator(dir)) {
+    if (!f.is_regular_file() || f.path().filename() == "meta.yaml") continue;
+    v.emplace_back(fs::relative(f.path(), dir).generic_string(),
+                   std::to_string(f.file_size()) + " " + sha256_file(f.path()));
+  }
+  std::sort(v.begin(), v.end());
+  return v;
 }
 
 void save_value(const Value& v, const TypeInfo& t, std::ostream& out, const fs::path& dir) {
@@ -40,7 +56,8 @@ bool has_entry(const fs::path& cache_dir, const std::string& key) {
 }
 
 void write_entry(const fs::path& cache_dir, const std::string& key, const std::string& node_id,
-                 const Contract& contract, std::int64_t ticks, const std::vector<Output>& outputs) {
+                 const Contract& contract, std::int64_t ticks, const std::vector<Output>& outputs,
+                 bool replace) {
   static std::atomic<std::uint64_t> counter{0};
   const fs::path tmp = cache_dir / "tmp" /
                        (key + "." + std::to_string(getpid()) + "." + std::to_string(counter++));
@@ -70,12 +87,14 @@ void write_entry(const fs::path& cache_dir, const std::string& key, const std::s
       out.close();
       if (!out) throw Error("cannot write cache entry for node '" + node_id + "' (disk full?)");
     }
-    meta << YAML::EndSeq << YAML::EndMap;
-    {
-      std::ofstream m(tmp / "meta.yaml");
-      m << meta.c_str() << "\n";
-      if (!m) throw Error("cannot write cache entry for node '" + node_id + "'");
+    meta << YAML::EndSeq;
+    // The content of every file, so that a restore notices a file edited or cut short.
+    meta << YAML::Key << "files" << YAML::Value << YAML::BeginMap;
+    for (const auto& [rel, digest] : file_digests(tmp)) {
+      meta << YAML::Key << rel << YAML::Value << digest;
     }
+    meta << YAML::EndMap << YAML::EndMap;
+    write_file_atomic(tmp / "meta.yaml", std::string(meta.c_str()) + "\n");
     // Durable before visible: every file and the directory reach the disk, then the rename.
     for (const auto& f : fs::recursive_directory_iterator(tmp)) {
       if (f.is_regular_file()) sync_path(f.path());
@@ -84,6 +103,11 @@ void write_entry(const fs::path& cache_dir, const std::string& key, const std::s
     const fs::path dest = entry_dir(cache_dir, key);
     fs::create_directories(dest.parent_path());
     std::error_code ec;
+    if (replace && fs::exists(dest, ec)) {  // --rerun: the old entry goes (it may be corrupt)
+      const fs::path old = tmp.string() + ".old";
+      fs::rename(dest, old, ec);
+      fs::remove_all(old, ec);
+    }
     fs::rename(tmp, dest, ec);  // the commit point
     if (!ec) sync_path(dest.parent_path());
     if (ec) fs::remove_all(tmp);  // another run stored the same key first: keep theirs
@@ -94,20 +118,67 @@ void write_entry(const fs::path& cache_dir, const std::string& key, const std::s
   }
 }
 
+namespace {
+
+// meta.yaml of an entry, checked: its format, a tick count of -1 or more, and every file's digest.
+std::int64_t check_entry(const fs::path& dir, const std::string& node_id) {
+  const std::string what = "cache entry " + dir.string() + " of node '" + node_id + "'";
+  const std::string fix = "; rebuild it with --rerun " + node_id;
+  const fs::path meta_file = dir / "meta.yaml";
+  YAML::Node meta;
+  std::int64_t ticks = 0;
+  try {
+    meta = YAML::LoadFile(meta_file.string());
+    if (!meta.IsMap() || !meta["format"] || meta["format"].as<int>() != kEntryFormat) {
+      throw Error(what + " has another format (written by another cmpflow)" + fix);
+    }
+    ticks = meta["ticks"].as<std::int64_t>();
+  } catch (const YAML::Exception& e) {
+    throw Error(what + ": " + meta_file.string() + " is unreadable (" + e.msg + ")" + fix);
+  }
+  if (ticks < -1) {
+    throw Error(what + ": " + meta_file.string() + " says " + std::to_string(ticks) +
+                " ticks" + fix);
+  }
+  std::vector<std::pair<std::string, std::string>> recorded;
+  try {
+    for (const auto& f : meta["files"]) {
+      recorded.emplace_back(f.first.as<std::string>(), f.second.as<std::string>());
+    }
+  } catch (const YAML::Exception& e) {
+    throw Error(what + ": its list of files is unreadable (" + e.msg + ")" + fix);
+  }
+  std::sort(recorded.begin(), recorded.end());
+  const auto actual = file_digests(dir);
+  if (actual != recorded) {
+    std::string first;  // the first file that differs, for the message
+    for (const auto& [rel, digest] : recorded) {
+      const auto it = std::find_if(actual.begin(), actual.end(),
+                                   [&](const auto& a) { return a.first == rel; });
+      const auto size_of = [](const std::string& d) { return std::strtoull(d.c_str(), nullptr, 10); };
+      if (it == actual.end()) {
+        first = rel + " is missing";
+      } else if (size_of(it->second) < size_of(digest)) {
+        first = rel + " is truncated (" + std::to_string(size_of(it->second)) + " of " +
+                std::to_string(size_of(digest)) + " bytes)";
+      } else if (it->second != digest) {
+        first = rel + " changed since it was written";
+      }
+      if (!first.empty()) break;
+    }
+    if (first.empty()) first = "it holds files it did not record";
+    throw Error(what + " is corrupt (" + first + ")" + fix);
+  }
+  return ticks;
+}
+
+}  // namespace
+
 std::int64_t read_entry(const fs::path& cache_dir, const std::string& key, const Registry& registry,
-                        const Contract& contract, std::vector<Output>& outputs) {
+                        const std::string& node_id, std::vector<Output>& outputs) {
   const fs::path dir = entry_dir(cache_dir, key);
   const std::string what = dir.string();
-  YAML::Node meta;
-  try {
-    meta = YAML::LoadFile((dir / "meta.yaml").string());
-  } catch (const YAML::Exception& e) {
-    throw Error("cache entry " + what + " is unreadable (" + e.msg + "); delete it or use --rerun");
-  }
-  if (!meta["format"] || meta["format"].as<int>() != kEntryFormat) {
-    throw Error("cache entry " + what + " has another format; delete it or use --rerun");
-  }
-  const auto ticks = meta["ticks"].as<std::int64_t>();
+  const std::int64_t ticks = check_entry(dir, node_id);
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     Output& o = outputs[i];
     const TypeInfo& t = registry.type(o.port->type);
@@ -130,7 +201,6 @@ std::int64_t read_entry(const fs::path& cache_dir, const std::string& key, const
       }
     }
   }
-  (void)contract;
   return ticks;
 }
 

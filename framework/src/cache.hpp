@@ -22,14 +22,18 @@ struct Output {
 std::filesystem::path entry_dir(const std::filesystem::path& cache_dir, const std::string& key);
 bool has_entry(const std::filesystem::path& cache_dir, const std::string& key);
 
-// Writes an entry atomically. Throws Error when a value cannot be written.
+// Writes an entry atomically and durably, with the SHA-256 of each of its files. An entry of the
+// same key that exists already is kept (another run wrote the same outputs), unless `replace`
+// (--rerun: it may be corrupt). Throws Error when a value cannot be written.
 void write_entry(const std::filesystem::path& cache_dir, const std::string& key,
                  const std::string& node_id, const Contract& contract, std::int64_t ticks,
-                 const std::vector<Output>& outputs);
+                 const std::vector<Output>& outputs, bool replace);
 
-// Reads an entry back; `outputs[i].port` must be set from the contract. Returns the tick count.
+// Reads an entry back, after checking its meta.yaml and every file's digest (a mismatch is an
+// Error naming the entry, the node and `--rerun`); `outputs[i].port` must be set from the
+// contract. Returns the tick count.
 std::int64_t read_entry(const std::filesystem::path& cache_dir, const std::string& key,
-                        const Registry& registry, const Contract& contract,
+                        const Registry& registry, const std::string& node_id,
                         std::vector<Output>& outputs);
 
 // Removes temp directories left by processes that were killed mid-write.

@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdio>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -150,6 +152,45 @@ void read_file_text(const fs::path& file, std::string& text, const Location& fro
   std::ostringstream s;
   s << in.rdbuf();
   text = s.str();
+}
+
+// Node ids and graph names name directories (a node's artifacts, the run directory), so they
+// are plain: ASCII letters, digits, '_' and '-'. Returns what is wrong with `name` ("" if fine),
+// showing the first offending character with its code point (look-alikes such as a Cyrillic
+// 'а' or a '∕' are refused by what they are).
+std::string plain_name_problem(const std::string& name) {
+  if (name.empty()) return "is empty";
+  for (std::size_t i = 0; i < name.size();) {
+    const auto c = static_cast<unsigned char>(name[i]);
+    if (std::isalnum(c) != 0 && c < 0x80) {
+      ++i;
+      continue;
+    }
+    if (c == '_' || c == '-') {
+      ++i;
+      continue;
+    }
+    // Decode one UTF-8 sequence for the message (an invalid byte is shown as itself).
+    std::uint32_t cp = c;
+    std::size_t len = 1;
+    if (c >= 0xc0 && c < 0xe0) {
+      len = 2;
+      cp = c & 0x1f;
+    } else if (c >= 0xe0 && c < 0xf0) {
+      len = 3;
+      cp = c & 0x0f;
+    } else if (c >= 0xf0 && c < 0xf8) {
+      len = 4;
+      cp = c & 0x07;
+    }
+    if (i + len > name.size()) len = 1, cp = c;
+    for (std::size_t k = 1; k < len; ++k) cp = (cp << 6) | (static_cast<unsigned char>(name[i + k]) & 0x3f);
+    char code[16];
+    std::snprintf(code, sizeof code, "U+%04X", cp);
+    return "contains '" + name.substr(i, len) + "' (" + code +
+           "); use ASCII letters, digits, '_' and '-'";
+  }
+  return "";
 }
 
 // What one load shares across the files it reads: the chain of files being read (a file that
@@ -328,20 +369,28 @@ void read_nodes(GraphSpec& spec, Reader& r, const YAML::Node& root) {
   if (!nodes || !r.expect_map(nodes, "'nodes'")) return;
   std::unordered_map<std::string, std::size_t> by_id;  // the nodes so far, for merge by id
   for (std::size_t i = 0; i < spec.nodes.size(); ++i) by_id.emplace(spec.nodes[i].id, i);
+  std::vector<std::string> inherited;  // the ids this file overlays (from extends or include)
+  for (const auto& n : spec.nodes) inherited.push_back(n.id);
   r.each_key(nodes, "'nodes'", [&](const std::string& id, const YAML::Node& key,
                                    const YAML::Node& body) {
     NodeSpec* node = nullptr;
     if (auto it = by_id.find(id); it != by_id.end()) {
       node = &spec.nodes[it->second];  // merge by id
     } else {
+      if (!inherited.empty() && body.IsMap() && !body["type"]) {
+        r.error(key, "node '" + id + "' has no 'type', and the graphs it overlays have no node '" +
+                         id + "' to merge into" + did_you_mean(id, inherited));
+      }
       by_id.emplace(id, spec.nodes.size());
       spec.nodes.push_back(NodeSpec{});
       node = &spec.nodes.back();
       node->id = id;
     }
     node->where = loc(r.file, key);
-    if (id.find('.') != std::string::npos || id.empty()) {
+    if (id.find('.') != std::string::npos) {
       r.error(key, "node id '" + id + "' may not contain '.' (inputs are written 'node.port')");
+    } else if (const std::string problem = plain_name_problem(id); !problem.empty()) {
+      r.error(key, "node id '" + id + "' " + problem);
     }
     if (!body.IsMap()) {
       if (!body.IsNull()) r.error(body, "node '" + id + "' must be a mapping with 'type'");
@@ -361,7 +410,12 @@ void read_outputs(GraphSpec& spec, Reader& r, const YAML::Node& root) {
 
 void read_header(GraphSpec& spec, Reader& r, const YAML::Node& root) {
   std::string s;
-  if (const YAML::Node n = root["name"]; n && r.scalar(n, "'name'", s)) spec.name = s;
+  if (const YAML::Node n = root["name"]; n && r.scalar(n, "'name'", s)) {
+    if (const std::string problem = plain_name_problem(s); !problem.empty()) {
+      r.error(n, "graph name '" + s + "' " + problem + " (it names the run directory)");
+    }
+    spec.name = s;
+  }
   if (const YAML::Node n = root["doc"]; n && r.scalar(n, "'doc'", s)) spec.doc = s;
   if (const YAML::Node n = root["seed"]; n && r.scalar(n, "'seed'", s)) {
     try {

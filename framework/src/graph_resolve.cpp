@@ -138,7 +138,14 @@ struct Resolver {
       case Param::kInt: {
         std::int64_t v = 0;
         if (!parse_int(s, v)) {
-          error(raw.where, what + " must be an integer, found '" + s + "'");
+          double big = 0;
+          const bool integral = !s.empty() && s.find_first_not_of("+-0123456789") == std::string::npos;
+          if (integral && parse_float(s, big)) {  // digits only, but beyond 64 bits
+            error(raw.where, what + " = " + s + " is out of range " + range_text(p) +
+                                 " (and beyond a 64-bit integer)");
+          } else {
+            error(raw.where, what + " must be an integer, found '" + s + "'");
+          }
           return std::nullopt;
         }
         if (!in_range(p, static_cast<double>(v))) {

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <csignal>
+
 #include <algorithm>
 #include <set>
 
@@ -248,7 +250,7 @@ void Scheduler::do_restore(std::size_t i) {
   for (std::size_t k = 0; k < outs.size(); ++k) outs[k].port = &n.contract().outputs()[k];
   try {
     const std::int64_t ticks =
-        cache::read_entry(opt_.cache_dir, keys_[i], reg_, n.contract(), outs);
+        cache::read_entry(opt_.cache_dir, keys_[i], reg_, n.id, outs);
     NodeState& s = st_[i];
     {
       std::lock_guard<std::mutex> l(m_);
@@ -413,8 +415,9 @@ void Scheduler::store_in_cache(std::size_t i) {
       outs[k].value = s.values[k];
       if (outs[k].port->kind == Port::kStream) outs[k].packets = s.packets[k];
     }
+    const bool rerun = std::find(opt_.rerun.begin(), opt_.rerun.end(), n.id) != opt_.rerun.end();
     cache::write_entry(opt_.cache_dir, keys_[i], n.id, n.contract(), s.per_tick ? s.ticks : -1,
-                       outs);
+                       outs, rerun);
   } catch (const std::exception& e) {
     log(n.id, std::string("warning: not cached: ") + e.what());
   }
@@ -520,7 +523,9 @@ RunResult Scheduler::collect() {
   if (!error_.empty()) {
     result.error = error_;
   } else if (interrupted_) {
-    result.error = "interrupted (SIGINT): stopped cleanly; nodes that finished before it are cached";
+    result.error = std::string("interrupted (") +
+                   (opt_.interrupt_signal && *opt_.interrupt_signal == SIGTERM ? "SIGTERM" : "SIGINT") +
+                   "): stopped cleanly; nodes that finished before it are cached";
   } else if (done_count_ != g_.nodes.size()) {
     result.error = "internal error: the run stalled with nodes left to run";
   }
@@ -567,9 +572,15 @@ RunResult Scheduler::execute() {
   }
   if (!opt_.cache_dir.empty() && opt_.use_cache) cache::clean_stale_temps(opt_.cache_dir);
   prepare_states();
-  pool_ = std::make_unique<Pool>(threads_, [this](const Task& t) { run_task(t); });
-  start();
-  wait();
+  try {
+    pool_ = std::make_unique<Pool>(threads_, [this](const Task& t) { run_task(t); });
+  } catch (const std::exception& e) {
+    error_ = e.what();  // e.g. the threads could not start: nothing ran
+  }
+  if (pool_) {
+    start();
+    wait();
+  }
   for (auto& t : own_threads_) t.join();
   pool_.reset();
 

@@ -40,7 +40,8 @@ struct RunOptions {
   bool use_cache = true;               // --no-cache: run everything, write nothing to the cache
   std::vector<std::string> rerun;      // --rerun ID: run these even when cached
   std::filesystem::path trace_file;    // --trace FILE: Chrome/Perfetto trace JSON
-  const std::atomic<bool>* interrupt = nullptr;  // set by a SIGINT handler
+  const std::atomic<bool>* interrupt = nullptr;  // set by a SIGINT or SIGTERM handler
+  const std::atomic<int>* interrupt_signal = nullptr;  // which signal set it (for the message)
   ProgressSink* progress = nullptr;    // null: silent
   bool write_run_dir = true;           // false: no run directory (in-process tests, benchmarks)
   std::vector<std::pair<std::string, std::string>> manifest_extra;  // e.g. plugin list, command

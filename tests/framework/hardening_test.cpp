@@ -1,0 +1,205 @@
+// Hardening (issue 17): each case that crashed, escaped or went silently wrong, with what it
+// does now — a clear error naming where and what, before anything runs where it can be.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "helpers.hpp"
+
+namespace cmpflow::test {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct Out {
+  int code;
+  std::string text;
+};
+
+Out cli(const std::string& args) {
+  const std::string cmd = std::string(CMPFLOW_BINARY) + " " + args + " --plugin-path " +
+                          CMPFLOW_TEST_PLUGIN_ROOT + "/good 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p) != nullptr) text += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
+}
+
+const char* kOk = "cmpflow: 1\nname: ok\nnodes:\n  c: {type: test.Const, params: {value: 3}}\n";
+
+TEST(Hardening, ThreadsOutsideOneTo256AreRefused) {
+  TempDir dir;
+  const auto g = dir.write("ok.yaml", kOk).string();
+  for (const std::string bad : {"0", "257", "100000", "4294967297", "-1", "2x"}) {
+    const auto r = cli("run " + g + " --no-cache --threads " + bad);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_THAT(r.text, HasSubstr("--threads expects an integer in [1, 256], got '" + bad + "'"));
+  }
+}
+
+TEST(Hardening, OptionsTakeTheEqualsFormAndMeanSomethingToTheirCommand) {
+  TempDir dir;
+  const auto g = dir.write("ok.yaml", kOk).string();
+  const auto out = (dir.path() / "run").string();
+  EXPECT_EQ(cli("run " + g + " --no-cache --threads=2 --out=" + out).code, 0);
+  EXPECT_TRUE(fs::exists(fs::path(out) / "manifest.yaml"));
+  const auto check = cli("check " + g + " --threads 3");
+  EXPECT_EQ(check.code, 2);
+  EXPECT_THAT(check.text, HasSubstr("option --threads means nothing to `cmpflow check`"));
+  EXPECT_THAT(cli("run " + g + " --no-cache=yes").text, HasSubstr("--no-cache takes no value"));
+}
+
+TEST(Hardening, ACacheThatIsAFileAndATraceInAMissingDirectoryAreRefused) {
+  TempDir dir;
+  const auto g = dir.write("ok.yaml", kOk).string();
+  const auto file = dir.write("not-a-dir", "x").string();
+  const auto c = cli("run " + g + " --cache " + file);
+  EXPECT_EQ(c.code, 2);
+  EXPECT_THAT(c.text, HasSubstr("is a file, not a directory"));
+  const auto t = cli("run " + g + " --no-cache --trace " + (dir.path() / "no" / "t.json").string());
+  EXPECT_EQ(t.code, 2);
+  EXPECT_THAT(t.text, HasSubstr("does not exist"));
+}
+
+TEST(Hardening, NodeIdsAndGraphNamesArePlain) {
+  TempDir dir;
+  const auto slash = dir.write("a.yaml", "cmpflow: 1\nname: a\nnodes:\n  /x: {type: test.Const}\n");
+  EXPECT_THAT(cli("check " + slash.string()).text,
+              HasSubstr("node id '/x' contains '/' (U+002F); use ASCII letters, digits"));
+  const auto up = dir.write("b.yaml", "cmpflow: 1\nname: ../up\nnodes:\n  c: {type: test.Const}\n");
+  const auto r = cli("check " + up.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.text, HasSubstr("graph name '../up' contains '.' (U+002E)"));
+  // A Cyrillic 'а' looks like an ASCII 'a': refused by what it is.
+  const auto look = dir.write("c.yaml", "cmpflow: 1\nname: c\nnodes:\n  \xd0\xb0: {type: test.Const}\n");
+  EXPECT_THAT(cli("check " + look.string()).text, HasSubstr("(U+0430)"));
+}
+
+TEST(Hardening, AnOverlayThatMergesIntoAMissingIdSaysSo) {
+  TempDir dir;
+  dir.write("base.yaml", "cmpflow: 1\nname: base\nnodes:\n  square: {type: test.Const}\n");
+  const auto child = dir.write(
+      "child.yaml", "cmpflow: 1\nextends: base.yaml\nname: child\nnodes:\n  sqare: {params: {value: 2}}\n");
+  const auto r = cli("check " + child.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.text, HasSubstr("child.yaml:5:3: error: node 'sqare' has no 'type', and the graphs "
+                                "it overlays have no node 'sqare' to merge into (did you mean "
+                                "'square'?)"));
+}
+
+TEST(Hardening, AnIntegerBeyond64BitsSaysSo) {
+  const std::string e = errors("cmpflow: 1\nname: t\nnodes:\n  c: {type: test.Const, params: "
+                               "{value: 1234567890123456789012345678901}}\n");
+  EXPECT_THAT(e, HasSubstr("is out of range"));
+  EXPECT_THAT(e, HasSubstr("beyond a 64-bit integer"));
+}
+
+class CacheHardening : public ::testing::Test {
+ protected:
+  RunResult run(const std::string& yaml, std::vector<std::string> rerun = {}) {
+    RunOptions o;
+    o.cache_dir = dir_.path() / "cache";
+    o.rerun = std::move(rerun);
+    return session().run(graph(yaml), o);
+  }
+  fs::path only(const std::string& name) {
+    for (const auto& e : fs::recursive_directory_iterator(dir_.path() / "cache")) {
+      if (e.path().filename() == name) return e.path();
+    }
+    return {};
+  }
+  TempDir dir_;
+};
+
+const char* kStream =
+    "cmpflow: 1\nname: s\nnodes:\n  src: {type: test.Source, params: {count: 5}}\n"
+    "  sum: {type: test.Sum, inputs: {x: src.out}}\noutputs: {sum: sum.sum}\n";
+// The same with one more consumer of the stream, so that `src` is restored (not skipped).
+const char* kMore =
+    "cmpflow: 1\nname: s\nnodes:\n  src: {type: test.Source, params: {count: 5}}\n"
+    "  sum: {type: test.Sum, inputs: {x: src.out}}\n  more: {type: test.Sum, inputs: {x: src.out}}\n"
+    "outputs: {sum: sum.sum}\n";
+
+TEST_F(CacheHardening, ANegativeTickCountIsAnErrorNotACrash) {
+  ASSERT_TRUE(run(kStream).ok);
+  for (const auto& e : fs::recursive_directory_iterator(dir_.path() / "cache")) {
+    if (e.path().filename() != "meta.yaml") continue;
+    std::ifstream in(e.path());
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    const auto at = text.find("ticks: 5");
+    if (at == std::string::npos) continue;
+    text.replace(at, 8, "ticks: -7");
+    std::ofstream(e.path()) << text;
+  }
+  const auto r = run(kMore);
+  ASSERT_FALSE(r.ok);
+  EXPECT_THAT(r.error, HasSubstr("says -7 ticks; rebuild it with --rerun src"));
+}
+
+TEST_F(CacheHardening, AFlippedBitIsFoundAndRerunReplacesTheEntry) {
+  ASSERT_TRUE(run(kStream).ok);
+  const fs::path bin = only("out_0.bin");
+  ASSERT_FALSE(bin.empty());
+  {
+    std::fstream f(bin, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(9);
+    f.put('\x5a');  // same size, other bytes
+  }
+  const std::string more = kMore;
+  const auto bad = run(more);
+  ASSERT_FALSE(bad.ok);
+  EXPECT_THAT(bad.error, HasSubstr("is corrupt (out_0.bin changed since it was written)"));
+  EXPECT_THAT(bad.error, HasSubstr("--rerun"));
+  const auto rebuilt = run(more, {"src", "sum"});
+  ASSERT_TRUE(rebuilt.ok) << rebuilt.error;
+  // A third consumer makes the rebuilt `src` entry be read: it is whole again.
+  std::string third = more;
+  third.insert(third.find("outputs:"), "  third: {type: test.Sum, inputs: {x: src.out}}\n");
+  const auto again = run(third);
+  ASSERT_TRUE(again.ok) << again.error;
+  EXPECT_EQ(again.report("src")->status, NodeReport::kRestored);
+  EXPECT_EQ(again.outputs.at("sum").value.get<std::int64_t>(), 10);
+}
+
+// SIGINT and SIGTERM stop a run cleanly: the manifest says so, and the exit code is 128 + signal.
+void stop_with(int sig, int expected) {
+  TempDir dir;
+  const auto g = dir.write("stall.yaml",
+                           "cmpflow: 1\nname: stall\nnodes:\n  s: {type: test.Stall}\n");
+  const auto out = dir.path() / "run";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string plugins = std::string(CMPFLOW_TEST_PLUGIN_ROOT) + "/good";
+    execl(CMPFLOW_BINARY, CMPFLOW_BINARY, "run", g.c_str(), "--no-cache", "--quiet", "--out",
+          out.c_str(), "--plugin-path", plugins.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 200 && !fs::exists(out / "manifest.yaml"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(pid, sig);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), expected);
+  std::ifstream in(out / "manifest.yaml");
+  const std::string manifest((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_THAT(manifest, HasSubstr("status: interrupted"));
+}
+
+TEST(Hardening, SigintExits130AndSigtermExits143AfterCleanup) {
+  stop_with(SIGINT, 130);
+  stop_with(SIGTERM, 143);
+}
+
+}  // namespace
+}  // namespace cmpflow::test
