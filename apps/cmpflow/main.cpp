@@ -241,6 +241,7 @@ int with_graph(const Args& a, cmpflow::Registry& registry, cmpflow::ResolvedGrap
     cmpflow::apply_overrides(spec, a.sets);
     if (a.seed) spec.seed = *a.seed;
     out = cmpflow::resolve(spec, registry);
+    (void)cmpflow::cache_keys(out);  // reads what nodes fingerprint: a missing data file fails here
     return kOk;
   } catch (const cmpflow::GraphError& e) {
     for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";

@@ -76,8 +76,18 @@ std::string InArchive::read_string() {
 }
 
 void InArchive::check_size(std::uint64_t n, std::size_t element) const {
-  if (n > (std::uint64_t{1} << 40) / element) {
-    throw Error("cache entry " + what_ + " is corrupt (a length of " + std::to_string(n) + ")");
+  std::uint64_t left = std::uint64_t{1} << 40;  // a non-seekable stream: 1 TiB at most
+  const std::streampos pos = in_.tellg();
+  if (pos != std::streampos(-1)) {
+    in_.seekg(0, std::ios::end);
+    const std::streampos end = in_.tellg();
+    in_.seekg(pos);
+    if (end != std::streampos(-1) && end >= pos) left = static_cast<std::uint64_t>(end - pos);
+  }
+  if (element != 0 && n > left / element) {
+    throw Error("cache entry " + what_ + " is corrupt (a length of " + std::to_string(n) +
+                " elements of " + std::to_string(element) + " bytes, with " +
+                std::to_string(left) + " bytes left)");
   }
 }
 

@@ -219,7 +219,7 @@ void clean_stale_temps(const fs::path& cache_dir) {
 
 namespace cmpflow {
 
-std::vector<std::string> cache_keys(const ResolvedGraph& g) {
+std::vector<std::string> cache_keys(const ResolvedGraph& g, int threads) {
   std::vector<std::string> keys(g.nodes.size());
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
     const ResolvedNode& n = g.nodes[i];
@@ -233,6 +233,7 @@ std::vector<std::string> cache_keys(const ResolvedGraph& g) {
     h.field(n.type->plugin ? n.type->plugin->build_hash : "");
     for (const auto& [k, v] : n.params.all()) h.field(k).field(to_string(v));
     h.field(std::to_string(n.seed));
+    if (c.threads_matter()) h.field("threads").field(std::to_string(threads));
     if (const auto& fingerprint = c.fingerprint_fn()) {
       std::string extra;
       try {

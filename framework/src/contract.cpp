@@ -142,6 +142,10 @@ Contract& Contract::uncacheable() {
   cacheable_ = false;
   return *this;
 }
+Contract& Contract::depends_on_threads() {
+  threads_matter_ = true;
+  return *this;
+}
 Contract& Contract::version(int v) {
   version_ = v;
   return *this;

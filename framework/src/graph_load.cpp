@@ -241,8 +241,46 @@ void load_file_into(GraphSpec& spec, const fs::path& path, const Location& from,
 
 // Parses a document; nullopt (and a diagnostic) when it is not YAML, not a mapping, or of another
 // format version: nothing else is read from such a file.
+// Where flow collections ([ ] and { }, outside quotes and comments) nest deeper than `limit`
+// (yaml-cpp recurses once per level and fails without saying why), or nullopt.
+std::optional<Location> too_deep(const std::string& file, const std::string& text, int limit) {
+  int depth = 0, line = 1, column = 0;
+  char quote = 0;
+  bool comment = false;
+  for (char c : text) {
+    ++column;
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      comment = false;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit) return Location{file, line, column};
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return std::nullopt;
+}
+
 std::optional<YAML::Node> parse_document(Reader& r, const std::string& text, const char* what,
                                          const char* needs) {
+  constexpr int kMaxNesting = 64;
+  if (const auto where = too_deep(r.file, text, kMaxNesting)) {
+    r.error(*where, "nested too deep: more than " + std::to_string(kMaxNesting) +
+                        " levels of [ ] and { } (a graph needs a few)");
+    return std::nullopt;
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -24,7 +24,7 @@ Scheduler::Scheduler(const ResolvedGraph& graph, const Registry& registry,
 
 void Scheduler::plan() {
   const bool lookup = !opt_.cache_dir.empty() && opt_.use_cache;
-  keys_ = lookup ? cache_keys(g_) : std::vector<std::string>(g_.nodes.size());
+  keys_ = lookup ? cache_keys(g_, threads_) : std::vector<std::string>(g_.nodes.size());
   reports_.resize(g_.nodes.size());
   std::vector<char> is_output(g_.nodes.size(), 0);
   for (const auto& o : g_.outputs) is_output[o.node] = 1;
@@ -58,7 +58,10 @@ void Scheduler::plan() {
       r.reason = "--rerun " + n.id;
     } else if (cache::has_entry(opt_.cache_dir, keys_[i])) {
       cached[i] = 1;
-      r.reason = "restored from the cache (key " + keys_[i].substr(0, 12) + ")";
+      r.reason = "restored from the cache (key " + keys_[i].substr(0, 12) +
+                 (n.contract().threads_matter() ? ", made with --threads " + std::to_string(threads_)
+                                                : std::string()) +
+                 ")";
     } else {
       r.reason = "not in the cache (key " + keys_[i].substr(0, 12) + ")";
     }

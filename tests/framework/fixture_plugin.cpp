@@ -317,6 +317,17 @@ class Own : public cmpflow::Node {
 
 }  // namespace
 
+// Emits the run's thread count: its output depends on --threads, and its contract says so.
+class Threads : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Threads", "Emits ctx.threads()")
+        .output("out", "Int", Port::kValue, "the thread count")
+        .depends_on_threads();
+  }
+  void process(Context& ctx) override { ctx.out<std::int64_t>("out", ctx.threads()); }
+};
+
 CMPFLOW_PLUGIN("test", "1.0.0", r) {
   r.add_node<Const>();
   r.add_node<Add>();
@@ -336,5 +347,6 @@ CMPFLOW_PLUGIN("test", "1.0.0", r) {
   r.add_node<ReadBlob>();
   r.add_node<Ticks>();
   r.add_node<Own>();
+  r.add_node<Threads>();
   r.add_type<Blob>("Blob", "a test type without a serializer");
 }

@@ -169,6 +169,28 @@ TEST_F(CacheHardening, AFlippedBitIsFoundAndRerunReplacesTheEntry) {
   EXPECT_EQ(again.outputs.at("sum").value.get<std::int64_t>(), 10);
 }
 
+TEST(Hardening, ANodeWhoseResultDependsOnTheThreadCountHasItInItsKey) {
+  const auto g = graph(
+      "cmpflow: 1\nname: t\nnodes:\n  t: {type: test.Threads}\n  c: {type: test.Const}\n");
+  const auto one = cache_keys(g, 1), two = cache_keys(g, 2);
+  EXPECT_NE(one[g.index_of("t")], two[g.index_of("t")]);
+  EXPECT_EQ(one[g.index_of("c")], two[g.index_of("c")]);
+  TempDir dir;
+  RunOptions o;
+  o.cache_dir = dir.path() / "cache";
+  o.threads = 1;
+  ASSERT_EQ(session().run(g, o).outputs.size(), 0u);
+  o.threads = 2;
+  const auto r = session().run(g, o);
+  EXPECT_EQ(r.report("t")->status, NodeReport::kRan);  // not restored from the 1-thread run
+}
+
+TEST(Hardening, DeepNestingSaysSo) {
+  std::string yaml = "cmpflow: 1\nname: d\nnodes:\n  c: {type: test.Const, params: {value: ";
+  yaml += std::string(5000, '[') + std::string(5000, ']') + "}}\n";
+  EXPECT_THAT(errors(yaml), HasSubstr("nested too deep: more than 64 levels"));
+}
+
 // SIGINT and SIGTERM stop a run cleanly: the manifest says so, and the exit code is 128 + signal.
 void stop_with(int sig, int expected) {
   TempDir dir;

@@ -62,9 +62,11 @@ class InArchive {
   }
   // Path of a file attached under `name`; throws Error when it is missing.
   std::filesystem::path file(const std::string& name) const;
+  // Throws Error unless `n` elements of `element` bytes can still be read: a serializer that
+  // reads a count (rows, a packet number) checks it before allocating.
+  void check_size(std::uint64_t n, std::size_t element) const;
 
  private:
-  void check_size(std::uint64_t n, std::size_t element) const;
   std::istream& in_;
   std::filesystem::path files_dir_;
   std::string what_;

@@ -213,6 +213,10 @@ class Contract {
   Contract& own_thread();
   // Outputs must never be restored from the cache (a live robot, a clock).
   Contract& uncacheable();
+  // The outputs depend on the run's thread count (ctx.threads()), e.g. a torch training whose
+  // reductions split by thread: the count enters the node's cache key, so a run with other
+  // --threads recomputes it instead of restoring another count's result.
+  Contract& depends_on_threads();
   // Bump when the node's behaviour changes: invalidates cached outputs.
   Contract& version(int v);
   // What else the outputs depend on, beyond the params, the inputs, the seed and the plugin's
@@ -231,6 +235,7 @@ class Contract {
   bool is_reentrant() const { return reentrant_; }
   bool needs_own_thread() const { return own_thread_; }
   bool is_cacheable() const { return cacheable_; }
+  bool threads_matter() const { return threads_matter_; }
   int node_version() const { return version_; }
   const Fingerprint& fingerprint_fn() const { return fingerprint_; }
 
@@ -256,7 +261,7 @@ class Contract {
   std::vector<Binder> binders_;
   std::vector<Port> inputs_, outputs_;
   std::vector<Param> params_;
-  bool reentrant_ = false, own_thread_ = false, cacheable_ = true;
+  bool reentrant_ = false, own_thread_ = false, cacheable_ = true, threads_matter_ = false;
   int version_ = 1;
   Fingerprint fingerprint_;
 };

@@ -37,6 +37,7 @@ class EvaluateCLL : public Node {
         .param("label", &CllOptions::label,
                "row label (empty: from the model, e.g. 'CMP (learned prior)')")
         .own_thread()
+        .depends_on_threads()
         .version(1);
   }
 
@@ -83,6 +84,7 @@ class EvaluateLocalization : public Node {
         .param("by_class", &LocalizationOptions::by_class,
                "add a row per target class (object name)")
         .own_thread()
+        .depends_on_threads()
         .version(2);
   }
 

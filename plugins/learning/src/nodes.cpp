@@ -62,7 +62,8 @@ Contract& training_params(Contract& c) {
       .param("lr_patience", train(&TrainOptions::lr_patience), 1, 100000,
              "epochs on a plateau before a learning-rate drop")
       .param("val_split", &O::val_split, "split validated on every epoch")
-      .own_thread();
+      .own_thread()
+        .depends_on_threads();
 }
 
 // What the two weight models (TrainCMP, TrainNN) share: the weight space and the context
