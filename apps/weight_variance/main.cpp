@@ -4,7 +4,7 @@
 // variance it leaves, averaged over the columns of the standardised weights and pooled over the
 // trajectories' samples. Exit codes: 0 done, 1 bad file, 2 bad usage.
 #include <Eigen/Dense>
-#include <cmpflow/common/dataset.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/error.hpp>
 #include <cstdio>
 #include <exception>

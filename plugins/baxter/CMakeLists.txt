@@ -5,12 +5,14 @@ file(GLOB baxter_lib_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*
 add_library(cmpflow_baxter_lib STATIC ${baxter_lib_sources})
 set_target_properties(cmpflow_baxter_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cmpflow_baxter_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# cmpflow_framework for cmpflow::Error, cmpflow_common for Policy; Bullet stays private (World hides it behind a pimpl).
-target_link_libraries(cmpflow_baxter_lib PUBLIC cmpflow_framework cmpflow_common Eigen3::Eigen
+# cmpflow_framework for cmpflow::Error, cmpflow_types for the table and the verdict,
+# cmpflow_policy for Policy; Bullet stays private (World hides it behind a pimpl).
+target_link_libraries(cmpflow_baxter_lib PUBLIC cmpflow_framework cmpflow_types cmpflow_policy
+                      Eigen3::Eigen
                       ${OpenCV_LIBS}
                       PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM)
 target_compile_definitions(cmpflow_baxter_lib PRIVATE
                            CMPFLOW_BAXTER_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/baxter.urdf")
 cmpflow_warnings(cmpflow_baxter_lib)
 
-cmpflow_add_plugin(baxter SOURCES plugin/nodes.cpp LIBS cmpflow_baxter_lib cmpflow_common)
+cmpflow_add_plugin(baxter SOURCES plugin/nodes.cpp LIBS cmpflow_baxter_lib cmpflow_types)

@@ -1,11 +1,42 @@
-# plugins/common: the domain's shared value types, as a plain shared library every domain plugin
-# links (lib/libcmpflow_common.so), plus a small plugin (lib/cmpflow/libcmpflow_common_types.so) that
-# registers the types' names and serializers with the framework.
-file(GLOB common_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(cmpflow_common SHARED ${common_sources})
-target_include_directories(cmpflow_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cmpflow_common PUBLIC cmpflow_framework Eigen3::Eigen ${OpenCV_LIBS} cmpflow_hdf5)
-target_include_directories(cmpflow_common SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-cmpflow_warnings(cmpflow_common)
+# plugins/common: what the domain plugins share, as small libraries (namespace cmpflow::common),
+# each linked only by those that need it:
+#   cmpflow_types    lib/libcmpflow_types.so    the value types (Camera, Image, Scene, Task,
+#                    Trajectory, Weights, Goal, Model, Outcome, ReachMap) and their serializers;
+#                    headers cmpflow/types/*.hpp
+#   cmpflow_dataset  lib/libcmpflow_dataset.so  the HDF5 dataset codec and the Dataset handle
+#                    (HDF5 private); cmpflow/dataset/*.hpp
+#   cmpflow_report   lib/libcmpflow_report.so   the report Table; cmpflow/report/*.hpp
+#   cmpflow_policy   header-only                the Policy interface; cmpflow/policy/policy.hpp
+# and a small plugin (lib/cmpflow/libcmpflow_common_types.so) that registers the types' names and
+# serializers with the framework.
+set(common_dir ${CMAKE_CURRENT_SOURCE_DIR})
 
-cmpflow_add_plugin(common_types SOURCES plugin/register.cpp LIBS cmpflow_common)
+add_library(cmpflow_types SHARED
+  types/src/camera.cpp
+  types/src/scene_types.cpp
+  types/src/motion_types.cpp
+  types/src/model_types.cpp
+  types/src/outcome_types.cpp
+  types/src/reach_map.cpp
+  types/src/register.cpp)
+target_include_directories(cmpflow_types PUBLIC ${common_dir}/types/include)
+target_include_directories(cmpflow_types SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(cmpflow_types PUBLIC cmpflow_framework Eigen3::Eigen opencv_core)
+cmpflow_warnings(cmpflow_types)
+
+add_library(cmpflow_dataset SHARED dataset/src/dataset.cpp dataset/src/dataset_type.cpp)
+target_include_directories(cmpflow_dataset PUBLIC ${common_dir}/dataset/include)
+target_link_libraries(cmpflow_dataset PUBLIC cmpflow_types PRIVATE cmpflow_hdf5)
+cmpflow_warnings(cmpflow_dataset)
+
+add_library(cmpflow_report SHARED report/src/table.cpp)
+target_include_directories(cmpflow_report PUBLIC ${common_dir}/report/include)
+target_link_libraries(cmpflow_report PUBLIC cmpflow_framework)
+cmpflow_warnings(cmpflow_report)
+
+add_library(cmpflow_policy INTERFACE)
+target_include_directories(cmpflow_policy INTERFACE ${common_dir}/policy/include)
+target_link_libraries(cmpflow_policy INTERFACE Eigen3::Eigen)
+
+cmpflow_add_plugin(common_types SOURCES plugin/register.cpp
+                   LIBS cmpflow_types cmpflow_dataset cmpflow_report cmpflow_policy)

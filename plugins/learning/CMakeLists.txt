@@ -11,7 +11,8 @@ set_target_properties(cmpflow_learning_lib PROPERTIES POSITION_INDEPENDENT_CODE 
 target_include_directories(cmpflow_learning_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Torch's headers are third-party: SYSTEM, so -Werror applies to our code only.
 target_include_directories(cmpflow_learning_lib SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
-target_link_libraries(cmpflow_learning_lib PUBLIC cmpflow_common ${TORCH_LIBRARIES} ${OpenCV_LIBS})
+target_link_libraries(cmpflow_learning_lib PUBLIC cmpflow_dataset ${TORCH_LIBRARIES} ${OpenCV_LIBS})
 cmpflow_warnings(cmpflow_learning_lib)
 
-cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp LIBS cmpflow_learning_lib)
+cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp
+                   LIBS cmpflow_learning_lib cmpflow_report)

@@ -9,7 +9,7 @@ add_library(cmpflow_scene_lib STATIC
   src/planner.cpp)
 set_target_properties(cmpflow_scene_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cmpflow_scene_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cmpflow_scene_lib PUBLIC cmpflow_common PkgConfig::OMPL ${OpenCV_LIBS}
+target_link_libraries(cmpflow_scene_lib PUBLIC cmpflow_types PkgConfig::OMPL ${OpenCV_LIBS}
                       ${CMPFLOW_YAML_TARGET})
 # Object sets are data, found in the source tree unless a node's objects_dir param says otherwise.
 target_compile_definitions(cmpflow_scene_lib PRIVATE
@@ -17,5 +17,5 @@ target_compile_definitions(cmpflow_scene_lib PRIVATE
 cmpflow_warnings(cmpflow_scene_lib)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes.cpp)
-  cmpflow_add_plugin(scene SOURCES src/nodes.cpp LIBS cmpflow_scene_lib)
+  cmpflow_add_plugin(scene SOURCES src/nodes.cpp LIBS cmpflow_scene_lib cmpflow_dataset)
 endif()

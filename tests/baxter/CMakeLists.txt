@@ -7,7 +7,7 @@ cmpflow_add_test(baxter_world_test SOURCES world_test.cpp LIBS cmpflow_baxter_li
 cmpflow_add_test(baxter_execute_test SOURCES execute_test.cpp LIBS cmpflow_baxter_lib)
 # The node in a graph with the scene plugin's sampler and planner, through the built plugins.
 if(TARGET cmpflow_baxter AND TARGET cmpflow_scene)
-  cmpflow_add_test(baxter_graph_test SOURCES graph_test.cpp LIBS cmpflow_common cmpflow_baxter_lib)
+  cmpflow_add_test(baxter_graph_test SOURCES graph_test.cpp LIBS cmpflow_types cmpflow_baxter_lib)
   add_dependencies(baxter_graph_test cmpflow_baxter cmpflow_scene cmpflow_common_types)
   if(TARGET cmpflow_primitives)
     add_dependencies(baxter_graph_test cmpflow_primitives)
@@ -17,7 +17,7 @@ cmpflow_add_test(baxter_policy_test SOURCES policy_test.cpp LIBS cmpflow_baxter_
 cmpflow_add_test(baxter_render_test SOURCES render_test.cpp LIBS cmpflow_baxter_lib)
 # The plugin's nodes one at a time (cmpflow::testkit::NodeRun), loaded from the build tree.
 if(TARGET cmpflow_baxter)
-  cmpflow_add_test(baxter_node_test SOURCES node_test.cpp LIBS cmpflow_common cmpflow_baxter_lib)
+  cmpflow_add_test(baxter_node_test SOURCES node_test.cpp LIBS cmpflow_types cmpflow_baxter_lib)
   target_compile_definitions(baxter_node_test PRIVATE
                              CMPFLOW_PLUGIN_DIR="${CMPFLOW_PLUGIN_OUTPUT_DIR}")
   add_dependencies(baxter_node_test cmpflow_baxter cmpflow_common_types)

@@ -6,11 +6,11 @@
 #include <unistd.h>
 
 #include <cmpflow/baxter/reach.hpp>
-#include <cmpflow/common/outcome.hpp>
-#include <cmpflow/common/reach_map.hpp>
-#include <cmpflow/common/scene.hpp>
-#include <cmpflow/common/task.hpp>
 #include <cmpflow/session.hpp>
+#include <cmpflow/types/outcome.hpp>
+#include <cmpflow/types/reach_map.hpp>
+#include <cmpflow/types/scene.hpp>
+#include <cmpflow/types/task.hpp>
 #include <filesystem>
 
 namespace {
@@ -119,26 +119,26 @@ TEST(BaxterGraph, ForceSpacePoliciesRunInClosedLoop) {
   // Both force-space formulations (docs/primitives.md, "Reference"): eq. 4 as written and the
   // minimum-jerk reference the datasets use.
   for (const std::string reference : {"none", "min_jerk"}) {
-  std::string text = kPolicyGraph;
-  text.replace(text.find("REFERENCE"), 9, reference);
-  const auto g = session().check_text(text);
-  cmpflow::RunOptions o;
-  o.threads = 2;
-  o.use_cache = false;
-  const auto r = session().run(g, o);
-  ASSERT_TRUE(r.ok) << r.error;
-  const auto& out = r.outputs.at("outcome");
-  ASSERT_EQ(out.packets.size(), 2u);
-  for (const auto& packet : out.packets) {
-    const auto& oc = packet.get<cmpflow::common::Outcome>();
-    std::printf("policy episode %lld: %s: %s\n", static_cast<long long>(oc.episode),
-                cmpflow::common::to_string(oc.verdict), oc.reason.c_str());
-    EXPECT_EQ(oc.label, "dmp");
-    // The DMP converges to the goal it was given: the approach ends at the grasp point.
-    EXPECT_NE(oc.verdict, cmpflow::common::Verdict::kUnfeasible) << oc.reason;
-    EXPECT_GE(oc.approach_error_m, 0.0);
-    EXPECT_LT(oc.approach_error_m, 0.02) << oc.reason;
-  }
+    std::string text = kPolicyGraph;
+    text.replace(text.find("REFERENCE"), 9, reference);
+    const auto g = session().check_text(text);
+    cmpflow::RunOptions o;
+    o.threads = 2;
+    o.use_cache = false;
+    const auto r = session().run(g, o);
+    ASSERT_TRUE(r.ok) << r.error;
+    const auto& out = r.outputs.at("outcome");
+    ASSERT_EQ(out.packets.size(), 2u);
+    for (const auto& packet : out.packets) {
+      const auto& oc = packet.get<cmpflow::common::Outcome>();
+      std::printf("policy episode %lld: %s: %s\n", static_cast<long long>(oc.episode),
+                  cmpflow::common::to_string(oc.verdict), oc.reason.c_str());
+      EXPECT_EQ(oc.label, "dmp");
+      // The DMP converges to the goal it was given: the approach ends at the grasp point.
+      EXPECT_NE(oc.verdict, cmpflow::common::Verdict::kUnfeasible) << oc.reason;
+      EXPECT_GE(oc.approach_error_m, 0.0);
+      EXPECT_LT(oc.approach_error_m, 0.02) << oc.reason;
+    }
   }
 }
 

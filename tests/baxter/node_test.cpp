@@ -3,13 +3,13 @@
 // length is refused before anything runs, and a param's value reaches the node.
 #include <gtest/gtest.h>
 
-#include <cmpflow/common/policy.hpp>
-#include <cmpflow/common/reach_map.hpp>
-#include <cmpflow/common/scene.hpp>
-#include <cmpflow/common/task.hpp>
-#include <cmpflow/common/trajectory.hpp>
+#include <cmpflow/policy/policy.hpp>
 #include <cmpflow/registry.hpp>
 #include <cmpflow/testing.hpp>
+#include <cmpflow/types/reach_map.hpp>
+#include <cmpflow/types/scene.hpp>
+#include <cmpflow/types/task.hpp>
+#include <cmpflow/types/trajectory.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>

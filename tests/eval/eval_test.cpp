@@ -9,10 +9,10 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "cmpflow/common/image.hpp"
-#include "cmpflow/common/outcome.hpp"
-#include "cmpflow/common/table.hpp"
-#include "cmpflow/common/trajectory.hpp"
+#include "cmpflow/report/table.hpp"
+#include "cmpflow/types/image.hpp"
+#include "cmpflow/types/outcome.hpp"
+#include "cmpflow/types/trajectory.hpp"
 
 namespace cmpflow::eval {
 namespace {

@@ -7,7 +7,8 @@ if(TARGET cmpflow_learning_lib)
                    LABELS learning)
 endif()
 if(TARGET cmpflow_learning)
-  cmpflow_add_test(learning_graph_test SOURCES graph_test.cpp table_access.cpp LIBS cmpflow_common LABELS learning)
+  cmpflow_add_test(learning_graph_test SOURCES graph_test.cpp
+                   LIBS cmpflow_dataset cmpflow_report ${OpenCV_LIBS} LABELS learning)
   add_dependencies(learning_graph_test cmpflow_learning cmpflow_common_types)
 endif()
 # apps/weight_variance: bad usage and a missing file are clear errors (its numbers are quoted in

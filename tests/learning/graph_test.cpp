@@ -3,19 +3,34 @@
 // stream of images; a model of the wrong kind is a clear error naming the node.
 #include <gtest/gtest.h>
 
-#include <cmpflow/common/dataset.hpp>
-#include <cmpflow/common/goal.hpp>
-#include <cmpflow/common/image.hpp>
-#include <cmpflow/common/model.hpp>
-#include <cmpflow/common/task.hpp>
-#include <cmpflow/common/weights.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/plugin.hpp>
+#include <cmpflow/report/table.hpp>
 #include <cmpflow/session.hpp>
 #include <cmpflow/testing.hpp>
+#include <cmpflow/types/goal.hpp>
+#include <cmpflow/types/image.hpp>
+#include <cmpflow/types/model.hpp>
+#include <cmpflow/types/task.hpp>
+#include <cmpflow/types/weights.hpp>
 #include <filesystem>
 
 #include "synthetic.hpp"
-#include "table_access.hpp"
+
+// Reading report Tables out of Values.
+namespace learning_test {
+const cmpflow::common::Table& table(const cmpflow::Value& v) {
+  return v.get<cmpflow::common::Table>();
+}
+std::vector<std::string> table_columns(const cmpflow::Value& v) { return table(v).columns(); }
+std::size_t table_rows(const cmpflow::Value& v) { return table(v).rows().size(); }
+std::string table_text(const cmpflow::Value& v, std::size_t row, std::size_t col) {
+  return table(v).rows().at(row).at(col).str();
+}
+double table_number(const cmpflow::Value& v, std::size_t row, std::size_t col) {
+  return table(v).rows().at(row).at(col).number();
+}
+}  // namespace learning_test
 
 namespace {
 

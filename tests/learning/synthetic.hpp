@@ -5,9 +5,9 @@
 // ±1 "left or right of the obstacle" mode (1) and small noise (3).
 #pragma once
 
-#include <cmpflow/common/camera.hpp>
-#include <cmpflow/common/dataset.hpp>
-#include <cmpflow/common/scene.hpp>
+#include <cmpflow/dataset/dataset.hpp>
+#include <cmpflow/types/camera.hpp>
+#include <cmpflow/types/scene.hpp>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -16,11 +16,12 @@
 namespace learning_test {
 
 inline constexpr double kGraspHeight = 0.02;
-inline const cv::Scalar kColours[] = {{230, 40, 40}, {40, 220, 40}, {240, 230, 40}, {240, 240, 240}};
+inline const cv::Scalar kColours[] = {
+    {230, 40, 40}, {40, 220, 40}, {240, 230, 40}, {240, 240, 240}};
 
 inline cmpflow::common::Camera test_camera(int size) {
-  return cmpflow::common::Camera::look_at({0.65, 0.3, 1.2}, {0.65, 0.3, 0.0}, {1.0, 0.0, 0.0},
-                                          40.0, size, size);
+  return cmpflow::common::Camera::look_at({0.65, 0.3, 1.2}, {0.65, 0.3, 0.0}, {1.0, 0.0, 0.0}, 40.0,
+                                          size, size);
 }
 
 // n demonstrations; `classes` squares of side `square` px per image at random disjoint places.
@@ -33,8 +34,8 @@ inline cmpflow::common::DatasetSplit synthetic_split(const std::string& name, in
   s.weights_position.space = "position";
   s.weights_position.attributes = {{"kernels", 2}, {"width", 1.5}, {"dims", 3}};
   s.weights_force.space = "force";
-  s.weights_force.attributes = {{"kernels", 2}, {"width", 1.5}, {"dims", 3},
-                                {"stiffness", 64}, {"damping", 24}};
+  s.weights_force.attributes = {
+      {"kernels", 2}, {"width", 1.5}, {"dims", 3}, {"stiffness", 64}, {"damping", 24}};
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> pos(1, size - square - 1);
   std::normal_distribution<double> noise(0.0, 0.05);
@@ -50,7 +51,8 @@ inline cmpflow::common::DatasetSplit synthetic_split(const std::string& name, in
       for (int attempt = 0; attempt < 200; ++attempt) {
         r = cv::Rect(pos(rng), pos(rng), square, square);
         bool free = true;
-        for (const auto& p : placed) free = free && (r & (p + cv::Size(2, 2) - cv::Point(1, 1))).area() == 0;
+        for (const auto& p : placed)
+          free = free && (r & (p + cv::Size(2, 2) - cv::Point(1, 1))).area() == 0;
         if (free) break;
       }
       placed.push_back(r);

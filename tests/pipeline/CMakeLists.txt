@@ -9,7 +9,7 @@ foreach(p ${cmpflow_pipeline_plugins})
   endif()
 endforeach()
 if(cmpflow_pipeline_complete)
-  cmpflow_add_test(pipeline_tiny_e2e_test SOURCES tiny_e2e_test.cpp LIBS cmpflow_common
+  cmpflow_add_test(pipeline_tiny_e2e_test SOURCES tiny_e2e_test.cpp LIBS cmpflow_report
                    LABELS pipeline TIMEOUT 240)
   add_dependencies(pipeline_tiny_e2e_test ${cmpflow_pipeline_plugins})
   # The graphs of the paper's experiments share their stages through the cache (keys compared).

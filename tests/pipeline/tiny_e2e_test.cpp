@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cmpflow/common/table.hpp>
+#include <cmpflow/report/table.hpp>
 #include <cmpflow/session.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -78,13 +78,12 @@ TEST_F(TinyEndToEnd, ProducesTablesReportAndFiguresThenRestoresFromTheCache) {
   EXPECT_EQ(first_column(t2),
             (std::vector<std::string>{"NN", "CMP − SAS − LN", "CMP − LN", "CMP"}));
   EXPECT_EQ(t2.columns(), (std::vector<std::string>{
-                              "model", "episodes", "success %", "success % (paper)",
-                              "unfeasible %", "unfeasible % (paper)", "wrong %", "wrong % (paper)"}));
+                              "model", "episodes", "success %", "success % (paper)", "unfeasible %",
+                              "unfeasible % (paper)", "wrong %", "wrong % (paper)"}));
   for (const auto& row : t2.rows()) {
     EXPECT_DOUBLE_EQ(row[t2.column("episodes")].number(), 3.0) << row[0].str();
     const double sum = row[t2.column("success %")].number() +
-                       row[t2.column("unfeasible %")].number() +
-                       row[t2.column("wrong %")].number();
+                       row[t2.column("unfeasible %")].number() + row[t2.column("wrong %")].number();
     EXPECT_NEAR(sum, 100.0, 1e-9) << row[0].str();
     EXPECT_TRUE(row[t2.column("success % (paper)")].is_number()) << row[0].str();
   }

@@ -4,9 +4,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cmpflow/common/trajectory.hpp>
-#include <cmpflow/common/weights.hpp>
 #include <cmpflow/session.hpp>
+#include <cmpflow/types/trajectory.hpp>
+#include <cmpflow/types/weights.hpp>
 #include <filesystem>
 
 #include "cmpflow/primitives/basis.hpp"

@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cmpflow/common/goal.hpp>
-#include <cmpflow/common/policy.hpp>
-#include <cmpflow/common/trajectory.hpp>
-#include <cmpflow/common/weights.hpp>
+#include <cmpflow/policy/policy.hpp>
 #include <cmpflow/testing.hpp>
+#include <cmpflow/types/goal.hpp>
+#include <cmpflow/types/trajectory.hpp>
+#include <cmpflow/types/weights.hpp>
 #include <random>
 
 #include "cmpflow/primitives/basis.hpp"

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include <cmpflow/common/camera.hpp>
 #include <cmpflow/error.hpp>
 #include <cmpflow/scene/sampler.hpp>
+#include <cmpflow/types/camera.hpp>
 
 namespace {
 

@@ -2,7 +2,7 @@
 
 #include <H5Cpp.h>
 
-#include <cmpflow/common/dataset.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/error.hpp>
 #include <cmpflow/scene/planner.hpp>
 #include <cmpflow/scene/renderer.hpp>

@@ -2,7 +2,7 @@
 // threads; the file has the splits asked for, and the same seed gives the same bytes.
 #include <gtest/gtest.h>
 
-#include <cmpflow/common/dataset.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/session.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -118,8 +118,9 @@ TEST_F(SceneGraph, BuildsASplitDatasetReproducibly) {
 TEST_F(SceneGraph, FirstShiftsTheSceneIndex) {
   if (session().registry().find_node("scene.SampleScenes") == nullptr) GTEST_SKIP();
   const auto a = run(kGraph, tmp("first0"), {cmpflow::parse_override("scenes.demos_per_scene=1")});
-  const auto b = run(kGraph, tmp("first1"), {cmpflow::parse_override("scenes.demos_per_scene=1"),
-                                             cmpflow::parse_override("scenes.first=1")});
+  const auto b = run(kGraph, tmp("first1"),
+                     {cmpflow::parse_override("scenes.demos_per_scene=1"),
+                      cmpflow::parse_override("scenes.first=1")});
   ASSERT_TRUE(a.ok) << a.error;
   ASSERT_TRUE(b.ok) << b.error;
   const auto sa = cmpflow::common::read_split(

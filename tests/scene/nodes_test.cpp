@@ -4,18 +4,18 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cmpflow/common/dataset.hpp>
-#include <cmpflow/common/goal.hpp>
-#include <cmpflow/common/image.hpp>
-#include <cmpflow/common/scene.hpp>
-#include <cmpflow/common/task.hpp>
-#include <cmpflow/common/trajectory.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/graph.hpp>
 #include <cmpflow/scene/planner.hpp>
 #include <cmpflow/scene/random.hpp>
 #include <cmpflow/scene/renderer.hpp>
 #include <cmpflow/scene/sampler.hpp>
 #include <cmpflow/testing.hpp>
+#include <cmpflow/types/goal.hpp>
+#include <cmpflow/types/image.hpp>
+#include <cmpflow/types/scene.hpp>
+#include <cmpflow/types/task.hpp>
+#include <cmpflow/types/trajectory.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include <cmpflow/common/dataset.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/error.hpp>
 #include <cmpflow/scene/renderer.hpp>
 #include <opencv2/imgproc.hpp>

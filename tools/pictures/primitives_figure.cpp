@@ -5,7 +5,7 @@
 //
 //   build/bin/primitives_make_figure [out.png]   (default: $CMPFLOW_SOURCE_DIR/docs/img/...)
 #include <cmath>
-#include <cmpflow/common/weights.hpp>
+#include <cmpflow/types/weights.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>

@@ -1,4 +1,15 @@
-// The common_types plugin: registers every shared domain type (Trajectory, Scene, ...).
-#include "cmpflow/common/types.hpp"
+// The common_types plugin: registers every shared domain type with the framework — the value
+// types (cmpflow_types), the Dataset handle (cmpflow_dataset), the report Table (cmpflow_report)
+// and the Policy handle (cmpflow_policy; not serializable, so never cached).
+#include "cmpflow/dataset/register.hpp"
+#include "cmpflow/policy/policy.hpp"
+#include "cmpflow/report/register.hpp"
+#include "cmpflow/types/register.hpp"
 
-CMPFLOW_PLUGIN("common", "0.1.0", registrar) { cmpflow::common::register_all_types(registrar); }
+CMPFLOW_PLUGIN("common", "0.1.0", registrar) {
+  cmpflow::common::register_types(registrar);
+  cmpflow::common::register_dataset_type(registrar);
+  cmpflow::common::register_table_type(registrar);
+  registrar.add_type<cmpflow::common::PolicyHandle>(
+      "Policy", "a movement primitive an executor runs in closed loop (not cached)");
+}

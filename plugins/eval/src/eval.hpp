@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "cmpflow/common/table.hpp"
+#include "cmpflow/report/table.hpp"
 
 namespace cmpflow::eval {
 

@@ -7,10 +7,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cmpflow/atomic_file.hpp"
-#include "cmpflow/common/goal.hpp"
-#include "cmpflow/common/image.hpp"
-#include "cmpflow/common/outcome.hpp"
-#include "cmpflow/common/trajectory.hpp"
+#include "cmpflow/types/goal.hpp"
+#include "cmpflow/types/image.hpp"
+#include "cmpflow/types/outcome.hpp"
+#include "cmpflow/types/trajectory.hpp"
 #include "eval.hpp"
 
 namespace cmpflow::eval {

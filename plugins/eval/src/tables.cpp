@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "cmpflow/atomic_file.hpp"
-#include "cmpflow/common/outcome.hpp"
+#include "cmpflow/types/outcome.hpp"
 #include "eval.hpp"
 
 namespace cmpflow::eval {

@@ -1,8 +1,8 @@
 // The evaluation nodes, which output report Tables: CLL (Table 1's metric) and the localization
 // error. The numbers come from nodes.cpp (run_cll, run_localization).
 #include <cmpflow/atomic_file.hpp>
-#include <cmpflow/common/table.hpp>
 #include <cmpflow/error.hpp>
+#include <cmpflow/report/table.hpp>
 #include <filesystem>
 #include <sstream>
 

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "cmpflow/common/model.hpp"
+#include "cmpflow/types/model.hpp"
 
 namespace cmpflow::learning {
 

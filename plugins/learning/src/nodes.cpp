@@ -1,13 +1,13 @@
 // The learning plugin's nodes: train CMP / NN / LN, evaluate CLL and localization, sample
 // weights, localize goals. Torch stays in the library behind learning.hpp.
-#include <cmpflow/common/dataset.hpp>
-#include <cmpflow/common/goal.hpp>
-#include <cmpflow/common/image.hpp>
-#include <cmpflow/common/model.hpp>
-#include <cmpflow/common/task.hpp>
-#include <cmpflow/common/weights.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/error.hpp>
 #include <cmpflow/plugin.hpp>
+#include <cmpflow/types/goal.hpp>
+#include <cmpflow/types/image.hpp>
+#include <cmpflow/types/model.hpp>
+#include <cmpflow/types/task.hpp>
+#include <cmpflow/types/weights.hpp>
 
 #include "cmpflow/learning/learning.hpp"
 #include "node_support.hpp"

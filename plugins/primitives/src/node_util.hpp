@@ -5,12 +5,12 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <cmpflow/common/goal.hpp>
-#include <cmpflow/common/trajectory.hpp>
-#include <cmpflow/common/weights.hpp>
 #include <cmpflow/error.hpp>
 #include <cmpflow/node.hpp>
 #include <cmpflow/plugin.hpp>
+#include <cmpflow/types/goal.hpp>
+#include <cmpflow/types/trajectory.hpp>
+#include <cmpflow/types/weights.hpp>
 #include <string>
 
 #include "cmpflow/primitives/basis.hpp"

@@ -1,6 +1,6 @@
 // primitives.Reconstruct, primitives.Integrate and primitives.MakePolicy: from weights to paths
 // (open loop) and to policies an executor runs in closed loop.
-#include <cmpflow/common/policy.hpp>
+#include <cmpflow/policy/policy.hpp>
 #include <string>
 #include <vector>
 

@@ -3,15 +3,15 @@
 // the node's or the tick's seed, so a dataset is reproducible bit for bit.
 #include <array>
 #include <atomic>
-#include <cmpflow/common/dataset.hpp>
-#include <cmpflow/common/goal.hpp>
-#include <cmpflow/common/image.hpp>
-#include <cmpflow/common/scene.hpp>
-#include <cmpflow/common/task.hpp>
-#include <cmpflow/common/trajectory.hpp>
-#include <cmpflow/common/weights.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/hash.hpp>
 #include <cmpflow/plugin.hpp>
+#include <cmpflow/types/goal.hpp>
+#include <cmpflow/types/image.hpp>
+#include <cmpflow/types/scene.hpp>
+#include <cmpflow/types/task.hpp>
+#include <cmpflow/types/trajectory.hpp>
+#include <cmpflow/types/weights.hpp>
 #include <map>
 #include <mutex>
 #include <tuple>

@@ -7,14 +7,14 @@
 
 #include <unistd.h>
 #include <atomic>
-#include <cmpflow/common/dataset.hpp>
-#include <cmpflow/common/goal.hpp>
-#include <cmpflow/common/trajectory.hpp>
+#include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/scene/planner.hpp>
 #include <cmpflow/scene/random.hpp>
 #include <cmpflow/scene/renderer.hpp>
 #include <cmpflow/scene/sampler.hpp>
 #include <cmpflow/session.hpp>
+#include <cmpflow/types/goal.hpp>
+#include <cmpflow/types/trajectory.hpp>
 #include <filesystem>
 #include <thread>
 

@@ -10,7 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <cmpflow/common/policy.hpp>
+#include <cmpflow/policy/policy.hpp>
 #include <string>
 #include <vector>
 

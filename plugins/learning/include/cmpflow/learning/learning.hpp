@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
-#include "cmpflow/common/camera.hpp"
-#include "cmpflow/common/dataset.hpp"
-#include "cmpflow/common/model.hpp"
+#include "cmpflow/dataset/dataset.hpp"
+#include "cmpflow/types/camera.hpp"
+#include "cmpflow/types/model.hpp"
 
 namespace cmpflow::learning {
 

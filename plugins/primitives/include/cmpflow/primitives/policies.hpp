@@ -8,8 +8,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <cmpflow/common/policy.hpp>
-#include <cmpflow/common/weights.hpp>
+#include <cmpflow/policy/policy.hpp>
+#include <cmpflow/types/weights.hpp>
 #include <memory>
 
 #include "cmpflow/primitives/basis.hpp"

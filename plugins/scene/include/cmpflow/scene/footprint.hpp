@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "cmpflow/common/scene.hpp"
+#include "cmpflow/types/scene.hpp"
 
 namespace cmpflow::scene {
 

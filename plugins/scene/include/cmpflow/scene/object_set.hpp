@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "cmpflow/common/scene.hpp"
+#include "cmpflow/types/scene.hpp"
 
 namespace cmpflow::scene {
 

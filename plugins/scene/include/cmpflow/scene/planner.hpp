@@ -20,9 +20,9 @@
 #include <string>
 #include <vector>
 
-#include "cmpflow/common/reach_map.hpp"
-#include "cmpflow/common/scene.hpp"
 #include "cmpflow/scene/reachability.hpp"
+#include "cmpflow/types/reach_map.hpp"
+#include "cmpflow/types/scene.hpp"
 
 namespace cmpflow::scene {
 

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "cmpflow/common/reach_map.hpp"
+#include "cmpflow/types/reach_map.hpp"
 
 namespace cmpflow::scene {
 

@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 
-#include "cmpflow/common/image.hpp"
-#include "cmpflow/common/scene.hpp"
+#include "cmpflow/types/image.hpp"
+#include "cmpflow/types/scene.hpp"
 
 namespace cmpflow::scene {
 

@@ -9,11 +9,11 @@
 #include <cstdint>
 #include <functional>
 
-#include "cmpflow/common/reach_map.hpp"
-#include "cmpflow/common/scene.hpp"
-#include "cmpflow/common/task.hpp"
 #include "cmpflow/scene/object_set.hpp"
 #include "cmpflow/scene/reachability.hpp"
+#include "cmpflow/types/reach_map.hpp"
+#include "cmpflow/types/scene.hpp"
+#include "cmpflow/types/task.hpp"
 
 namespace cmpflow::scene {
 

@@ -1,0 +1,165 @@
+// cmpflow_dataset on contents made here by hand (no scene library): a written file reads back
+// identical, the same contents give the same bytes, a missing file and a missing split are clear
+// errors, the Dataset handle survives the cache (the file attached to the entry), and box_mask
+// fills the box. Links cmpflow_dataset alone (HDF5 is its private dependency).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmpflow/archive.hpp>
+#include <cmpflow/dataset/dataset.hpp>
+#include <cmpflow/dataset/register.hpp>
+#include <cmpflow/error.hpp>
+#include <cmpflow/registry.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+namespace cmpflow::common {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+fs::path temp_dir() {
+  const fs::path d =
+      fs::temp_directory_path() / ("cmpflow_common_dataset_test_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+class CleanUp : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(temp_dir(), ec);
+  }
+};
+[[maybe_unused]] const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Two splits of 12 x 8 images, T = 5, one box object per scene.
+DatasetContents contents(int seed) {
+  DatasetContents c;
+  c.object_set = "blocks";
+  c.class_names = {"a", "b"};
+  c.class_labels = {"1", "2"};
+  c.camera = Camera::look_at({0.3, 0.3, 0.6}, {0.65, 0.3, -0.155}, {1, 0, 0}, 60, 12, 8);
+  c.start = Eigen::Vector3d(0.5, 0.4, 0.1);
+  c.attributes["seed"] = std::to_string(seed);
+  for (const auto& [name, n] :
+       std::vector<std::pair<std::string, int>>{{"train", 3}, {"test", 2}}) {
+    DatasetSplit s;
+    s.name = name;
+    s.phase = Eigen::VectorXd::LinSpaced(5, 0, 1);
+    s.weights_position.space = "position";
+    s.weights_position.attributes = {{"kernels", 2}, {"dims", 3}};
+    s.weights_force.space = "force";
+    for (int i = 0; i < n; ++i) {
+      const double v = seed + 0.1 * i;
+      cv::Mat rgb(8, 12, CV_8UC3, cv::Scalar(seed, 10 * i, 7));
+      cv::Mat mask = cv::Mat::zeros(8, 12, CV_8UC1);
+      mask.at<std::uint8_t>(1, 2) = 1;
+      Scene scene;
+      scene.table = c.table;
+      scene.camera = c.camera;
+      scene.start = c.start;
+      scene.object_set = c.object_set;
+      scene.num_classes = 2;
+      SceneObject o;
+      o.class_index = i % 2;
+      o.class_name = c.class_names[o.class_index];
+      o.label = c.class_labels[o.class_index];
+      o.position = Eigen::Vector3d(0.6 + 0.01 * i, 0.3, -0.13);
+      scene.objects = {o};
+      scene.seed = static_cast<std::uint64_t>(seed * 100 + i);
+      const Eigen::MatrixXd trajectory = Eigen::MatrixXd::Constant(5, 3, v);
+      const Eigen::VectorXd wp = Eigen::VectorXd::LinSpaced(6, v, v + 1);
+      s.append(rgb, mask, i % 2, trajectory, wp, -wp, o.position, Eigen::Vector4d(2, 1, 2, 1),
+               scene);
+    }
+    c.splits.push_back(std::move(s));
+  }
+  return c;
+}
+
+TEST(Dataset, WrittenAndReadBackIdentical) {
+  const fs::path file = temp_dir() / "roundtrip.h5";
+  const DatasetContents c = contents(1);
+  const Dataset d = write_dataset(file, c);
+  EXPECT_EQ(d.splits, (std::vector<std::string>{"train", "test"}));
+  EXPECT_EQ(d.counts, (std::vector<std::int64_t>{3, 2}));
+  EXPECT_EQ(d.samples, 5);
+  EXPECT_EQ(d.summary(), "blocks: train 3, test 2; 12x8 px; T=5; 2 classes");
+  const DatasetContents back = read_dataset(file);
+  EXPECT_EQ(back.class_names, c.class_names);
+  EXPECT_TRUE(back.camera == c.camera);
+  EXPECT_TRUE(back.table == c.table);
+  ASSERT_EQ(back.splits.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& a = c.splits[k];
+    const auto& b = back.splits[k];
+    EXPECT_EQ(a.images, b.images);
+    EXPECT_EQ(a.masks, b.masks);
+    EXPECT_EQ(a.tasks, b.tasks);
+    EXPECT_EQ(a.trajectories, b.trajectories);
+    EXPECT_EQ(a.weights_position.values, b.weights_position.values);
+    EXPECT_EQ(a.weights_force.values, b.weights_force.values);
+    EXPECT_EQ(a.goals, b.goals);
+    EXPECT_EQ(a.bboxes, b.bboxes);
+    ASSERT_EQ(a.scenes.size(), b.scenes.size());
+    for (std::size_t i = 0; i < a.scenes.size(); ++i) EXPECT_TRUE(a.scenes[i] == b.scenes[i]) << i;
+  }
+  EXPECT_EQ(read_split(file, "test").image(1).at<cv::Vec3b>(0, 0), cv::Vec3b(1, 10, 7));
+}
+
+TEST(Dataset, SameContentsSameBytesAndClearErrors) {
+  const fs::path a = temp_dir() / "a.h5", b = temp_dir() / "b.h5";
+  write_dataset(a, contents(2));
+  write_dataset(b, contents(2));
+  EXPECT_EQ(bytes(a), bytes(b));
+  EXPECT_THAT(error_of([&] { read_split(a, "val"); }),
+              HasSubstr("has no split 'val'; it has: train, test"));
+  EXPECT_THAT(error_of([&] { open_dataset(temp_dir() / "nope.h5"); }), HasSubstr("does not exist"));
+}
+
+TEST(Dataset, TheHandleSurvivesTheCache) {
+  Registry registry;
+  registry.register_in_process("dataset", [](Registrar& r) { register_dataset_type(r); });
+  const fs::path entry = temp_dir() / "entry";
+  fs::create_directories(entry);
+  const Dataset d = write_dataset(temp_dir() / "cached.h5", contents(3));
+  std::ostringstream out;
+  OutArchive oa(out, entry);
+  registry.type("Dataset").save(&d, oa);
+  std::istringstream in(out.str());
+  InArchive ia(in, entry, "Dataset");
+  const auto p = registry.type("Dataset").load(ia);
+  const Dataset& back = *static_cast<const Dataset*>(p.get());
+  EXPECT_EQ(back.summary(), d.summary());
+  EXPECT_EQ(bytes(back.path), bytes(d.path));
+}
+
+TEST(Dataset, BoxMaskFillsTheInclusiveBox) {
+  const cv::Mat m = box_mask(Eigen::Vector4d(1, 0, 2, 1), 3, 4);
+  EXPECT_EQ(cv::countNonZero(m), 4);
+  EXPECT_EQ(m.at<std::uint8_t>(1, 2), 1);
+  EXPECT_EQ(m.at<std::uint8_t>(2, 2), 0);
+}
+
+}  // namespace
+}  // namespace cmpflow::common

@@ -1,0 +1,76 @@
+// cmpflow_report: the report Table — markdown and CSV as the reports print them, the errors a
+// wrong row or name gives, and its cache serializer (registered in-process: this links
+// cmpflow_report and the framework only).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmpflow/archive.hpp>
+#include <cmpflow/error.hpp>
+#include <cmpflow/registry.hpp>
+#include <cmpflow/report/register.hpp>
+#include <cmpflow/report/table.hpp>
+#include <filesystem>
+#include <sstream>
+
+namespace cmpflow::common {
+namespace {
+
+using ::testing::HasSubstr;
+
+Table example() {
+  Table t("Table 2", {"model", "episodes", "success %"});
+  t.add_row({Cell::text("CMP"), Cell::num(300), Cell::num(56.25, 2.5)});
+  t.add_row({Cell::text("NN, baseline"), Cell::num(300), Cell::empty()});
+  t.set_note("binomial standard errors");
+  return t;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Table, MarkdownPrintsCountsWholeAndErrorsBeside) {
+  EXPECT_EQ(example().to_markdown(1),
+            "**Table 2**\n\n| model | episodes | success % |\n|---|---|---|\n"
+            "| CMP | 300 | 56.2 ± 2.5 |\n| NN, baseline | 300 |  |\n\nbinomial standard errors\n");
+}
+
+TEST(Table, CsvHasFullPrecisionAndAStderrColumn) {
+  EXPECT_EQ(example().to_csv(),
+            "model,episodes,success %,success % stderr\nCMP,300,56.25,2.5\n"
+            "\"NN, baseline\",300,,\n");
+}
+
+TEST(Table, WrongRowsAndNamesAreClearErrors) {
+  Table t = example();
+  EXPECT_EQ(error_of([&] { t.add_row({Cell::text("x")}); }),
+            "table 'Table 2': a row of 1 cells for 3 columns");
+  EXPECT_EQ(t.column("episodes"), 1u);
+  EXPECT_THAT(error_of([&] { t.column("episode"); }), HasSubstr("did you mean 'episodes'"));
+  EXPECT_EQ(t.row("CMP")[2].number(), 56.25);
+  EXPECT_THAT(error_of([&] { t.row("CPM"); }), HasSubstr("has no row 'CPM'"));
+  EXPECT_THAT(error_of([&] { t.row("CMP")[0].number(); }), HasSubstr("is not a number"));
+}
+
+TEST(Table, SerializerRoundTrip) {
+  Registry registry;
+  registry.register_in_process("report", [](Registrar& r) { register_table_type(r); });
+  const Table t = example();
+  std::ostringstream out;
+  OutArchive a(out, std::filesystem::temp_directory_path());
+  registry.type("Table").save(&t, a);
+  std::istringstream in(out.str());
+  InArchive b(in, std::filesystem::temp_directory_path(), "Table");
+  const auto p = registry.type("Table").load(b);
+  const Table& back = *static_cast<const Table*>(p.get());
+  EXPECT_EQ(back.to_csv(), t.to_csv());
+  EXPECT_EQ(back.to_markdown(), t.to_markdown());
+}
+
+}  // namespace
+}  // namespace cmpflow::common
