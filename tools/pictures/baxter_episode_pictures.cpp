@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     const cv::Mat img = cmpflow::baxter::render_episode(arm, c.scene, c.path, r);
     const std::string file = dir + "/baxter_" + c.name + ".png";
     cv::imwrite(file, img);
-    std::printf("%s: %s: %s\n", file.c_str(), cmpflow::baxter::to_string(r.verdict),
+    std::printf("%s: %s: %s\n", file.c_str(), cmpflow::common::to_string(r.verdict),
                 r.reason.c_str());
   }
   return 0;

@@ -46,18 +46,6 @@ ObjectSpec to_spec(const common::SceneObject& o) {
   return s;
 }
 
-common::Verdict to_common(Verdict v) {
-  switch (v) {
-    case Verdict::kSuccess:
-      return common::Verdict::kSuccess;
-    case Verdict::kUnfeasible:
-      return common::Verdict::kUnfeasible;
-    case Verdict::kWrong:
-      return common::Verdict::kWrong;
-  }
-  return common::Verdict::kWrong;
-}
-
 std::array<double, 3> to_array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d to_vector(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
@@ -76,8 +64,7 @@ EpisodeScene episode_scene(const common::Scene& scene, const common::Task& task)
                 " ('" + task.target_name + "')");
   }
   EpisodeScene es;
-  es.table_centre = Eigen::Vector3d(scene.table.centre.x(), scene.table.centre.y(), scene.table.z);
-  es.table_size = scene.table.size;
+  es.table = scene.table;
   for (const common::SceneObject& o : scene.objects) {
     es.objects.push_back(to_spec(o));
     es.names.push_back(o.class_name);
@@ -93,7 +80,7 @@ common::Outcome to_outcome(const EpisodeResult& r, std::int64_t tick, const std:
   o.episode = tick;
   o.label = label;
   o.target_class = target_class;
-  o.verdict = to_common(r.verdict);
+  o.verdict = r.verdict;
   o.reason = r.reason;
   o.failed_waypoint = r.failed_waypoint;
   o.touched = r.touched;

@@ -137,7 +137,7 @@ struct Episode {
 
   // The table and the objects; the arm at q with the gripper open, held still for a moment.
   void build(const JointVector& q) {
-    world.add_table(current.table_centre, current.table_size);
+    world.add_table(table_top_centre(current), current.table.size);
     for (const ObjectSpec& o : current.objects) world.add_object(o);
     world.reset_arm(q);
     world.set_gripper_target(world.max_opening());
@@ -449,18 +449,6 @@ bool guarded_descent(Episode& e, const LoopEnd& from, const double* yaw) {
 }
 
 }  // namespace
-
-const char* to_string(Verdict verdict) {
-  switch (verdict) {
-    case Verdict::kSuccess:
-      return "success";
-    case Verdict::kUnfeasible:
-      return "unfeasible";
-    case Verdict::kWrong:
-      return "wrong";
-  }
-  return "?";
-}
 
 EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
                            const std::vector<Eigen::Vector3d>& path,

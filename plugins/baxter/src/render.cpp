@@ -82,8 +82,8 @@ cv::Mat render_episode(const ArmChain& arm, const EpisodeScene& scene,
   const View side{
       cv::Rect(width / 2 + pad, pad, width / 2 - 2 * pad, panel_h), -0.1, 1.2, -0.3, 0.8, false};
   // Table.
-  const Eigen::Vector3d c = scene.table_centre;
-  const Eigen::Vector3d half(0.5 * scene.table_size.x(), 0.5 * scene.table_size.y(), 0.0);
+  const Eigen::Vector3d c = table_top_centre(scene);
+  const Eigen::Vector3d half(0.5 * scene.table.size.x(), 0.5 * scene.table.size.y(), 0.0);
   cv::rectangle(img, top.at(c + Eigen::Vector3d(half.x(), half.y(), 0)),
                 top.at(c - Eigen::Vector3d(half.x(), half.y(), 0)), cv::Scalar(160, 70, 30),
                 cv::FILLED);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmpflow/types/scene.hpp>
 #include <string>
 #include <vector>
 
@@ -12,12 +13,16 @@ namespace cmpflow::baxter {
 
 // What the world is built from: the table and the objects, one of them the target.
 struct EpisodeScene {
-  Eigen::Vector3d table_centre = Eigen::Vector3d(0.65, 0.30, -0.155);  // top face centre
-  Eigen::Vector2d table_size = Eigen::Vector2d(0.90, 0.90);
+  common::TableTop table;  // the common Scene's table (centre, size, top height)
   std::vector<ObjectSpec> objects;
   std::vector<std::string> names;  // per object, for reasons ("cube 7"); may be empty
   int target = 0;                  // index into objects
   Eigen::Vector3d grasp_point = Eigen::Vector3d::Zero();  // where the tool frame closes on it
 };
+
+// The centre of the table's top face, base frame.
+inline Eigen::Vector3d table_top_centre(const EpisodeScene& scene) {
+  return {scene.table.centre.x(), scene.table.centre.y(), scene.table.z};
+}
 
 }  // namespace cmpflow::baxter

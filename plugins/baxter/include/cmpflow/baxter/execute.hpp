@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <cmpflow/policy/policy.hpp>
+#include <cmpflow/types/outcome.hpp>
 #include <string>
 #include <vector>
 
@@ -72,8 +73,8 @@ struct ExecutionOptions {
   WorldOptions world;
 };
 
-enum class Verdict { kSuccess, kUnfeasible, kWrong };
-const char* to_string(Verdict verdict);
+// The verdict is the common one (cmpflow/types/outcome.hpp), as the Outcome value carries it.
+using common::Verdict;
 
 struct EpisodeResult {
   Verdict verdict = Verdict::kUnfeasible;
