@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 #include <atomic>
+#include <cmpflow/atomic_file.hpp>
 #include <cmpflow/error.hpp>
 #include <cstring>
 #include <fstream>
@@ -318,12 +319,6 @@ struct Reader {
     return out;
   }
 };
-
-std::string tmp_name(const fs::path& path) {
-  static std::atomic<int> counter{0};
-  return path.string() + ".tmp." + std::to_string(::getpid()) + "." +
-         std::to_string(counter.fetch_add(1));
-}
 
 void check_contents(const DatasetContents& c) {
   if (c.splits.empty()) throw Error("dataset: no splits to write");
@@ -672,10 +667,10 @@ DatasetContents read_header_locked(const Reader& r) {
 
 Dataset write_dataset(const fs::path& path, const DatasetContents& c) {
   check_contents(c);
-  const std::string tmp = tmp_name(path);
-  try {
+  // Through the atomic writer: a reader sees the old file or the whole new one.
+  write_atomic(path, [&](const fs::path& tmp) {
     guarded(path, [&] {
-      H5::H5File file(tmp, H5F_ACC_TRUNC);
+      H5::H5File file(tmp.string(), H5F_ACC_TRUNC);
       H5::Group root = file.openGroup("/");
       attr_string(root, "format", kDatasetFormatName);
       attr_int(root, "format_version", kDatasetFormatVersion);
@@ -712,15 +707,7 @@ Dataset write_dataset(const fs::path& path, const DatasetContents& c) {
       file.close();
       return 0;
     });
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec)
-      throw Error("dataset: cannot rename " + tmp + " to " + path.string() + ": " + ec.message());
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
+  });
   return open_dataset(path);
 }
 

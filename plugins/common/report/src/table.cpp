@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <cmpflow/atomic_file.hpp>
 #include <cmpflow/archive.hpp>
 #include <cmpflow/error.hpp>
 
@@ -98,15 +99,9 @@ std::string full(double d) {
   std::snprintf(buf, sizeof buf, "%.17g", d);
   return buf;
 }
-void write_atomic(const fs::path& path, const std::string& text) {
+void write_text(const fs::path& path, const std::string& text) {
   if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw Error("cannot write " + path.string());
-  }
-  fs::rename(tmp, path);
+  write_file_atomic(path, text);
 }
 }  // namespace
 
@@ -136,9 +131,9 @@ std::string Table::to_csv() const {
 }
 
 void Table::write_markdown(const fs::path& path, int precision) const {
-  write_atomic(path, to_markdown(precision));
+  write_text(path, to_markdown(precision));
 }
-void Table::write_csv(const fs::path& path) const { write_atomic(path, to_csv()); }
+void Table::write_csv(const fs::path& path) const { write_text(path, to_csv()); }
 
 namespace {
 constexpr std::uint32_t kTableFormat = 1;

@@ -58,6 +58,7 @@ M load_matrix(InArchive& a, const char* type, const char* what) {
                 std::to_string(rows) + " x " + std::to_string(cols) + expected +
                 "; clear the cache");
   }
+  a.check_size(rows * cols, sizeof(typename M::Scalar));  // as many bytes as are left, at most
   M m;
   m.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
   a.read_bytes(m.data(), static_cast<std::size_t>(m.size()) * sizeof(typename M::Scalar));
@@ -84,6 +85,8 @@ inline cv::Mat load_mat(InArchive& a, int expected_type, const char* type, const
                 std::to_string(mat_type) + ", expected type " + std::to_string(expected_type) +
                 "; clear the cache");
   }
+  a.check_size(static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols),
+               CV_ELEM_SIZE(expected_type));
   cv::Mat m(rows, cols, expected_type);
   a.read_bytes(m.data, m.total() * m.elemSize());
   return m;
