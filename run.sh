@@ -17,7 +17,7 @@ PACKAGES=(
   libtorch-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libhdf5-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev clang-tidy
   liborocos-kdl-dev
 )
 

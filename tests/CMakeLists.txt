@@ -10,3 +10,13 @@ endforeach()
 if(CMPFLOW_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# No function over 80 lines outside tools/function-size-exceptions.txt (clang-tidy's
+# readability-function-size over the project's own sources; run.sh installs clang-tidy).
+find_program(CMPFLOW_CLANG_TIDY clang-tidy)
+if(CMPFLOW_CLANG_TIDY)
+  add_test(NAME function_size COMMAND ${CMAKE_SOURCE_DIR}/tools/function-size.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(function_size PROPERTIES TIMEOUT 1500 LABELS lint)
+else()
+  message(WARNING "clang-tidy not found: the function_size test is not registered")
+endif()
