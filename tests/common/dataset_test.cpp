@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <H5Cpp.h>
+
 #include <cmpflow/archive.hpp>
 #include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/dataset/register.hpp>
@@ -135,6 +137,29 @@ TEST(Dataset, SameContentsSameBytesAndClearErrors) {
   EXPECT_THAT(error_of([&] { read_split(a, "val"); }),
               HasSubstr("has no split 'val'; it has: train, test"));
   EXPECT_THAT(error_of([&] { open_dataset(temp_dir() / "nope.h5"); }), HasSubstr("does not exist"));
+}
+
+// A file whose object offsets are negative (or run backwards) is refused with the dataset's name,
+// not read out of bounds (it was a heap-buffer-overflow).
+TEST(Dataset, BadObjectOffsetsAreRefused) {
+  const fs::path file = temp_dir() / "offsets.h5";
+  write_dataset(file, contents(2));
+  auto set_offsets = [&](std::vector<std::int64_t> start) {
+    H5::H5File f(file.string(), H5F_ACC_RDWR);
+    H5::DataSet ds = f.openDataSet("/train/scenes/object_start");
+    ds.write(start.data(), H5::PredType::NATIVE_INT64);
+  };
+  H5::H5File probe(file.string(), H5F_ACC_RDONLY);
+  const auto n = probe.openDataSet("/train/scenes/object_start").getSpace().getSimpleExtentNpoints();
+  probe.close();
+  std::vector<std::int64_t> negative(static_cast<std::size_t>(n), -4);
+  set_offsets(negative);
+  EXPECT_THAT(error_of([&] { read_split(file, "train"); }),
+              HasSubstr("object_start' runs from -4"));
+  std::vector<std::int64_t> backwards(static_cast<std::size_t>(n), 0);
+  backwards[1] = 3;  // 0, 3, 0, ...: falls
+  set_offsets(backwards);
+  EXPECT_THAT(error_of([&] { read_split(file, "train"); }), HasSubstr("not monotone"));
 }
 
 TEST(Dataset, TheHandleSurvivesTheCache) {

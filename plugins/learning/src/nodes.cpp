@@ -1,5 +1,6 @@
 // The learning plugin's nodes: train CMP / NN / LN, evaluate CLL and localization, sample
 // weights, localize goals. Torch stays in the library behind learning.hpp.
+#include <cmath>
 #include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/error.hpp>
 #include <cmpflow/plugin.hpp>
@@ -215,6 +216,13 @@ CllSummary run_cll(Context& ctx, const CllOptions& opt) {
   s.samples = m.kind == "cmp" ? opt.samples : 1;
   ctx.progress(0, 1, "scoring " + std::to_string(data.size()) + " demonstrations");
   const CllResult r = evaluate_cll(m, data, s.samples, ctx.seed(), ctx.threads());
+  if (!std::isfinite(r.mean) || !std::isfinite(r.stderr_)) {  // a result, never a NaN
+    std::size_t bad = 0;
+    for (double v : r.per_demo) bad += std::isfinite(v) ? 0 : 1;
+    throw Error("the CLL is " + std::to_string(r.mean) + " (" + std::to_string(bad) + " of " +
+                std::to_string(r.per_demo.size()) +
+                " demonstrations scored non-finite): the model or the split is broken");
+  }
   s.mean = r.mean;
   s.stderr_ = r.stderr_;
   s.mean_per_dim = r.mean_per_dim;

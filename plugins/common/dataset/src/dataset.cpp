@@ -542,19 +542,34 @@ auto guarded(const fs::path& path, F&& f) {
   }
 }
 
-DatasetSplit read_split_locked(const Reader& r, const std::string& name,
-                               const DatasetContents& header) {
-  H5::Group root = r.file.openGroup("/");
-  const Dataset d = handle_from(r);
-  if (std::find(d.splits.begin(), d.splits.end(), name) == d.splits.end()) {
-    std::string have;
-    for (const auto& s : d.splits) have += (have.empty() ? "" : ", ") + s;
-    r.fail("has no split '" + name + "'; it has: " + have);
+// One row of a split's scenes/objects table as an object (its class checked against the set).
+SceneObject object_from_row(const Reader& r, const double* row, const DatasetContents& header,
+                            hsize_t scene) {
+  SceneObject o;
+  const int classes = static_cast<int>(header.class_names.size());
+  o.id = static_cast<int>(row[1]);
+  o.class_index = static_cast<int>(row[2]);
+  if (o.class_index < 0 || o.class_index >= classes) {
+    r.fail("object of scene " + std::to_string(scene) + " has class " +
+           std::to_string(o.class_index) + " outside [0, " + std::to_string(classes) + ")");
   }
-  H5::Group g = r.file.openGroup("/" + name);
-  DatasetSplit s;
-  s.name = name;
-  const auto n = static_cast<hsize_t>(r.get_int(g, "count"));
+  o.class_name = header.class_names[o.class_index];
+  o.label = header.class_labels[o.class_index];
+  const int shape = static_cast<int>(row[3]);
+  if (shape < 0 || shape > 2) r.fail("bad shape code " + std::to_string(shape));
+  o.shape = static_cast<Shape>(shape);
+  o.size = Eigen::Vector3d(row[4], row[5], row[6]);
+  o.position = Eigen::Vector3d(row[7], row[8], row[9]);
+  o.yaw = row[10];
+  o.colour = Eigen::Vector3d(row[11], row[12], row[13]);
+  o.mass = row[14];
+  return o;
+}
+
+// The split's per-demonstration arrays: images, masks, tasks, phase, trajectories, weights,
+// goals, boxes (each read with its shape checked).
+void read_split_arrays(const Reader& r, H5::Group& g, const std::string& name, const Dataset& d,
+                       hsize_t n, DatasetSplit& s) {
   const auto H = static_cast<hsize_t>(d.image_height), W = static_cast<hsize_t>(d.image_width);
   const auto T = static_cast<hsize_t>(d.samples);
   s.height = d.image_height;
@@ -578,10 +593,23 @@ DatasetSplit read_split_locked(const Reader& r, const std::string& name,
   s.goals = Eigen::Map<const RowMat>(goals.data(), n, 3);
   const auto boxes = r.read<double>(g, name, "bboxes", {n, 4});
   s.bboxes = Eigen::Map<const RowMat>(boxes.data(), n, 4);
+}
+
+// The split's scenes: the objects of scene i are rows object_start[i] .. object_start[i+1] of
+// the objects table, so the offsets must start at 0, never fall and end at the table's length.
+void read_split_scenes(const Reader& r, H5::Group& g, const std::string& name, hsize_t n,
+                       const DatasetContents& header, DatasetSplit& s) {
   if (!g.nameExists("scenes")) r.fail("missing group '" + name + "/scenes'");
   H5::Group sg = g.openGroup("scenes");
   const std::string sgn = name + "/scenes";
   const auto start = r.read<std::int64_t>(sg, sgn, "object_start", {n + 1});
+  if (start.front() != 0 || start.back() < 0) {
+    r.fail("'" + sgn + "/object_start' runs from " + std::to_string(start.front()) + " to " +
+           std::to_string(start.back()) + "; it must start at 0 and not fall");
+  }
+  for (hsize_t i = 0; i < n; ++i) {
+    if (start[i] > start[i + 1]) r.fail("'" + sgn + "/object_start' is not monotone");
+  }
   const auto m = static_cast<hsize_t>(start.back());
   const auto objects = r.read<double>(sg, sgn, "objects", {m, kObjectColumns.size()});
   const auto seeds = r.read<std::uint64_t>(sg, sgn, "seed", {n});
@@ -597,32 +625,27 @@ DatasetSplit read_split_locked(const Reader& r, const std::string& name,
     sc.num_classes = static_cast<int>(header.class_names.size());
     sc.seed = seeds[i];
     sc.rejected = rejected[i];
-    if (start[i] > start[i + 1] || start[i + 1] > static_cast<std::int64_t>(m)) {
-      r.fail("'" + sgn + "/object_start' is not monotone");
-    }
     for (std::int64_t k = start[i]; k < start[i + 1]; ++k) {
-      const double* row = objects.data() + k * C;
-      SceneObject o;
-      o.id = static_cast<int>(row[1]);
-      o.class_index = static_cast<int>(row[2]);
-      if (o.class_index < 0 || o.class_index >= sc.num_classes) {
-        r.fail("object of scene " + std::to_string(i) + " has class " +
-               std::to_string(o.class_index) + " outside [0, " + std::to_string(sc.num_classes) +
-               ")");
-      }
-      o.class_name = header.class_names[o.class_index];
-      o.label = header.class_labels[o.class_index];
-      const int shape = static_cast<int>(row[3]);
-      if (shape < 0 || shape > 2) r.fail("bad shape code " + std::to_string(shape));
-      o.shape = static_cast<Shape>(shape);
-      o.size = Eigen::Vector3d(row[4], row[5], row[6]);
-      o.position = Eigen::Vector3d(row[7], row[8], row[9]);
-      o.yaw = row[10];
-      o.colour = Eigen::Vector3d(row[11], row[12], row[13]);
-      o.mass = row[14];
-      sc.objects.push_back(o);
+      sc.objects.push_back(object_from_row(r, objects.data() + k * C, header, i));
     }
   }
+}
+
+DatasetSplit read_split_locked(const Reader& r, const std::string& name,
+                               const DatasetContents& header) {
+  H5::Group root = r.file.openGroup("/");
+  const Dataset d = handle_from(r);
+  if (std::find(d.splits.begin(), d.splits.end(), name) == d.splits.end()) {
+    std::string have;
+    for (const auto& s : d.splits) have += (have.empty() ? "" : ", ") + s;
+    r.fail("has no split '" + name + "'; it has: " + have);
+  }
+  H5::Group g = r.file.openGroup("/" + name);
+  DatasetSplit s;
+  s.name = name;
+  const auto n = static_cast<hsize_t>(r.get_int(g, "count"));
+  read_split_arrays(r, g, name, d, n, s);
+  read_split_scenes(r, g, name, n, header, s);
   return s;
 }
 
