@@ -498,7 +498,10 @@ void Scheduler::start() {
     if (s.restore) {
       s.phase = NodeState::kBusy;
       post(i, kRestore);
-    } else if (s.run && !s.per_tick && s.pending == 0) {
+    } else if (s.run && !s.per_tick && g_.nodes[i].inputs.empty()) {
+      // Only nodes without producers start here: the others are started by their producers'
+      // countdown, which may already be running on a worker (testing the live count here could
+      // start a node twice).
       s.phase = NodeState::kBusy;
       post(i, kSingle);
     } else {

@@ -10,6 +10,24 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
+// Regression: the main thread, starting the nodes without producers, once also started a node
+// whose producer a worker had just finished — the node then ran twice ("value output set twice").
+// A race, so many chances: long chains, many runs (≈1 s; the bug showed in about one run of 20).
+TEST(Executor, EveryNodeRunsOnceWhileProducersFinishDuringTheStart) {
+  std::string yaml = "cmpflow: 1\nname: chain\nnodes:\n  n0: {type: test.Const}\n";
+  for (int i = 1; i < 5000; ++i) {
+    yaml += "  n" + std::to_string(i) + ": {type: test.Add, inputs: {a: n" + std::to_string(i - 1) +
+            ".out, b: n" + std::to_string(i - 1) + ".out}}\n";
+  }
+  const auto g = graph(yaml);
+  RunOptions o;
+  o.threads = 2;
+  for (int round = 0; round < 60; ++round) {
+    const auto r = session().run(g, o);
+    ASSERT_TRUE(r.ok) << "round " << round << ": " << r.error;
+  }
+}
+
 TEST(Executor, IndependentNodesRunInParallel) {
   const auto g = graph(R"(cmpflow: 1
 name: barrier

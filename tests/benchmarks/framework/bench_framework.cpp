@@ -97,7 +97,10 @@ void run_graph(benchmark::State& state, const cmpflow::ResolvedGraph& g, int thr
   o.write_run_dir = run_dir;
   for (auto _ : state) {
     auto r = cmpflow::run_graph(g, registry(), o);
-    if (!r.ok) state.SkipWithError(r.error.c_str());
+    if (!r.ok) {
+      state.SkipWithError(r.error.c_str());
+      break;
+    }
     benchmark::DoNotOptimize(r);
     state.PauseTiming();
     std::filesystem::remove_all(dir);
