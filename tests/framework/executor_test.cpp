@@ -12,12 +12,14 @@ namespace fs = std::filesystem;
 
 // Regression: the main thread, starting the nodes without producers, once also started a node
 // whose producer a worker had just finished — the node then ran twice ("value output set twice").
-// A race, so many chances: long chains, many runs (≈1 s; the bug showed in about one run of 20).
+// A race: the worker's countdown over the root's consumers crosses the main thread's sweep over
+// the same nodes, so a wide fan-out, many runs (≈1 s). It showed in about one run of 20 of
+// bench_framework's in-memory fan-out; this test exercises the same path but did not reproduce it
+// reliably here, so it guards every node running once rather than this one interleaving.
 TEST(Executor, EveryNodeRunsOnceWhileProducersFinishDuringTheStart) {
-  std::string yaml = "cmpflow: 1\nname: chain\nnodes:\n  n0: {type: test.Const}\n";
+  std::string yaml = "cmpflow: 1\nname: fan\nnodes:\n  root: {type: test.Const}\n";
   for (int i = 1; i < 5000; ++i) {
-    yaml += "  n" + std::to_string(i) + ": {type: test.Add, inputs: {a: n" + std::to_string(i - 1) +
-            ".out, b: n" + std::to_string(i - 1) + ".out}}\n";
+    yaml += "  n" + std::to_string(i) + ": {type: test.Add, inputs: {a: root.out, b: root.out}}\n";
   }
   const auto g = graph(yaml);
   RunOptions o;
