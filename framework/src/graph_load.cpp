@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "cmpflow/graph.hpp"
+#include "keyed.hpp"
 
 namespace cmpflow {
 namespace fs = std::filesystem;
@@ -126,21 +127,8 @@ const std::vector<std::string> kFragmentKeys = {"cmpflow", "doc",     "args",
                                                 "nodes",   "outputs", "include"};
 const std::vector<std::string> kNodeKeys = {"type", "params", "inputs", "doc"};
 
-template <class T>
-T* find_pair(std::vector<std::pair<std::string, T>>& v, const std::string& k) {
-  for (auto& [key, val] : v)
-    if (key == k) return &val;
-  return nullptr;
-}
-
-template <class T>
-void set_pair(std::vector<std::pair<std::string, T>>& v, const std::string& k, T value) {
-  if (T* p = find_pair(v, k)) {
-    *p = std::move(value);
-  } else {
-    v.emplace_back(k, std::move(value));
-  }
-}
+using detail::find_pair;
+using detail::set_pair;
 
 void read_file_text(const fs::path& file, std::string& text, const Location& from,
                     std::vector<Diagnostic>& diags) {

@@ -5,24 +5,13 @@
 #include <algorithm>
 
 #include "cmpflow/graph.hpp"
+#include "keyed.hpp"
 
 namespace cmpflow {
 
 namespace {
-template <class T>
-T* find_pair(std::vector<std::pair<std::string, T>>& v, const std::string& k) {
-  for (auto& [key, val] : v)
-    if (key == k) return &val;
-  return nullptr;
-}
-template <class T>
-void set_pair(std::vector<std::pair<std::string, T>>& v, const std::string& k, T value) {
-  if (T* p = find_pair(v, k)) {
-    *p = std::move(value);
-  } else {
-    v.emplace_back(k, std::move(value));
-  }
-}
+using detail::find_pair;
+using detail::set_pair;
 }  // namespace
 
 Override parse_override(const std::string& text) {

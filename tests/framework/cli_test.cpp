@@ -11,22 +11,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-struct Out {
-  int code;
-  std::string text;  // stdout and stderr
-};
-
-Out cli(const std::string& args) {
-  const std::string cmd = std::string(CMPFLOW_BINARY) + " " + args + " --plugin-path " +
-                          CMPFLOW_TEST_PLUGIN_ROOT + "/good 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p) != nullptr) text += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
-}
-
 TEST(Cli, VersionAndUsage) {
   EXPECT_EQ(cli("--version").code, 0);
   const auto none = cli("");

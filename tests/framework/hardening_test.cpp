@@ -17,22 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct Out {
-  int code;
-  std::string text;
-};
-
-Out cli(const std::string& args) {
-  const std::string cmd = std::string(CMPFLOW_BINARY) + " " + args + " --plugin-path " +
-                          CMPFLOW_TEST_PLUGIN_ROOT + "/good 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p) != nullptr) text += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
-}
-
 const char* kOk = "cmpflow: 1\nname: ok\nnodes:\n  c: {type: test.Const, params: {value: 3}}\n";
 
 TEST(Hardening, ThreadsOutsideOneTo256AreRefused) {

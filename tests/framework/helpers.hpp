@@ -4,6 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -56,6 +60,22 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// The cmpflow binary run with `args` (and the test plugin), its exit code and its output.
+struct CliOut {
+  int code;
+  std::string text;  // stdout and stderr
+};
+inline CliOut cli(const std::string& args) {
+  const std::string cmd = std::string(CMPFLOW_BINARY) + " " + args + " --plugin-path " +
+                          CMPFLOW_TEST_PLUGIN_ROOT + "/good 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p) != nullptr) text += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
+}
 
 inline std::int64_t int_output(const RunResult& r, const std::string& name) {
   return r.outputs.at(name).value.get<std::int64_t>();
