@@ -3,7 +3,8 @@ extends: table2-ablation.yaml
 name: tiny-e2e
 doc: >-
   The whole pipeline at toy size, for CI (tests/pipeline): table2-ablation.yaml (which extends
-  deploy.yaml, which extends datasets.yaml) with 40 demonstrations of 32 x 32 px instead of 5000,
+  deploy.yaml, which includes datasets/cubes-5000.yaml) with 40 demonstrations of 32 x 32 px
+  instead of 5000,
   tiny networks trained for one epoch, three held-out episodes per model, plus Table 1's three
   CLL rows for this dataset and the trajectory figure. The numbers mean nothing; the wiring,
   the tables' rows and columns, the report and the cache are what it checks.
