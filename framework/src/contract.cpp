@@ -1,5 +1,6 @@
 #include "cmpflow/contract.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -89,6 +90,30 @@ Contract& Contract::param_floats(std::string name, std::vector<double> def, std:
 }
 Contract& Contract::param_required(std::string name, Param::Kind kind, std::string doc) {
   return add_param({std::move(name), kind, std::nullopt, {}, {}, {}, {}, std::move(doc)});
+}
+
+std::string output_file_problem(const std::string& path) {
+  if (path.empty()) return "is empty";
+  if (path.front() == '/') return "must be relative (a file in the node's artifacts)";
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t end = std::min(path.find('/', start), path.size());
+    const std::string part = path.substr(start, end - start);
+    if (part.empty() || part == "." || part == "..") {
+      return "may not have an empty, '.' or '..' component (it must stay in the node's artifacts)";
+    }
+    if (part.find('\0') != std::string::npos) return "may not hold a NUL byte";
+    start = end + 1;
+  }
+  return "";
+}
+
+Contract& Contract::output_file() {
+  if (params_.empty() || params_.back().kind != Param::kString) {
+    throw std::logic_error("output_file() follows a string param");
+  }
+  params_.back().output_file = true;
+  return *this;
 }
 
 Contract& Contract::required() {

@@ -167,6 +167,12 @@ struct Resolver {
         return ParamValue(v);
       }
       case Param::kString:
+        if (p.output_file) {
+          if (const std::string problem = output_file_problem(s); !problem.empty()) {
+            error(raw.where, what + " = '" + s + "' names a file the node writes, and " + problem);
+            return std::nullopt;
+          }
+        }
         return ParamValue(s);
       case Param::kChoice:
         if (std::find(p.choices.begin(), p.choices.end(), s) == p.choices.end()) {

@@ -36,6 +36,10 @@ std::string check_param(const Param& p, ParamValue& v) {
       return "";
     case Param::kString:
       if (!std::holds_alternative<std::string>(v)) return what + " was given " + to_string(v);
+      if (p.output_file) {
+        const std::string problem = output_file_problem(std::get<std::string>(v));
+        if (!problem.empty()) return what + " names a file the node writes, and " + problem;
+      }
       return "";
     case Param::kChoice:
       if (!std::holds_alternative<std::string>(v) ||

@@ -169,6 +169,43 @@ TEST(Hardening, ANodeWhoseResultDependsOnTheThreadCountHasItInItsKey) {
   EXPECT_EQ(r.report("t")->status, NodeReport::kRan);  // not restored from the 1-thread run
 }
 
+TEST(Hardening, AFileANodeWritesStaysInItsArtifacts) {
+  EXPECT_EQ(output_file_problem("bars.png"), "");
+  EXPECT_EQ(output_file_problem("figures/bars.png"), "");
+  for (const std::string bad : {"", "/tmp/x.png", "../x.png", "a/../../x.png", "a//b.png", "./a.png",
+                                "a/"}) {
+    EXPECT_NE(output_file_problem(bad), "") << bad;
+  }
+  Session s({}, false);
+  s.registry().register_in_process("files", [](Registrar& g) {
+    struct Write : Node {
+      struct Opts {
+        std::string file = "out.txt";
+      };
+      static Contract contract() {
+        return Contract("files.Write", "writes a file")
+            .output("path", "String", Port::kValue, "where")
+            .param("file", &Opts::file, "file name in the node's artifacts")
+            .output_file();
+      }
+      void process(Context& ctx) override {
+        ctx.out<std::string>("path", (ctx.artifacts_dir() / ctx.options<Opts>().file).string());
+      }
+    };
+    g.add_node<Write>();
+  });
+  try {
+    s.check_text("cmpflow: 1\nname: w\nnodes:\n  w: {type: files.Write, params: {file: ../../x}}\n",
+                 {}, "w.yaml");
+    FAIL() << "expected a GraphError";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("w.yaml:4:"));
+    EXPECT_THAT(e.what(), HasSubstr("names a file the node writes, and may not have"));
+  }
+  EXPECT_NO_THROW(s.check_text(
+      "cmpflow: 1\nname: w\nnodes:\n  w: {type: files.Write, params: {file: sub/x.txt}}\n"));
+}
+
 TEST(Hardening, DeepNestingSaysSo) {
   std::string yaml = "cmpflow: 1\nname: d\nnodes:\n  c: {type: test.Const, params: {value: ";
   yaml += std::string(5000, '[') + std::string(5000, ']') + "}}\n";

@@ -73,7 +73,12 @@ struct Param {
   std::vector<std::string> choices;         // for kChoice
   std::optional<std::size_t> length;        // for kFloatList: exactly this many numbers
   std::string doc;
+  bool output_file = false;  // kString: a file the node writes, a relative path in its artifacts
 };
+
+// What is wrong with `path` as a file a node writes in its artifacts ("" if nothing): it must be
+// relative, without "." or ".." components or empty ones, so it cannot leave the node's folder.
+std::string output_file_problem(const std::string& path);
 const char* to_string(Param::Kind kind);
 
 // A field of an options struct O, possibly nested: `&O::x`, or field(&O::grasp, &Grasp::depth).
@@ -200,6 +205,9 @@ class Contract {
                   std::string doc);
   // The param added last has no default: a graph must set it.
   Contract& required();
+  // The param added last (a string) names a file the node writes: `check` refuses absolute
+  // paths and ones with "..", so a graph cannot make the node write outside its artifacts.
+  Contract& output_file();
 
   // Fills an options struct from resolved params (Params::options<O>() calls this). Throws when
   // O is not the struct this contract binds.

@@ -81,6 +81,7 @@ class BarChart : public Node {
         .param("columns", &BarChartOptions::columns,
                "comma-separated columns to draw (empty: every numeric column)")
         .param("file", &BarChartOptions::file, "file name in the node's artifacts")
+        .output_file()
         .param("max", &BarChartOptions::max, 0.0, 1e9, "top of the axis (0: the largest value)");
   }
   void process(Context& ctx) override {
@@ -176,7 +177,8 @@ class TrajectoryFigure : public Node {
         .param("max_images", &TrajectoryFigureOptions::max_images, 1, 64, "how many scenes to draw")
         .param("columns", &TrajectoryFigureOptions::columns, 1, 16, "scenes per row")
         .param("scale", &TrajectoryFigureOptions::scale, 1, 8, "pixel magnification")
-        .param("file", &TrajectoryFigureOptions::file, "file name in the node's artifacts");
+        .param("file", &TrajectoryFigureOptions::file, "file name in the node's artifacts")
+        .output_file();
   }
   void open(Context& ctx) override { opt_ = ctx.options<TrajectoryFigureOptions>(); }
   void process(Context& ctx) override {
@@ -263,6 +265,7 @@ class VerdictGallery : public Node {
                "their pictures (an execute node's picture port; empty: not drawn)")
         .output("png", "String", Port::kValue, "path of the PNG")
         .param("file", &VerdictGalleryOptions::file, "file name in the node's artifacts")
+        .output_file()
         .param("height", &VerdictGalleryOptions::height, 64, 4096, "height of each panel (px)");
   }
   void open(Context& ctx) override { opt_ = ctx.options<VerdictGalleryOptions>(); }
