@@ -18,6 +18,8 @@
 #include <iterator>
 #include <sstream>
 
+#include "support/scratch.hpp"
+
 namespace cmpflow::common {
 namespace {
 
@@ -26,19 +28,10 @@ using ::testing::HasSubstr;
 
 fs::path temp_dir() {
   const fs::path d =
-      fs::temp_directory_path() / ("cmpflow_common_dataset_test_" + std::to_string(::getpid()));
+      cmpflow::test_support::scratch_dir("common_dataset_test");
   fs::create_directories(d);
   return d;
 }
-
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(temp_dir(), ec);
-  }
-};
-[[maybe_unused]] const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
 
 std::string bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

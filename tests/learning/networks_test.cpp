@@ -8,25 +8,18 @@
 #include <filesystem>
 #include <fstream>
 
+#include "support/scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using namespace cmpflow::learning;
 
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / ("cmpflow_networks_test_" + std::to_string(::getpid()));
+  const fs::path d = cmpflow::test_support::scratch_dir("networks_test");
   fs::create_directories(d);
   return d;
 }
-
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(temp_dir(), ec);
-  }
-};
-[[maybe_unused]] const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
 
 template <class F>
 void expect_error(F f, const std::string& fragment) {

@@ -12,26 +12,18 @@
 
 #include "synthetic.hpp"
 
+#include "support/scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using namespace cmpflow::learning;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("cmpflow_training_test_" + std::to_string(::getpid())) / name;
+  const fs::path d = cmpflow::test_support::scratch_dir("training_test") / name;
   fs::create_directories(d);
   return d;
 }
-
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(temp_dir("").parent_path(), ec);
-  }
-};
-[[maybe_unused]] const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
 
 // Flat grey 16×16 images, two tasks; w0 = ±2 by task, w1 = ±1.5 by a fair coin (the mode).
 Examples bimodal(int n, std::uint64_t seed) {

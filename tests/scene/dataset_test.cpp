@@ -12,6 +12,8 @@
 
 #include "scene_fixtures.hpp"
 
+#include "support/scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -20,7 +22,7 @@ using namespace cmpflow::scene;
 
 fs::path temp_dir() {
   const fs::path d =
-      fs::temp_directory_path() / ("cmpflow_dataset_test_" + std::to_string(::getpid()));
+      cmpflow::test_support::scratch_dir("dataset_test");
   fs::create_directories(d);
   return d;
 }
@@ -64,16 +66,6 @@ DatasetContents make_contents(std::uint64_t seed) {
   }
   return c;
 }
-
-// Removes the test's temp directory when the program ends.
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(temp_dir(), ec);
-  }
-};
-[[maybe_unused]] const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
 
 std::string bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

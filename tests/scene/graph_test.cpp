@@ -9,6 +9,8 @@
 #include <fstream>
 #include <iterator>
 
+#include "support/scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -37,18 +39,8 @@ outputs:
 )";
 
 fs::path root() {
-  return fs::temp_directory_path() / ("cmpflow_scene_graph_" + std::to_string(::getpid()));
+  return cmpflow::test_support::scratch_dir("scene_graph");
 }
-
-// Removes the test's temp directory when the program ends.
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(root(), ec);
-  }
-};
-[[maybe_unused]] const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
 
 std::string bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -22,6 +22,8 @@
 
 #include "scene_fixtures.hpp"
 
+#include "support/scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -42,18 +44,8 @@ cmpflow::Registry& registry() {
 }
 
 fs::path temp_dir() {
-  return fs::temp_directory_path() / ("cmpflow_scene_nodes_" + std::to_string(::getpid()));
+  return cmpflow::test_support::scratch_dir("scene_nodes");
 }
-
-// Removes the test's temp directory when the program ends.
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(temp_dir(), ec);
-  }
-};
-[[maybe_unused]] const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
 
 std::string message_of(const std::function<void()>& f) {
   try {
