@@ -2,8 +2,7 @@
 # A restructuring changes no result: runs graphs with two builds of cmpflow (same seed, same
 # --threads, each from an empty cache) and compares every file the runs wrote, byte for byte —
 # tables, datasets, models, verdicts, pictures — except the run's own bookkeeping (manifest.yaml,
-# log.txt, timings.csv), which records times, paths and machine, and a `seconds` column of a CSV
-# table (a training curve's wall time per epoch), which is compared with that column removed.
+# log.txt, timings.csv) and a CSV's `seconds` column: tools/same-outputs.sh does the comparing.
 #
 #   tools/identity-check.sh OLD_BUILD_DIR NEW_BUILD_DIR [GRAPH...]   (default: demo, tiny-e2e)
 #
@@ -19,18 +18,7 @@ work=${CMPFLOW_IDENTITY_RUNS:-}
 reuse=1
 [ -n "$work" ] || { work=$(mktemp -d /tmp/cmpflow-identity.XXXXXX); reuse=0; }
 src_of() { sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$1/CMakeCache.txt"; }
-# A CSV file without its `seconds` column (the whole file when it has none).
-without_seconds() {
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "seconds") c = i }
-           { if (c) { $c = ""; } print }' OFS=, "$1"
-}
-same_file() {
-  cmp -s "$1" "$2" && return 0
-  case "$1" in
-    *.csv) head -1 "$1" | grep -q seconds && cmp -s <(without_seconds "$1") <(without_seconds "$2") ;;
-    *) return 1 ;;
-  esac
-}
+here=$(cd "$(dirname "$0")" && pwd)
 status=0
 for g in "${graphs[@]}"; do
   for side in old new; do
@@ -40,20 +28,7 @@ for g in "${graphs[@]}"; do
         --out "$work/$side-$g" --cache "$work/cache-$side") > "$work/$side-$g.log" 2>&1 ||
       { echo "$g: the $side build failed, see $work/$side-$g.log"; status=1; continue 2; }
   done
-  list() { (cd "$1" && find . -type f ! -name manifest.yaml ! -name log.txt ! -name timings.csv |
-            sort); }
-  if ! diff <(list "$work/old-$g") <(list "$work/new-$g") > "$work/$g.files.diff"; then
-    echo "$g: the runs wrote different files:"; cat "$work/$g.files.diff"; status=1
-  fi
-  same=0; differ=0
-  while read -r f; do
-    if same_file "$work/old-$g/$f" "$work/new-$g/$f"; then
-      same=$((same + 1))
-    else
-      differ=$((differ + 1)); echo "$g: differs: $f"; status=1
-    fi
-  done < <(comm -12 <(list "$work/old-$g") <(list "$work/new-$g"))
-  echo "$g: $same files identical, $differ different (--threads $threads)"
+  "$here/same-outputs.sh" "$work/old-$g" "$work/new-$g" "$g (--threads $threads)" || status=1
 done
 if [ $status -eq 0 ] && [ $reuse -eq 0 ]; then rm -rf "$work"; else echo "runs kept in $work"; fi
 exit $status

@@ -9,6 +9,7 @@
 #include <ostream>
 #include <system_error>
 
+#include "cmpflow/atomic_file.hpp"
 #include "cmpflow/error.hpp"
 
 namespace cmpflow {
@@ -35,7 +36,10 @@ OutArchive::OutArchive(std::ostream& out, fs::path files_dir)
 
 void OutArchive::write_bytes(const void* data, std::size_t size) {
   out_.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
-  if (!out_) throw Error("cannot write to the cache (disk full?)");
+  if (!out_) {
+    const std::string cause = write_failure_cause(files_dir_.parent_path());
+    throw Error("cannot write to the cache (" + (cause.empty() ? "disk full?" : cause) + ")");
+  }
 }
 
 void OutArchive::write_string(const std::string& s) {

@@ -1,6 +1,8 @@
 #include "cmpflow/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -26,6 +28,22 @@ void fsync_path(const fs::path& p, bool directory) {
 }
 
 }  // namespace
+
+std::string write_failure_cause(const fs::path& dir) {
+  fs::path d = dir.empty() ? fs::path(".") : dir;
+  std::error_code ec;
+  while (!fs::is_directory(d, ec) && d.has_parent_path() && d != d.parent_path()) d = d.parent_path();
+  struct statvfs v{};
+  if (::statvfs(d.c_str(), &v) == 0 && (v.f_bavail == 0 || v.f_favail == 0)) {
+    return "the disk holding " + d.string() + " is full";
+  }
+  struct rlimit r{};
+  if (::getrlimit(RLIMIT_FSIZE, &r) == 0 && r.rlim_cur != RLIM_INFINITY) {
+    return "a file may have reached this process's file-size limit of " +
+           std::to_string(r.rlim_cur) + " bytes (ulimit -f)";
+  }
+  return "";
+}
 
 void sync_path(const fs::path& path) { fsync_path(path, fs::is_directory(path)); }
 
@@ -75,7 +93,10 @@ void write_file_atomic(const fs::path& path, std::string_view content, Durabilit
         if (!out) throw Error(std::string("cannot create a temporary file: ") + std::strerror(errno));
         out.write(content.data(), static_cast<std::streamsize>(content.size()));
         out.flush();
-        if (!out) throw Error("the write failed (disk full?)");
+        if (!out) {
+          const std::string cause = write_failure_cause(tmp.parent_path());
+          throw Error("the write failed (" + (cause.empty() ? "disk full?" : cause) + ")");
+        }
       },
       durability);
 }

@@ -411,25 +411,30 @@ void Scheduler::do_close(std::size_t i) {
 void Scheduler::store_in_cache(std::size_t i) {
   const ResolvedNode& n = g_.nodes[i];
   const NodeState& s = st_[i];
-  try {
-    std::vector<cache::Output> outs(n.contract().outputs().size());
-    for (std::size_t k = 0; k < outs.size(); ++k) {
-      outs[k].port = &n.contract().outputs()[k];
-      outs[k].value = s.values[k];
-      if (outs[k].port->kind == Port::kStream) outs[k].packets = s.packets[k];
-    }
-    const bool rerun = std::find(opt_.rerun.begin(), opt_.rerun.end(), n.id) != opt_.rerun.end();
-    cache::write_entry(opt_.cache_dir, keys_[i], n.id, n.contract(), s.per_tick ? s.ticks : -1,
-                       outs, rerun);
-  } catch (const std::exception& e) {
-    log(n.id, std::string("warning: not cached: ") + e.what());
+  std::vector<cache::Output> outs(n.contract().outputs().size());
+  for (std::size_t k = 0; k < outs.size(); ++k) {
+    outs[k].port = &n.contract().outputs()[k];
+    outs[k].value = s.values[k];
+    if (outs[k].port->kind == Port::kStream) outs[k].packets = s.packets[k];
   }
+  const bool rerun = std::find(opt_.rerun.begin(), opt_.rerun.end(), n.id) != opt_.rerun.end();
+  cache::write_entry(opt_.cache_dir, keys_[i], n.id, n.contract(), s.per_tick ? s.ticks : -1,
+                     outs, rerun);
 }
 
 void Scheduler::finish_node(std::size_t i) {
   NodeState& s = st_[i];
   s.node.reset();
-  if (!keys_[i].empty() && opt_.use_cache && !opt_.cache_dir.empty() && !stop_) store_in_cache(i);
+  if (!keys_[i].empty() && opt_.use_cache && !opt_.cache_dir.empty() && !stop_) {
+    // An entry that cannot be written (a full disk, a serializer that throws) fails the node:
+    // a warning would scroll by, and every later run would silently compute it again.
+    try {
+      store_in_cache(i);
+    } catch (const std::exception& e) {
+      fail(i, std::string("its outputs cannot be cached: ") + e.what(), false);
+      return;
+    }
+  }
   if (!s.per_tick) s.ticks = -1;
   reports_[i].status = NodeReport::kRan;
   reports_[i].seconds = s.seconds;

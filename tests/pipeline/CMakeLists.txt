@@ -16,4 +16,13 @@ if(cmpflow_pipeline_complete)
   cmpflow_add_test(pipeline_shared_stages_test SOURCES shared_stages_test.cpp LIBS cmpflow_framework
                    LABELS pipeline)
   add_dependencies(pipeline_shared_stages_test ${cmpflow_pipeline_plugins})
+  # SIGKILL at 20 points drawn from a printed seed (CMPFLOW_KILL_SEED repeats a draw), and a full
+  # disk (a file-size limit) during a cache write and a dataset write: no partial entry, no
+  # temporary, and the next run's outputs equal a clean run's bit for bit.
+  add_test(NAME pipeline_kill_test
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:cmpflow> ${CMAKE_SOURCE_DIR} 20)
+  add_test(NAME pipeline_full_disk_test
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/full_disk_test.sh $<TARGET_FILE:cmpflow> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(pipeline_kill_test PROPERTIES TIMEOUT 480 LABELS "pipeline;slow")
+  set_tests_properties(pipeline_full_disk_test PROPERTIES TIMEOUT 240 LABELS pipeline)
 endif()

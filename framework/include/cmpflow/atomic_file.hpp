@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 #include <string_view>
 
 namespace cmpflow {
@@ -29,6 +30,12 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 void write_atomic(const std::filesystem::path& path,
                   const std::function<void(const std::filesystem::path& tmp)>& write,
                   Durability durability = Durability::kRename);
+
+// Why a write into `dir` may have failed, for error messages: "the disk holding DIR is full",
+// "a file reached this process's file-size limit of N bytes (ulimit -f)", or "" when neither
+// holds (then the caller's own words stand). Reads the file system and the process's limits;
+// errno is not trusted (libraries that failed may have overwritten it).
+std::string write_failure_cause(const std::filesystem::path& dir);
 
 // fsync of one file or directory (for writers of whole directories, such as cache entries).
 void sync_path(const std::filesystem::path& path);

@@ -690,47 +690,58 @@ DatasetContents read_header_locked(const Reader& r) {
 
 Dataset write_dataset(const fs::path& path, const DatasetContents& c) {
   check_contents(c);
-  // Through the atomic writer: a reader sees the old file or the whole new one.
-  write_atomic(path, [&](const fs::path& tmp) {
-    guarded(path, [&] {
-      H5::H5File file(tmp.string(), H5F_ACC_TRUNC);
-      H5::Group root = file.openGroup("/");
-      attr_string(root, "format", kDatasetFormatName);
-      attr_int(root, "format_version", kDatasetFormatVersion);
-      attr_string(root, "object_set", c.object_set);
-      attr_int(root, "num_classes", static_cast<std::int64_t>(c.class_names.size()));
-      std::string order;
-      for (const auto& s : c.splits) order += (order.empty() ? "" : ",") + s.name;
-      attr_string(root, "splits", order);
-      attr_int(root, "samples", c.splits.front().phase.size());
-      const Camera& k = c.camera;
-      attr_doubles(root, "camera_intrinsics",
-                   {double(k.width), double(k.height), k.fx, k.fy, k.cx, k.cy});
-      const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rot = k.rotation;
-      attr_doubles(root, "camera_rotation", std::vector<double>(rot.data(), rot.data() + 9));
-      attr_doubles(root, "camera_position", {k.position.x(), k.position.y(), k.position.z()});
-      attr_doubles(root, "table",
-                   {c.table.centre.x(), c.table.centre.y(), c.table.size.x(), c.table.size.y(),
-                    c.table.z, c.table.colour.x(), c.table.colour.y(), c.table.colour.z()});
-      attr_doubles(root, "start", {c.start.x(), c.start.y(), c.start.z()});
-      for (const auto& [key, value] : c.attributes) attr_string(root, "info_" + key, value);
-      write_strings(root, "class_names", c.class_names);
-      write_strings(root, "class_labels", c.class_labels);
-      for (const auto& s : c.splits) {
-        if (s.size() > 0 && (s.height != k.height || s.width != k.width)) {
-          throw Error("dataset: split '" + s.name + "' has " + std::to_string(s.width) + "x" +
-                      std::to_string(s.height) + " images, the camera is " +
-                      std::to_string(k.width) + "x" + std::to_string(k.height));
-        }
-        if (s.phase.size() != c.splits.front().phase.size()) {
-          throw Error("dataset: split '" + s.name + "' has another number of phase samples");
-        }
-        write_split(file, c, s);
+  // Built in memory (HDF5's core driver without a backing store), then written by the atomic
+  // writer: libhdf5 never writes the disk itself, so a full disk is the atomic writer's clean
+  // error (after a failed write of its own, libhdf5 kept the half-closed file in its tables and
+  // crashed at exit), and a reader sees the old file or the whole new one.
+  const std::string image = guarded(path, [&] {
+    H5::FileAccPropList in_memory;
+    in_memory.setCore(16 << 20, false);
+    H5::H5File file(path.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, in_memory);
+    H5::Group root = file.openGroup("/");
+    attr_string(root, "format", kDatasetFormatName);
+    attr_int(root, "format_version", kDatasetFormatVersion);
+    attr_string(root, "object_set", c.object_set);
+    attr_int(root, "num_classes", static_cast<std::int64_t>(c.class_names.size()));
+    std::string order;
+    for (const auto& s : c.splits) order += (order.empty() ? "" : ",") + s.name;
+    attr_string(root, "splits", order);
+    attr_int(root, "samples", c.splits.front().phase.size());
+    const Camera& k = c.camera;
+    attr_doubles(root, "camera_intrinsics",
+                 {double(k.width), double(k.height), k.fx, k.fy, k.cx, k.cy});
+    const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rot = k.rotation;
+    attr_doubles(root, "camera_rotation", std::vector<double>(rot.data(), rot.data() + 9));
+    attr_doubles(root, "camera_position", {k.position.x(), k.position.y(), k.position.z()});
+    attr_doubles(root, "table",
+                 {c.table.centre.x(), c.table.centre.y(), c.table.size.x(), c.table.size.y(),
+                  c.table.z, c.table.colour.x(), c.table.colour.y(), c.table.colour.z()});
+    attr_doubles(root, "start", {c.start.x(), c.start.y(), c.start.z()});
+    for (const auto& [key, value] : c.attributes) attr_string(root, "info_" + key, value);
+    write_strings(root, "class_names", c.class_names);
+    write_strings(root, "class_labels", c.class_labels);
+    for (const auto& s : c.splits) {
+      if (s.size() > 0 && (s.height != k.height || s.width != k.width)) {
+        throw Error("dataset: split '" + s.name + "' has " + std::to_string(s.width) + "x" +
+                    std::to_string(s.height) + " images, the camera is " +
+                    std::to_string(k.width) + "x" + std::to_string(k.height));
       }
-      file.close();
-      return 0;
-    });
+      if (s.phase.size() != c.splits.front().phase.size()) {
+        throw Error("dataset: split '" + s.name + "' has another number of phase samples");
+      }
+      write_split(file, c, s);
+    }
+    file.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+    if (size <= 0) throw Error("dataset " + path.string() + ": HDF5 gave no file image");
+    std::string bytes(static_cast<std::size_t>(size), '\0');
+    if (H5Fget_file_image(file.getId(), bytes.data(), bytes.size()) != size) {
+      throw Error("dataset " + path.string() + ": HDF5 gave an incomplete file image");
+    }
+    file.close();
+    return bytes;
   });
+  write_file_atomic(path, image);
   return open_dataset(path);
 }
 
