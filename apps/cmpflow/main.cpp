@@ -1,18 +1,23 @@
-// cmpflow: the command line. run | check | inspect | dot | schema.
+// cmpflow: the command line. run | check | inspect | dot | schema | cache.
 // Exit codes: 0 success, 1 run failed, 2 bad usage or invalid graph.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "cmpflow/atomic_file.hpp"
+#include "cmpflow/cache_admin.hpp"
 #include "cmpflow/describe.hpp"
 #include "cmpflow/executor.hpp"
 #include "cmpflow/graph.hpp"
@@ -45,6 +50,7 @@ commands:
   inspect [TYPE]  list plugins, node types and value types, or print one node type's contract
   dot GRAPH       print the graph as Graphviz (cmpflow dot g.yaml | dot -Tpng > g.png)
   schema          print the JSON Schema of graph files (all registered node types)
+  cache ls|du|prune  list the output cache, its size, or remove entries least recently used first
 
 common options:
   --plugin-path DIR   load plugins from DIR first (repeatable; then $CMPFLOW_PLUGIN_PATH,
@@ -81,6 +87,25 @@ Without TYPE: the loaded plugins, node types and value types. With TYPE: that no
 contract — its doc, input and output ports (value or stream, type), params (kind, default, range).
 )";
 
+const char* kCacheHelp = R"(usage: cmpflow cache ls | du | prune [options]
+
+  ls              one line per entry, least recently used first: key, node id, node type, size,
+                  when it was written, when a run last restored it
+  du              total size and entry count, and per node type
+  prune           remove entries, least recently used first; entries a running cmpflow is
+                  restoring are left alone (say what to remove with one or both of):
+    --older-than D  entries not used for D: 30m, 12h, 7d, 2w, or sums such as 1d12h
+    --max-size S    then least recently used entries until the total fits in S: 500M, 2G
+                    (K, M, G, T are powers of 1024; --max-size 0 removes every entry not kept)
+    --keep-run DIR  never remove an entry run directory DIR restored or produced (repeatable)
+    --dry-run       print what would be removed, remove nothing
+
+  --cache DIR     the output cache (default $CMPFLOW_CACHE_DIR, else runs/.cache)
+
+The last use is recorded by the cache itself on every restore (the entry's last_use file), not
+taken from the file system's access times.
+)";
+
 const char* kDotHelp = "usage: cmpflow dot GRAPH [--set KEY=VALUE]...\n\nPrints Graphviz.\n";
 const char* kSchemaHelp =
     "usage: cmpflow schema [--out FILE]\n\nPrints (or writes) the JSON Schema of graph files.\n";
@@ -95,6 +120,11 @@ struct Args {
   fs::path out, cache, trace, schema_out;
   bool no_cache = false, explain = false, quiet = false, help = false, print = false;
   std::vector<std::string> rerun;
+  std::optional<std::chrono::seconds> older_than;
+  std::optional<std::uint64_t> max_size;
+  std::vector<fs::path> keep_runs;
+  bool dry_run = false;
+  std::vector<std::string> given;  // the options used, for the per-command check
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -123,12 +153,13 @@ const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOpti
     {"dot", {"--set", "--seed"}},
     {"inspect", {}},
     {"schema", {"--out"}},
+    {"cache", {"--cache", "--older-than", "--max-size", "--keep-run", "--dry-run"}},
 };
 
 // `--opt value` and `--opt=value` both work; every option is checked against its command.
 Args parse(int argc, char** argv) {
   Args a;
-  std::vector<std::string> given;  // the options used, for the per-command check
+  std::vector<std::string>& given = a.given;
   for (int i = 1; i < argc; ++i) {
     std::string s = argv[i];
     std::optional<std::string> inline_value;
@@ -180,19 +211,38 @@ Args parse(int argc, char** argv) {
       a.quiet = true;
     } else if (s == "--print") {
       a.print = true;
+    } else if (s == "--older-than") {
+      const std::string v = value(s);
+      a.older_than = cmpflow::parse_duration(v);
+      if (!a.older_than) {
+        usage_error("--older-than expects a duration such as 30m, 12h, 7d or 1d12h, got '" + v +
+                    "'");
+      }
+    } else if (s == "--max-size") {
+      const std::string v = value(s);
+      a.max_size = cmpflow::parse_size(v);
+      if (!a.max_size) {
+        usage_error("--max-size expects a size such as 500M, 2G or 123456 (bytes), got '" + v +
+                    "'");
+      }
+    } else if (s == "--keep-run") {
+      a.keep_runs.emplace_back(value(s));
+    } else if (s == "--dry-run") {
+      a.dry_run = true;
     } else if (!s.empty() && s[0] == '-') {
       usage_error("unknown option '" + s + "'" +
                   cmpflow::did_you_mean(s, {"--help", "--version", "--plugin-path", "--set",
                                             "--seed", "--threads", "--out", "--cache", "--trace",
                                             "--rerun", "--no-cache", "--explain", "--quiet",
-                                            "--print"}));
+                                            "--print", "--older-than", "--max-size",
+                                            "--keep-run", "--dry-run"}));
     } else if (a.command.empty()) {
       a.command = s;
     } else {
       a.positional.push_back(s);
     }
     if (inline_value && (s == "--no-cache" || s == "--explain" || s == "--quiet" ||
-                         s == "--print" || s == "--help")) {
+                         s == "--print" || s == "--help" || s == "--dry-run")) {
       usage_error(s + " takes no value");
     }
   }
@@ -234,6 +284,13 @@ fs::path binary_plugin_dir() {
   return fs::is_directory(dir, ec) ? dir : fs::path();
 }
 
+// --cache, else $CMPFLOW_CACHE_DIR, else runs/.cache.
+fs::path cache_dir(const Args& a) {
+  if (!a.cache.empty()) return a.cache;
+  const char* env = std::getenv("CMPFLOW_CACHE_DIR");
+  return env && *env ? fs::path(env) : fs::path("runs") / ".cache";
+}
+
 int with_graph(const Args& a, cmpflow::Registry& registry, cmpflow::ResolvedGraph& out) {
   if (a.positional.size() != 1) usage_error(a.command + " takes one graph file");
   try {
@@ -261,11 +318,7 @@ int cmd_run(const Args& a, cmpflow::Registry& registry) {
   opt.threads = a.threads;
   opt.run_dir = a.out;
   opt.use_cache = !a.no_cache;
-  opt.cache_dir = a.cache;
-  if (opt.cache_dir.empty()) {
-    const char* env = std::getenv("CMPFLOW_CACHE_DIR");
-    opt.cache_dir = env && *env ? fs::path(env) : fs::path("runs") / ".cache";
-  }
+  opt.cache_dir = cache_dir(a);
   opt.rerun = a.rerun;
   opt.trace_file = a.trace;
   opt.interrupt = &g_interrupt;
@@ -339,6 +392,101 @@ int cmd_schema(const Args& a, cmpflow::Registry& registry) {
   return kOk;
 }
 
+std::string entry_line(const cmpflow::CacheEntryInfo& e) {
+  char line[512];
+  std::snprintf(line, sizeof line, "%-12s  %-20s %-28s %10s  %-20s  %s", e.key.substr(0, 12).c_str(),
+                e.node.c_str(), e.type.c_str(), cmpflow::format_size(e.bytes).c_str(),
+                cmpflow::format_utc(e.created).c_str(), cmpflow::format_utc(e.last_use).c_str());
+  return line;
+}
+
+int cmd_cache(const Args& a) {
+  const std::vector<std::string> subcommands = {"ls", "du", "prune"};
+  if (a.positional.size() != 1 ||
+      std::find(subcommands.begin(), subcommands.end(), a.positional[0]) == subcommands.end()) {
+    usage_error(a.positional.empty()
+                    ? "cache needs a subcommand: ls, du or prune"
+                    : "cache takes one subcommand (ls, du or prune), got '" + a.positional[0] +
+                          "'" + cmpflow::did_you_mean(a.positional[0], subcommands));
+  }
+  const std::string& sub = a.positional[0];
+  if (sub != "prune") {
+    for (const auto& o : a.given) {
+      if (o != "--cache") usage_error("option " + o + " means nothing to `cmpflow cache " + sub + "`");
+    }
+  } else if (!a.older_than && !a.max_size) {
+    usage_error("cache prune needs --older-than D and/or --max-size S (--max-size 0 removes every "
+                "entry that no --keep-run keeps)");
+  }
+  const fs::path dir = cache_dir(a);
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    usage_error("--cache " + dir.string() + " is a file, not a directory");
+  }
+  if (sub == "ls") {
+    const cmpflow::CacheListing l = cmpflow::list_cache(dir);
+    if (l.entries.empty()) {
+      std::cout << "cache " << dir.string() << " is empty\n";
+      return kOk;
+    }
+    char line[512];
+    std::snprintf(line, sizeof line, "%-12s  %-20s %-28s %10s  %-20s  %s", "KEY", "NODE", "TYPE",
+                  "SIZE", "CREATED", "LAST USED");
+    std::cout << line << "\n";
+    for (const auto& e : l.entries) std::cout << entry_line(e) << "\n";
+    return kOk;
+  }
+  if (sub == "du") {
+    const cmpflow::CacheListing l = cmpflow::list_cache(dir);
+    std::cout << "cache " << dir.string() << ": " << l.entries.size()
+              << (l.entries.size() == 1 ? " entry, " : " entries, ")
+              << cmpflow::format_size(l.bytes()) << "\n";
+    std::map<std::string, std::pair<std::size_t, std::uint64_t>> by_type;
+    for (const auto& e : l.entries) {
+      ++by_type[e.type].first;
+      by_type[e.type].second += e.bytes;
+    }
+    for (const auto& [type, n] : by_type) {
+      char line[256];
+      std::snprintf(line, sizeof line, "  %-28s %6zu  %10s", type.c_str(), n.first,
+                    cmpflow::format_size(n.second).c_str());
+      std::cout << line << "\n";
+    }
+    if (l.temps > 0) {
+      std::cout << "temporaries (writes under way, or left by killed runs): " << l.temps << ", "
+                << cmpflow::format_size(l.temp_bytes) << "\n";
+    }
+    return kOk;
+  }
+  cmpflow::PruneOptions o;
+  o.older_than = a.older_than;
+  o.max_bytes = a.max_size;
+  o.dry_run = a.dry_run;
+  for (const auto& run : a.keep_runs) {
+    try {
+      const std::set<std::string> keys = cmpflow::run_cache_keys(run);
+      o.keep.insert(keys.begin(), keys.end());
+    } catch (const cmpflow::Error& e) {
+      usage_error("--keep-run " + run.string() + ": " + e.what());
+    }
+  }
+  const cmpflow::PruneReport r = cmpflow::prune_cache(dir, o);
+  std::uint64_t freed = 0;
+  for (const auto& e : r.removed) {
+    std::cout << (a.dry_run ? "would remove  " : "removed  ") << entry_line(e) << "\n";
+    freed += e.bytes;
+  }
+  for (const auto& e : r.in_use) {
+    std::cout << "in use, kept  " << entry_line(e) << "\n";
+  }
+  std::cout << (a.dry_run ? "would remove " : "removed ") << r.removed.size()
+            << (r.removed.size() == 1 ? " entry (" : " entries (") << cmpflow::format_size(freed)
+            << "); " << r.entries_left << (r.entries_left == 1 ? " entry (" : " entries (")
+            << cmpflow::format_size(r.bytes_left) << ") " << (a.dry_run ? "would remain" : "remain")
+            << "\n";
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -347,7 +495,7 @@ int main(int argc, char** argv) {
     std::cout << kUsageText;
     return a.help ? kOk : kUsage;
   }
-  const std::vector<std::string> commands = {"run", "check", "inspect", "dot", "schema"};
+  const std::vector<std::string> commands = {"run", "check", "inspect", "dot", "schema", "cache"};
   if (std::find(commands.begin(), commands.end(), a.command) == commands.end()) {
     usage_error("unknown command '" + a.command + "'" + cmpflow::did_you_mean(a.command, commands));
   }
@@ -356,8 +504,17 @@ int main(int argc, char** argv) {
                   : a.command == "check"   ? kCheckHelp
                   : a.command == "inspect" ? kInspectHelp
                   : a.command == "dot"     ? kDotHelp
+                  : a.command == "cache"   ? kCacheHelp
                                            : kSchemaHelp);
     return kOk;
+  }
+  if (a.command == "cache") {  // needs no plugin
+    try {
+      return cmd_cache(a);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kFailed;
+    }
   }
   cmpflow::Registry registry;
   try {

@@ -1,9 +1,17 @@
 // The content-addressed output cache (internal to the framework). An entry is a directory
 // <cache>/<key[0:2]>/<key>/ holding meta.yaml and one archive per output; it is written under
 // <cache>/tmp/ and renamed into place, so an entry either exists whole or not at all.
+//
+// Concurrency: a run takes a shared lock (flock) on the meta.yaml of every entry it will restore,
+// from its plan to its end; prune takes the exclusive lock without waiting, renames the entry
+// out of place, then deletes it. So an entry a run decided to restore cannot vanish under it, and
+// an entry being removed is a cache miss. Each restore records its time in the entry's
+// `last_use` file (written atomically, outside the digests meta.yaml records): prune's LRU order.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,7 +44,50 @@ std::int64_t read_entry(const std::filesystem::path& cache_dir, const std::strin
                         const Registry& registry, const std::string& node_id,
                         std::vector<Output>& outputs);
 
-// Removes temp directories left by processes that were killed mid-write.
+// A shared lock on an entry's meta.yaml: while a run holds it, prune leaves the entry alone.
+class Lease {
+ public:
+  Lease() = default;
+  explicit Lease(int fd) : fd_(fd) {}
+  Lease(Lease&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+  Lease& operator=(Lease&& o) noexcept;
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  ~Lease();
+  explicit operator bool() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+// The lease on the entry of `key`; an empty one when there is no such entry or it is being
+// removed (both a cache miss).
+Lease lease_entry(const std::filesystem::path& cache_dir, const std::string& key);
+
+enum class Removal { kRemoved, kInUse, kGone };
+// Removes the entry in directory `entry` unless a run holds a lease on it: exclusive lock,
+// rename into <cache>/tmp/ (the entry is gone for everyone at once), then delete. With
+// `dry_run`, only says what it would do.
+Removal remove_entry(const std::filesystem::path& cache_dir, const std::filesystem::path& entry,
+                     bool dry_run = false);
+
+using Clock = std::chrono::system_clock;
+// When the entry was written (meta.yaml's `created`; else meta.yaml's mtime) and last restored
+// (its `last_use` file; else when it was written).
+Clock::time_point created_time(const std::filesystem::path& entry);
+Clock::time_point last_use_time(const std::filesystem::path& entry);
+// UTC, ISO 8601 with microseconds: "2025-01-31T12:00:00.000000Z" (the format of `last_use`).
+std::string format_time(Clock::time_point t);
+std::optional<Clock::time_point> parse_time(const std::string& text);
+
+// A fresh path <cache>/tmp/<label>.<machine>.<pid>.<n> for this process; `label` has no dots.
+std::filesystem::path temp_path(const std::filesystem::path& cache_dir, const std::string& label);
+// This machine as temp names spell it: the host name (letters, digits, '-') and the PID
+// namespace, so a pid is only judged where it means something.
+const std::string& machine_tag();
+
+// Removes what killed writers left in <cache>/tmp/: at once when the writer was a process of
+// this machine that is no longer alive, after an hour for other machines' (or unnamed) temps.
 void clean_stale_temps(const std::filesystem::path& cache_dir);
 
 }  // namespace cmpflow::cache

@@ -56,7 +56,8 @@ void Scheduler::plan() {
     r.key = keys_[i];
     if (rerun.count(n.id)) {
       r.reason = "--rerun " + n.id;
-    } else if (cache::has_entry(opt_.cache_dir, keys_[i])) {
+    } else if (cache::Lease lease = cache::lease_entry(opt_.cache_dir, keys_[i])) {
+      leases_.push_back(std::move(lease));  // held to the end of the run: prune leaves it be
       cached[i] = 1;
       r.reason = "restored from the cache (key " + keys_[i].substr(0, 12) +
                  (n.contract().threads_matter() ? ", made with --threads " + std::to_string(threads_)
