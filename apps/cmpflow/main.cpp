@@ -230,12 +230,12 @@ Args parse(int argc, char** argv) {
     } else if (s == "--dry-run") {
       a.dry_run = true;
     } else if (!s.empty() && s[0] == '-') {
-      usage_error("unknown option '" + s + "'" +
-                  cmpflow::did_you_mean(s, {"--help", "--version", "--plugin-path", "--set",
-                                            "--seed", "--threads", "--out", "--cache", "--trace",
-                                            "--rerun", "--no-cache", "--explain", "--quiet",
-                                            "--print", "--older-than", "--max-size",
-                                            "--keep-run", "--dry-run"}));
+      usage_error(
+          "unknown option '" + s + "'" +
+          cmpflow::did_you_mean(
+              s, {"--help", "--version", "--plugin-path", "--set", "--seed", "--threads", "--out",
+                  "--cache", "--trace", "--rerun", "--no-cache", "--explain", "--quiet", "--print",
+                  "--older-than", "--max-size", "--keep-run", "--dry-run"}));
     } else if (a.command.empty()) {
       a.command = s;
     } else {
@@ -394,9 +394,10 @@ int cmd_schema(const Args& a, cmpflow::Registry& registry) {
 
 std::string entry_line(const cmpflow::CacheEntryInfo& e) {
   char line[512];
-  std::snprintf(line, sizeof line, "%-12s  %-20s %-28s %10s  %-20s  %s", e.key.substr(0, 12).c_str(),
-                e.node.c_str(), e.type.c_str(), cmpflow::format_size(e.bytes).c_str(),
-                cmpflow::format_utc(e.created).c_str(), cmpflow::format_utc(e.last_use).c_str());
+  std::snprintf(line, sizeof line, "%-12s  %-20s %-28s %10s  %-20s  %s",
+                e.key.substr(0, 12).c_str(), e.node.c_str(), e.type.c_str(),
+                cmpflow::format_size(e.bytes).c_str(), cmpflow::format_utc(e.created).c_str(),
+                cmpflow::format_utc(e.last_use).c_str());
   return line;
 }
 
@@ -412,11 +413,14 @@ int cmd_cache(const Args& a) {
   const std::string& sub = a.positional[0];
   if (sub != "prune") {
     for (const auto& o : a.given) {
-      if (o != "--cache") usage_error("option " + o + " means nothing to `cmpflow cache " + sub + "`");
+      if (o != "--cache") {
+        usage_error("option " + o + " means nothing to `cmpflow cache " + sub + "`");
+      }
     }
   } else if (!a.older_than && !a.max_size) {
-    usage_error("cache prune needs --older-than D and/or --max-size S (--max-size 0 removes every "
-                "entry that no --keep-run keeps)");
+    usage_error(
+        "cache prune needs --older-than D and/or --max-size S (--max-size 0 removes every "
+        "entry that no --keep-run keeps)");
   }
   const fs::path dir = cache_dir(a);
   std::error_code ec;

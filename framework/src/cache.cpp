@@ -251,7 +251,8 @@ int lock_meta(const fs::path& entry, int operation) {
   const fs::path meta = entry / "meta.yaml";
   const int fd = ::open(meta.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return -1;
-  struct stat held {}, now {};
+  struct stat held = {};
+  struct stat now = {};
   if (::flock(fd, operation | LOCK_NB) != 0 || ::fstat(fd, &held) != 0 ||
       ::stat(meta.c_str(), &now) != 0 || held.st_dev != now.st_dev || held.st_ino != now.st_ino) {
     ::close(fd);
@@ -296,8 +297,8 @@ Removal remove_entry(const fs::path& cache_dir, const fs::path& entry, bool dry_
 
 std::string format_time(Clock::time_point t) {
   const auto us = std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch());
-  const std::time_t secs = static_cast<std::time_t>(
-      std::chrono::floor<std::chrono::seconds>(us).count());
+  const std::time_t secs =
+      static_cast<std::time_t>(std::chrono::floor<std::chrono::seconds>(us).count());
   const int micros = static_cast<int>(us.count() - std::int64_t{secs} * 1000000) % 1000000;
   std::tm tm{};
   gmtime_r(&secs, &tm);

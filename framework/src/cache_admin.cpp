@@ -152,12 +152,23 @@ std::optional<std::chrono::seconds> parse_duration(std::string_view text) {
     if (i == start || i == text.size()) return std::nullopt;  // a number, then its unit
     std::int64_t unit = 0;
     switch (text[i++]) {
-      case 's': unit = 1; break;
-      case 'm': unit = 60; break;
-      case 'h': unit = 3600; break;
-      case 'd': unit = 86400; break;
-      case 'w': unit = 604800; break;
-      default: return std::nullopt;
+      case 's':
+        unit = 1;
+        break;
+      case 'm':
+        unit = 60;
+        break;
+      case 'h':
+        unit = 3600;
+        break;
+      case 'd':
+        unit = 86400;
+        break;
+      case 'w':
+        unit = 604800;
+        break;
+      default:
+        return std::nullopt;
     }
     if (total > std::numeric_limits<std::int64_t>::max() - n * unit) return std::nullopt;
     total += n * unit;

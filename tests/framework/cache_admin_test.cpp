@@ -279,8 +279,9 @@ TEST(CacheAdmin, DurationsAndSizesParse) {
 
 // A run restores `c` (holding it) and then stalls; a prune meanwhile leaves `c` and says so.
 TEST_F(CacheAdminTest, PruneDuringARestoreLeavesTheEntryToTheRun) {
-  const std::string just_c = "cmpflow: 1\nname: c\nnodes:\n  c: {type: test.Const, params: "
-                             "{value: 7}}\noutputs: {c: c.out}\n";
+  const std::string just_c =
+      "cmpflow: 1\nname: c\nnodes:\n  c: {type: test.Const, params: "
+      "{value: 7}}\noutputs: {c: c.out}\n";
   const RunResult first = run(just_c);
   ASSERT_TRUE(first.ok) << first.error;
   const std::string c = key_of(first, "c");
@@ -292,10 +293,11 @@ TEST_F(CacheAdminTest, PruneDuringARestoreLeavesTheEntryToTheRun) {
   std::thread t([&] {
     RunOptions o;
     o.interrupt = &stop;
-    stalled = run("cmpflow: 1\nname: c\nnodes:\n  c: {type: test.Const, params: {value: 7}}\n"
-                  "  st: {type: test.Stall}\n  a: {type: test.Add, inputs: {a: c.out, b: "
-                  "st.out}}\n",
-                  o);
+    stalled =
+        run("cmpflow: 1\nname: c\nnodes:\n  c: {type: test.Const, params: {value: 7}}\n"
+            "  st: {type: test.Stall}\n  a: {type: test.Add, inputs: {a: c.out, b: "
+            "st.out}}\n",
+            o);
   });
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
   while (cache::last_use_time(entry(c)) == old_use && std::chrono::steady_clock::now() < deadline) {
@@ -341,9 +343,10 @@ TEST_F(CacheAdminTest, AnEntryBeingRemovedIsACacheMissNotAnError) {
 // Two runs finish the same node at once (their barriers meet) and both store its key: one
 // entry, whole, that a third run restores; no temporaries left.
 TEST_F(CacheAdminTest, TwoRunsWritingTheSameKeyKeepOneWholeEntry) {
-  const std::string g = "cmpflow: 1\nname: w\nnodes:\n  b: {type: test.Barrier, params: {name: "
-                        "same-key, parties: 2}}\n  a: {type: test.Add, inputs: {a: b.out, b: "
-                        "b.out}}\noutputs: {a: a.sum}\n";
+  const std::string g =
+      "cmpflow: 1\nname: w\nnodes:\n  b: {type: test.Barrier, params: {name: "
+      "same-key, parties: 2}}\n  a: {type: test.Add, inputs: {a: b.out, b: "
+      "b.out}}\noutputs: {a: a.sum}\n";
   RunResult r1, r2;
   std::thread t1([&] { r1 = run(g); });
   std::thread t2([&] { r2 = run(g); });
@@ -402,10 +405,10 @@ TEST_F(CacheAdminTest, TempsOfDeadWritersGoAtTheNextStart) {
   const fs::path other_new = make(key + ".elsewhere-1." + std::to_string(dead_pid()) + ".2");
   const fs::path other_old = make(key + ".elsewhere-1.12345.4");
   fs::last_write_time(other_old, fs::file_time_type::clock::now() - std::chrono::hours(2));
-  EXPECT_EQ(cache::temp_path(cache_, "k").filename().string().rfind("k." + me + "." +
-                                                                        std::to_string(getpid()) +
-                                                                        ".",
-                                                                    0),
+  EXPECT_EQ(cache::temp_path(cache_, "k")
+                .filename()
+                .string()
+                .rfind("k." + me + "." + std::to_string(getpid()) + ".", 0),
             0u);
 
   const RunResult r = run(chain(1));
