@@ -231,7 +231,7 @@ std::int64_t read_entry(const fs::path& cache_dir, const std::string& key, const
 
 Lease& Lease::operator=(Lease&& o) noexcept {
   if (this != &o) {
-    if (fd_ >= 0) ::close(fd_);
+    if (fd_ >= 0) ::close(fd_);  // (kUnguarded holds nothing)
     fd_ = o.fd_;
     o.fd_ = -1;
   }
@@ -246,10 +246,11 @@ namespace {
 
 // meta.yaml of `entry` opened and locked (LOCK_SH or LOCK_EX, never waiting), and still the one
 // at that path once locked (a prune may have moved the entry away between the open and the
-// lock); -1 otherwise.
-int lock_meta(const fs::path& entry, int operation) {
+// lock); -1 otherwise (with the open's errno in `open_error`, 0 when the open succeeded).
+int lock_meta(const fs::path& entry, int operation, int* open_error = nullptr) {
   const fs::path meta = entry / "meta.yaml";
   const int fd = ::open(meta.c_str(), O_RDONLY | O_CLOEXEC);
+  if (open_error) *open_error = fd < 0 ? errno : 0;
   if (fd < 0) return -1;
   struct stat held = {};
   struct stat now = {};
@@ -264,7 +265,13 @@ int lock_meta(const fs::path& entry, int operation) {
 }  // namespace
 
 Lease lease_entry(const fs::path& cache_dir, const std::string& key) {
-  return Lease(lock_meta(entry_dir(cache_dir, key), LOCK_SH));
+  int open_error = 0;
+  const int fd = lock_meta(entry_dir(cache_dir, key), LOCK_SH, &open_error);
+  if (fd >= 0) return Lease(fd);
+  if ((open_error == EMFILE || open_error == ENFILE) && has_entry(cache_dir, key)) {
+    return Lease::unguarded();
+  }
+  return {};
 }
 
 Removal remove_entry(const fs::path& cache_dir, const fs::path& entry, bool dry_run) {

@@ -45,18 +45,22 @@ std::int64_t read_entry(const std::filesystem::path& cache_dir, const std::strin
                         std::vector<Output>& outputs);
 
 // A shared lock on an entry's meta.yaml: while a run holds it, prune leaves the entry alone.
+// An unguarded lease says the entry exists but no descriptor was left to lock it with (EMFILE):
+// it is restored as it would be without locks rather than run again.
 class Lease {
  public:
   Lease() = default;
   explicit Lease(int fd) : fd_(fd) {}
+  static Lease unguarded() { return Lease(kUnguarded); }
   Lease(Lease&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
   Lease& operator=(Lease&& o) noexcept;
   Lease(const Lease&) = delete;
   Lease& operator=(const Lease&) = delete;
   ~Lease();
-  explicit operator bool() const { return fd_ >= 0; }
+  explicit operator bool() const { return fd_ != -1; }
 
  private:
+  static constexpr int kUnguarded = -2;
   int fd_ = -1;
 };
 

@@ -32,6 +32,7 @@ void Scheduler::plan() {
   for (const auto& id : opt_.rerun) (void)g_.index_of(id);  // throws with "did you mean"
 
   std::vector<char> cached(g_.nodes.size(), 0);
+  leases_.resize(g_.nodes.size());
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
     const ResolvedNode& n = g_.nodes[i];
     NodeReport& r = reports_[i];
@@ -57,7 +58,7 @@ void Scheduler::plan() {
     if (rerun.count(n.id)) {
       r.reason = "--rerun " + n.id;
     } else if (cache::Lease lease = cache::lease_entry(opt_.cache_dir, keys_[i])) {
-      leases_.push_back(std::move(lease));  // held to the end of the run: prune leaves it be
+      leases_[i] = std::move(lease);  // held to the end of the run: prune leaves it be
       cached[i] = 1;
       r.reason = "restored from the cache (key " + keys_[i].substr(0, 12) +
                  (n.contract().threads_matter() ? ", made with --threads " + std::to_string(threads_)
@@ -86,6 +87,7 @@ void Scheduler::plan() {
     st_[i].restore = needed;
     if (!needed) {
       st_[i].phase = NodeState::kSkipped;
+      leases_[i] = {};  // not restored
       reports_[i].status = NodeReport::kSkipped;
       reports_[i].reason = "cached, and nothing that runs needs its outputs";
     }

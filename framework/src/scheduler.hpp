@@ -98,7 +98,7 @@ class Scheduler {
   int threads_ = 1;
   std::vector<NodeState> st_;
   std::vector<std::string> keys_;
-  std::vector<cache::Lease> leases_;  // on the entries this run restores
+  std::vector<cache::Lease> leases_;  // by node: on the entries this run restores
   std::vector<NodeReport> reports_;
   std::optional<RunDirectory> run_dir_;
   std::filesystem::path run_dir_path_;

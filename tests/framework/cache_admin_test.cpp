@@ -2,6 +2,7 @@
 // their arguments, prune beside a run that restores and two runs that write the same key; and
 // (item 7) the temporaries of killed writers, removed at the next start.
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -338,6 +339,28 @@ TEST_F(CacheAdminTest, AnEntryBeingRemovedIsACacheMissNotAnError) {
   EXPECT_EQ(cache::remove_entry(cache_, entry(a)), cache::Removal::kRemoved);
   EXPECT_FALSE(cache::lease_entry(cache_, a));  // gone: a miss from now on
   EXPECT_EQ(cache::remove_entry(cache_, entry(a)), cache::Removal::kGone);
+}
+
+// Out of descriptors (a graph restoring more entries than the fd limit): the entry is restored
+// unguarded, not run again.
+TEST_F(CacheAdminTest, NoDescriptorLeftForALeaseStillRestores) {
+  const RunResult first = run(chain(1));
+  ASSERT_TRUE(first.ok) << first.error;
+  const std::string a = key_of(first, "a");
+  const pid_t child = fork();
+  if (child == 0) {
+    struct rlimit few = {64, 64};
+    setrlimit(RLIMIT_NOFILE, &few);
+    while (::dup(0) >= 0) {
+    }
+    const bool exhausted = errno == EMFILE;
+    const cache::Lease lease = cache::lease_entry(cache_, a);
+    const cache::Lease none = cache::lease_entry(cache_, std::string(64, '0'));
+    _exit(exhausted && lease && !none ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }
 
 // Two runs finish the same node at once (their barriers meet) and both store its key: one
