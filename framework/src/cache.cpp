@@ -72,7 +72,8 @@ bool has_entry(const fs::path& cache_dir, const std::string& key) {
 
 void write_entry(const fs::path& cache_dir, const std::string& key, const std::string& node_id,
                  const Contract& contract, std::int64_t ticks, const std::vector<Output>& outputs,
-                 bool replace) {
+                 bool replace,
+                 const std::vector<std::pair<std::string, std::string>>& made_on) {
   const fs::path tmp = temp_path(cache_dir, key);
   fs::create_directories(tmp);
   try {
@@ -84,6 +85,11 @@ void write_entry(const fs::path& cache_dir, const std::string& key, const std::s
     meta << YAML::Key << "ticks" << YAML::Value << ticks;
     const std::string now = format_time(Clock::now());
     meta << YAML::Key << "created" << YAML::Value << now;
+    if (!made_on.empty()) {
+      meta << YAML::Key << "made_on" << YAML::Value << YAML::BeginMap;
+      for (const auto& [k, v] : made_on) meta << YAML::Key << k << YAML::Value << v;
+      meta << YAML::EndMap;
+    }
     meta << YAML::Key << "outputs" << YAML::Value << YAML::BeginSeq;
     for (std::size_t i = 0; i < outputs.size(); ++i) {
       const Output& o = outputs[i];
@@ -349,6 +355,17 @@ std::string first_line(const fs::path& p) {
 }
 
 }  // namespace
+
+std::string made_on_instruction_set(const fs::path& entry) {
+  try {
+    const YAML::Node meta = YAML::LoadFile((entry / "meta.yaml").string());
+    if (meta.IsMap() && meta["made_on"] && meta["made_on"]["instruction_set"]) {
+      return meta["made_on"]["instruction_set"].as<std::string>();
+    }
+  } catch (const YAML::Exception&) {
+  }
+  return "";
+}
 
 Clock::time_point created_time(const fs::path& entry) {
   try {

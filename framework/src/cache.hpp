@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cmpflow/contract.hpp"
@@ -32,10 +33,15 @@ bool has_entry(const std::filesystem::path& cache_dir, const std::string& key);
 
 // Writes an entry atomically and durably, with the SHA-256 of each of its files. An entry of the
 // same key that exists already is kept (another run wrote the same outputs), unless `replace`
-// (--rerun: it may be corrupt). Throws Error when a value cannot be written.
+// (--rerun: it may be corrupt). `made_on` (the instruction set, the plugins' library versions)
+// goes into meta.yaml. Throws Error when a value cannot be written.
 void write_entry(const std::filesystem::path& cache_dir, const std::string& key,
                  const std::string& node_id, const Contract& contract, std::int64_t ticks,
-                 const std::vector<Output>& outputs, bool replace);
+                 const std::vector<Output>& outputs, bool replace,
+                 const std::vector<std::pair<std::string, std::string>>& made_on = {});
+
+// The instruction set an entry was made on ("" when it does not say: an older entry).
+std::string made_on_instruction_set(const std::filesystem::path& entry);
 
 // Reads an entry back, after checking its meta.yaml and every file's digest (a mismatch is an
 // Error naming the entry, the node and `--rerun`); `outputs[i].port` must be set from the

@@ -28,6 +28,9 @@ class Registry::Scope : public Registrar {
     registry_.add_node(plugin_, std::move(contract), std::move(factory));
   }
   void add_type(TypeInfo type) override { registry_.add_type(plugin_, std::move(type)); }
+  void add_environment(EnvironmentProbe probe) override {
+    if (probe) registry_.probes_.emplace_back(plugin_, std::move(probe));
+  }
 
  private:
   Registry& registry_;

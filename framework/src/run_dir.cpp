@@ -10,6 +10,7 @@
 
 #include "cmpflow/atomic_file.hpp"
 #include "cmpflow/hash.hpp"
+#include "machine.hpp"
 #include "yaml_out.hpp"
 
 namespace cmpflow::detail {
@@ -46,15 +47,21 @@ RunDirectory::Machine this_machine() {
   uname(&u);
   char host[256] = {0};
   gethostname(host, sizeof host - 1);
-  return {host, std::string(u.sysname) + " " + u.release + " " + u.machine,
-          std::thread::hardware_concurrency()};
+  return {host, std::string(u.sysname) + " " + u.release + " " + u.machine, cpu_model(),
+          instruction_set(), std::thread::hardware_concurrency()};
 }
 
 }  // namespace
 
 RunDirectory::RunDirectory(const ResolvedGraph& graph, const Registry& registry,
-                           const RunOptions& options, int threads)
-    : g_(graph), reg_(registry), opt_(options), threads_(threads), path_(options.run_dir) {
+                           const RunOptions& options, int threads,
+                           const std::vector<PluginEnvironment>& environment)
+    : g_(graph),
+      reg_(registry),
+      opt_(options),
+      threads_(threads),
+      path_(options.run_dir),
+      environment_(environment) {
   if (path_.empty()) {
     const fs::path base = opt_.runs_root / g_.name / utc_stamp();
     path_ = base;
@@ -109,6 +116,13 @@ void RunDirectory::write_manifest(const std::string& status, const RunResult* re
   if (!git_revision_.empty()) y.pair(0, "git_revision", git_revision_);
   y.key(0, "machine").pair(1, "host", machine_.host).pair(1, "system", machine_.system);
   y.pair_raw(1, "cores", std::to_string(machine_.cores));
+  if (!machine_.cpu.empty()) y.pair(1, "cpu", machine_.cpu);
+  y.pair(1, "instruction_set", machine_.instruction_set);
+  if (!environment_.empty()) y.key(0, "environment");
+  for (const auto& e : environment_) {
+    y.key(1, e.plugin);
+    for (const auto& f : e.facts) y.pair(2, f.key, f.value);
+  }
   for (const auto& [k, v] : opt_.manifest_extra) y.pair(0, k, v);
   y.key(0, "nodes");
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cmpflow/executor.hpp"
+#include "machine.hpp"
 
 namespace cmpflow::detail {
 
@@ -19,7 +20,7 @@ class RunDirectory {
  public:
   // `path` empty: a fresh <runs_root>/<graph name>/<UTC time>[-k].
   RunDirectory(const ResolvedGraph& graph, const Registry& registry, const RunOptions& options,
-               int threads);
+               int threads, const std::vector<PluginEnvironment>& environment);
   const std::filesystem::path& path() const { return path_; }
 
   // Creates the directory, writes graph.yaml and the manifest with status "running".
@@ -29,9 +30,10 @@ class RunDirectory {
   void finish(const RunResult& result);
 
  struct Machine {
-    std::string host, system;
+    std::string host, system, cpu, instruction_set;
     unsigned cores = 0;
   };
+
 
  private:
   void write_manifest(const std::string& status, const RunResult* result) const;
@@ -44,6 +46,7 @@ class RunDirectory {
   std::string git_revision_;  // of the graph file's checkout, found once
   std::string graph_hash_;    // of the resolved graph's YAML, made once
   Machine machine_;
+  const std::vector<PluginEnvironment>& environment_;
   std::mutex log_m_;
   std::ofstream log_;
 };

@@ -60,10 +60,16 @@ void Scheduler::plan() {
     } else if (cache::Lease lease = cache::lease_entry(opt_.cache_dir, keys_[i])) {
       leases_[i] = std::move(lease);  // held to the end of the run: prune leaves it be
       cached[i] = 1;
+      const std::string isa =
+          cache::made_on_instruction_set(cache::entry_dir(opt_.cache_dir, keys_[i]));
       r.reason = "restored from the cache (key " + keys_[i].substr(0, 12) +
                  (n.contract().threads_matter() ? ", made with --threads " + std::to_string(threads_)
                                                 : std::string()) +
-                 ")";
+                 ")" +
+                 (!isa.empty() && isa != instruction_set()
+                      ? "; made on another instruction set (" + isa + ", this machine " +
+                            instruction_set() + "): valid results, not bit-identical to this one's"
+                      : std::string());
     } else {
       r.reason = "not in the cache (key " + keys_[i].substr(0, 12) + ")";
     }
@@ -422,7 +428,7 @@ void Scheduler::store_in_cache(std::size_t i) {
   }
   const bool rerun = std::find(opt_.rerun.begin(), opt_.rerun.end(), n.id) != opt_.rerun.end();
   cache::write_entry(opt_.cache_dir, keys_[i], n.id, n.contract(), s.per_tick ? s.ticks : -1,
-                     outs, rerun);
+                     outs, rerun, made_on_);
 }
 
 void Scheduler::finish_node(std::size_t i) {
@@ -568,6 +574,8 @@ RunResult Scheduler::collect() {
 
 RunResult Scheduler::execute() {
   const auto t0 = Clock::now();
+  environment_ = probe_environment(reg_);
+  made_on_ = made_on(environment_);
   try {
     plan();
   } catch (const std::exception& e) {
@@ -578,13 +586,18 @@ RunResult Scheduler::execute() {
   }
   if (!opt_.trace_file.empty()) trace_.emplace(t0);
   if (opt_.write_run_dir) {
-    run_dir_.emplace(g_, reg_, opt_, threads_);
+    run_dir_.emplace(g_, reg_, opt_, threads_, environment_);
     run_dir_->begin();
     run_dir_path_ = run_dir_->path();
   } else {
     run_dir_path_ = fs::temp_directory_path() / ("cmpflow-" + std::to_string(getpid()));
   }
   if (!opt_.cache_dir.empty() && opt_.use_cache) cache::clean_stale_temps(opt_.cache_dir);
+  for (const auto& e : environment_) {
+    for (const auto& f : e.facts) {
+      if (!f.warning.empty()) log("run", "warning: " + e.plugin + ": " + f.warning);
+    }
+  }
   prepare_states();
   try {
     pool_ = std::make_unique<Pool>(threads_, [this](const Task& t) { run_task(t); });

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cache.hpp"
+#include "machine.hpp"
 #include "cmpflow/executor.hpp"
 #include "cmpflow/node.hpp"
 #include "pool.hpp"
@@ -99,6 +100,8 @@ class Scheduler {
   std::vector<NodeState> st_;
   std::vector<std::string> keys_;
   std::vector<cache::Lease> leases_;  // by node: on the entries this run restores
+  std::vector<PluginEnvironment> environment_;  // what the plugins run on, probed once a run
+  std::vector<std::pair<std::string, std::string>> made_on_;  // recorded in each cache entry
   std::vector<NodeReport> reports_;
   std::optional<RunDirectory> run_dir_;
   std::filesystem::path run_dir_path_;

@@ -6,12 +6,14 @@ add_library(cmpflow_learning_lib STATIC
   src/networks.cpp
   src/training.cpp
   src/inference.cpp
-  src/data.cpp)
+  src/data.cpp
+  src/environment.cpp)
 set_target_properties(cmpflow_learning_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cmpflow_learning_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Torch's headers are third-party: SYSTEM, so -Werror applies to our code only.
 target_include_directories(cmpflow_learning_lib SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
-target_link_libraries(cmpflow_learning_lib PUBLIC cmpflow_dataset ${TORCH_LIBRARIES} ${OpenCV_LIBS})
+target_link_libraries(cmpflow_learning_lib PUBLIC cmpflow_dataset ${TORCH_LIBRARIES} ${OpenCV_LIBS}
+                      ${CMAKE_DL_LIBS})
 cmpflow_warnings(cmpflow_learning_lib)
 
 cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp

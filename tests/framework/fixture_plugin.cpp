@@ -329,6 +329,12 @@ class Threads : public cmpflow::Node {
 };
 
 CMPFLOW_PLUGIN("test", "1.0.0", r) {
+  // What a plugin's libraries run on, for the manifest; CMPFLOW_TEST_ENV_WARNING makes it warn.
+  r.add_environment([] {
+    const char* warn = std::getenv("CMPFLOW_TEST_ENV_WARNING");
+    return std::vector<cmpflow::EnvironmentFact>{{"fixture_library", "1.2.3", ""},
+                                                 {"fixture_blas", "slow", warn ? warn : ""}};
+  });
   r.add_node<Const>();
   r.add_node<Add>();
   r.add_node<FileSize>();

@@ -53,6 +53,51 @@ TEST(Hardening, ACacheThatIsAFileAndATraceInAMissingDirectoryAreRefused) {
   EXPECT_THAT(t.text, HasSubstr("does not exist"));
 }
 
+TEST(Hardening, TheManifestRecordsTheInstructionSetAndWhatPluginsRunOn) {
+  TempDir dir;
+  const auto g = dir.write("ok.yaml", kOk).string();
+  const auto out = dir.path() / "run";
+  ASSERT_EQ(cli("run " + g + " --no-cache --out " + out.string()).code, 0);
+  const std::string manifest = read_text(out / "manifest.yaml");
+  EXPECT_THAT(manifest, HasSubstr("  instruction_set: "));
+  EXPECT_THAT(manifest, HasSubstr("environment:\n  test:\n    fixture_library: 1.2.3\n"
+                                  "    fixture_blas: slow\n"));
+  ::setenv("CMPFLOW_TEST_ENV_WARNING", "the fixture BLAS is slow", 1);
+  const auto warned = cli("run " + g + " --no-cache --out " + (dir.path() / "run2").string());
+  ::unsetenv("CMPFLOW_TEST_ENV_WARNING");
+  EXPECT_EQ(warned.code, 0);
+  EXPECT_THAT(warned.text, HasSubstr("[run] warning: test: the fixture BLAS is slow"));
+}
+
+TEST(Hardening, ARestoreFromAnotherInstructionSetIsExplained) {
+  TempDir dir;
+  // c is restored for s, which --rerun runs again.
+  const auto g = dir.write("two.yaml", "cmpflow: 1\nname: two\nnodes:\n"
+                                       "  c: {type: test.Const, params: {value: 3}}\n"
+                                       "  s: {type: test.Add, inputs: {a: c.out}}\n").string();
+  const auto cache = dir.path() / "cache";
+  const std::string out = " --out " + (dir.path() / "run").string();
+  ASSERT_EQ(cli("run " + g + " --cache " + cache.string() + out).code, 0);
+  int entries = 0;
+  for (const auto& f : fs::recursive_directory_iterator(cache)) {
+    if (f.path().filename() != "meta.yaml") continue;
+    ++entries;
+    std::string meta = read_text(f.path());
+    EXPECT_THAT(meta, HasSubstr("made_on:"));
+    EXPECT_THAT(meta, HasSubstr("test.fixture_library: 1.2.3"));
+    const auto at = meta.find("instruction_set: ");
+    ASSERT_NE(at, std::string::npos);
+    meta.replace(at, meta.find('\n', at) - at, "instruction_set: x86-64-v9 imaginary");
+    std::ofstream(f.path(), std::ios::trunc) << meta;
+  }
+  ASSERT_EQ(entries, 2);
+  const auto r = cli("run " + g + " --cache " + cache.string() + " --explain --rerun s --out " +
+                     (dir.path() / "run2").string());
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.text, HasSubstr("made on another instruction set (x86-64-v9 imaginary, this machine"));
+  EXPECT_THAT(r.text, HasSubstr("valid results, not bit-identical"));
+}
+
 TEST(Hardening, NodeIdsAndGraphNamesArePlain) {
   TempDir dir;
   const auto slash = dir.write("a.yaml", "cmpflow: 1\nname: a\nnodes:\n  /x: {type: test.Const}\n");

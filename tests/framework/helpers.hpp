@@ -77,6 +77,12 @@ inline CliOut cli(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
 }
 
+// A whole file as text ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 inline std::int64_t int_output(const RunResult& r, const std::string& name) {
   return r.outputs.at(name).value.get<std::int64_t>();
 }

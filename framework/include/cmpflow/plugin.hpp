@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cmpflow/archive.hpp"
 #include "cmpflow/node.hpp"
@@ -19,7 +20,7 @@ namespace cmpflow {
 
 // Framework ABI: a plugin built against another major, or a newer minor, is refused.
 inline constexpr std::uint32_t kAbiMajor = 1;
-inline constexpr std::uint32_t kAbiMinor = 0;
+inline constexpr std::uint32_t kAbiMinor = 1;  // 1: Registrar::add_environment
 
 #define CMPFLOW_STR2(x) #x
 #define CMPFLOW_STR(x) CMPFLOW_STR2(x)
@@ -32,6 +33,17 @@ inline constexpr std::uint32_t kAbiMinor = 0;
 #endif
 
 using NodeFactory = std::function<std::unique_ptr<Node>()>;
+
+// One fact about what a plugin's libraries run on (e.g. {"blas", "OpenBLAS 0.3.21 (pthread)"}),
+// recorded in every run's manifest under environment: <plugin>:. A non-empty `warning` is also
+// printed at the start of the run (e.g. "torch's BLAS is the reference BLAS: 50x slower").
+struct EnvironmentFact {
+  std::string key;
+  std::string value;
+  std::string warning;
+};
+// Called once per run (after the plugins are loaded), never concurrently with the plugin's nodes.
+using EnvironmentProbe = std::function<std::vector<EnvironmentFact>()>;
 
 // Handed to a plugin's entry to register what it provides.
 class Registrar {
@@ -67,6 +79,9 @@ class Registrar {
     add_type(std::move(t));
   }
   virtual void add_type(TypeInfo type) = 0;
+
+  // What this plugin's libraries run on, for the manifest (see EnvironmentFact).
+  virtual void add_environment(EnvironmentProbe probe) = 0;
 };
 
 struct PluginDescriptor {

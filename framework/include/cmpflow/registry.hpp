@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cmpflow/plugin.hpp"
@@ -47,6 +48,10 @@ class Registry {
   std::vector<std::string> node_type_names() const;
   std::vector<std::string> type_names() const;
   const std::vector<std::unique_ptr<PluginInfo>>& plugins() const { return plugins_; }
+  // The environment probes plugins registered, with their plugin, in registration order.
+  const std::vector<std::pair<const PluginInfo*, EnvironmentProbe>>& environment_probes() const {
+    return probes_;
+  }
 
   template <class T>
   Value make(const std::string& type_name, T object) const {
@@ -64,6 +69,7 @@ class Registry {
   std::vector<std::unique_ptr<PluginInfo>> plugins_;
   std::map<std::string, std::unique_ptr<NodeType>> nodes_;
   std::map<std::string, std::unique_ptr<TypeInfo>> types_;
+  std::vector<std::pair<const PluginInfo*, EnvironmentProbe>> probes_;
 };
 
 template <class F>

@@ -10,6 +10,7 @@
 #include <cmpflow/types/task.hpp>
 #include <cmpflow/types/weights.hpp>
 
+#include "cmpflow/learning/environment.hpp"
 #include "cmpflow/learning/learning.hpp"
 #include "node_support.hpp"
 
@@ -406,4 +407,5 @@ CMPFLOW_PLUGIN("learning", "0.1.0", r) {
   register_evaluation_nodes(r);
   r.add_node<SampleWeights>();
   r.add_node<Localize>();
+  r.add_environment(torch_environment);
 }

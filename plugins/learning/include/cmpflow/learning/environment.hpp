@@ -1,0 +1,20 @@
+// What the learning plugin's networks run on, for every run's manifest (environment: learning:):
+// torch's version, the BLAS that libtorch's matrix products go to (found among the libraries
+// loaded in this process, so it is the one the alternatives system chose, not the one torch was
+// built against), oneDNN's version and the vector instruction set torch's kernels use. A
+// reference (netlib) BLAS gets a warning: matrix products then run ~50x slower.
+#pragma once
+
+#include <cmpflow/plugin.hpp>
+#include <string>
+#include <vector>
+
+namespace cmpflow::learning {
+
+std::vector<EnvironmentFact> torch_environment();
+
+// The kind of BLAS a loaded library's real path names: "OpenBLAS (pthread)", "OpenBLAS
+// (OpenMP)", "OpenBLAS (serial)", "BLIS", "ATLAS", "MKL", "reference BLAS (netlib)", or "".
+std::string blas_kind(const std::string& real_path);
+
+}  // namespace cmpflow::learning
