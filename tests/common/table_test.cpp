@@ -1,6 +1,7 @@
 // cmpflow_report: the report Table — markdown and CSV as the reports print them, the errors a
 // wrong row or name gives, and its cache serializer (registered in-process: this links
 // cmpflow_report and the framework only).
+#include <cmath>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -44,6 +45,20 @@ TEST(Table, CsvHasFullPrecisionAndAStderrColumn) {
   EXPECT_EQ(example().to_csv(),
             "model,episodes,success %,success % stderr\nCMP,300,56.25,2.5\n"
             "\"NN, baseline\",300,,\n");
+}
+
+TEST(Table, ANanOrInfiniteMetricIsAnErrorNamingItsCell) {
+  Table t("Table 2", {"model", "success", "CLL"});
+  t.add_row({Cell::text("CMP"), Cell::num(0.9), Cell::num(-1.2, 0.1)});
+  try {
+    t.add_row({Cell::text("NN"), Cell::num(0.5), Cell::num(std::nan(""))});
+    ADD_FAILURE() << "a NaN reached the table";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("table 'Table 2': column 'CLL' of row 'NN' is nan"));
+  }
+  EXPECT_THROW(t.add_row({Cell::text("LN"), Cell::num(HUGE_VAL), Cell::num(1.0)}), Error);
+  EXPECT_THROW(t.add_row({Cell::text("LN"), Cell::num(1.0), Cell::num(1.0, std::nan(""))}), Error);
+  EXPECT_EQ(t.rows().size(), 1u);
 }
 
 TEST(Table, WrongRowsAndNamesAreClearErrors) {

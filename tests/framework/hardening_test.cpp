@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <sstream>
 #include <thread>
 
 #include "helpers.hpp"
@@ -16,6 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const char* kOk = "cmpflow: 1\nname: ok\nnodes:\n  c: {type: test.Const, params: {value: 3}}\n";
 
@@ -96,6 +98,32 @@ TEST(Hardening, ARestoreFromAnotherInstructionSetIsExplained) {
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.text, HasSubstr("made on another instruction set (x86-64-v9 imaginary, this machine"));
   EXPECT_THAT(r.text, HasSubstr("valid results, not bit-identical"));
+}
+
+// A node with a known schedule: 30 s of set-up, then twenty steps of 50 s. The remaining time
+// must be the pace of the steps times the steps left — not the set-up, not a patience bound.
+TEST(Hardening, TheRemainingTimeIsThePaceTimesTheWorkLeft) {
+  std::ostringstream out;
+  double now = 1000;
+  auto sink = make_console_progress(out, false, 0.0, [&] { return now; });
+  now += 30;  // set-up, before the node's measured work
+  sink->progress("train", 0, 20, "epoch 1/20");
+  EXPECT_THAT(out.str(), Not(HasSubstr("left")));  // no pace yet
+  for (int k = 1; k <= 20; ++k) {
+    now += 50;
+    out.str("");
+    sink->progress("train", k, 20, "epoch " + std::to_string(k));
+    if (k == 1) {
+      EXPECT_THAT(out.str(), HasSubstr("1/20 (5%) ~15m50s left"));
+    } else if (k == 12) {
+      EXPECT_THAT(out.str(), HasSubstr("12/20 (60%) ~6m40s left"));
+    } else if (k == 20) {
+      EXPECT_THAT(out.str(), Not(HasSubstr("left")));
+    }
+  }
+  EXPECT_EQ(format_remaining(45), "45s");
+  EXPECT_EQ(format_remaining(400), "6m40s");
+  EXPECT_EQ(format_remaining(7500), "2h05m");
 }
 
 TEST(Hardening, NodeIdsAndGraphNamesArePlain) {

@@ -28,8 +28,14 @@ class ProgressSink {
   virtual void finish() {}
 };
 // Terminal (bar redrawn in place) when `tty`, else plain lines at most every `interval_s` per node.
+// Each line of a node with a known total says how long the rest takes at the pace since its
+// first report: "12/20 (60%) ~6m40s left" (a node reports done = 0 when its measured work
+// starts, so that set-up is not counted as pace). `clock` (seconds, any origin) is for tests.
 std::unique_ptr<ProgressSink> make_console_progress(std::ostream& out, bool tty,
-                                                    double interval_s = 2.0);
+                                                    double interval_s = 2.0,
+                                                    std::function<double()> clock = {});
+// "45s", "6m40s", "2h05m": a remaining time as progress lines print it.
+std::string format_remaining(double seconds);
 std::unique_ptr<ProgressSink> make_silent_progress();
 
 struct RunOptions {

@@ -46,13 +46,6 @@ std::string fmt(double v, int precision = 3) {
   return s.str();
 }
 
-std::string duration(double seconds) {
-  const auto s = static_cast<long>(std::lround(std::max(0.0, seconds)));
-  if (s >= 3600) return std::to_string(s / 3600) + "h" + std::to_string((s % 3600) / 60) + "m";
-  if (s >= 60) return std::to_string(s / 60) + "m" + std::to_string(s % 60) + "s";
-  return std::to_string(s) + "s";
-}
-
 constexpr std::int64_t kEvalBatch = 64;
 
 // Per-demonstration log p(w | c, t) in w-space (cmp: importance sampling; nn: its Gaussian).
@@ -483,6 +476,8 @@ class TrainingLoop {
 
   TrainReport run() {
     t_start_ = Clock::now();
+    // The measured work starts here (the data are ready): the progress line's pace starts too.
+    if (cb_.progress) cb_.progress(0, o_.epochs, "epoch 1/" + std::to_string(o_.epochs));
     for (int epoch = 1; epoch <= o_.epochs; ++epoch) {
       const auto t_epoch = Clock::now();
       const EpochSums sums = train_epoch(epoch);
@@ -574,11 +569,12 @@ class TrainingLoop {
     save_checkpoint(ckpt_, n_, cfg);
   }
 
-  // The epoch's line: "epoch 3/100 loss … kl … val CLL … best …@2, <= 1m20s left".
+  // The epoch's line: "epoch 3/100 loss … kl … val CLL … best …@2, early stop after 4 more
+  // without a better one". The remaining time is the progress line's: the pace of the epochs so
+  // far times the epochs left to the cap (the whole work; an early stop ends sooner).
   void announce(const EpochRecord& r) {
     const int epoch = r.epoch;
-    const double elapsed = seconds_since(t_start_);
-    const int left = std::min(o_.epochs - epoch, o_.patience - (epoch - report_.best_epoch));
+    const int patience_left = o_.patience - (epoch - report_.best_epoch);
     const bool ln = kind_ == Kind::kLn;
     const std::string score_name = ln ? "val err " : "val CLL ";
     const std::string msg = "epoch " + std::to_string(epoch) + "/" + std::to_string(o_.epochs) +
@@ -586,7 +582,10 @@ class TrainingLoop {
                             (kind_ == Kind::kCmp ? " kl " + fmt(r.train_kl) : std::string()) + " " +
                             score_name + fmt(r.val_score) + (ln ? " px" : "") + " best " +
                             fmt(report_.best_score) + "@" + std::to_string(report_.best_epoch) +
-                            ", <= " + duration(elapsed / epoch * std::max(0, left)) + " left";
+                            (epoch < o_.epochs && patience_left < o_.epochs - epoch
+                                 ? ", early stop after " + std::to_string(patience_left) +
+                                       " more without a better one"
+                                 : std::string());
     if (cb_.progress) cb_.progress(epoch, o_.epochs, msg);
     log(msg);
   }

@@ -39,6 +39,19 @@ void Table::add_row(std::vector<Cell> row) {
     throw Error("table '" + title_ + "': a row of " + std::to_string(row.size()) + " cells for " +
                 std::to_string(columns_.size()) + " columns");
   }
+  // A reported metric is a finite number: a NaN or an infinity is a failed computation, which
+  // must stop the node that reports it rather than reach a table as a result.
+  for (std::size_t c = 0; c < row.size(); ++c) {
+    const bool bad_value = row[c].is_number() && !std::isfinite(row[c].number());
+    const bool bad_error = row[c].stderr_ && !std::isfinite(*row[c].stderr_);
+    if (!bad_value && !bad_error) continue;
+    const std::string key = !row.empty() && !row[0].is_number() ? row[0].str() : std::string();
+    throw Error("table '" + title_ + "': column '" + columns_[c] + "'" +
+                (key.empty() ? std::string() : " of row '" + key + "'") + " is " +
+                (bad_value ? std::to_string(row[c].number()) + "; "
+                           : "± " + std::to_string(*row[c].stderr_) + "; ") +
+                "a reported metric must be a finite number");
+  }
   rows_.push_back(std::move(row));
 }
 
