@@ -2,6 +2,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -83,6 +84,29 @@ class Text : public cmpflow::Node {
         .param_string("text", "hello", "what to emit");
   }
   void process(Context& ctx) override { ctx.out<std::string>("out", ctx.params().get_string("text")); }
+};
+
+// Writes `text` to `file` in its artifacts (an output_file param: check keeps it inside).
+class WriteFile : public cmpflow::Node {
+ public:
+  struct Opts {
+    std::string file = "out.txt";
+    std::string text = "written";
+  };
+  static Contract contract() {
+    return Contract("test.WriteFile", "Writes a text file into its artifacts")
+        .output("path", "String", Port::kValue, "the file written")
+        .param("file", &Opts::file, "the file, relative to the node's artifacts")
+        .output_file()
+        .param("text", &Opts::text, "its content");
+  }
+  void process(Context& ctx) override {
+    const auto& o = ctx.options<Opts>();
+    const std::filesystem::path p = ctx.artifacts_dir() / o.file;
+    std::filesystem::create_directories(p.parent_path());
+    std::ofstream(p) << o.text;
+    ctx.out<std::string>("path", p.string());
+  }
 };
 
 class Upper : public cmpflow::Node {
@@ -340,6 +364,7 @@ CMPFLOW_PLUGIN("test", "1.0.0", r) {
   r.add_node<FileSize>();
   r.add_node<Text>();
   r.add_node<Upper>();
+  r.add_node<WriteFile>();
   r.add_node<Source>();
   r.add_node<Map>();
   r.add_node<Seeds>();

@@ -126,6 +126,54 @@ TEST(Hardening, TheRemainingTimeIsThePaceTimesTheWorkLeft) {
   EXPECT_EQ(format_remaining(7500), "2h05m");
 }
 
+// Every name and path a graph's author or the command line controls, tried for an escape: the
+// graph name, node ids, a param naming a file the node writes (given directly, through an arg,
+// through --set of the arg and of the param), as "../", absolute and nested "a/../../" paths.
+// Each is refused before anything runs, and nothing appears outside the run directory and the
+// cache; the same graph with a plain file name writes it where it belongs (the control).
+TEST(Hardening, NoNameOrPathEscapesTheRunDirectoryAndTheCache) {
+  TempDir dir;
+  const fs::path work = dir.path() / "work";
+  const fs::path outside = dir.path() / "outside";
+  fs::create_directories(work);
+  const std::string run = " --out " + (work / "run").string() + " --cache " + (work / "cache").string();
+  const auto graph = [&](const std::string& name, const std::string& id, const std::string& file) {
+    return "cmpflow: 1\nname: " + name + "\nargs: {f: \"" + file + "\"}\nnodes:\n  " + id +
+           ": {type: test.WriteFile, params: {file: \"${f}\"}}\n";
+  };
+  const std::string abs = (outside / "x.txt").string();
+  struct Attack {
+    std::string name, id, file, sets;
+  };
+  std::vector<Attack> attacks;
+  for (const std::string bad : {"../outside", "/abs", "a/../../outside", "..", "."}) {
+    attacks.push_back({bad, "w", "ok.txt", ""});
+    attacks.push_back({"g", bad, "ok.txt", ""});
+  }
+  for (const std::string& bad : std::vector<std::string>{"../../../outside/x.txt", abs,
+                                "a/../../../../outside/x.txt", "..",
+                                "sub/../../../outside/x.txt"}) {
+    attacks.push_back({"g", "w", bad, ""});                          // in the graph (via ${f})
+    attacks.push_back({"g", "w", "ok.txt", " --set f=" + bad});      // --set of the arg
+    attacks.push_back({"g", "w", "ok.txt", " --set w.file=" + bad});  // --set of the param
+  }
+  for (const auto& a : attacks) {
+    const auto g = dir.write("g.yaml", graph(a.name, a.id, a.file));
+    const auto r = cli("run " + g.string() + run + a.sets);
+    EXPECT_EQ(r.code, 2) << a.name << " " << a.id << " " << a.file << a.sets << "\n" << r.text;
+    EXPECT_FALSE(fs::exists(outside)) << a.name << " " << a.id << " " << a.file << a.sets;
+    EXPECT_FALSE(fs::exists(work / "run")) << "ran: " << a.name << " " << a.id << " " << a.file;
+  }
+  for (const auto& e : fs::recursive_directory_iterator(dir.path())) {
+    const auto rel = fs::relative(e.path(), dir.path()).string();
+    EXPECT_TRUE(rel == "g.yaml" || rel == "work" || rel.rfind("work/cache", 0) == 0) << rel;
+  }
+  // The control: a plain nested name is written inside the node's artifacts.
+  const auto g = dir.write("g.yaml", graph("g", "w", "sub/ok.txt"));
+  ASSERT_EQ(cli("run " + g.string() + run).code, 0);
+  EXPECT_EQ(read_text(work / "run" / "w" / "sub" / "ok.txt"), "written");
+}
+
 TEST(Hardening, NodeIdsAndGraphNamesArePlain) {
   TempDir dir;
   const auto slash = dir.write("a.yaml", "cmpflow: 1\nname: a\nnodes:\n  /x: {type: test.Const}\n");

@@ -23,6 +23,14 @@ if(cmpflow_pipeline_complete)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:cmpflow> ${CMAKE_SOURCE_DIR} 20)
   add_test(NAME pipeline_full_disk_test
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/full_disk_test.sh $<TARGET_FILE:cmpflow> ${CMAKE_SOURCE_DIR})
+  # Same machine, graph, seed and thread counts: the same bytes, with 1 and with 2 threads.
+  foreach(threads 1 2)
+    add_test(NAME pipeline_bit_identity_test_${threads}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bit_identity_test.sh $<TARGET_FILE:cmpflow>
+                     ${CMAKE_SOURCE_DIR} ${threads})
+    set_tests_properties(pipeline_bit_identity_test_${threads} PROPERTIES TIMEOUT 240
+                         LABELS pipeline)
+  endforeach()
   set_tests_properties(pipeline_kill_test PROPERTIES TIMEOUT 480 LABELS "pipeline;slow")
   set_tests_properties(pipeline_full_disk_test PROPERTIES TIMEOUT 240 LABELS pipeline)
 endif()
