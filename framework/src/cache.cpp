@@ -153,8 +153,9 @@ std::int64_t check_entry(const fs::path& dir, const std::string& node_id) {
   if (actual != recorded) {
     std::string first;  // the first file that differs, for the message
     for (const auto& [rel, digest] : recorded) {
+      const std::string& name = rel;  // clang 14 cannot capture a structured binding
       const auto it = std::find_if(actual.begin(), actual.end(),
-                                   [&](const auto& a) { return a.first == rel; });
+                                   [&](const auto& a) { return a.first == name; });
       const auto size_of = [](const std::string& d) { return std::strtoull(d.c_str(), nullptr, 10); };
       if (it == actual.end()) {
         first = rel + " is missing";
