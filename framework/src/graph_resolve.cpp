@@ -420,8 +420,9 @@ class Resolution {
       const ResolvedNode& producer = nodes_[pit->second];
       if (producer.type == nullptr) continue;
       const auto& outs = producer.type->contract.outputs();
+      const std::string& port = ref.port;  // clang 14 cannot capture a structured binding
       auto oit =
-          std::find_if(outs.begin(), outs.end(), [&](const Port& p) { return p.name == ref.port; });
+          std::find_if(outs.begin(), outs.end(), [&](const Port& p) { return p.name == port; });
       if (oit == outs.end()) {
         std::vector<std::string> names;
         for (const auto& p : outs) names.push_back(p.name);
