@@ -11,6 +11,15 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# The sanitizer tree (./run.sh test-sanitize): CMPFLOW_CORE_ONLY builds the framework, the CLI and
+# its apps, plugins/common, the examples plugin and their tests only (not the torch, Bullet and OMPL
+# plugins, too slow to build twice); CMPFLOW_SANITIZE adds ASan+UBSan and the libFuzzer harnesses
+# of tests/fuzz (cmake/CmpflowSanitize.cmake).
+option(CMPFLOW_CORE_ONLY "Build the framework, plugins/common and their tests only" OFF)
+option(CMPFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (clang)" OFF)
+if(CMPFLOW_CORE_ONLY)
+  set(CMPFLOW_BUILD_BENCHMARKS OFF)
+endif()
 option(CMPFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CMPFLOW_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
@@ -24,23 +33,32 @@ set(CMAKE_BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CmpflowDependencies)
 include(CmpflowHelpers)
+if(CMPFLOW_SANITIZE)
+  include(CmpflowSanitize)
+endif()
 
 add_subdirectory(framework)
 add_subdirectory(apps)
 
-# Plugins: plugins/common first (the shared domain types), then every other folder with a CMakeLists.
+# Plugins: plugins/common first (the shared domain types), then every other folder with a CMakeLists
+# (with CMPFLOW_CORE_ONLY: the domain-free examples plugin only).
 add_subdirectory(plugins/common)
 file(GLOB cmpflow_plugin_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/plugins/*)
 list(SORT cmpflow_plugin_dirs)
 foreach(dir ${cmpflow_plugin_dirs})
   get_filename_component(name ${dir} NAME)
+  if(CMPFLOW_CORE_ONLY AND NOT name STREQUAL "examples")
+    continue()
+  endif()
   if(NOT name STREQUAL "common" AND EXISTS ${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
 
-# Programs that draw the docs' pictures (built, never run as tests).
-add_subdirectory(tools)
+# Programs that draw the docs' pictures (built, never run as tests; they need the domain plugins).
+if(NOT CMPFLOW_CORE_ONLY)
+  add_subdirectory(tools)
+endif()
 
 if(CMPFLOW_BUILD_TESTS)
   enable_testing()

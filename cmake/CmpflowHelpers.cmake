@@ -3,8 +3,15 @@
 # Warnings are errors on the project's own code (third-party headers come in as SYSTEM).
 # -Wno-restrict: GCC 12 reports false positives inside std::string's operator+ at -O2/-O3
 # (GCC bug 105329), which would otherwise fail every file that concatenates strings.
+# The sanitizer tree (CMPFLOW_SANITIZE, clang) keeps the warnings but not -Werror: it checks memory
+# and undefined behaviour; the warnings are GCC's job in the main tree, and instrumented builds warn
+# falsely (GCC's -Wmaybe-uninitialized, -Wstringop-overflow under ASan).
 function(cmpflow_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-restrict)
+  if(CMPFLOW_SANITIZE)
+    target_compile_options(${target} PRIVATE -Wall -Wextra)
+  else()
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-restrict)
+  endif()
 endfunction()
 
 # cmpflow_add_plugin(NAME SOURCES a.cpp b.cpp LIBS x y)

@@ -13,8 +13,10 @@ endif()
 
 # No function over 80 lines outside tools/function-size-exceptions.txt (clang-tidy's
 # readability-function-size over the project's own sources; run.sh installs clang-tidy).
+# Not in a CMPFLOW_CORE_ONLY tree: the full tree runs it over every source.
 find_program(CMPFLOW_CLANG_TIDY clang-tidy)
-if(CMPFLOW_CLANG_TIDY)
+if(CMPFLOW_CORE_ONLY)
+elseif(CMPFLOW_CLANG_TIDY)
   add_test(NAME function_size COMMAND ${CMAKE_SOURCE_DIR}/tools/function-size.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(function_size PROPERTIES TIMEOUT 1500 LABELS lint)
 else()

@@ -1,4 +1,7 @@
 # Tests of plugins/baxter's library (no framework runtime needed).
+if(CMPFLOW_CORE_ONLY)  # the domain plugins are not part of a core-only tree
+  return()
+endif()
 cmpflow_add_test(baxter_model_test SOURCES model_test.cpp LIBS cmpflow_baxter_lib)
 cmpflow_add_test(baxter_kinematics_test SOURCES kinematics_test.cpp LIBS cmpflow_baxter_lib)
 cmpflow_add_test(baxter_ik_test SOURCES ik_test.cpp LIBS cmpflow_baxter_lib)

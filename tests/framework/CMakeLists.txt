@@ -31,10 +31,13 @@ target_compile_definitions(framework_tests PRIVATE
 add_dependencies(framework_tests cmpflow_test_plugin cmpflow_test_bad_abi cmpflow_test_no_entry
   cmpflow_test_duplicate cmpflow)
 
-# The committed JSON Schema must be what `cmpflow schema` prints with every plugin loaded.
-add_test(NAME schema_is_fresh COMMAND ${CMAKE_COMMAND}
-  -DCMPFLOW=$<TARGET_FILE:cmpflow> -DSCHEMA=${CMAKE_SOURCE_DIR}/schemas/graph.schema.json
-  -DOUT=${CMAKE_BINARY_DIR}/graph.schema.json -P ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.cmake)
+# The committed JSON Schema must be what `cmpflow schema` prints with every plugin loaded (not in a
+# CMPFLOW_CORE_ONLY tree, which lacks the domain plugins; there only graphs/examples are checked).
+if(NOT CMPFLOW_CORE_ONLY)
+  add_test(NAME schema_is_fresh COMMAND ${CMAKE_COMMAND}
+    -DCMPFLOW=$<TARGET_FILE:cmpflow> -DSCHEMA=${CMAKE_SOURCE_DIR}/schemas/graph.schema.json
+    -DOUT=${CMAKE_BINARY_DIR}/graph.schema.json -P ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.cmake)
+endif()
 
 # Every graph in graphs/ must pass `cmpflow check` (fragments, the files without a `name:` that
 # graphs `include`, are checked through the graphs that include them).
@@ -45,6 +48,9 @@ foreach(g ${cmpflow_graph_files})
     continue()
   endif()
   file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${g})
+  if(CMPFLOW_CORE_ONLY AND NOT rel MATCHES "^graphs/examples/")
+    continue()
+  endif()
   add_test(NAME "check:${rel}" COMMAND cmpflow check ${g})
 endforeach()
 

@@ -1,4 +1,7 @@
 # Unit tests of the primitives numerics (the pure library only: no framework needed).
+if(CMPFLOW_CORE_ONLY)  # the domain plugins are not part of a core-only tree
+  return()
+endif()
 cmpflow_add_test(primitives_basis_test SOURCES basis_test.cpp LIBS cmpflow_primitives_lib)
 cmpflow_add_test(primitives_position_test SOURCES position_test.cpp LIBS cmpflow_primitives_lib)
 cmpflow_add_test(primitives_dmp_test SOURCES dmp_test.cpp LIBS cmpflow_primitives_lib)

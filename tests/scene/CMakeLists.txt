@@ -1,5 +1,8 @@
 # Unit tests of plugins/scene, of the camera (cmpflow_types) and of datasets made by the scene
 # library (written and read by cmpflow_dataset).
+if(CMPFLOW_CORE_ONLY)  # the domain plugins are not part of a core-only tree
+  return()
+endif()
 foreach(t camera object_set random sampler planner)
   cmpflow_add_test(scene_${t}_test SOURCES ${t}_test.cpp LIBS cmpflow_scene_lib LABELS scene)
 endforeach()
