@@ -3,6 +3,8 @@
 #   ./run.sh demo   install what is missing, configure, build (Release), run graphs/demo.yaml
 #   ./run.sh test   the same set-up, then the whole test suite through CTest
 #   ./run.sh build  the set-up and build only
+#   ./run.sh test-sanitize  the core (framework, plugins/common, the CLI, their tests) built again with
+#                   clang under ASan+UBSan in build-sanitize/, its tests and short libFuzzer runs
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -18,6 +20,7 @@ PACKAGES=(
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev clang-tidy
+  clang libfuzzer-14-dev
   liborocos-kdl-dev
 )
 
@@ -28,8 +31,12 @@ usage: ./run.sh <command>
   demo    install missing Debian packages, configure, build (Release), run graphs/demo.yaml
   test    the same set-up, then the whole test suite (ctest)
   build   the set-up and the build only
+  test-sanitize
+          the set-up, then the core (framework, plugins/common, the CLI and their tests) built
+          with clang, ASan and UBSan in build-sanitize/, its tests and the fuzzers' short runs
 
-Environment: CMPFLOW_BUILD_DIR (default build), CMPFLOW_JOBS (default: all cores).
+Environment: CMPFLOW_BUILD_DIR (default build), CMPFLOW_SANITIZE_DIR (default build-sanitize),
+CMPFLOW_JOBS (default: all cores).
 Arguments after `demo` go to `cmpflow run`, e.g. ./run.sh demo --set episodes=6
 USAGE
 }
@@ -61,6 +68,19 @@ build() {
   cmake --build "$BUILD_DIR" -j "$JOBS"
 }
 
+# The sanitizer tree: clang, CMPFLOW_CORE_ONLY + CMPFLOW_SANITIZE (cmake/CmpflowSanitize.cmake).
+# Debug keeps assertions on; the sanitize module compiles at -O1.
+build_sanitize() {
+  install_missing
+  local launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  cmake -S . -B "$SANITIZE_DIR" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ \
+    -DCMPFLOW_CORE_ONLY=ON -DCMPFLOW_SANITIZE=ON "${launcher[@]}"
+  cmake --build "$SANITIZE_DIR" -j "$JOBS"
+}
+
+SANITIZE_DIR=${CMPFLOW_SANITIZE_DIR:-build-sanitize}
+
 cmd=${1:-}
 [ $# -gt 0 ] && shift
 case "$cmd" in
@@ -75,6 +95,14 @@ case "$cmd" in
     ;;
   build)
     build
+    ;;
+  test-sanitize)
+    build_sanitize
+    cd "$SANITIZE_DIR"
+    # A sanitizer report fails the test that triggers it (UBSan is built not to recover).
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1}
+    export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+    exec ctest --output-on-failure -j "$JOBS" "$@"
     ;;
   ""|-h|--help|help)
     usage
