@@ -39,7 +39,16 @@ Registry::Registry() {
                    [](Registrar& r) {
                      r.add_type<bool>(
                          "Bool", "true or false", [](const bool& b, OutArchive& a) { a.write(b); },
-                         [](InArchive& a) { return a.read<bool>(); });
+                         [](InArchive& a) {
+                           // A byte, checked: a bool read from any other value than 0 or 1 is
+                           // undefined behaviour.
+                           const auto b = a.read<std::uint8_t>();
+                           if (b > 1) {
+                             throw Error("cached Bool is corrupt: byte " + std::to_string(b) +
+                                         ", expected 0 or 1; clear the cache");
+                           }
+                           return b == 1;
+                         });
                      r.add_type<std::int64_t>(
                          "Int", "a 64-bit integer",
                          [](const std::int64_t& x, OutArchive& a) { a.write(x); },

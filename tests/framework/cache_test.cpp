@@ -1,5 +1,7 @@
 // The cache: hit, miss, invalidation by params and upstream changes, --rerun, --no-cache,
 // uncacheable nodes and types, and no partial entries after a failed or interrupted run.
+#include <cmpflow/archive.hpp>
+#include <sstream>
 #include <thread>
 
 #include "helpers.hpp"
@@ -225,6 +227,25 @@ TEST(CacheKeys, ChangeWithThePluginFile) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NE(a[i], b[i]) << i;
   EXPECT_EQ(a, cache_keys(session().check_text(yaml)));  // and stable for the same file
+}
+
+// Found by tests/fuzz/archive_fuzz: a cached Bool was read as a bool from any byte (undefined
+// behaviour for a byte other than 0 or 1, as in a corrupt entry).
+TEST(CachedValues, ABoolByteOtherThanZeroOrOneIsRefused) {
+  Registry registry;
+  const auto load = [&](char byte) {
+    std::istringstream in(std::string(1, byte));
+    InArchive a(in, {}, "test");
+    return *static_cast<const bool*>(registry.type("Bool").load(a).get());
+  };
+  EXPECT_TRUE(load(1));
+  EXPECT_FALSE(load(0));
+  try {
+    load(3);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("cached Bool is corrupt: byte 3, expected 0 or 1"));
+  }
 }
 
 }  // namespace
