@@ -13,7 +13,9 @@
 #include <cmpflow/dataset/register.hpp>
 #include <cmpflow/error.hpp>
 #include <cmpflow/registry.hpp>
+#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -153,6 +155,48 @@ TEST(Dataset, BadObjectOffsetsAreRefused) {
   backwards[1] = 3;  // 0, 3, 0, ...: falls
   set_offsets(backwards);
   EXPECT_THAT(error_of([&] { read_split(file, "train"); }), HasSubstr("not monotone"));
+}
+
+// Found by tests/fuzz/dataset_fuzz: numbers of the file that become ints (the camera's size, the
+// class count, an object's class) were cast unchecked, undefined behaviour for NaN or 1e300.
+TEST(Dataset, NumbersThatAreNotIntsAreRefused) {
+  const fs::path file = temp_dir() / "numbers.h5";
+  const auto with = [&](const std::function<void(H5::H5File&)>& edit) {
+    write_dataset(file, contents(2));
+    H5::H5File f(file.string(), H5F_ACC_RDWR);
+    edit(f);
+  };
+  const auto set_intrinsic = [&](double width) {
+    with([&](H5::H5File& f) {
+      H5::Attribute a = f.openGroup("/").openAttribute("camera_intrinsics");
+      std::vector<double> v(6);
+      a.read(H5::PredType::NATIVE_DOUBLE, v.data());
+      v[0] = width;
+      a.write(H5::PredType::NATIVE_DOUBLE, v.data());
+    });
+  };
+  set_intrinsic(1e300);
+  EXPECT_THAT(error_of([&] { open_dataset(file); }),
+              HasSubstr("the camera's width (camera_intrinsics[0]) is 1e+300, not a whole number"));
+  set_intrinsic(std::nan(""));
+  EXPECT_THAT(error_of([&] { read_dataset(file); }), HasSubstr("not a whole number"));
+  with([](H5::H5File& f) {
+    const std::int64_t classes = (std::int64_t{1} << 32) + 2;  // 2 once cut to an int
+    f.openGroup("/").openAttribute("num_classes").write(H5::PredType::NATIVE_INT64, &classes);
+  });
+  EXPECT_THAT(error_of([&] { open_dataset(file); }),
+              HasSubstr("attribute 'num_classes' is 4294967298, not a whole number"));
+  with([](H5::H5File& f) {
+    H5::DataSet ds = f.openDataSet("/train/scenes/objects");
+    std::vector<hsize_t> dims(2);
+    ds.getSpace().getSimpleExtentDims(dims.data());
+    std::vector<double> rows(dims[0] * dims[1]);
+    ds.read(rows.data(), H5::PredType::NATIVE_DOUBLE);
+    rows[2] = -1e20;  // the first object's class
+    ds.write(rows.data(), H5::PredType::NATIVE_DOUBLE);
+  });
+  EXPECT_THAT(error_of([&] { read_split(file, "train"); }),
+              HasSubstr("scene 0's object class is -1e+20, not a whole number"));
 }
 
 TEST(Dataset, TheHandleSurvivesTheCache) {

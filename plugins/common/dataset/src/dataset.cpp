@@ -7,8 +7,10 @@
 #include <atomic>
 #include <cmpflow/atomic_file.hpp>
 #include <cmpflow/error.hpp>
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 
@@ -244,6 +246,19 @@ struct Reader {
     a.read(type, s);
     return s;
   }
+  // A number of the file that becomes an int (a size, a count, a class, a code): refused unless
+  // it is a whole number in int's range (the cast of anything else is undefined behaviour).
+  template <class Number>
+  int to_int(Number x, const std::string& what) const {
+    if (!(x >= std::numeric_limits<int>::min() && x <= std::numeric_limits<int>::max()) ||
+        std::floor(static_cast<double>(x)) != static_cast<double>(x)) {
+      std::ostringstream v;
+      v << x;
+      fail(what + " is " + v.str() + ", not a whole number in int's range");
+    }
+    return static_cast<int>(x);
+  }
+
   template <class Obj>
   std::int64_t get_int(const Obj& o, const std::string& name) const {
     if (!o.attrExists(name)) fail("missing attribute '" + name + "'");
@@ -495,10 +510,10 @@ Dataset handle_from(const Reader& r) {
     d.counts.push_back(r.get_int(g, "count"));
   }
   const auto intr = r.get_doubles(root, "camera_intrinsics", 6);
-  d.image_width = static_cast<int>(intr[0]);
-  d.image_height = static_cast<int>(intr[1]);
-  d.num_classes = static_cast<int>(r.get_int(root, "num_classes"));
-  d.samples = static_cast<int>(r.get_int(root, "samples"));
+  d.image_width = r.to_int(intr[0], "the camera's width (camera_intrinsics[0])");
+  d.image_height = r.to_int(intr[1], "the camera's height (camera_intrinsics[1])");
+  d.num_classes = r.to_int(r.get_int(root, "num_classes"), "attribute 'num_classes'");
+  d.samples = r.to_int(r.get_int(root, "samples"), "attribute 'samples'");
   return d;
 }
 
@@ -547,15 +562,16 @@ SceneObject object_from_row(const Reader& r, const double* row, const DatasetCon
                             hsize_t scene) {
   SceneObject o;
   const int classes = static_cast<int>(header.class_names.size());
-  o.id = static_cast<int>(row[1]);
-  o.class_index = static_cast<int>(row[2]);
+  const std::string of = "scene " + std::to_string(scene) + "'s object ";
+  o.id = r.to_int(row[1], of + "id");
+  o.class_index = r.to_int(row[2], of + "class");
   if (o.class_index < 0 || o.class_index >= classes) {
     r.fail("object of scene " + std::to_string(scene) + " has class " +
            std::to_string(o.class_index) + " outside [0, " + std::to_string(classes) + ")");
   }
   o.class_name = header.class_names[o.class_index];
   o.label = header.class_labels[o.class_index];
-  const int shape = static_cast<int>(row[3]);
+  const int shape = r.to_int(row[3], of + "shape code");
   if (shape < 0 || shape > 2) r.fail("bad shape code " + std::to_string(shape));
   o.shape = static_cast<Shape>(shape);
   o.size = Eigen::Vector3d(row[4], row[5], row[6]);
@@ -657,8 +673,8 @@ DatasetContents read_header_locked(const Reader& r) {
   c.class_names = r.read_strings(root, "class_names", nc);
   c.class_labels = r.read_strings(root, "class_labels", nc);
   const auto intr = r.get_doubles(root, "camera_intrinsics", 6);
-  c.camera.width = static_cast<int>(intr[0]);
-  c.camera.height = static_cast<int>(intr[1]);
+  c.camera.width = r.to_int(intr[0], "the camera's width (camera_intrinsics[0])");
+  c.camera.height = r.to_int(intr[1], "the camera's height (camera_intrinsics[1])");
   c.camera.fx = intr[2];
   c.camera.fy = intr[3];
   c.camera.cx = intr[4];
