@@ -72,5 +72,32 @@ TEST(Table, SerializerRoundTrip) {
   EXPECT_EQ(back.to_markdown(), t.to_markdown());
 }
 
+// Found by tests/fuzz/archive_fuzz: a cached Table's column count was allocated unchecked (a bare
+// std::bad_alloc or length_error), and a huge row count of a table without columns looped on.
+TEST(Table, HugeCountsInACachedTableAreErrors) {
+  Registry registry;
+  registry.register_in_process("report", [](Registrar& r) { register_table_type(r); });
+  std::ostringstream out;
+  OutArchive a(out, std::filesystem::temp_directory_path());
+  const Table empty("t", {});
+  registry.type("Table").save(&empty, a);
+  const std::string good = out.str();  // format, "t", "", 0 columns, 0 rows
+  ASSERT_EQ(good.size(), 4u + 9 + 8 + 8 + 8);
+  const auto load_with = [&](std::size_t at, std::uint64_t count) {
+    std::string bytes = good;
+    bytes.replace(at, 8, reinterpret_cast<const char*>(&count), 8);
+    std::istringstream in(bytes);
+    InArchive b(in, std::filesystem::temp_directory_path(), "Table");
+    try {
+      registry.type("Table").load(b);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(load_with(21, std::uint64_t{1} << 40), ::testing::HasSubstr("is corrupt (a length of"));
+  EXPECT_THAT(load_with(29, std::uint64_t{1} << 62), ::testing::HasSubstr("is corrupt (a length of"));
+}
+
 }  // namespace
 }  // namespace cmpflow::common

@@ -1,5 +1,6 @@
 #include "cmpflow/report/table.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -160,11 +161,16 @@ Table load_table(InArchive& a) {
   if (a.read<std::uint32_t>() != kTableFormat) throw Error("Table: unknown serialised format");
   std::string title = a.read_string();
   std::string note = a.read_string();
-  std::vector<std::string> columns(a.read<std::uint64_t>());
+  // Counts are checked against the bytes left before anything is allocated: a column name takes
+  // 8 bytes at least (its length), a cell 2 (its kind and its standard-error flag).
+  const auto n_columns = a.read<std::uint64_t>();
+  a.check_size(n_columns, sizeof(std::uint64_t));
+  std::vector<std::string> columns(n_columns);
   for (auto& c : columns) c = a.read_string();
   Table t(title, columns);
   t.set_note(note);
   const auto rows = a.read<std::uint64_t>();
+  a.check_size(rows, std::max<std::size_t>(2 * columns.size(), 1));
   for (std::uint64_t k = 0; k < rows; ++k) {
     std::vector<Cell> r(columns.size());
     for (auto& c : r) {
