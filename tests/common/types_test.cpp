@@ -258,5 +258,20 @@ TEST(ArchiveEigen, OneLayoutForEveryShape) {
   }
 }
 
+// Found by tests/fuzz/archive_fuzz: a 2^32 x 2^32 matrix passed the size check (the product wrapped
+// to 0) and Eigen threw a bare std::bad_alloc.
+TEST(ArchiveEigen, ASizeWhoseProductWrapsIsAnError) {
+  const std::uint64_t dims[2] = {std::uint64_t{1} << 32, std::uint64_t{1} << 32};
+  std::istringstream in(std::string(reinterpret_cast<const char*>(dims), sizeof dims));
+  InArchive ia(in, std::filesystem::temp_directory_path(), "test");
+  try {
+    load_matrix<Eigen::MatrixXd>(ia, "Thing", "m");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "cached Thing is corrupt: m is 4294967296 x 4294967296; clear the cache");
+  }
+}
+
 }  // namespace
 }  // namespace cmpflow::common

@@ -46,8 +46,9 @@ M load_matrix(InArchive& a, const char* type, const char* what) {
   constexpr auto kRows = M::RowsAtCompileTime, kCols = M::ColsAtCompileTime;
   const bool fixed_ok = (kRows == Eigen::Dynamic || rows == static_cast<std::uint64_t>(kRows)) &&
                         (kCols == Eigen::Dynamic || cols == static_cast<std::uint64_t>(kCols));
+  // rows * cols by division: 2^32 x 2^32 would wrap to 0.
   if (!fixed_ok || rows > kMaxArchivedEntries || cols > kMaxArchivedEntries ||
-      rows * cols > kMaxArchivedEntries) {
+      (cols != 0 && rows > kMaxArchivedEntries / cols)) {
     std::string expected;
     if (!fixed_ok) {
       expected = ", expected " +
