@@ -1,8 +1,5 @@
 # Tests of plugins/learning. networks_test includes torch (slow to compile); the others use the
 # torch-free API in learning.hpp.
-if(CMPFLOW_CORE_ONLY)  # the domain plugins are not part of a core-only tree
-  return()
-endif()
 if(TARGET cmpflow_learning_lib)
   cmpflow_add_test(learning_networks_test SOURCES networks_test.cpp LIBS cmpflow_learning_lib
                    LABELS learning)
