@@ -180,6 +180,11 @@ TEST(Dataset, NumbersThatAreNotIntsAreRefused) {
               HasSubstr("the camera's width (camera_intrinsics[0]) is 1e+300, not a whole number"));
   set_intrinsic(std::nan(""));
   EXPECT_THAT(error_of([&] { read_dataset(file); }), HasSubstr("not a whole number"));
+  // Found by the long dataset_fuzz run: a 0-pixel camera and empty images made DatasetSplit::image
+  // copy from a null pointer.
+  set_intrinsic(0);
+  EXPECT_THAT(error_of([&] { read_dataset(file); }),
+              HasSubstr("the camera is 0x8 px (camera_intrinsics); images need a pixel at least"));
   with([](H5::H5File& f) {
     const std::int64_t classes = (std::int64_t{1} << 32) + 2;  // 2 once cut to an int
     f.openGroup("/").openAttribute("num_classes").write(H5::PredType::NATIVE_INT64, &classes);

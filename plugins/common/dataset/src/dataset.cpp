@@ -512,6 +512,10 @@ Dataset handle_from(const Reader& r) {
   const auto intr = r.get_doubles(root, "camera_intrinsics", 6);
   d.image_width = r.to_int(intr[0], "the camera's width (camera_intrinsics[0])");
   d.image_height = r.to_int(intr[1], "the camera's height (camera_intrinsics[1])");
+  if (d.image_width < 1 || d.image_height < 1) {
+    r.fail("the camera is " + std::to_string(d.image_width) + "x" +
+           std::to_string(d.image_height) + " px (camera_intrinsics); images need a pixel at least");
+  }
   d.num_classes = r.to_int(r.get_int(root, "num_classes"), "attribute 'num_classes'");
   d.samples = r.to_int(r.get_int(root, "samples"), "attribute 'samples'");
   return d;
