@@ -156,6 +156,37 @@ const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOpti
     {"cache", {"--cache", "--older-than", "--max-size", "--keep-run", "--dry-run"}},
 };
 
+// The options of `cmpflow cache prune` (`value` is empty for --dry-run).
+void parse_cache_option(Args& a, const std::string& s, const std::string& v) {
+  if (s == "--older-than") {
+    a.older_than = cmpflow::parse_duration(v);
+    if (!a.older_than) {
+      usage_error("--older-than expects a duration such as 30m, 12h, 7d or 1d12h, got '" + v + "'");
+    }
+  } else if (s == "--max-size") {
+    a.max_size = cmpflow::parse_size(v);
+    if (!a.max_size) {
+      usage_error("--max-size expects a size such as 500M, 2G or 123456 (bytes), got '" + v + "'");
+    }
+  } else if (s == "--keep-run") {
+    a.keep_runs.emplace_back(v);
+  } else {
+    a.dry_run = true;
+  }
+}
+
+// Each option used must mean something to its command.
+void check_options_of_command(const Args& a) {
+  for (const auto& [command, allowed] : kCommandOptions) {
+    if (command != a.command) continue;
+    for (const auto& o : a.given) {
+      if (std::find(allowed.begin(), allowed.end(), o) == allowed.end()) {
+        usage_error("option " + o + " means nothing to `cmpflow " + command + "`");
+      }
+    }
+  }
+}
+
 // `--opt value` and `--opt=value` both work; every option is checked against its command.
 Args parse(int argc, char** argv) {
   Args a;
@@ -211,24 +242,9 @@ Args parse(int argc, char** argv) {
       a.quiet = true;
     } else if (s == "--print") {
       a.print = true;
-    } else if (s == "--older-than") {
-      const std::string v = value(s);
-      a.older_than = cmpflow::parse_duration(v);
-      if (!a.older_than) {
-        usage_error("--older-than expects a duration such as 30m, 12h, 7d or 1d12h, got '" + v +
-                    "'");
-      }
-    } else if (s == "--max-size") {
-      const std::string v = value(s);
-      a.max_size = cmpflow::parse_size(v);
-      if (!a.max_size) {
-        usage_error("--max-size expects a size such as 500M, 2G or 123456 (bytes), got '" + v +
-                    "'");
-      }
-    } else if (s == "--keep-run") {
-      a.keep_runs.emplace_back(value(s));
-    } else if (s == "--dry-run") {
-      a.dry_run = true;
+    } else if (s == "--older-than" || s == "--max-size" || s == "--keep-run" ||
+               s == "--dry-run") {
+      parse_cache_option(a, s, s == "--dry-run" ? std::string() : value(s));
     } else if (!s.empty() && s[0] == '-') {
       usage_error(
           "unknown option '" + s + "'" +
@@ -246,14 +262,7 @@ Args parse(int argc, char** argv) {
       usage_error(s + " takes no value");
     }
   }
-  for (const auto& [command, allowed] : kCommandOptions) {
-    if (command != a.command) continue;
-    for (const auto& o : given) {
-      if (std::find(allowed.begin(), allowed.end(), o) == allowed.end()) {
-        usage_error("option " + o + " means nothing to `cmpflow " + command + "`");
-      }
-    }
-  }
+  check_options_of_command(a);
   return a;
 }
 
@@ -401,67 +410,44 @@ std::string entry_line(const cmpflow::CacheEntryInfo& e) {
   return line;
 }
 
-int cmd_cache(const Args& a) {
-  const std::vector<std::string> subcommands = {"ls", "du", "prune"};
-  if (a.positional.size() != 1 ||
-      std::find(subcommands.begin(), subcommands.end(), a.positional[0]) == subcommands.end()) {
-    usage_error(a.positional.empty()
-                    ? "cache needs a subcommand: ls, du or prune"
-                    : "cache takes one subcommand (ls, du or prune), got '" + a.positional[0] +
-                          "'" + cmpflow::did_you_mean(a.positional[0], subcommands));
+int cache_ls(const fs::path& dir) {
+  const cmpflow::CacheListing l = cmpflow::list_cache(dir);
+  if (l.entries.empty()) {
+    std::cout << "cache " << dir.string() << " is empty\n";
+    return kOk;
   }
-  const std::string& sub = a.positional[0];
-  if (sub != "prune") {
-    for (const auto& o : a.given) {
-      if (o != "--cache") {
-        usage_error("option " + o + " means nothing to `cmpflow cache " + sub + "`");
-      }
-    }
-  } else if (!a.older_than && !a.max_size) {
-    usage_error(
-        "cache prune needs --older-than D and/or --max-size S (--max-size 0 removes every "
-        "entry that no --keep-run keeps)");
+  char line[512];
+  std::snprintf(line, sizeof line, "%-12s  %-20s %-28s %10s  %-20s  %s", "KEY", "NODE", "TYPE",
+                "SIZE", "CREATED", "LAST USED");
+  std::cout << line << "\n";
+  for (const auto& e : l.entries) std::cout << entry_line(e) << "\n";
+  return kOk;
+}
+
+int cache_du(const fs::path& dir) {
+  const cmpflow::CacheListing l = cmpflow::list_cache(dir);
+  std::cout << "cache " << dir.string() << ": " << l.entries.size()
+            << (l.entries.size() == 1 ? " entry, " : " entries, ")
+            << cmpflow::format_size(l.bytes()) << "\n";
+  std::map<std::string, std::pair<std::size_t, std::uint64_t>> by_type;
+  for (const auto& e : l.entries) {
+    ++by_type[e.type].first;
+    by_type[e.type].second += e.bytes;
   }
-  const fs::path dir = cache_dir(a);
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    usage_error("--cache " + dir.string() + " is a file, not a directory");
-  }
-  if (sub == "ls") {
-    const cmpflow::CacheListing l = cmpflow::list_cache(dir);
-    if (l.entries.empty()) {
-      std::cout << "cache " << dir.string() << " is empty\n";
-      return kOk;
-    }
-    char line[512];
-    std::snprintf(line, sizeof line, "%-12s  %-20s %-28s %10s  %-20s  %s", "KEY", "NODE", "TYPE",
-                  "SIZE", "CREATED", "LAST USED");
+  for (const auto& [type, n] : by_type) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-28s %6zu  %10s", type.c_str(), n.first,
+                  cmpflow::format_size(n.second).c_str());
     std::cout << line << "\n";
-    for (const auto& e : l.entries) std::cout << entry_line(e) << "\n";
-    return kOk;
   }
-  if (sub == "du") {
-    const cmpflow::CacheListing l = cmpflow::list_cache(dir);
-    std::cout << "cache " << dir.string() << ": " << l.entries.size()
-              << (l.entries.size() == 1 ? " entry, " : " entries, ")
-              << cmpflow::format_size(l.bytes()) << "\n";
-    std::map<std::string, std::pair<std::size_t, std::uint64_t>> by_type;
-    for (const auto& e : l.entries) {
-      ++by_type[e.type].first;
-      by_type[e.type].second += e.bytes;
-    }
-    for (const auto& [type, n] : by_type) {
-      char line[256];
-      std::snprintf(line, sizeof line, "  %-28s %6zu  %10s", type.c_str(), n.first,
-                    cmpflow::format_size(n.second).c_str());
-      std::cout << line << "\n";
-    }
-    if (l.temps > 0) {
-      std::cout << "temporaries (writes under way, or left by killed runs): " << l.temps << ", "
-                << cmpflow::format_size(l.temp_bytes) << "\n";
-    }
-    return kOk;
+  if (l.temps > 0) {
+    std::cout << "temporaries (writes under way, or left by killed runs): " << l.temps << ", "
+              << cmpflow::format_size(l.temp_bytes) << "\n";
   }
+  return kOk;
+}
+
+int cache_prune(const Args& a, const fs::path& dir) {
   cmpflow::PruneOptions o;
   o.older_than = a.older_than;
   o.max_bytes = a.max_size;
@@ -489,6 +475,37 @@ int cmd_cache(const Args& a) {
             << cmpflow::format_size(r.bytes_left) << ") " << (a.dry_run ? "would remain" : "remain")
             << "\n";
   return kOk;
+}
+
+int cmd_cache(const Args& a) {
+  const std::vector<std::string> subcommands = {"ls", "du", "prune"};
+  if (a.positional.size() != 1 ||
+      std::find(subcommands.begin(), subcommands.end(), a.positional[0]) == subcommands.end()) {
+    usage_error(a.positional.empty()
+                    ? "cache needs a subcommand: ls, du or prune"
+                    : "cache takes one subcommand (ls, du or prune), got '" + a.positional[0] +
+                          "'" + cmpflow::did_you_mean(a.positional[0], subcommands));
+  }
+  const std::string& sub = a.positional[0];
+  if (sub != "prune") {
+    for (const auto& o : a.given) {
+      if (o != "--cache") {
+        usage_error("option " + o + " means nothing to `cmpflow cache " + sub + "`");
+      }
+    }
+  } else if (!a.older_than && !a.max_size) {
+    usage_error(
+        "cache prune needs --older-than D and/or --max-size S (--max-size 0 removes every "
+        "entry that no --keep-run keeps)");
+  }
+  const fs::path dir = cache_dir(a);
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    usage_error("--cache " + dir.string() + " is a file, not a directory");
+  }
+  if (sub == "ls") return cache_ls(dir);
+  if (sub == "du") return cache_du(dir);
+  return cache_prune(a, dir);
 }
 
 }  // namespace

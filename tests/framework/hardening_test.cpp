@@ -240,7 +240,8 @@ TEST_F(CacheHardening, ANegativeTickCountIsAnErrorNotACrash) {
     std::ifstream in(e.path());
     std::string text((std::istreambuf_iterator<char>(in)), {});
     const auto at = text.find("ticks: 5");
-    if (at == std::string::npos) continue;
+    // src's entry only: sum's says 5 ticks too, and which restore fails first is not fixed.
+    if (at == std::string::npos || text.find("node: src\n") == std::string::npos) continue;
     text.replace(at, 8, "ticks: -7");
     std::ofstream(e.path()) << text;
   }

@@ -175,9 +175,13 @@ TEST(Training, StopKeepsTheBestCheckpoint) {
   const Examples train = bimodal(128, 1), val = bimodal(32, 2);
   TrainCallbacks cb;
   int epochs = 0;
-  cb.progress = [&](double, double, const std::string& m) {
-    ++epochs;
-    EXPECT_NE(m.find("left"), std::string::npos) << m;
+  // A report when the epochs start (done = 0: the pace of the progress line starts there), then
+  // one per epoch; the remaining time is the progress line's, not the message's.
+  cb.progress = [&](double done, double total, const std::string& m) {
+    EXPECT_EQ(total, 50);
+    EXPECT_EQ(m.rfind("epoch ", 0), 0u) << m;
+    EXPECT_EQ(m.find("left"), std::string::npos) << m;
+    if (done >= 1) ++epochs;
   };
   cb.stop = [&] { return epochs >= 2; };
   EXPECT_THROW(cmpflow::learning::train(tiny("cmp"), train, val, quick(50), temp_dir("stop"), cb),
