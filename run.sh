@@ -12,11 +12,16 @@ BUILD_DIR=${CMPFLOW_BUILD_DIR:-build}
 JOBS=${CMPFLOW_JOBS:-$(nproc)}
 
 # Every Debian package any part of cmpflow needs, settled once (see docs/setup in README).
+# libopenblas0-pthread: libtorch links libblas.so.3, which without it is the reference BLAS
+# (torch::mm 1024² at 2.2 GFLOP/s, OpenBLAS 60-71 on one loaded core; the learning plugin pins
+# OpenBLAS's own pool to each node's thread count). python3-torch: the Python peers of
+# tests/benchmarks, for ratios taken in one run.
 PACKAGES=(
   cmake g++ make pkg-config git
   libeigen3-dev libopencv-dev libyaml-cpp-dev
   libbullet-dev liburdfdom-dev
   libtorch-dev
+  libopenblas0-pthread python3-torch
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev clang-tidy

@@ -1,5 +1,6 @@
 #include "cmpflow/learning/environment.hpp"
 
+#include <ATen/Parallel.h>
 #include <ATen/Version.h>
 #include <dlfcn.h>
 #include <link.h>
@@ -41,6 +42,15 @@ std::string config_line(const std::string& config, const std::string& prefix) {
 }
 
 }  // namespace
+
+void set_compute_threads(int threads) {
+  const int n = std::max(1, threads);
+  at::set_num_threads(n);
+  using SetThreads = void (*)(int);
+  static const auto openblas_set =
+      reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (openblas_set) openblas_set(n);
+}
 
 std::string blas_kind(const std::string& real_path) {
   const auto has = [&](const char* s) { return real_path.find(s) != std::string::npos; };

@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "cmpflow/learning/environment.hpp"
 #include "cmpflow/learning/networks.hpp"
 
 namespace cmpflow::learning {
@@ -666,7 +667,7 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
   if (kind == Kind::kCmp && !(o.train_sigma > 0 && std::isfinite(o.train_sigma))) {
     throw Error("train_sigma must be a positive number, got " + std::to_string(o.train_sigma));
   }
-  torch::set_num_threads(std::max(1, o.threads));
+  set_compute_threads(o.threads);
   at::globalContext().setDeterministicAlgorithms(true, false);
   Network n = initialised_network(net, o.seed);
   if (!o.trunk_from.empty()) share_trunk(n, kind, net, o.trunk_from, o.freeze_trunk);
@@ -703,7 +704,7 @@ Network load_for(const common::Model& model, std::initializer_list<Kind> kinds,
 
 CllResult evaluate_cll(const common::Model& model, const Examples& data, int samples,
                        std::uint64_t seed, int threads) {
-  torch::set_num_threads(std::max(1, threads));
+  set_compute_threads(threads);
   Network n = load_for(model, {Kind::kCmp, Kind::kNn}, nullptr);
   if (data.weights.cols() != n.config.weight_dim || data.weights.rows() != data.size()) {
     throw Error("the data have " + std::to_string(data.weights.cols()) +

@@ -4,6 +4,7 @@
 // can reach); inference latency image + task -> weights, one sample and a batch of 32.
 #include <benchmark/benchmark.h>
 
+#include <cmpflow/learning/environment.hpp>
 #include <cmpflow/learning/networks.hpp>
 #include <filesystem>
 #include <random>
@@ -39,7 +40,7 @@ double forward_flops() {
 }
 
 void BM_GemmPeak(benchmark::State& state) {
-  torch::set_num_threads(static_cast<int>(state.range(0)));
+  cmpflow::learning::set_compute_threads(static_cast<int>(state.range(0)));
   const auto a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
   for (auto _ : state) benchmark::DoNotOptimize(torch::mm(a, b).data_ptr<float>());
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * 1024 * 1024 * 1024 * 1e-9,

@@ -13,6 +13,11 @@ namespace cmpflow::learning {
 
 std::vector<EnvironmentFact> torch_environment();
 
+// The intra-op thread count of torch's kernels (its OpenMP pool) and of the BLAS behind them:
+// OpenBLAS keeps a pool of its own (as many threads as cores by default), which would otherwise
+// run beside torch's and oversubscribe the cores. Process-wide, as both libraries' settings are.
+void set_compute_threads(int threads);
+
 // The kind of BLAS a loaded library's real path names: "OpenBLAS (pthread)", "OpenBLAS
 // (OpenMP)", "OpenBLAS (serial)", "BLIS", "ATLAS", "MKL", "reference BLAS (netlib)", or "".
 std::string blas_kind(const std::string& real_path);
