@@ -114,6 +114,7 @@ void run_training(Context& ctx, const NetConfig& net, TrainOptions o, int image_
   TrainReport r = learning::train(net, train, val, o, ctx.artifacts_dir(), callbacks(ctx));
   ctx.log("best epoch " + std::to_string(r.best_epoch) + " of " + std::to_string(r.curve.size()) +
           ", " + std::to_string(r.examples_per_second) + " demonstrations/s; " + r.model.summary());
+  ctx.log("time: " + phases_summary(r));
   ctx.out<Model>("model", r.model);
 }
 

@@ -446,6 +446,9 @@ std::unique_ptr<Objective> make_objective(Kind kind, Network& n, const Examples&
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 // ---- the epoch loop: minibatch Adam, validation, the best checkpoint, early stopping ----
 class TrainingLoop {
@@ -484,7 +487,9 @@ class TrainingLoop {
       const EpochSums sums = train_epoch(epoch);
       train_seconds_ += seconds_since(t_epoch);
       trained_examples_ += sums.seen;
+      const auto t_val = Clock::now();
       const double score = objective_.validate(val_);
+      report_.phases.validation += seconds_since(t_val);
       EpochRecord r;
       r.epoch = epoch;
       r.train_loss = sums.loss / std::max<std::int64_t>(1, sums.seen);
@@ -497,8 +502,10 @@ class TrainingLoop {
         throw Error("training " + net_.kind + ": the validation score became " +
                     std::to_string(score) + " at epoch " + std::to_string(epoch));
       }
+      const auto t_save = Clock::now();
       keep_if_better(epoch, score);
       finish_curves();
+      report_.phases.checkpoint += seconds_since(t_save);
       announce(r);
       if (o_.max_steps > 0 && report_.steps >= o_.max_steps) break;
       if (epoch - report_.best_epoch >= o_.patience) {
@@ -528,14 +535,19 @@ class TrainingLoop {
             std::to_string(report_.best_epoch) + ") is kept at " + ckpt_.string());
         throw Cancelled();
       }
+      const auto t_data = Clock::now();
       const auto b0 = step * o_.batch, b1 = std::min(train_.size(), b0 + o_.batch);
       Batch b;
       b.idx = perm.slice(0, b0, b1);
       b.images = image_batch(train_, b.idx);
       b.onehot = one_hot(train_.tasks, b.idx, net_.num_classes);
       b.progress = (epoch - 1) + double(step) / steps_per_epoch_;
+      const auto t_forward = Clock::now();
+      report_.phases.data += seconds_between(t_data, t_forward);
       const BatchLoss l = objective_.loss(b);
       const double lv = l.loss.item<double>();
+      const auto t_zero = Clock::now();
+      report_.phases.forward += seconds_between(t_forward, t_zero);
       if (!std::isfinite(lv)) {
         finish_curves();
         throw Error("training " + net_.kind + ": the loss became " + std::to_string(lv) +
@@ -544,8 +556,12 @@ class TrainingLoop {
                     std::to_string(o_.lr) + ") or check the data");
       }
       optimizer_.zero_grad();
+      const auto t_backward = Clock::now();
       l.loss.backward();
+      const auto t_step = Clock::now();
+      report_.phases.backward += seconds_between(t_backward, t_step);
       optimizer_.step();
+      report_.phases.optimizer += seconds_between(t_zero, t_backward) + seconds_since(t_step);
       const auto bs = b1 - b0;
       sums.loss += lv * bs;
       if (l.kl.defined()) sums.kl += l.kl.item<double>() * bs;
@@ -675,6 +691,19 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
   if (kind == Kind::kLn) meta["grasp_height"] = grasp_heights(train, net.num_classes);
   const auto objective = make_objective(kind, n, train, o, net.weight_dim);
   return TrainingLoop(kind, net, n, *objective, train, val, o, out_dir, cb, std::move(meta)).run();
+}
+
+std::string phases_summary(const TrainReport& r) {
+  const TrainPhases& p = r.phases;
+  const std::pair<const char*, double> parts[] = {
+      {"data", p.data},           {"forward", p.forward},       {"backward", p.backward},
+      {"optimizer", p.optimizer}, {"validation", p.validation}, {"checkpoint", p.checkpoint}};
+  const double total = r.seconds > 0 ? r.seconds : 1;
+  std::string s = fmt(r.seconds, 1) + " s:";
+  for (const auto& [name, seconds] : parts) {
+    s += std::string(s.back() == ':' ? " " : ", ") + name + " " + fmt(100 * seconds / total, 0) + " %";
+  }
+  return s;
 }
 
 // --- evaluation ---------------------------------------------------------------------------------

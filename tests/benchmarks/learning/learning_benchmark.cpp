@@ -16,13 +16,14 @@ using namespace cmpflow::learning;
 
 constexpr int kSize = 64, kChannels = 32, kWeights = 45, kClasses = 9;
 
-Examples synthetic(int n, std::uint64_t seed) {
+Examples synthetic(int n, std::uint64_t seed, int size = kSize) {
   Examples e;
-  e.width = e.height = e.source_width = e.source_height = kSize;
+  e.width = e.height = e.source_width = e.source_height = size;
   e.num_classes = kClasses;
   std::mt19937_64 rng(seed);
-  e.images.resize(static_cast<std::size_t>(n) * kSize * kSize * 3);
+  e.images.resize(static_cast<std::size_t>(n) * size * size * 3);
   for (auto& b : e.images) b = static_cast<std::uint8_t>(rng());
+
   e.weights = Eigen::MatrixXf::Random(n, kWeights);
   for (int i = 0; i < n; ++i) e.tasks.push_back(static_cast<int>(rng() % kClasses));
   e.goals = Eigen::MatrixXd::Zero(n, 3);
@@ -71,6 +72,44 @@ void BM_TrainCmp(benchmark::State& state) {
   fs::remove_all(dir);
 }
 BENCHMARK(BM_TrainCmp)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+
+// Where a training step's time goes, per weight-network kind at its Table 2 shape (96 × 96 px, the
+// default 32 channels, batch 64; 32 steps of 2048 synthetic demonstrations, a 128-demonstration
+// validation): the share of data, forward, backward, optimiser, validation and checkpoint, as
+// counters (docs/benchmarks.md, "Training profile").
+//   build/bin/learning_benchmark --benchmark_filter=TrainPhases
+void BM_TrainPhases(benchmark::State& state) {
+  const int kind = static_cast<int>(state.range(0));
+  constexpr int kTable2Size = 96;
+  const Examples train = synthetic(2048, 1, kTable2Size), val = synthetic(128, 2, kTable2Size);
+  NetConfig net;
+  net.kind = kind == 2 ? "nn" : "cmp";
+  net.spatial_softmax = kind != 1;  // 1: CMP - SAS
+  TrainOptions o;
+  o.epochs = 1;
+  o.batch = 64;
+  o.max_steps = 32;
+  o.threads = static_cast<int>(state.range(1));
+  const fs::path dir = fs::temp_directory_path() / "cmpflow_learning_phases";
+  TrainReport r;
+  for (auto _ : state) r = cmpflow::learning::train(net, train, val, o, dir);
+  const double total = r.seconds > 0 ? r.seconds : 1;
+  const TrainPhases& p = r.phases;
+  state.counters["demos/s"] = r.examples_per_second;
+  state.counters["data%"] = 100 * p.data / total;
+  state.counters["fwd%"] = 100 * p.forward / total;
+  state.counters["bwd%"] = 100 * p.backward / total;
+  state.counters["opt%"] = 100 * p.optimizer / total;
+  state.counters["val%"] = 100 * p.validation / total;
+  state.counters["ckpt%"] = 100 * p.checkpoint / total;
+  state.SetLabel(kind == 0 ? "CMP" : kind == 1 ? "CMP - SAS" : "NN");
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_TrainPhases)
+    ->ArgsProduct({{0, 1, 2}, {1, 2}})  // the LN needs a camera that projects the goals: to do
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 std::shared_ptr<const Predictor> predictor() {
   static std::shared_ptr<const Predictor> p = [] {

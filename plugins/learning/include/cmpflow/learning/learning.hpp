@@ -141,6 +141,16 @@ struct EpochRecord {
   double seconds = 0;     // wall time of the epoch
 };
 
+// Where a training's time went, in seconds (wall time of the thread that trains).
+struct TrainPhases {
+  double data = 0;        // batches: indexing the train split, uint8 -> float, one-hot
+  double forward = 0;     // the networks and the loss
+  double backward = 0;    // autograd
+  double optimizer = 0;   // zero_grad + the optimiser's step
+  double validation = 0;  // the score on the validation split, each epoch
+  double checkpoint = 0;  // saving the best model, the curves
+};
+
 struct TrainReport {
   common::Model model;  // the best checkpoint
   std::vector<EpochRecord> curve;
@@ -149,7 +159,10 @@ struct TrainReport {
   std::int64_t steps = 0;
   double seconds = 0;
   double examples_per_second = 0;
+  TrainPhases phases;
 };
+// "12.3 s: data 2 %, forward 31 %, backward 52 %, optimizer 6 %, validation 8 %, checkpoint 1 %".
+std::string phases_summary(const TrainReport& report);
 
 // Trains a network of `net.kind` on `train`, validates on `val` every epoch, keeps the best
 // checkpoint (highest validation CLL; ln: lowest goal error) as <out_dir>/model.pt and writes
