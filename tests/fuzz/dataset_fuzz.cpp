@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "fuzz_support.hpp"
+#include "support/sample_dataset.hpp"
 
 namespace fs = std::filesystem;
 using namespace cmpflow::common;
@@ -33,49 +34,8 @@ struct Target {
 };
 std::vector<Target> targets;
 
-// Two splits of 12 x 8 images, T = 5, one box object per scene (as tests/common/dataset_test).
-DatasetContents contents() {
-  DatasetContents c;
-  c.object_set = "blocks";
-  c.class_names = {"a", "b"};
-  c.class_labels = {"1", "2"};
-  c.camera = Camera::look_at({0.3, 0.3, 0.6}, {0.65, 0.3, -0.155}, {1, 0, 0}, 60, 12, 8);
-  c.start = Eigen::Vector3d(0.5, 0.4, 0.1);
-  c.attributes["seed"] = "1";
-  for (const auto& [name, n] : std::vector<std::pair<std::string, int>>{{"train", 3}, {"test", 2}}) {
-    DatasetSplit s;
-    s.name = name;
-    s.phase = Eigen::VectorXd::LinSpaced(5, 0, 1);
-    s.weights_position.space = "position";
-    s.weights_position.attributes = {{"kernels", 2}, {"dims", 3}};
-    s.weights_force.space = "force";
-    for (int i = 0; i < n; ++i) {
-      const double v = 1 + 0.1 * i;
-      cv::Mat rgb(8, 12, CV_8UC3, cv::Scalar(1, 10 * i, 7));
-      cv::Mat mask = cv::Mat::zeros(8, 12, CV_8UC1);
-      mask.at<std::uint8_t>(1, 2) = 1;
-      Scene scene;
-      scene.table = c.table;
-      scene.camera = c.camera;
-      scene.start = c.start;
-      scene.object_set = c.object_set;
-      scene.num_classes = 2;
-      SceneObject o;
-      o.class_index = i % 2;
-      o.class_name = c.class_names[o.class_index];
-      o.label = c.class_labels[o.class_index];
-      o.position = Eigen::Vector3d(0.6 + 0.01 * i, 0.3, -0.13);
-      scene.objects = {o, o};
-      scene.seed = static_cast<std::uint64_t>(100 + i);
-      const Eigen::MatrixXd trajectory = Eigen::MatrixXd::Constant(5, 3, v);
-      const Eigen::VectorXd wp = Eigen::VectorXd::LinSpaced(6, v, v + 1);
-      s.append(rgb, mask, i % 2, trajectory, wp, -wp, o.position, Eigen::Vector4d(2, 1, 2, 1),
-               scene);
-    }
-    c.splits.push_back(std::move(s));
-  }
-  return c;
-}
+// The dataset library tests' sample, two objects per scene.
+DatasetContents contents() { return cmpflow::test_support::sample_dataset(1, 2); }
 
 herr_t collect_attribute(hid_t, const char* name, const H5A_info_t*, void* object) {
   targets.push_back({*static_cast<std::string*>(object), name});
