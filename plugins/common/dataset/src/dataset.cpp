@@ -3,8 +3,6 @@
 
 #include <H5Cpp.h>
 
-#include <unistd.h>
-#include <atomic>
 #include <cmpflow/atomic_file.hpp>
 #include <cmpflow/error.hpp>
 #include <cmath>
