@@ -98,4 +98,53 @@ const TypeInfo& NodeContext::type(const std::string& name) const {
   return run_.registry().type(name);
 }
 
+// ---- the scheduler's side: what a node's context reads and writes ----
+
+const Value& Scheduler::value_of(const ResolvedInput& in) const {
+  return st_[in.producer].values[in.out_index];
+}
+
+const Value& Scheduler::packet_of(const ResolvedInput& in, std::int64_t tick) const {
+  return st_[in.producer].packets[in.out_index][static_cast<std::size_t>(tick)];
+}
+
+void Scheduler::set_value(std::size_t node, std::size_t out, Value value,
+                          const std::string& port) {
+  NodeState& s = st_[node];
+  // A node without streams runs in one task; per-tick nodes may set values from any tick.
+  std::unique_lock<std::mutex> l(m_, std::defer_lock);
+  if (s.per_tick) l.lock();
+  if (!s.values[out].empty()) throw Error("value output '" + port + "' was set twice");
+  s.values[out] = std::move(value);
+}
+
+void Scheduler::set_packet(std::size_t node, std::size_t out, std::int64_t tick, Value value,
+                           const std::string& port) {
+  Value& slot = st_[node].packets[out][static_cast<std::size_t>(tick)];
+  if (!slot.empty()) {
+    throw Error("stream output '" + port + "' got two packets on tick " + std::to_string(tick));
+  }
+  slot = std::move(value);
+}
+
+void Scheduler::set_ticks(std::size_t node, std::int64_t caller_tick, std::int64_t n) {
+  NodeState& s = st_[node];
+  if (caller_tick >= 0 || s.phase != NodeState::kBusy || (s.ticks >= 0 && !s.stream_fed.empty())) {
+    throw Error("set_ticks() is for stream sources, in open()");
+  }
+  if (n < 0) throw Error("set_ticks(" + std::to_string(n) + "): the count must be >= 0");
+  s.ticks = n;
+}
+
+void Scheduler::progress(std::size_t node, double done, double total, const std::string& message) {
+  std::lock_guard<std::mutex> l(log_m_);
+  if (opt_.progress) opt_.progress->progress(g_.nodes[node].id, done, total, message);
+}
+
+void Scheduler::log(const std::string& node, const std::string& message) {
+  std::lock_guard<std::mutex> l(log_m_);
+  if (run_dir_) run_dir_->log(node, message);
+  if (opt_.progress) opt_.progress->log(node, message);
+}
+
 }  // namespace cmpflow::detail

@@ -5,7 +5,6 @@
 #include <csignal>
 
 #include <algorithm>
-#include <set>
 
 #include "cache.hpp"
 #include "node_context.hpp"
@@ -18,86 +17,6 @@ Scheduler::Scheduler(const ResolvedGraph& graph, const Registry& registry,
     : g_(graph), reg_(registry), opt_(options), st_(graph.nodes.size()) {
   threads_ = opt_.threads > 0 ? opt_.threads
                               : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
-
-// ---- what runs, what is restored ----
-
-void Scheduler::plan() {
-  const bool lookup = !opt_.cache_dir.empty() && opt_.use_cache;
-  keys_ = lookup ? cache_keys(g_, threads_) : std::vector<std::string>(g_.nodes.size());
-  reports_.resize(g_.nodes.size());
-  std::vector<char> is_output(g_.nodes.size(), 0);
-  for (const auto& o : g_.outputs) is_output[o.node] = 1;
-  const std::set<std::string> rerun(opt_.rerun.begin(), opt_.rerun.end());
-  for (const auto& id : opt_.rerun) (void)g_.index_of(id);  // throws with "did you mean"
-
-  std::vector<char> cached(g_.nodes.size(), 0);
-  leases_.resize(g_.nodes.size());
-  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
-    const ResolvedNode& n = g_.nodes[i];
-    NodeReport& r = reports_[i];
-    r.id = n.id;
-    r.type = n.contract().type();
-    if (!lookup) {
-      if (!opt_.cache_dir.empty()) r.reason = "--no-cache";
-      continue;
-    }
-    bool serializable = true;
-    for (const auto& p : n.contract().outputs()) {
-      const TypeInfo* t = reg_.find_type(p.type);
-      serializable = serializable && t != nullptr && t->serializable();
-    }
-    if (keys_[i].empty() || !serializable) {
-      keys_[i].clear();  // nothing downstream may trust a key built on it either
-      r.reason = !n.contract().is_cacheable() ? "its contract says uncacheable"
-                 : !serializable             ? "an output type has no serializer"
-                                             : "an upstream node is uncacheable";
-      continue;
-    }
-    r.key = keys_[i];
-    if (rerun.count(n.id)) {
-      r.reason = "--rerun " + n.id;
-    } else if (cache::Lease lease = cache::lease_entry(opt_.cache_dir, keys_[i])) {
-      leases_[i] = std::move(lease);  // held to the end of the run: prune leaves it be
-      cached[i] = 1;
-      const std::string isa =
-          cache::made_on_instruction_set(cache::entry_dir(opt_.cache_dir, keys_[i]));
-      r.reason = "restored from the cache (key " + keys_[i].substr(0, 12) +
-                 (n.contract().threads_matter() ? ", made with --threads " + std::to_string(threads_)
-                                                : std::string()) +
-                 ")" +
-                 (!isa.empty() && isa != instruction_set()
-                      ? "; made on another instruction set (" + isa + ", this machine " +
-                            instruction_set() + "): valid results, not bit-identical to this one's"
-                      : std::string());
-    } else {
-      r.reason = "not in the cache (key " + keys_[i].substr(0, 12) + ")";
-    }
-  }
-  // Keys downstream of an unserializable node are not trusted either.
-  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
-    for (const auto& in : g_.nodes[i].inputs) {
-      if (keys_[in.producer].empty() && !keys_[i].empty()) {
-        keys_[i].clear();
-        reports_[i].key.clear();
-        cached[i] = 0;
-        reports_[i].reason = "an upstream node is uncacheable";
-      }
-    }
-  }
-  for (std::size_t i = 0; i < g_.nodes.size(); ++i) st_[i].run = !cached[i];
-  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
-    if (!cached[i]) continue;
-    bool needed = is_output[i];
-    for (std::size_t c : g_.nodes[i].consumers) needed = needed || st_[c].run;
-    st_[i].restore = needed;
-    if (!needed) {
-      st_[i].phase = NodeState::kSkipped;
-      leases_[i] = {};  // not restored
-      reports_[i].status = NodeReport::kSkipped;
-      reports_[i].reason = "cached, and nothing that runs needs its outputs";
-    }
-  }
 }
 
 void Scheduler::prepare_states() {
@@ -448,55 +367,6 @@ void Scheduler::finish_node(std::size_t i) {
   reports_[i].status = NodeReport::kRan;
   reports_[i].seconds = s.seconds;
   node_done(i);
-}
-
-// ---- what a node's context reads and writes ----
-
-const Value& Scheduler::value_of(const ResolvedInput& in) const {
-  return st_[in.producer].values[in.out_index];
-}
-
-const Value& Scheduler::packet_of(const ResolvedInput& in, std::int64_t tick) const {
-  return st_[in.producer].packets[in.out_index][static_cast<std::size_t>(tick)];
-}
-
-void Scheduler::set_value(std::size_t node, std::size_t out, Value value,
-                          const std::string& port) {
-  NodeState& s = st_[node];
-  // A node without streams runs in one task; per-tick nodes may set values from any tick.
-  std::unique_lock<std::mutex> l(m_, std::defer_lock);
-  if (s.per_tick) l.lock();
-  if (!s.values[out].empty()) throw Error("value output '" + port + "' was set twice");
-  s.values[out] = std::move(value);
-}
-
-void Scheduler::set_packet(std::size_t node, std::size_t out, std::int64_t tick, Value value,
-                           const std::string& port) {
-  Value& slot = st_[node].packets[out][static_cast<std::size_t>(tick)];
-  if (!slot.empty()) {
-    throw Error("stream output '" + port + "' got two packets on tick " + std::to_string(tick));
-  }
-  slot = std::move(value);
-}
-
-void Scheduler::set_ticks(std::size_t node, std::int64_t caller_tick, std::int64_t n) {
-  NodeState& s = st_[node];
-  if (caller_tick >= 0 || s.phase != NodeState::kBusy || (s.ticks >= 0 && !s.stream_fed.empty())) {
-    throw Error("set_ticks() is for stream sources, in open()");
-  }
-  if (n < 0) throw Error("set_ticks(" + std::to_string(n) + "): the count must be >= 0");
-  s.ticks = n;
-}
-
-void Scheduler::progress(std::size_t node, double done, double total, const std::string& message) {
-  std::lock_guard<std::mutex> l(log_m_);
-  if (opt_.progress) opt_.progress->progress(g_.nodes[node].id, done, total, message);
-}
-
-void Scheduler::log(const std::string& node, const std::string& message) {
-  std::lock_guard<std::mutex> l(log_m_);
-  if (run_dir_) run_dir_->log(node, message);
-  if (opt_.progress) opt_.progress->log(node, message);
 }
 
 // ---- the run ----
