@@ -463,7 +463,7 @@ std::vector<std::string> cache_keys(const ResolvedGraph& g, int threads) {
     h.field(n.type->plugin ? n.type->plugin->build_hash : "");
     for (const auto& [k, v] : n.params.all()) h.field(k).field(to_string(v));
     h.field(std::to_string(n.seed));
-    if (c.threads_matter()) h.field("threads").field(std::to_string(threads));
+    if (c.threads_matter()) h.field("threads").field(std::to_string(n.threads_in(threads)));
     if (const auto& fingerprint = c.fingerprint_fn()) {
       std::string extra;
       try {

@@ -125,7 +125,7 @@ const std::vector<std::string> kTopKeys = {"cmpflow", "name",    "doc",     "see
 // offer; the graph that includes it names, seeds and overlays.
 const std::vector<std::string> kFragmentKeys = {"cmpflow", "doc",     "args",
                                                 "nodes",   "outputs", "include"};
-const std::vector<std::string> kNodeKeys = {"type", "params", "inputs", "doc"};
+const std::vector<std::string> kNodeKeys = {"type", "params", "inputs", "threads", "doc"};
 
 using detail::find_pair;
 using detail::set_pair;
@@ -359,6 +359,16 @@ void read_remove(GraphSpec& spec, Reader& r, const YAML::Node& root) {
   }
 }
 
+// `threads: N` (typed when resolved: it may be "${arg}"); `~` in an overlay: back to the run's.
+void read_threads(NodeSpec& node, Reader& r, const std::string& id, const YAML::Node& v) {
+  if (!v.IsNull() && !v.IsScalar()) {
+    r.error(v, "'threads' of node '" + id + "' must be a positive integer, found a " +
+                   (v.IsMap() ? "mapping" : "list"));
+    return;
+  }
+  node.threads = r.raw_param(v, "'threads'");
+}
+
 // One node's body merged into `node` (a new node, or the parent's of the same id).
 void read_node_body(NodeSpec& node, Reader& r, const std::string& id, const YAML::Node& body) {
   r.each_key(body, "node '" + id + "'",
@@ -377,6 +387,8 @@ void read_node_body(NodeSpec& node, Reader& r, const std::string& id, const YAML
                             [&](const std::string& pk, const YAML::Node&, const YAML::Node& pv) {
                               set_pair(node.params, pk, r.raw_param(pv, "param '" + pk + "'"));
                             });
+               } else if (k == "threads") {
+                 read_threads(node, r, id, v);
                } else if (k == "inputs") {
                  if (!r.expect_map(v, "'inputs' of node '" + id + "'")) return;
                  r.each_key(v, "the inputs of node '" + id + "'",
@@ -460,6 +472,7 @@ void drop_nulls(GraphSpec& spec) {
   for (auto& n : spec.nodes) {
     std::erase_if(n.params, [](const auto& p) { return p.second.is_null; });
     std::erase_if(n.inputs, [](const auto& p) { return p.second.is_null; });
+    if (n.threads && n.threads->is_null) n.threads.reset();
   }
   std::erase_if(spec.outputs, [](const auto& p) { return p.second.is_null; });
 }

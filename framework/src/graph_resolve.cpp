@@ -196,6 +196,14 @@ struct Resolver {
 
 }  // namespace
 
+bool ResolvedNode::uses_threads() const {
+  return contract().needs_own_thread() || contract().threads_matter();
+}
+
+int ResolvedNode::threads_in(int run_threads) const {
+  return threads > 0 ? std::min(threads, run_threads) : run_threads;
+}
+
 const ResolvedInput* ResolvedNode::find_input(const std::string& port) const {
   for (const auto& in : inputs)
     if (in.port->name == port) return &in;
@@ -247,6 +255,7 @@ class Resolution {
       r_.error(spec_.where, "the graph has no nodes (add them under 'nodes:')");
     }
     for (std::size_t i = 0; i < spec_.nodes.size(); ++i) type_and_params(i);
+    for (std::size_t i = 0; i < spec_.nodes.size(); ++i) threads(i);
     for (std::size_t i = 0; i < spec_.nodes.size(); ++i) wire(i);
     order();
     outputs();
@@ -300,6 +309,35 @@ class Resolution {
       if (v) values.emplace_back(p.name, std::move(*v));
     }
     rn.params = Params(&c, std::move(values));
+  }
+
+  // Pass 1b: `threads: N`, substituted, an integer in [1, kMaxNodeThreads], on a node whose
+  // contract counts threads.
+  void threads(std::size_t i) {
+    const NodeSpec& ns = spec_.nodes[i];
+    ResolvedNode& rn = nodes_[i];
+    if (!ns.threads || rn.type == nullptr) return;
+    const RawParam& raw = *ns.threads;
+    const std::string what = "'threads' of node '" + ns.id + "' (" + rn.contract().type() + ")";
+    if (!rn.uses_threads()) {
+      r_.error(raw.where, "node '" + ns.id + "' (type " + rn.contract().type() +
+                              ") does not use threads; remove `threads:` (only a node whose "
+                              "contract says own_thread() or depends_on_threads() takes it)");
+      return;
+    }
+    std::string s;
+    if (!r_.substitute(raw.scalar, raw.where, s)) return;
+    std::int64_t v = 0;
+    if (!Resolver::parse_int(s, v)) {
+      r_.error(raw.where, what + " must be a positive integer, found '" + s + "'");
+    } else if (v < 1) {
+      r_.error(raw.where, what + " = " + s + " must be at least 1");
+    } else if (v > kMaxNodeThreads) {
+      r_.error(raw.where, what + " = " + s + " is more than " + std::to_string(kMaxNodeThreads) +
+                              " (the run's --threads caps it anyway)");
+    } else {
+      rn.threads = static_cast<int>(v);
+    }
   }
 
   // Pass 2: every input to its producer's output, the types and kinds checked at both ends.
@@ -489,7 +527,7 @@ ResolvedGraph resolve(const GraphSpec& spec, const Registry& registry) {
   return Resolution(spec, registry).run();
 }
 
-std::string ResolvedGraph::to_yaml() const {
+std::string ResolvedGraph::to_yaml(int run_threads) const {
   detail::YamlLines y;
   y.pair_raw(0, "cmpflow", std::to_string(kGraphFormatVersion)).pair(0, "name", name);
   if (!doc.empty()) y.pair(0, "doc", doc);
@@ -501,6 +539,14 @@ std::string ResolvedGraph::to_yaml() const {
   y.key(0, "nodes");
   for (const auto& n : nodes) {
     y.key(1, n.id).pair(2, "type", n.contract().type());
+    if (n.threads > 0) {
+      std::string text = std::to_string(n.threads);
+      if (run_threads > 0 && n.threads_in(run_threads) != n.threads) {
+        text += "  # " + std::to_string(n.threads_in(run_threads)) + " in this run (--threads " +
+                std::to_string(run_threads) + ")";
+      }
+      y.pair_raw(2, "threads", text);
+    }
     if (!n.params.all().empty()) {
       y.key(2, "params");
       for (const auto& [k, v] : n.params.all()) {

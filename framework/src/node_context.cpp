@@ -75,7 +75,7 @@ fs::path NodeContext::artifacts_dir() const {
   return d;
 }
 
-int NodeContext::threads() const { return run_.threads(); }
+int NodeContext::threads() const { return run_.threads_of(index_); }
 
 void NodeContext::progress(double done, double total, const std::string& message) {
   run_.progress(index_, done, total, message);

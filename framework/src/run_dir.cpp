@@ -9,7 +9,6 @@
 #include <thread>
 
 #include "cmpflow/atomic_file.hpp"
-#include "cmpflow/hash.hpp"
 #include "machine.hpp"
 #include "yaml_out.hpp"
 
@@ -73,9 +72,10 @@ void RunDirectory::begin() {
   fs::create_directories(path_);
   git_revision_ = git_revision(g_.files);
   machine_ = this_machine();
-  const std::string yaml = g_.to_yaml();
-  graph_hash_ = sha256_hex(yaml);  // = g_.hash(), without making the YAML again
-  write_file_atomic(path_ / "graph.yaml", yaml);
+  // The file notes where this run's --threads caps a node's `threads:`; the hash is the graph's
+  // own (that of `cmpflow check --print`), the same for every thread count.
+  graph_hash_ = g_.hash();
+  write_file_atomic(path_ / "graph.yaml", g_.to_yaml(threads_));
   log_.open(path_ / "log.txt");
   write_manifest("running", nullptr);
 }

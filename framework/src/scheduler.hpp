@@ -65,6 +65,7 @@ class Scheduler {
   std::int64_t ticks(std::size_t node) const { return st_[node].ticks; }
   const std::filesystem::path& run_dir() const { return run_dir_path_; }
   int threads() const { return threads_; }
+  int threads_of(std::size_t node) const { return g_.nodes[node].threads_in(threads_); }
   void progress(std::size_t node, double done, double total, const std::string& message);
   void log(const std::string& node, const std::string& message);
   bool stop_requested() const;
@@ -73,6 +74,7 @@ class Scheduler {
   enum TaskKind : std::uint32_t { kSingle, kOpen, kTick, kClose, kRestore };
 
   void plan();
+  void explain_threads();
   void prepare_states();
   void start();
   void wait();

@@ -48,8 +48,9 @@ void Scheduler::plan() {
       const std::string isa =
           cache::made_on_instruction_set(cache::entry_dir(opt_.cache_dir, keys_[i]));
       r.reason = "restored from the cache (key " + keys_[i].substr(0, 12) +
-                 (n.contract().threads_matter() ? ", made with --threads " + std::to_string(threads_)
-                                                : std::string()) +
+                 (n.contract().threads_matter() && n.threads == 0
+                      ? ", made with --threads " + std::to_string(threads_)
+                      : std::string()) +
                  ")" +
                  (!isa.empty() && isa != instruction_set()
                       ? "; made on another instruction set (" + isa + ", this machine " +
@@ -82,6 +83,17 @@ void Scheduler::plan() {
       reports_[i].status = NodeReport::kSkipped;
       reports_[i].reason = "cached, and nothing that runs needs its outputs";
     }
+  }
+  explain_threads();
+}
+
+// A node with `threads:` says in --explain how many it gets (and made its entry with).
+void Scheduler::explain_threads() {
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    if (g_.nodes[i].threads == 0) continue;
+    std::string& reason = reports_[i].reason;
+    reason += (reason.empty() ? "" : "; ") + std::string("threads: ") +
+              std::to_string(threads_of(i)) + " of --threads " + std::to_string(threads_);
   }
 }
 

@@ -20,7 +20,7 @@ endforeach()
 cmpflow_add_test(framework_tests
   SOURCES validation_test.cpp overlays_test.cpp plugins_test.cpp executor_test.cpp cache_test.cpp
           cli_test.cpp options_test.cpp atomic_file_test.cpp include_test.cpp
-          yaml_out_test.cpp hardening_test.cpp cache_admin_test.cpp
+          yaml_out_test.cpp hardening_test.cpp cache_admin_test.cpp threads_test.cpp
   LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET})
 # yaml_out_test reads the framework's internal YAML writer.
 target_include_directories(framework_tests PRIVATE ${CMAKE_SOURCE_DIR}/framework/src)

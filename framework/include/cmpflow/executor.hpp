@@ -85,8 +85,8 @@ RunResult run_graph(const ResolvedGraph& graph, const Registry& registry, const 
 // The cache key of every node (Merkle: type, version, params, seed, producers' keys), in graph
 // order; "" for nodes that cannot be cached (uncacheable contract, unserializable output type, or
 // an uncacheable producer upstream).
-// `threads` (the run's, as the nodes see it) enters the keys of nodes whose contract says
-// depends_on_threads().
+// `threads` is the run's: a node whose contract says depends_on_threads() has the count it sees
+// in its key (min of its `threads:` and the run's), so runs that give it the same count share it.
 std::vector<std::string> cache_keys(const ResolvedGraph& graph, int threads = 1);
 
 }  // namespace cmpflow

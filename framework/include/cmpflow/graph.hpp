@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,8 @@
 namespace cmpflow {
 
 inline constexpr int kGraphFormatVersion = 1;
+// The most a node's `threads:` may ask for (more is a typo, not a machine).
+inline constexpr int kMaxNodeThreads = 4096;
 
 // ---- The document as written (after overlays), before typing against contracts ----
 
@@ -41,6 +44,7 @@ struct NodeSpec {
   std::string doc;
   std::vector<std::pair<std::string, RawParam>> params;
   std::vector<std::pair<std::string, PortRef>> inputs;
+  std::optional<RawParam> threads;  // `threads: N` (a scalar, maybe "${arg}"); none: the run's
 };
 
 struct ArgSpec {
@@ -88,7 +92,14 @@ struct ResolvedNode {
   Location where;
   std::uint64_t seed = 0;
   std::vector<std::size_t> consumers;  // nodes reading any of this node's outputs
+  int threads = 0;  // `threads: N` as resolved; 0: the field is absent (the run's --threads)
   const Contract& contract() const { return type->contract; }
+  // Whether the node's threads are counted: its contract says own_thread() or
+  // depends_on_threads(). Only such a node may carry `threads:`.
+  bool uses_threads() const;
+  // The threads the node gets in a run of `run_threads`: min(threads, run_threads), or
+  // run_threads when the field is absent. ctx.threads(), the cache key and the core budget.
+  int threads_in(int run_threads) const;
   const ResolvedInput* find_input(const std::string& port) const;
 };
 
@@ -107,7 +118,9 @@ struct ResolvedGraph {
   std::vector<std::filesystem::path> files;
 
   std::size_t index_of(const std::string& id) const;  // throws Error when unknown
-  std::string to_yaml() const;  // the resolved graph: every param, defaults included
+  // The resolved graph: every param, defaults included, and `threads:` where written. Given the
+  // run's thread count, a node whose count it caps says so in a comment (`# 2 in this run`).
+  std::string to_yaml(int run_threads = 0) const;
   std::string hash() const;     // sha256 of to_yaml()
 };
 

@@ -98,7 +98,7 @@ class Context {
 
   // Where this node writes files: <run dir>/<node id>/ (created on demand).
   virtual std::filesystem::path artifacts_dir() const = 0;
-  // Threads the run may use inside a node (from --threads).
+  // Threads the node may use inside it: the run's --threads, or fewer if its `threads:` says so.
   virtual int threads() const = 0;
 
   virtual void progress(double done, double total, const std::string& message) = 0;
