@@ -17,6 +17,7 @@ Scheduler::Scheduler(const ResolvedGraph& graph, const Registry& registry,
     : g_(graph), reg_(registry), opt_(options), st_(graph.nodes.size()) {
   threads_ = opt_.threads > 0 ? opt_.threads
                               : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  budget_.emplace(threads_);
 }
 
 void Scheduler::prepare_states() {
@@ -52,6 +53,30 @@ void Scheduler::post(std::size_t i, TaskKind kind, std::int64_t tick) {
   } else {
     pool_->post(task);
   }
+}
+
+// A node's first task (kSingle or kOpen): posted now, or when its threads fit in the budget.
+void Scheduler::launch(std::size_t i, TaskKind kind) {
+  if (!g_.nodes[i].uses_threads()) {
+    post(i, kind);
+    return;
+  }
+  start_admitted(budget_->request(i, threads_of(i)));
+}
+
+// Nodes the budget let in: started, unless the run is stopping (then their cores go back).
+void Scheduler::start_admitted(const std::vector<std::size_t>& nodes) {
+  for (std::size_t i : nodes) {
+    if (stop_requested()) {
+      release_cores(i);
+    } else {
+      post(i, st_[i].per_tick ? kOpen : kSingle);
+    }
+  }
+}
+
+void Scheduler::release_cores(std::size_t i) {
+  if (g_.nodes[i].uses_threads()) start_admitted(budget_->release(i));
 }
 
 namespace {
@@ -109,6 +134,7 @@ void Scheduler::fail_locked(std::size_t i, const std::string& message, bool canc
   reports_[i].status = cancelled ? NodeReport::kCancelled : NodeReport::kFailed;
   if (!cancelled && error_.empty()) error_ = where(i) + " failed: " + message;
   stop_ = true;
+  release_cores(i);
   cv_.notify_all();
 }
 
@@ -130,7 +156,7 @@ void Scheduler::advance(std::size_t i) {
       if (in.out_port->kind == Port::kStream ? !p.opened : p.phase != NodeState::kDone) return;
     }
     s.phase = NodeState::kBusy;
-    post(i, kOpen);
+    launch(i, kOpen);
     return;
   }
   if (s.phase != NodeState::kOpen) return;
@@ -162,10 +188,10 @@ void Scheduler::node_done(std::size_t i) {
       streams = true;
     } else if (sc.run && sc.pending.fetch_sub(1) == 1 && !stop_requested()) {
       sc.phase = NodeState::kBusy;
-      if (may_keep_next && !next_here && !g_.nodes[c].contract().needs_own_thread()) {
+      if (may_keep_next && !next_here && !g_.nodes[c].uses_threads()) {
         next_here = c;  // this thread runs it next (run_task)
       } else {
-        post(c, kSingle);
+        launch(c, kSingle);
       }
     }
   }
@@ -366,6 +392,7 @@ void Scheduler::finish_node(std::size_t i) {
   if (!s.per_tick) s.ticks = -1;
   reports_[i].status = NodeReport::kRan;
   reports_[i].seconds = s.seconds;
+  release_cores(i);  // before its consumers are told: the nodes waiting longest go first
   node_done(i);
 }
 
@@ -387,7 +414,7 @@ void Scheduler::start() {
       // countdown, which may already be running on a worker (testing the live count here could
       // start a node twice).
       s.phase = NodeState::kBusy;
-      post(i, kSingle);
+      launch(i, kSingle);
     } else {
       advance(i);
     }
@@ -418,6 +445,8 @@ RunResult Scheduler::collect() {
                    "): stopped cleanly; nodes that finished before it are cached";
   } else if (done_count_ != g_.nodes.size()) {
     result.error = "internal error: the run stalled with nodes left to run";
+  } else if (budget_->free() != threads_) {
+    result.error = "internal error: the run ended holding cores of its budget";
   }
   result.ok = result.error.empty();
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {

@@ -2,8 +2,10 @@
 // from the cache (plan), then starts each node as soon as its inputs allow: a node without
 // streams when its producers are done (counted down without a lock), a stream node's open when
 // its stream producers know their tick counts, tick t when its producers have emitted tick t,
-// close after the last tick. The first error (or an interrupt) stops it: nothing more starts,
-// running nodes see stop_requested(), and no cache entry is written for an unfinished node.
+// close after the last tick. A node whose threads are counted starts only when its thread count
+// fits in the run's core budget (core_budget.hpp). The first error (or an interrupt) stops it:
+// nothing more starts, running nodes see stop_requested(), and no cache entry is written for an
+// unfinished node.
 #pragma once
 
 #include <atomic>
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "cache.hpp"
+#include "core_budget.hpp"
 #include "machine.hpp"
 #include "cmpflow/executor.hpp"
 #include "cmpflow/node.hpp"
@@ -80,6 +83,9 @@ class Scheduler {
   void wait();
   RunResult collect();
   void post(std::size_t i, TaskKind kind, std::int64_t tick = -1);
+  void launch(std::size_t i, TaskKind kind);  // a node's first task, through the core budget
+  void start_admitted(const std::vector<std::size_t>& nodes);
+  void release_cores(std::size_t i);
   void run_task(const Task& task);
   void advance(std::size_t i);  // under m_: starts what a stream node can do now
   void node_done(std::size_t i);
@@ -118,6 +124,7 @@ class Scheduler {
   bool interrupted_ = false;
   std::mutex log_m_;
   std::unique_ptr<Pool> pool_;
+  std::optional<CoreBudget> budget_;
   std::mutex own_threads_m_;
   std::vector<std::thread> own_threads_;
 };

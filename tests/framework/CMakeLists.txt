@@ -22,7 +22,7 @@ cmpflow_add_test(framework_tests
           cli_test.cpp options_test.cpp atomic_file_test.cpp include_test.cpp
           yaml_out_test.cpp hardening_test.cpp cache_admin_test.cpp threads_test.cpp
   LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET})
-# yaml_out_test reads the framework's internal YAML writer.
+# yaml_out_test reads the framework's internal YAML writer, threads_test its core budget.
 target_include_directories(framework_tests PRIVATE ${CMAKE_SOURCE_DIR}/framework/src)
 target_compile_definitions(framework_tests PRIVATE
   CMPFLOW_TEST_PLUGIN_ROOT="${test_plugin_root}"

@@ -352,6 +352,66 @@ class Threads : public cmpflow::Node {
   void process(Context& ctx) override { ctx.out<std::int64_t>("out", ctx.threads()); }
 };
 
+// A node that owns its threads, like a torch training: it waits `ms` and emits ctx.threads() and
+// when it started and ended (steady clock, ns), so tests see which such nodes ran at once.
+class Cores : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.Cores", "Waits `ms` on a thread of its own; emits ctx.threads() and when")
+        .optional_input("after", "Int", Port::kValue, "run after this")
+        .output("threads", "Int", Port::kValue, "ctx.threads()")
+        .output("start", "Int", Port::kValue, "steady-clock nanoseconds at the start")
+        .output("end", "Int", Port::kValue, "steady-clock nanoseconds at the end")
+        .param_float("ms", 50.0, 0.0, 10000.0, "how long it runs")
+        .param_bool("fail", false, "throw instead of emitting")
+        .own_thread()
+        .depends_on_threads()
+        .uncacheable();
+  }
+  void process(Context& ctx) override {
+    const auto now = [] { return std::chrono::steady_clock::now().time_since_epoch().count(); };
+    const std::int64_t start = now();
+    std::this_thread::sleep_for(
+        std::chrono::duration<double, std::milli>(ctx.params().get_float("ms")));
+    if (ctx.params().get_bool("fail")) throw cmpflow::Error("failed on purpose");
+    ctx.out<std::int64_t>("threads", ctx.threads());
+    ctx.out<std::int64_t>("start", start);
+    ctx.out<std::int64_t>("end", now());
+  }
+};
+
+// test.Cores as a stream source: ticks of `ms` each, from open (start) to close (end).
+class CoreTicks : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.CoreTicks", "Emits `count` ticks of `ms` each on a thread of its own")
+        .output("x", "Int", Port::kStream, "ctx.threads(), per tick")
+        .output("start", "Int", Port::kValue, "steady-clock nanoseconds at open()")
+        .output("end", "Int", Port::kValue, "steady-clock nanoseconds at close()")
+        .param_int("count", 3, 0, 1000, "ticks")
+        .param_float("ms", 10.0, 0.0, 10000.0, "each tick's duration")
+        .own_thread()
+        .depends_on_threads()
+        .uncacheable();
+  }
+  void open(Context& ctx) override {
+    start_ = std::chrono::steady_clock::now().time_since_epoch().count();
+    ctx.set_ticks(ctx.params().get_int("count"));
+  }
+  void process(Context& ctx) override {
+    std::this_thread::sleep_for(
+        std::chrono::duration<double, std::milli>(ctx.params().get_float("ms")));
+    ctx.out<std::int64_t>("x", ctx.threads());
+  }
+  void close(Context& ctx) override {
+    ctx.out<std::int64_t>("start", start_);
+    ctx.out<std::int64_t>("end", std::chrono::steady_clock::now().time_since_epoch().count());
+  }
+
+ private:
+  std::int64_t start_ = 0;
+};
+
 CMPFLOW_PLUGIN("test", "1.0.0", r) {
   // What a plugin's libraries run on, for the manifest; CMPFLOW_TEST_ENV_WARNING makes it warn.
   r.add_environment([] {
@@ -379,5 +439,7 @@ CMPFLOW_PLUGIN("test", "1.0.0", r) {
   r.add_node<Ticks>();
   r.add_node<Own>();
   r.add_node<Threads>();
+  r.add_node<Cores>();
+  r.add_node<CoreTicks>();
   r.add_type<Blob>("Blob", "a test type without a serializer");
 }

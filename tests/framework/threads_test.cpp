@@ -1,5 +1,7 @@
-// A node's `threads:` (parsed, substituted, checked), the count it sees (min of it and --threads)
-// and the cache keys that count enters.
+// A node's `threads:` (parsed, substituted, checked), the count it sees (min of it and --threads),
+// the cache keys that count enters, and the run's core budget that starts thread-counted nodes
+// only when their threads fit (core_budget.hpp).
+#include "core_budget.hpp"
 #include "helpers.hpp"
 
 namespace cmpflow::test {
@@ -159,6 +161,148 @@ TEST(NodeThreads, RunsThatGiveTheNodeTheSameCountShareItsEntry) {
   ASSERT_TRUE(second.ok) << second.error;
   EXPECT_EQ(second.report("t")->status, NodeReport::kRestored);
   EXPECT_EQ(int_output(second, "n"), 1);
+}
+
+// ---- the core budget ----
+
+struct Span {
+  std::int64_t start, end;
+};
+// Runs test.Cores nodes `ids` (written in `nodes`) under `run_threads`: when each ran.
+std::map<std::string, Span> spans(const std::vector<std::string>& ids, const std::string& nodes,
+                                  int run_threads, RunResult* out = nullptr) {
+  std::string yaml = "cmpflow: 1\nname: cores\nnodes:\n" + nodes + "outputs:\n";
+  for (const auto& id : ids) {
+    yaml += "  " + id + "_start: " + id + ".start\n  " + id + "_end: " + id + ".end\n";
+  }
+  RunOptions o;
+  o.threads = run_threads;
+  RunResult r = session().run(graph(yaml), o);
+  std::map<std::string, Span> s;
+  if (r.ok) {
+    for (const auto& id : ids) s[id] = {int_output(r, id + "_start"), int_output(r, id + "_end")};
+  }
+  if (out != nullptr) *out = std::move(r);
+  return s;
+}
+
+bool overlap(const Span& a, const Span& b) { return a.start < b.end && b.start < a.end; }
+
+TEST(CoreBudget, NodesThatFitTogetherRunAtOnce) {
+  const auto s = spans({"a", "b"},
+                       "  a: {type: test.Cores, threads: 1, params: {ms: 300}}\n"
+                       "  b: {type: test.Cores, threads: 1, params: {ms: 300}}\n",
+                       2);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_TRUE(overlap(s.at("a"), s.at("b")));
+}
+
+TEST(CoreBudget, NodesThatDoNotFitTogetherRunOneAfterTheOtherInGraphOrder) {
+  const auto s = spans({"a", "b", "c"},
+                       "  a: {type: test.Cores, threads: 2, params: {ms: 40}}\n"
+                       "  b: {type: test.Cores, threads: 2, params: {ms: 40}}\n"
+                       "  c: {type: test.Cores, threads: 2, params: {ms: 40}}\n",
+                       2);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_LE(s.at("a").end, s.at("b").start);
+  EXPECT_LE(s.at("b").end, s.at("c").start);
+}
+
+TEST(CoreBudget, WithoutTheFieldANodeTakesTheWholeRun) {
+  // The oversubscription this prevents: two trainings each running --threads threads at once.
+  const auto s = spans({"a", "b"},
+                       "  a: {type: test.Cores, params: {ms: 40}}\n"
+                       "  b: {type: test.Cores, params: {ms: 40}}\n",
+                       2);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_FALSE(overlap(s.at("a"), s.at("b")));
+}
+
+TEST(CoreBudget, ANodeWaitingForCoresIsNotOvertakenByALaterOne) {
+  // a holds one of two cores; b needs both and waits; c would fit beside a but is behind b.
+  const auto s = spans({"a", "b", "c"},
+                       "  a: {type: test.Cores, threads: 1, params: {ms: 200}}\n"
+                       "  b: {type: test.Cores, threads: 2, params: {ms: 20}}\n"
+                       "  c: {type: test.Cores, threads: 1, params: {ms: 20}}\n",
+                       2);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_LE(s.at("a").end, s.at("b").start);
+  EXPECT_LE(s.at("b").end, s.at("c").start);
+}
+
+TEST(CoreBudget, AStreamNodeHoldsItsCoresFromOpenToClose) {
+  // The consumers (test.Sum, on the pool) are not counted; a and b hold the whole budget.
+  const auto s = spans({"a", "b"},
+                       "  a: {type: test.CoreTicks, threads: 2, params: {count: 4, ms: 10}}\n"
+                       "  b: {type: test.CoreTicks, params: {count: 4, ms: 10}}\n"
+                       "  sa: {type: test.Sum, inputs: {x: a.x}}\n"
+                       "  sb: {type: test.Sum, inputs: {x: b.x}}\n",
+                       2);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_LE(s.at("a").end, s.at("b").start);
+}
+
+TEST(CoreBudget, PoolNodesAreNotCounted) {
+  // The two barrier nodes can only finish together, beside a node that holds the whole budget.
+  const auto g = graph(R"(cmpflow: 1
+name: mixed
+nodes:
+  t: {type: test.Cores, threads: 2, params: {ms: 300}}
+  a: {type: test.Barrier, params: {name: budget, parties: 2, timeout: 5}}
+  b: {type: test.Barrier, params: {name: budget, parties: 2, timeout: 5}}
+)");
+  RunOptions o;
+  o.threads = 2;
+  const auto r = session().run(g, o);
+  EXPECT_TRUE(r.ok) << r.error;
+}
+
+TEST(CoreBudget, AfterAFailureAWaitingNodeIsNotStartedAndTheRunEnds) {
+  RunResult r;
+  spans({"a", "b"},
+        "  a: {type: test.Cores, threads: 2, params: {ms: 20, fail: true}}\n"
+        "  b: {type: test.Cores, threads: 2, params: {ms: 200}}\n",
+        2, &r);
+  ASSERT_FALSE(r.ok);
+  EXPECT_THAT(r.error, HasSubstr("node 'a' (test.Cores, t.yaml:4:3) failed: failed on purpose"));
+  EXPECT_EQ(r.report("a")->status, NodeReport::kFailed);
+  EXPECT_EQ(r.report("b")->status, NodeReport::kNotRun);
+}
+
+TEST(CoreBudget, ManyCountedNodesOnThePoolAllRunAndGiveEverythingBack) {
+  // test.Threads runs on the pool and is counted; a run that ends holding cores is an error.
+  std::string yaml = "cmpflow: 1\nname: many\nnodes:\n";
+  for (int i = 0; i < 300; ++i) {
+    const std::string id = std::to_string(i);
+    yaml += "  t" + id + ": {type: test.Threads" + (i % 2 ? ", threads: 1" : "") + "}\n";
+    yaml += "  a" + id + ": {type: test.Add, inputs: {a: t" + id + ".out}}\n";
+  }
+  const auto g = graph(yaml);
+  RunOptions o;
+  o.threads = 2;
+  for (int round = 0; round < 20; ++round) {
+    const auto r = session().run(g, o);
+    ASSERT_TRUE(r.ok) << "round " << round << ": " << r.error;
+  }
+}
+
+TEST(CoreBudget, AFailedNodesCoresGoToTheNextInLine) {
+  // The scheduler releases a node's cores on every way it ends (finish_node and fail_locked);
+  // this is what a release does.
+  detail::CoreBudget budget(2);
+  EXPECT_EQ(budget.request(0, 2), std::vector<std::size_t>{0});
+  EXPECT_TRUE(budget.request(5, 1).empty());
+  EXPECT_TRUE(budget.request(3, 2).empty());  // before 5 in line: node order
+  EXPECT_EQ(budget.waiting(), 2u);
+  EXPECT_EQ(budget.release(0), std::vector<std::size_t>{3});
+  EXPECT_TRUE(budget.release(0).empty());  // twice (a stream node failing on two ticks)
+  EXPECT_EQ(budget.free(), 0);
+  EXPECT_EQ(budget.release(3), std::vector<std::size_t>{5});
+  EXPECT_EQ(budget.free(), 1);
+  EXPECT_EQ(budget.release(5), std::vector<std::size_t>{});
+  EXPECT_EQ(budget.free(), 2);
+  EXPECT_EQ(budget.request(7, 64), std::vector<std::size_t>{7});  // clamped to the budget
+  EXPECT_EQ(budget.free(), 0);
 }
 
 }  // namespace
