@@ -153,6 +153,13 @@ std::string to_dot(const ResolvedGraph& g) {
 }
 
 std::string graph_json_schema(const Registry& registry) {
+  // A node's `threads:`: an integer, a "${arg}", or ~ (an overlay drops it).
+  const std::string threads_schema =
+      "{\"description\": \"threads the node may use, at most --threads (own_thread or "
+      "depends_on_threads nodes only)\", \"anyOf\": [{\"type\": \"integer\", \"minimum\": 1, "
+      "\"maximum\": " +
+      std::to_string(kMaxNodeThreads) +
+      "}, {\"type\": \"string\", \"pattern\": \"\\\\$\\\\{\"}, {\"type\": \"null\"}]}";
   std::ostringstream s;
   s << "{\n  \"$schema\": \"https://json-schema.org/draft/2020-12/schema\",\n"
     << "  \"$id\": \"cmpflow/graph.schema.json\",\n"
@@ -174,7 +181,9 @@ std::string graph_json_schema(const Registry& registry) {
     << "    \"portRef\": {\"anyOf\": [{\"type\": \"string\", \"pattern\": \"^[^.]+\\\\.[^.]+$\"}, {\"type\": \"null\"}]},\n"
     << "    \"node\": {\n      \"type\": \"object\",\n"
     << "      \"properties\": {\"type\": {\"type\": \"string\"}, \"doc\": {\"type\": \"string\"}, "
-       "\"params\": {\"type\": [\"object\", \"null\"]}, \"inputs\": {\"type\": [\"object\", \"null\"]}},\n"
+       "\"params\": {\"type\": [\"object\", \"null\"]}, \"inputs\": {\"type\": [\"object\", \"null\"]}, "
+       "\"threads\": "
+    << threads_schema << "},\n"
     << "      \"additionalProperties\": false,\n      \"allOf\": [\n";
   const auto names = registry.node_type_names();
   for (std::size_t k = 0; k < names.size(); ++k) {

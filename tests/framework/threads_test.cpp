@@ -1,6 +1,8 @@
 // A node's `threads:` (parsed, substituted, checked), the count it sees (min of it and --threads),
 // the cache keys that count enters, and the run's core budget that starts thread-counted nodes
 // only when their threads fit (core_budget.hpp).
+#include <cmpflow/describe.hpp>
+
 #include "core_budget.hpp"
 #include "helpers.hpp"
 
@@ -117,6 +119,13 @@ TEST(NodeThreads, TheResolvedGraphShowsTheFieldAndWhatARunMakesOfIt) {
               HasSubstr("threads: 4  # 2 in this run (--threads 2)"));
   EXPECT_THAT(read_text(dir.path() / "run" / "manifest.yaml"),
               HasSubstr("graph_hash: " + g.hash()));
+}
+
+TEST(NodeThreads, TheSchemaAllowsTheField) {
+  EXPECT_THAT(
+      graph_json_schema(session().registry()),
+      HasSubstr("\"anyOf\": [{\"type\": \"integer\", \"minimum\": 1, \"maximum\": 4096}, "
+                "{\"type\": \"string\", \"pattern\": \"\\\\$\\\\{\"}, {\"type\": \"null\"}]}"));
 }
 
 // ---- what the node sees, and its cache key ----
