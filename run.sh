@@ -69,7 +69,9 @@ install_missing() {
 
 build() {
   install_missing
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+  local launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}"
   cmake --build "$BUILD_DIR" -j "$JOBS"
 }
 
