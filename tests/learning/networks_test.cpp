@@ -223,3 +223,75 @@ TEST(Checkpoint, BadFilesAreClearErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+// The convolution of the features with the one-hot tiled in, as the networks computed it before
+// task_conv: the reference.
+torch::Tensor tiled_conv(torch::nn::Conv2d& conv, const torch::Tensor& f,
+                         const torch::Tensor& onehot) {
+  const auto t = onehot.unsqueeze(-1).unsqueeze(-1).expand({-1, -1, f.size(2), f.size(3)});
+  return conv->forward(torch::cat({f, t}, 1).contiguous());
+}
+
+}  // namespace
+
+// task_conv splits the task's maps off the convolution: the same outputs and the same gradients
+// of the kernel, the bias and the features as convolving the concatenation (borders included,
+// where the zero padding cuts the task's constant maps), channels-last or not.
+TEST(TaskConv, EqualsTheConvolutionOfTheTiledOneHot) {
+  torch::manual_seed(3);
+  const int c = 8, k = 5;
+  torch::nn::Conv2d conv(torch::nn::Conv2dOptions(c + k, 6, 3).padding(1));
+  for (const bool channels_last : {false, true}) {
+    auto f = torch::randn({4, c, 7, 9});
+    if (channels_last) f = f.contiguous(at::MemoryFormat::ChannelsLast);
+    f.set_requires_grad(true);
+    const auto onehot =
+        torch::one_hot(torch::tensor({0, 4, 2, 2}, torch::kInt64), k).to(torch::kFloat32);
+    const auto g = torch::randn({4, 6, 7, 9});
+
+    const auto want = tiled_conv(conv, f, onehot);
+    (want * g).sum().backward();
+    const auto want_dw = conv->weight.grad().clone(), want_db = conv->bias.grad().clone();
+    const auto want_df = f.grad().clone();
+    conv->zero_grad();
+    f.mutable_grad().zero_();
+
+    const auto got = task_conv(conv, f, onehot);
+    (got * g).sum().backward();
+    EXPECT_EQ(got.sizes(), want.sizes());
+    EXPECT_TRUE(torch::allclose(got, want, 1e-5, 1e-5)) << channels_last;
+    EXPECT_TRUE(torch::allclose(conv->weight.grad(), want_dw, 1e-4, 1e-4)) << channels_last;
+    EXPECT_TRUE(torch::allclose(conv->bias.grad(), want_db, 1e-4, 1e-4)) << channels_last;
+    EXPECT_TRUE(torch::allclose(f.grad(), want_df, 1e-5, 1e-5)) << channels_last;
+    // The task's part is there: another task gives other outputs.
+    const auto other = torch::one_hot(torch::tensor({1, 3, 0, 4}, torch::kInt64), k).to(torch::kFloat32);
+    EXPECT_FALSE(torch::allclose(task_conv(conv, f, other), got, 1e-3, 1e-3));
+    conv->zero_grad();
+  }
+}
+
+// The image batch: N×3×H×W floats in [-0.5, 0.5], contiguous (NCHW), the same values as the
+// bytes (pixel (y, x), channel c of image i = data.images[((i·H + y)·W + x)·3 + c] / 255 - 0.5).
+TEST(ImageBatch, FloatsOfTheBytes) {
+  Examples e;
+  e.width = 5;
+  e.height = 3;
+  e.num_classes = 1;
+  e.images.resize(4 * 5 * 3 * 3);
+  for (std::size_t i = 0; i < e.images.size(); ++i) e.images[i] = static_cast<std::uint8_t>(i * 7);
+  e.tasks.assign(4, 0);
+  const auto b = image_batch(e, torch::tensor({2, 0}, torch::kInt64));
+  ASSERT_EQ(b.sizes().vec(), (std::vector<std::int64_t>{2, 3, 3, 5}));
+  EXPECT_TRUE(b.is_contiguous());
+  const auto a = b.accessor<float, 4>();
+  for (int y = 0; y < 3; ++y) {
+    for (int x = 0; x < 5; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        const auto byte = e.images[((2 * 3 + y) * 5 + x) * 3 + c];
+        EXPECT_FLOAT_EQ(a[0][c][y][x], byte / 255.0f - 0.5f);
+      }
+    }
+  }
+}

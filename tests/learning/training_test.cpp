@@ -302,6 +302,46 @@ TEST(Training, TrunkFromALocalizationNetwork) {
   }
 }
 
+// A frozen trunk's features computed once per split (TrainOptions::cache_trunk) train the same
+// network as the trunk run at every step: the same losses step by step, the same validation
+// scores, for cmp and nn, with the task tiled into the convolutions (early fusion).
+TEST(Training, CachedTrunkFeaturesTrainTheSameNetwork) {
+  const auto camera = learning_test::test_camera(32);
+  const auto train_split = learning_test::synthetic_split("train", 96, 32, 3, 1);
+  const auto val_split = learning_test::synthetic_split("val", 32, 32, 3, 2);
+  const Examples ln_train = make_examples(train_split, camera, 3, 32, "");
+  const Examples ln_val = make_examples(val_split, camera, 3, 32, "");
+  NetConfig ln = tiny("ln");
+  const TrainReport l =
+      cmpflow::learning::train(ln, ln_train, ln_val, quick(1), temp_dir("cached_ln"));
+  const Examples train = make_examples(train_split, camera, 3, 32, "position");
+  const Examples val = make_examples(val_split, camera, 3, 32, "position");
+  for (const std::string kind : {"cmp", "nn"}) {
+    NetConfig net = tiny(kind);
+    net.task_fusion = "early";
+    TrainOptions o = quick(2);
+    o.batch = 16;
+    o.trunk_from = l.model.path;
+    o.cache_trunk = false;
+    const TrainReport every_step = cmpflow::learning::train(net, train, val, o, temp_dir(kind + "_a"));
+    o.cache_trunk = true;
+    const TrainReport cached = cmpflow::learning::train(net, train, val, o, temp_dir(kind + "_b"));
+    ASSERT_EQ(cached.step_losses.size(), 12u) << kind;  // 2 epochs of 96 / 16
+    ASSERT_EQ(every_step.step_losses.size(), cached.step_losses.size()) << kind;
+    for (std::size_t i = 0; i < cached.step_losses.size(); ++i) {
+      EXPECT_NEAR(cached.step_losses[i], every_step.step_losses[i],
+                  1e-5 * std::abs(every_step.step_losses[i]))
+          << kind << " step " << i + 1;
+    }
+    ASSERT_EQ(cached.curve.size(), 2u);
+    EXPECT_NEAR(cached.curve[1].val_score, every_step.curve[1].val_score,
+                1e-4 * std::abs(every_step.curve[1].val_score))
+        << kind;
+    EXPECT_TRUE(cached.trunk_cached) << kind;
+    EXPECT_FALSE(every_step.trunk_cached) << kind;
+  }
+}
+
 // Sohn et al.'s hybrid objective (TrainOptions::gsnn_weight): the decoder also reconstructs w from
 // a prior sample. On the bimodal toy the samples still follow the task (w0) and the loss stays
 // finite. It costs likelihood: the GSNN term pulls prior samples towards the mean of the modes

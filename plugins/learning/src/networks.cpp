@@ -43,7 +43,24 @@ torch::Tensor SpatialSoftArgmaxImpl::forward(const torch::Tensor& x) {
 
 double SpatialSoftArgmaxImpl::temperature() const { return log_temperature_.exp().item<double>(); }
 
-// --- ConvTrunk, ContextEmbedding ----------------------------------------------------------------
+// --- the task convolution, ConvTrunk, ContextEmbedding -----------------------------------------
+torch::Tensor task_conv(const nn::Conv2d& conv, const torch::Tensor& features,
+                        const torch::Tensor& onehot) {
+  namespace F = nn::functional;
+  const auto& o = conv->options;
+  const auto c = features.size(1), k = onehot.size(1), h = features.size(2), w = features.size(3);
+  const auto& weight = conv->weight;
+  auto y = F::conv2d(features, weight.narrow(1, 0, c),
+                     F::Conv2dFuncOptions().stride(o.stride()).padding(o.padding()).bias(conv->bias));
+  // Class j's pattern: its slice of the kernel over a map of ones (zero-padded at the borders,
+  // as the tiled one-hot is); the batch's rows pick theirs by a product with the one-hot.
+  const auto maps = torch::eye(k, features.options()).view({k, k, 1, 1}).expand({k, k, h, w});
+  const auto patterns =
+      F::conv2d(maps.contiguous(), weight.narrow(1, c, k),
+                F::Conv2dFuncOptions().stride(o.stride()).padding(o.padding()));
+  return y + torch::mm(onehot, patterns.view({k, -1})).view_as(y);
+}
+
 ConvTrunkImpl::ConvTrunkImpl(int channels) {
   conv1_ =
       register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, channels, 5).stride(2).padding(2)));
@@ -74,12 +91,13 @@ ContextEmbeddingImpl::ContextEmbeddingImpl(const NetConfig& c) {
 
 torch::Tensor ContextEmbeddingImpl::forward(const torch::Tensor& images,
                                             const torch::Tensor& onehot) {
-  auto f = trunk_->forward(images);
-  if (early_) {
-    const auto t = onehot.unsqueeze(-1).unsqueeze(-1).expand({-1, -1, f.size(2), f.size(3)});
-    f = torch::cat({f, t}, 1);
-  }
-  f = torch::relu(conv4_->forward(torch::relu(conv3_->forward(f))));
+  return after_trunk(trunk_->forward(images), onehot);
+}
+
+torch::Tensor ContextEmbeddingImpl::after_trunk(const torch::Tensor& features,
+                                                const torch::Tensor& onehot) {
+  auto f = torch::relu(early_ ? task_conv(conv3_, features, onehot) : conv3_->forward(features));
+  f = torch::relu(conv4_->forward(f));
   f = sas_ ? sas_->forward(f).flatten(1) : f.flatten(1);
   const auto h = torch::relu(fc1_->forward(torch::cat({f, onehot}, 1)));
   return torch::relu(fc2_->forward(h));
@@ -162,9 +180,7 @@ LnNetImpl::LnNetImpl(const NetConfig& c) : config(c) {
 }
 
 torch::Tensor LnNetImpl::forward(const torch::Tensor& images, const torch::Tensor& onehot) {
-  auto f = trunk->forward(images);
-  const auto t = onehot.unsqueeze(-1).unsqueeze(-1).expand({-1, -1, f.size(2), f.size(3)});
-  f = torch::relu(conv1->forward(torch::cat({f, t}, 1)));
+  auto f = torch::relu(task_conv(conv1, trunk->forward(images), onehot));
   f = head->forward(torch::relu(conv2->forward(f)));
   namespace F = torch::nn::functional;
   return F::interpolate(f, F::InterpolateFuncOptions()
@@ -321,6 +337,8 @@ torch::Tensor image_batch(const Examples& data, const torch::Tensor& index) {
   auto all = torch::from_blob(const_cast<std::uint8_t*>(data.images.data()),
                               {n, data.height, data.width, 3}, torch::kUInt8);
   auto picked = index.defined() ? all.index_select(0, index) : all;
+  // NCHW: with Debian's oneDNN 2.6 on AVX2 the channels-last layout made a training step 1.5×
+  // slower (docs/benchmarks.md, "Training against Python PyTorch").
   return picked.permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0).sub_(0.5).contiguous();
 }
 

@@ -9,11 +9,13 @@
 #include <memory>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <sstream>
 
 #include "cmpflow/learning/environment.hpp"
 #include "cmpflow/learning/networks.hpp"
+#include "context_inputs.hpp"
 
 namespace cmpflow::learning {
 namespace fs = std::filesystem;
@@ -50,29 +52,30 @@ std::string fmt(double v, int precision = 3) {
 constexpr std::int64_t kEvalBatch = 64;
 
 // Per-demonstration log p(w | c, t) in w-space (cmp: importance sampling; nn: its Gaussian).
-std::vector<double> log_likelihoods(Network& net, const Examples& data, int samples,
+std::vector<double> log_likelihoods(Network& net, const ContextInputs& in, int samples,
                                     std::uint64_t seed) {
   torch::NoGradGuard no_grad;
   net.module().eval();
+  const Examples& data = in.data();
   const auto w_all = weights_tensor(data.weights);
   auto gen = at::detail::createCPUGenerator(seed);
   std::vector<double> out;
   out.reserve(data.size());
   for (std::int64_t b = 0; b < data.size(); b += kEvalBatch) {
     const auto idx = range_index(b, std::min(data.size(), b + kEvalBatch));
-    const auto images = image_batch(data, idx);
+    const auto input = in.input(idx);
     const auto onehot = one_hot(data.tasks, idx, net.config.num_classes);
     torch::Tensor ll;
     if (net.cmp) {
       const auto w = normalize_weights(w_all.index_select(0, idx), net.cmp->w_mean, net.cmp->w_std,
                                        net.cmp->w_metric);
-      const auto h = net.cmp->embed(images, onehot);
+      const auto h = in.cmp_embedding(input, onehot);
       ll = cmp_log_likelihood(net.cmp, h, w, samples, gen) -
            weight_log_jacobian(net.cmp->w_std, net.cmp->w_metric);
     } else {
       const auto w = normalize_weights(w_all.index_select(0, idx), net.nn->w_mean, net.nn->w_std,
                                        net.nn->w_metric);
-      const auto mean = net.nn->forward(images, onehot);
+      const auto mean = in.nn_weights(input, onehot);
       ll = gaussian_log_density(w, mean, (2.0 * net.nn->log_sigma).expand_as(mean)) -
            weight_log_jacobian(net.nn->w_std, net.nn->w_metric);
     }
@@ -83,17 +86,17 @@ std::vector<double> log_likelihoods(Network& net, const Examples& data, int samp
   return out;
 }
 
-// NN: σ per dimension = the RMS residual on `data` (normalised space), stored in the network.
-void fit_nn_sigma(Network& net, const Examples& data) {
+// NN: σ per dimension = the RMS residual on the split (normalised space), stored in the network.
+void fit_nn_sigma(Network& net, const ContextInputs& in) {
   torch::NoGradGuard no_grad;
   net.module().eval();
+  const Examples& data = in.data();
   const auto w_all = normalize_weights(weights_tensor(data.weights), net.nn->w_mean, net.nn->w_std,
                                        net.nn->w_metric);
   auto sq = torch::zeros({net.config.weight_dim}, torch::kFloat64);
   for (std::int64_t b = 0; b < data.size(); b += kEvalBatch) {
     const auto idx = range_index(b, std::min(data.size(), b + kEvalBatch));
-    const auto pred =
-        net.nn->forward(image_batch(data, idx), one_hot(data.tasks, idx, net.config.num_classes));
+    const auto pred = in.nn_weights(in.input(idx), one_hot(data.tasks, idx, net.config.num_classes));
     sq += (pred - w_all.index_select(0, idx)).pow(2).sum(0).to(torch::kFloat64);
   }
   const auto var = (sq / static_cast<double>(data.size())).clamp_min(1e-10);
@@ -284,9 +287,10 @@ std::string grasp_heights(const Examples& train, int num_classes) {
 
 // ---- objectives: what each kind of model is trained to minimise, and how it is validated ----
 
-// One minibatch of the train split.
+// One minibatch of the train split: its rows, what the network reads for them (Objective::input)
+// and their tasks.
 struct Batch {
-  torch::Tensor idx, images, onehot;
+  torch::Tensor idx, input, onehot;
   double progress = 0;  // epochs done, fractional: epoch - 1 + step / steps per epoch
 };
 
@@ -298,7 +302,11 @@ struct BatchLoss {
 class Objective {
  public:
   virtual ~Objective() = default;
+  // What the network reads for rows `idx` of the train split (images, or a frozen trunk's
+  // features: ContextInputs).
+  virtual torch::Tensor input(const torch::Tensor& idx) = 0;
   virtual BatchLoss loss(const Batch& b) = 0;
+  virtual bool trunk_cached() const { return false; }
   // cmp, nn: the validation CLL per dimension (higher is better); ln: the goal error in pixels.
   virtual double validate(const Examples& val) = 0;
 };
@@ -307,16 +315,21 @@ class Objective {
 // demonstration, the KL weight rising over kl_warmup epochs.
 class CmpObjective : public Objective {
  public:
-  CmpObjective(Network& n, torch::Tensor w_train, const TrainOptions& o, int weight_dim)
+  CmpObjective(Network& n, const Examples& train, torch::Tensor w_train, const TrainOptions& o,
+               int weight_dim)
       : n_(n),
+        train_(n, train, o.cache_trunk),
         w_train_(std::move(w_train)),
         o_(o),
         weight_dim_(weight_dim),
         gen_(at::detail::createCPUGenerator(o.seed ^ 0x5bd1e9955bd1e995ULL)) {}
 
+  torch::Tensor input(const torch::Tensor& idx) override { return train_.input(idx); }
+  bool trunk_cached() const override { return train_.cached(); }
+
   BatchLoss loss(const Batch& b) override {
     const auto w = w_train_.index_select(0, b.idx);
-    const auto h = n_.cmp->embed(b.images, b.onehot);
+    const auto h = train_.cmp_embedding(b.input, b.onehot);
     const auto q = n_.cmp->posterior(h, w);
     const auto eps = torch::randn(q.mean.sizes(), gen_, q.mean.options());
     const auto z = q.mean + (0.5 * q.logvar).exp() * eps;
@@ -340,7 +353,8 @@ class CmpObjective : public Objective {
   }
 
   double validate(const Examples& val) override {
-    const auto ll = log_likelihoods(n_, val, o_.val_samples, o_.seed + 17);
+    if (!val_) val_.emplace(n_, val, o_.cache_trunk);
+    const auto ll = log_likelihoods(n_, *val_, o_.val_samples, o_.seed + 17);
     return std::accumulate(ll.begin(), ll.end(), 0.0) / ll.size() / weight_dim_;
   }
 
@@ -360,6 +374,8 @@ class CmpObjective : public Objective {
   }
 
   Network& n_;
+  ContextInputs train_;
+  std::optional<ContextInputs> val_;  // made on the first validation
   torch::Tensor w_train_;
   const TrainOptions& o_;
   int weight_dim_;
@@ -370,22 +386,34 @@ class CmpObjective : public Objective {
 // NN: the MSE of the regressed weights; σ per dimension fitted on the validation split.
 class NnObjective : public Objective {
  public:
-  NnObjective(Network& n, torch::Tensor w_train, int weight_dim)
-      : n_(n), w_train_(std::move(w_train)), weight_dim_(weight_dim) {}
+  NnObjective(Network& n, const Examples& train, torch::Tensor w_train, const TrainOptions& o,
+              int weight_dim)
+      : n_(n),
+        train_(n, train, o.cache_trunk),
+        cache_trunk_(o.cache_trunk),
+        w_train_(std::move(w_train)),
+        weight_dim_(weight_dim) {}
+
+  torch::Tensor input(const torch::Tensor& idx) override { return train_.input(idx); }
+  bool trunk_cached() const override { return train_.cached(); }
 
   BatchLoss loss(const Batch& b) override {
     const auto w = w_train_.index_select(0, b.idx);
-    return {(n_.nn->forward(b.images, b.onehot) - w).pow(2).mean(), {}};
+    return {(train_.nn_weights(b.input, b.onehot) - w).pow(2).mean(), {}};
   }
 
   double validate(const Examples& val) override {
-    fit_nn_sigma(n_, val);
-    const auto ll = log_likelihoods(n_, val, 1, 0);
+    if (!val_) val_.emplace(n_, val, cache_trunk_);
+    fit_nn_sigma(n_, *val_);
+    const auto ll = log_likelihoods(n_, *val_, 1, 0);
     return std::accumulate(ll.begin(), ll.end(), 0.0) / ll.size() / weight_dim_;
   }
 
  private:
   Network& n_;
+  ContextInputs train_;
+  std::optional<ContextInputs> val_;  // made on the first validation
+  bool cache_trunk_;
   torch::Tensor w_train_;
   int weight_dim_;
 };
@@ -395,7 +423,7 @@ class NnObjective : public Objective {
 class LnObjective : public Objective {
  public:
   LnObjective(Network& n, const Examples& train, double coord_weight)
-      : n_(n), coord_weight_(coord_weight) {
+      : n_(n), train_(train), coord_weight_(coord_weight) {
     masks_ = torch::from_blob(const_cast<std::uint8_t*>(train.masks.data()),
                               {train.size(), 1, train.height, train.width}, torch::kUInt8)
                  .to(torch::kFloat32)
@@ -405,8 +433,10 @@ class LnObjective : public Objective {
     pos_weight_ = torch::full({1}, std::clamp((1.0 - p) / std::max(p, 1e-6), 1.0, 100.0));
   }
 
+  torch::Tensor input(const torch::Tensor& idx) override { return image_batch(train_, idx); }
+
   BatchLoss loss(const Batch& b) override {
-    const auto logits = n_.ln->forward(b.images, b.onehot);
+    const auto logits = n_.ln->forward(b.input, b.onehot);
     const auto target = masks_.index_select(0, b.idx);
     namespace F = torch::nn::functional;
     torch::Tensor loss = F::binary_cross_entropy_with_logits(
@@ -424,6 +454,7 @@ class LnObjective : public Objective {
 
  private:
   Network& n_;
+  const Examples& train_;
   double coord_weight_;
   torch::Tensor masks_, centres_, pos_weight_;
 };
@@ -432,11 +463,11 @@ std::unique_ptr<Objective> make_objective(Kind kind, Network& n, const Examples&
                                           const TrainOptions& o, int weight_dim) {
   switch (kind) {
     case Kind::kCmp:
-      return std::make_unique<CmpObjective>(n, normalise_train_weights(n, train, weight_dim), o,
-                                            weight_dim);
+      return std::make_unique<CmpObjective>(n, train, normalise_train_weights(n, train, weight_dim),
+                                            o, weight_dim);
     case Kind::kNn:
-      return std::make_unique<NnObjective>(n, normalise_train_weights(n, train, weight_dim),
-                                           weight_dim);
+      return std::make_unique<NnObjective>(n, train, normalise_train_weights(n, train, weight_dim),
+                                           o, weight_dim);
     case Kind::kLn:
       break;
   }
@@ -478,8 +509,13 @@ class TrainingLoop {
     std::iota(order_.begin(), order_.end(), 0);
   }
 
-  TrainReport run() {
+  // setup_seconds: the time the objective took to make (counted as training time).
+  TrainReport run(double setup_seconds) {
     t_start_ = Clock::now();
+    report_.phases.setup = setup_seconds;
+    report_.trunk_cached = objective_.trunk_cached();
+    if (report_.trunk_cached) log("the frozen trunk's features: computed once per split");
+    train_seconds_ = setup_seconds;
     // The measured work starts here (the data are ready): the progress line's pace starts too.
     if (cb_.progress) cb_.progress(0, o_.epochs, "epoch 1/" + std::to_string(o_.epochs));
     for (int epoch = 1; epoch <= o_.epochs; ++epoch) {
@@ -539,7 +575,7 @@ class TrainingLoop {
       const auto b0 = step * o_.batch, b1 = std::min(train_.size(), b0 + o_.batch);
       Batch b;
       b.idx = perm.slice(0, b0, b1);
-      b.images = image_batch(train_, b.idx);
+      b.input = objective_.input(b.idx);
       b.onehot = one_hot(train_.tasks, b.idx, net_.num_classes);
       b.progress = (epoch - 1) + double(step) / steps_per_epoch_;
       const auto t_forward = Clock::now();
@@ -563,6 +599,7 @@ class TrainingLoop {
       optimizer_.step();
       report_.phases.optimizer += seconds_between(t_zero, t_backward) + seconds_since(t_step);
       const auto bs = b1 - b0;
+      report_.step_losses.push_back(lv);
       sums.loss += lv * bs;
       if (l.kl.defined()) sums.kl += l.kl.item<double>() * bs;
       sums.seen += bs;
@@ -623,7 +660,7 @@ class TrainingLoop {
   }
 
   TrainReport finish() {
-    report_.seconds = seconds_since(t_start_);
+    report_.seconds = seconds_since(t_start_) + report_.phases.setup;
     report_.examples_per_second = train_seconds_ > 0 ? trained_examples_ / train_seconds_ : 0;
     std::map<std::string, std::string> config;
     load_checkpoint(ckpt_, &config);  // what was written, read back (and checked)
@@ -689,14 +726,17 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
   if (!o.trunk_from.empty()) share_trunk(n, kind, net, o.trunk_from, o.freeze_trunk);
   std::map<std::string, std::string> meta = train.basis;
   if (kind == Kind::kLn) meta["grasp_height"] = grasp_heights(train, net.num_classes);
+  const auto t_setup = Clock::now();
   const auto objective = make_objective(kind, n, train, o, net.weight_dim);
-  return TrainingLoop(kind, net, n, *objective, train, val, o, out_dir, cb, std::move(meta)).run();
+  return TrainingLoop(kind, net, n, *objective, train, val, o, out_dir, cb, std::move(meta))
+      .run(seconds_since(t_setup));
 }
 
 std::string phases_summary(const TrainReport& r) {
   const TrainPhases& p = r.phases;
   const std::pair<const char*, double> parts[] = {
-      {"data", p.data},           {"forward", p.forward},       {"backward", p.backward},
+      {"setup", p.setup},         {"data", p.data},             {"forward", p.forward},
+      {"backward", p.backward},
       {"optimizer", p.optimizer}, {"validation", p.validation}, {"checkpoint", p.checkpoint}};
   const double total = r.seconds > 0 ? r.seconds : 1;
   std::string s = fmt(r.seconds, 1) + " s:";
@@ -746,7 +786,7 @@ CllResult evaluate_cll(const common::Model& model, const Examples& data, int sam
                 std::to_string(n.config.width) + "x" + std::to_string(n.config.height));
   }
   CllResult r;
-  r.per_demo = log_likelihoods(n, data, std::max(1, samples), seed);
+  r.per_demo = log_likelihoods(n, ContextInputs(n, data, false), std::max(1, samples), seed);
   r.dims = n.config.weight_dim;
   std::tie(r.mean, r.stderr_) = mean_se(r.per_demo);
   r.mean_per_dim = r.mean / r.dims;

@@ -2,3 +2,9 @@
 if(TARGET cmpflow_learning_lib)
   cmpflow_add_benchmark(learning_benchmark SOURCES learning_benchmark.cpp LIBS cmpflow_learning_lib)
 endif()
+if(TARGET cmpflow_learning_lib)
+  # One training on synthetic data as a JSON line (train_vs_peer.sh, the equivalence check).
+  add_executable(train_steps train_steps.cpp)
+  target_link_libraries(train_steps PRIVATE cmpflow_learning_lib)
+  cmpflow_warnings(train_steps)
+endif()

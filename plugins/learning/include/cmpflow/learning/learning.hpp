@@ -122,6 +122,9 @@ struct TrainOptions {
   // docs/learning.md) initialise the context network's; empty: random initialisation.
   std::filesystem::path trunk_from;
   bool freeze_trunk = true;  // with trunk_from: keep those layers fixed while training
+  // With a frozen trunk: compute its features once per split, not at every step (the same
+  // numbers; false runs the trunk at every step, for the equivalence test and benchmarks).
+  bool cache_trunk = true;
   int threads = 1;
   std::uint64_t seed = 0;
   std::int64_t max_steps = 0;  // > 0: stop after that many steps (benchmarks)
@@ -143,6 +146,7 @@ struct EpochRecord {
 
 // Where a training's time went, in seconds (wall time of the thread that trains).
 struct TrainPhases {
+  double setup = 0;       // before the first step: weight normalisation, a frozen trunk's features
   double data = 0;        // batches: indexing the train split, uint8 -> float, one-hot
   double forward = 0;     // the networks and the loss
   double backward = 0;    // autograd
@@ -157,6 +161,8 @@ struct TrainReport {
   int best_epoch = -1;
   double best_score = 0;
   std::int64_t steps = 0;
+  std::vector<double> step_losses;  // the minibatch loss of every optimiser step, in order
+  bool trunk_cached = false;  // a frozen trunk's features were computed once (cache_trunk)
   double seconds = 0;
   double examples_per_second = 0;
   TrainPhases phases;

@@ -39,6 +39,14 @@ class SpatialSoftArgmaxImpl : public torch::nn::Module {
 };
 TORCH_MODULE(SpatialSoftArgmax);
 
+// conv(features ⊕ the one-hot tiled as K constant maps): the task's maps convolved with their
+// slice of the kernel are one pattern per class, computed once per call on K maps and added, so
+// the costly convolution runs on the C feature channels alone (C = 32 is what oneDNN's kernels
+// block by; C + K = 41 is not: 2.3× slower forward at 96 px). The same function as convolving the
+// concatenation; `conv` holds the (C + K)-channel kernel, its checkpoint unchanged.
+torch::Tensor task_conv(const torch::nn::Conv2d& conv, const torch::Tensor& features,
+                        const torch::Tensor& onehot);
+
 // The first convolutional layers, shared in design by the context embedding and the LN.
 class ConvTrunkImpl : public torch::nn::Module {
  public:
@@ -54,6 +62,9 @@ class ContextEmbeddingImpl : public torch::nn::Module {
  public:
   explicit ContextEmbeddingImpl(const NetConfig& c);
   torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& onehot);  // B × hidden
+  // The layers after the trunk, from the trunk's output (B × C × H/4 × W/4): forward(images) ==
+  // after_trunk(trunk()(images)). Training with a frozen trunk computes its features once.
+  torch::Tensor after_trunk(const torch::Tensor& features, const torch::Tensor& onehot);
   SpatialSoftArgmax& sas() { return sas_; }
   ConvTrunk& trunk() { return trunk_; }
 
@@ -77,6 +88,10 @@ class CmpNetImpl : public torch::nn::Module {
   torch::Tensor embed(const torch::Tensor& images, const torch::Tensor& onehot) {
     return embedding->forward(images, onehot);
   }
+  // embed() from the trunk's features (ContextEmbeddingImpl::after_trunk).
+  torch::Tensor embed_features(const torch::Tensor& features, const torch::Tensor& onehot) {
+    return embedding->after_trunk(features, onehot);
+  }
   Gaussian posterior(const torch::Tensor& h, const torch::Tensor& w_norm);
   Gaussian prior(const torch::Tensor& h);  // N(0, I) when the prior is fixed
   torch::Tensor decode(const torch::Tensor& h, const torch::Tensor& z);  // mean of w_norm
@@ -98,6 +113,9 @@ class NnNetImpl : public torch::nn::Module {
  public:
   explicit NnNetImpl(const NetConfig& c);
   torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& onehot);  // w_norm
+  torch::Tensor forward_features(const torch::Tensor& features, const torch::Tensor& onehot) {
+    return out->forward(embedding->after_trunk(features, onehot));
+  }
 
   NetConfig config;
   ContextEmbedding embedding{nullptr};

@@ -1,0 +1,120 @@
+// One training of a network kind at a given shape on synthetic data, printed as one JSON line:
+// the throughput (demonstrations per second of training time, setup and validation included),
+// where the time went, and every step's loss. Used by train_vs_peer.sh (the ratio to the Python
+// PyTorch peers, A B A B) and by the equivalence check of a change that keeps the maths (the
+// first steps' losses of two builds, compare_losses.py).
+//   train_steps KIND [--size 96] [--threads 1] [--train 1024] [--val 128] [--epochs 1]
+//               [--steps 0] [--trunk] [--no-cache-trunk] [--seed 7]
+//   KIND: cmp (CMP, spatial soft-argmax), cmp-nosas (CMP - SAS), nn, ln. --trunk: as Table 2's
+//   cmp and nn models, a frozen trunk from an LN (trained for one step here).
+#include <cmpflow/learning/learning.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include "synthetic.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace cmpflow::learning;
+
+struct Args {
+  std::string kind;
+  int size = 96, threads = 1, train = 1024, val = 128, epochs = 1, steps = 0;
+  bool trunk = false, cache_trunk = true;
+  std::uint64_t seed = 7;
+};
+
+int usage() {
+  std::cerr << "usage: train_steps cmp|cmp-nosas|nn|ln [--size N] [--threads N] [--train N] "
+               "[--val N] [--epochs N] [--steps N] [--trunk] [--no-cache-trunk] [--seed N]\n";
+  return 2;
+}
+
+bool parse(int argc, char** argv, Args& a) {
+  if (argc < 2) return false;
+  a.kind = argv[1];
+  if (a.kind != "cmp" && a.kind != "cmp-nosas" && a.kind != "nn" && a.kind != "ln") return false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (k == "--trunk") {
+      a.trunk = true;
+    } else if (k == "--no-cache-trunk") {
+      a.cache_trunk = false;
+    } else if (i + 1 < argc) {
+      const int v = std::atoi(argv[++i]);
+      if (v < 0) return false;
+      if (k == "--size") a.size = v;
+      else if (k == "--threads") a.threads = v;
+      else if (k == "--train") a.train = v;
+      else if (k == "--val") a.val = v;
+      else if (k == "--epochs") a.epochs = v;
+      else if (k == "--steps") a.steps = v;
+      else if (k == "--seed") a.seed = static_cast<std::uint64_t>(v);
+      else return false;
+    } else {
+      return false;
+    }
+  }
+  return a.size >= 8 && a.threads >= 1 && a.train >= 1 && a.val >= 1 && a.epochs >= 1;
+}
+
+NetConfig config(const std::string& kind) {
+  NetConfig net;
+  net.kind = kind == "cmp-nosas" ? "cmp" : kind;
+  net.spatial_softmax = kind != "cmp-nosas";
+  return net;
+}
+
+std::string json(const Args& a, const TrainReport& r) {
+  const TrainPhases& p = r.phases;
+  std::ostringstream s;
+  s.precision(9);
+  s << "{\"side\": \"cmpflow\", \"kind\": \"" << a.kind << "\", \"size\": " << a.size
+    << ", \"threads\": " << a.threads << ", \"trunk\": " << (a.trunk ? "true" : "false")
+    << ", \"demos_per_s\": " << r.examples_per_second << ", \"seconds\": " << r.seconds
+    << ", \"phases\": {\"setup\": " << p.setup << ", \"data\": " << p.data
+    << ", \"forward\": " << p.forward << ", \"backward\": " << p.backward
+    << ", \"optimizer\": " << p.optimizer << ", \"validation\": " << p.validation
+    << ", \"checkpoint\": " << p.checkpoint << "}, \"losses\": [";
+  for (std::size_t i = 0; i < r.step_losses.size(); ++i) s << (i ? ", " : "") << r.step_losses[i];
+  s << "]}";
+  return s.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  if (!parse(argc, argv, a)) return usage();
+  const fs::path dir = fs::temp_directory_path() / ("cmpflow_train_steps_" + std::to_string(getpid()));
+  const Examples train_set = bench::synthetic(a.train, a.seed, a.size);
+  const Examples val_set = bench::synthetic(a.val, a.seed + 1, a.size);
+  TrainOptions o;
+  o.epochs = a.epochs;
+  o.max_steps = a.steps;
+  o.threads = a.threads;
+  o.seed = a.seed;
+  o.cache_trunk = a.cache_trunk;
+  try {
+    if (a.trunk) {
+      TrainOptions ln = o;
+      ln.epochs = 1;
+      ln.max_steps = 1;
+      o.trunk_from = cmpflow::learning::train(config("ln"), train_set, val_set, ln, dir / "ln").model.path;
+    }
+    const TrainReport r = cmpflow::learning::train(config(a.kind), train_set, val_set, o, dir / "net");
+    std::cout << json(a, r) << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << "train_steps: " << e.what() << "\n";
+    fs::remove_all(dir);
+    return 1;
+  }
+  fs::remove_all(dir);
+  return 0;
+}
