@@ -124,8 +124,8 @@ TEST(Cll, ImportanceSamplingMatchesTheClosedForm) {
   for (int i = 0; i < 3; ++i) {
     const auto d = (w[i].to(torch::kFloat64) - mu).unsqueeze(1);
     const double quad = d.t().matmul(torch::inverse(cov)).matmul(d).item<double>();
-    const double exact = -0.5 * (quad + std::log(torch::det(cov).item<double>()) +
-                                 2.0 * std::log(2.0 * M_PI));
+    const double exact =
+        -0.5 * (quad + std::log(torch::det(cov).item<double>()) + 2.0 * std::log(2.0 * M_PI));
     EXPECT_NEAR(est[i].item<double>(), exact, 0.03) << "demonstration " << i;
   }
 }
@@ -134,7 +134,8 @@ TEST(Densities, GaussianAndKl) {
   const auto x = torch::tensor({{0.5f, -1.0f}});
   const auto m = torch::tensor({{0.0f, 0.0f}});
   const auto lv = torch::tensor({{0.0f, std::log(4.0f)}});
-  const double expected = -0.5 * (0.25 + std::log(2 * M_PI)) - 0.5 * (0.25 + std::log(4.0) + std::log(2 * M_PI));
+  const double expected =
+      -0.5 * (0.25 + std::log(2 * M_PI)) - 0.5 * (0.25 + std::log(4.0) + std::log(2 * M_PI));
   EXPECT_NEAR(gaussian_log_density(x, m, lv).item<double>(), expected, 1e-5);
   const Gaussian q{torch::tensor({{1.0f}}), torch::tensor({{0.0f}})};
   const Gaussian p{torch::tensor({{0.0f}}), torch::tensor({{std::log(2.0f)}})};
@@ -219,7 +220,8 @@ TEST(Checkpoint, BadFilesAreClearErrors) {
     n3.config = small_config("cmp");
     save_checkpoint(dir / "shape.pt", n3, {});
   }
-  expect_error([&] { load_checkpoint(dir / "shape.pt"); }, "has shape [6x16], its config implies [4x16]");
+  expect_error([&] { load_checkpoint(dir / "shape.pt"); },
+               "has shape [6x16], its config implies [4x16]");
 }
 
 }  // namespace
@@ -266,7 +268,8 @@ TEST(TaskConv, EqualsTheConvolutionOfTheTiledOneHot) {
     EXPECT_TRUE(torch::allclose(conv->bias.grad(), want_db, 1e-4, 1e-4)) << channels_last;
     EXPECT_TRUE(torch::allclose(f.grad(), want_df, 1e-5, 1e-5)) << channels_last;
     // The task's part is there: another task gives other outputs.
-    const auto other = torch::one_hot(torch::tensor({1, 3, 0, 4}, torch::kInt64), k).to(torch::kFloat32);
+    const auto other =
+        torch::one_hot(torch::tensor({1, 3, 0, 4}, torch::kInt64), k).to(torch::kFloat32);
     EXPECT_FALSE(torch::allclose(task_conv(conv, f, other), got, 1e-3, 1e-3));
     conv->zero_grad();
   }

@@ -3,11 +3,11 @@
 // SIGINT and bad models are handled.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cmpflow/error.hpp>
 #include <cmpflow/learning/learning.hpp>
-#include <filesystem>
-#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include "synthetic.hpp"
@@ -75,8 +75,10 @@ TrainOptions quick(int epochs, double lr = 3e-3) {
 // near both modes while NN lands between them, and CMP's CLL beats NN's.
 TEST(Training, CvaeLearnsBothModesWhileNnAveragesThem) {
   const Examples train = bimodal(512, 1), val = bimodal(128, 2);
-  const TrainReport cmp = cmpflow::learning::train(tiny("cmp"), train, val, quick(30), temp_dir("cmp"));
-  const TrainReport nn = cmpflow::learning::train(tiny("nn"), train, val, quick(30), temp_dir("nn"));
+  const TrainReport cmp =
+      cmpflow::learning::train(tiny("cmp"), train, val, quick(30), temp_dir("cmp"));
+  const TrainReport nn =
+      cmpflow::learning::train(tiny("nn"), train, val, quick(30), temp_dir("nn"));
   const auto pc = Predictor::load(cmp.model, "cmp");
   const auto pn = Predictor::load(nn.model, "nn");
   const cv::Mat grey(16, 16, CV_8UC3, cv::Scalar(128, 128, 128));
@@ -102,9 +104,10 @@ TEST(Training, CvaeLearnsBothModesWhileNnAveragesThem) {
   // 2 nats per demonstration (NN: -0.95; two Gaussians of σ 0.1: +1.07).
   const CllResult lc = evaluate_cll(cmp.model, val, 100, 1);
   const CllResult ln = evaluate_cll(nn.model, val, 1, 1);
-  std::printf("CLL per demonstration: CMP %.3f +- %.3f, NN %.3f +- %.3f; CMP KL %.3f nats per w "
-              "dimension (last epoch)\n",
-              lc.mean, lc.stderr_, ln.mean, ln.stderr_, cmp.curve.back().train_kl);
+  std::printf(
+      "CLL per demonstration: CMP %.3f +- %.3f, NN %.3f +- %.3f; CMP KL %.3f nats per w "
+      "dimension (last epoch)\n",
+      lc.mean, lc.stderr_, ln.mean, ln.stderr_, cmp.curve.back().train_kl);
   EXPECT_GT(lc.mean, ln.mean + 0.8) << lc.mean << " vs " << ln.mean;
   EXPECT_GT(cmp.curve.back().train_kl, 0.2) << "the KL did not collapse";
   EXPECT_EQ(lc.per_demo.size(), 128u);
@@ -235,8 +238,9 @@ TEST(Training, LocalizationNetworkFindsTheTarget) {
     Predictor::load(tampered);
     ADD_FAILURE();
   } catch (const cmpflow::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("says channels=32 but the checkpoint file has channels=16"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("says channels=32 but the checkpoint file has channels=16"),
+        std::string::npos)
         << e.what();
   }
   auto old = r.model;
@@ -273,7 +277,8 @@ TEST(Training, TrunkFromALocalizationNetwork) {
   const Examples ln_train = make_examples(train_split, camera, 3, 32, "");
   const Examples ln_val = make_examples(val_split, camera, 3, 32, "");
   NetConfig ln = tiny("ln");
-  const TrainReport l = cmpflow::learning::train(ln, ln_train, ln_val, quick(1), temp_dir("trunk_ln"));
+  const TrainReport l =
+      cmpflow::learning::train(ln, ln_train, ln_val, quick(1), temp_dir("trunk_ln"));
 
   const Examples train = make_examples(train_split, camera, 3, 32, "position");
   const Examples val = make_examples(val_split, camera, 3, 32, "position");
@@ -323,7 +328,8 @@ TEST(Training, CachedTrunkFeaturesTrainTheSameNetwork) {
     o.batch = 16;
     o.trunk_from = l.model.path;
     o.cache_trunk = false;
-    const TrainReport every_step = cmpflow::learning::train(net, train, val, o, temp_dir(kind + "_a"));
+    const TrainReport every_step =
+        cmpflow::learning::train(net, train, val, o, temp_dir(kind + "_a"));
     o.cache_trunk = true;
     const TrainReport cached = cmpflow::learning::train(net, train, val, o, temp_dir(kind + "_b"));
     ASSERT_EQ(cached.step_losses.size(), 12u) << kind;  // 2 epochs of 96 / 16

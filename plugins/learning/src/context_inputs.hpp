@@ -26,7 +26,6 @@ class ContextInputs {
   bool cached() const { return features_.defined(); }
 
  private:
-
   Network& net_;
   const Examples& data_;
   torch::Tensor features_;  // N × C × h × w, when cached

@@ -50,14 +50,14 @@ torch::Tensor task_conv(const nn::Conv2d& conv, const torch::Tensor& features,
   const auto& o = conv->options;
   const auto c = features.size(1), k = onehot.size(1), h = features.size(2), w = features.size(3);
   const auto& weight = conv->weight;
-  auto y = F::conv2d(features, weight.narrow(1, 0, c),
-                     F::Conv2dFuncOptions().stride(o.stride()).padding(o.padding()).bias(conv->bias));
+  auto y =
+      F::conv2d(features, weight.narrow(1, 0, c),
+                F::Conv2dFuncOptions().stride(o.stride()).padding(o.padding()).bias(conv->bias));
   // Class j's pattern: its slice of the kernel over a map of ones (zero-padded at the borders,
   // as the tiled one-hot is); the batch's rows pick theirs by a product with the one-hot.
   const auto maps = torch::eye(k, features.options()).view({k, k, 1, 1}).expand({k, k, h, w});
-  const auto patterns =
-      F::conv2d(maps.contiguous(), weight.narrow(1, c, k),
-                F::Conv2dFuncOptions().stride(o.stride()).padding(o.padding()));
+  const auto patterns = F::conv2d(maps.contiguous(), weight.narrow(1, c, k),
+                                  F::Conv2dFuncOptions().stride(o.stride()).padding(o.padding()));
   return y + torch::mm(onehot, patterns.view({k, -1})).view_as(y);
 }
 

@@ -1,12 +1,16 @@
 // One training of a network kind at a given shape on synthetic data, printed as one JSON line:
-// the throughput (demonstrations per second of training time, setup and validation included),
-// where the time went, and every step's loss. Used by train_vs_peer.sh (the ratio to the Python
+// the throughput of the steps (demos_per_s: demonstrations per second of setup + data + forward +
+// backward + optimiser, what the Python peers' loops time; the setup -- a frozen trunk's features
+// -- is counted, though here it is spread over a few epochs, not a real training's 30), that of
+// the whole training (training_demos_per_s: validation and checkpoints too), where the time
+// went, and every step's loss. Used by train_vs_peer.sh (the ratio to the Python
 // PyTorch peers, A B A B) and by the equivalence check of a change that keeps the maths (the
 // first steps' losses of two builds, compare_losses.py).
 //   train_steps KIND [--size 96] [--threads 1] [--train 1024] [--val 128] [--epochs 1]
 //               [--steps 0] [--trunk] [--no-cache-trunk] [--seed 7]
 //   KIND: cmp (CMP, spatial soft-argmax), cmp-nosas (CMP - SAS), nn, ln. --trunk: as Table 2's
 //   cmp and nn models, a frozen trunk from an LN (trained for one step here).
+#include <unistd.h>
 #include <cmpflow/learning/learning.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -14,7 +18,6 @@
 #include <iostream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "synthetic.hpp"
 
@@ -49,14 +52,22 @@ bool parse(int argc, char** argv, Args& a) {
     } else if (i + 1 < argc) {
       const int v = std::atoi(argv[++i]);
       if (v < 0) return false;
-      if (k == "--size") a.size = v;
-      else if (k == "--threads") a.threads = v;
-      else if (k == "--train") a.train = v;
-      else if (k == "--val") a.val = v;
-      else if (k == "--epochs") a.epochs = v;
-      else if (k == "--steps") a.steps = v;
-      else if (k == "--seed") a.seed = static_cast<std::uint64_t>(v);
-      else return false;
+      if (k == "--size")
+        a.size = v;
+      else if (k == "--threads")
+        a.threads = v;
+      else if (k == "--train")
+        a.train = v;
+      else if (k == "--val")
+        a.val = v;
+      else if (k == "--epochs")
+        a.epochs = v;
+      else if (k == "--steps")
+        a.steps = v;
+      else if (k == "--seed")
+        a.seed = static_cast<std::uint64_t>(v);
+      else
+        return false;
     } else {
       return false;
     }
@@ -73,11 +84,14 @@ NetConfig config(const std::string& kind) {
 
 std::string json(const Args& a, const TrainReport& r) {
   const TrainPhases& p = r.phases;
+  const double steps = p.setup + p.data + p.forward + p.backward + p.optimizer;
+  const double demos = static_cast<double>(r.examples);
   std::ostringstream s;
   s.precision(9);
   s << "{\"side\": \"cmpflow\", \"kind\": \"" << a.kind << "\", \"size\": " << a.size
     << ", \"threads\": " << a.threads << ", \"trunk\": " << (a.trunk ? "true" : "false")
-    << ", \"demos_per_s\": " << r.examples_per_second << ", \"seconds\": " << r.seconds
+    << ", \"demos_per_s\": " << demos / std::max(1e-9, steps)
+    << ", \"training_demos_per_s\": " << r.examples_per_second << ", \"seconds\": " << r.seconds
     << ", \"phases\": {\"setup\": " << p.setup << ", \"data\": " << p.data
     << ", \"forward\": " << p.forward << ", \"backward\": " << p.backward
     << ", \"optimizer\": " << p.optimizer << ", \"validation\": " << p.validation
@@ -92,7 +106,8 @@ std::string json(const Args& a, const TrainReport& r) {
 int main(int argc, char** argv) {
   Args a;
   if (!parse(argc, argv, a)) return usage();
-  const fs::path dir = fs::temp_directory_path() / ("cmpflow_train_steps_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("cmpflow_train_steps_" + std::to_string(getpid()));
   const Examples train_set = bench::synthetic(a.train, a.seed, a.size);
   const Examples val_set = bench::synthetic(a.val, a.seed + 1, a.size);
   TrainOptions o;
@@ -106,9 +121,11 @@ int main(int argc, char** argv) {
       TrainOptions ln = o;
       ln.epochs = 1;
       ln.max_steps = 1;
-      o.trunk_from = cmpflow::learning::train(config("ln"), train_set, val_set, ln, dir / "ln").model.path;
+      o.trunk_from =
+          cmpflow::learning::train(config("ln"), train_set, val_set, ln, dir / "ln").model.path;
     }
-    const TrainReport r = cmpflow::learning::train(config(a.kind), train_set, val_set, o, dir / "net");
+    const TrainReport r =
+        cmpflow::learning::train(config(a.kind), train_set, val_set, o, dir / "net");
     std::cout << json(a, r) << std::endl;
   } catch (const std::exception& e) {
     std::cerr << "train_steps: " << e.what() << "\n";

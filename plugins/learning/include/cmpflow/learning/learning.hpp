@@ -161,6 +161,7 @@ struct TrainReport {
   int best_epoch = -1;
   double best_score = 0;
   std::int64_t steps = 0;
+  std::int64_t examples = 0;  // demonstrations trained on (summed over the epochs)
   std::vector<double> step_losses;  // the minibatch loss of every optimiser step, in order
   bool trunk_cached = false;  // a frozen trunk's features were computed once (cache_trunk)
   double seconds = 0;
