@@ -30,8 +30,10 @@ SpatialSoftArgmaxImpl::SpatialSoftArgmaxImpl(double temperature, bool learnable)
 
 torch::Tensor SpatialSoftArgmaxImpl::forward(const torch::Tensor& x) {
   const auto b = x.size(0), c = x.size(1), h = x.size(2), w = x.size(3);
-  const auto p =
-      torch::softmax((x / log_temperature_.exp()).reshape({b, c, h * w}), -1).reshape({b, c, h, w});
+  // x · e^(−log t), not x / e^(log t): the same maths, and autograd's backward of a product by a
+  // broadcast scalar is half the time of a quotient's (docs/benchmarks.md, "Training profile").
+  const auto p = torch::softmax((x * (-log_temperature_).exp()).reshape({b, c, h * w}), -1)
+                     .reshape({b, c, h, w});
   const auto opts = x.options();
   // Pixel centres at -1 and 1 at the extreme pixels (linspace); a 1-pixel axis sits at 0.
   const auto xs = w > 1 ? torch::linspace(-1.0, 1.0, w, opts) : torch::zeros({1}, opts);

@@ -7,15 +7,18 @@
 // PyTorch peers, A B A B) and by the equivalence check of a change that keeps the maths (the
 // first steps' losses of two builds, compare_losses.py).
 //   train_steps KIND [--size 96] [--threads 1] [--train 1024] [--val 128] [--epochs 1]
-//               [--steps 0] [--trunk] [--no-cache-trunk] [--seed 7]
+//               [--steps 0] [--trunk] [--no-cache-trunk] [--seed 7] [--profile FILE]
 //   KIND: cmp (CMP, spatial soft-argmax), cmp-nosas (CMP - SAS), nn, ln. --trunk: as Table 2's
-//   cmp and nn models, a frozen trunk from an LN (trained for one step here).
+//   cmp and nn models, a frozen trunk from an LN (trained for one step here). --profile: torch's
+//   profiler over the training, as a Chrome trace (summarised per op by profile_ops.py).
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <unistd.h>
 #include <cmpflow/learning/learning.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -31,6 +34,7 @@ struct Args {
   int size = 96, threads = 1, train = 1024, val = 128, epochs = 1, steps = 0;
   bool trunk = false, cache_trunk = true;
   std::uint64_t seed = 7;
+  std::string profile;
 };
 
 int usage() {
@@ -49,6 +53,8 @@ bool parse(int argc, char** argv, Args& a) {
       a.trunk = true;
     } else if (k == "--no-cache-trunk") {
       a.cache_trunk = false;
+    } else if (k == "--profile" && i + 1 < argc) {
+      a.profile = argv[++i];
     } else if (i + 1 < argc) {
       const int v = std::atoi(argv[++i]);
       if (v < 0) return false;
@@ -124,8 +130,11 @@ int main(int argc, char** argv) {
       o.trunk_from =
           cmpflow::learning::train(config("ln"), train_set, val_set, ln, dir / "ln").model.path;
     }
+    std::optional<torch::autograd::profiler::RecordProfile> profiling;
+    if (!a.profile.empty()) profiling.emplace(a.profile);
     const TrainReport r =
         cmpflow::learning::train(config(a.kind), train_set, val_set, o, dir / "net");
+    profiling.reset();  // writes the trace
     std::cout << json(a, r) << std::endl;
   } catch (const std::exception& e) {
     std::cerr << "train_steps: " << e.what() << "\n";
