@@ -38,8 +38,8 @@ nodes:
   # its entries too) ----
   # The weight models take their first convolutions from the LN (learning.TrainCMP's `trunk`,
   # docs/learning.md "Context trunk from the LN"), so the LN trains first, on every core; each
-  # weight model then trains on `model_threads` (one: Table 2's four share the cores, two at a
-  # time on two cores, faster together than one at a time on two threads each; docs/benchmarks.md).
+  # weight model then on `model_threads` threads, as many at once as --threads holds (the core
+  # budget; docs/learning.md "Training speed").
   cubes_5000_cmp_force:
     type: learning.TrainCMP
     threads: "${model_threads}"
