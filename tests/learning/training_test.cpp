@@ -270,18 +270,30 @@ TEST(Training, LocalizationSummaryHasTheTailOfTheErrors) {
   EXPECT_EQ(empty.p90_cm, 0.0);
 }
 
-TEST(Training, TrunkFromALocalizationNetwork) {
-  const auto camera = learning_test::test_camera(32);
-  const auto train_split = learning_test::synthetic_split("train", 64, 32, 3, 1);
-  const auto val_split = learning_test::synthetic_split("val", 32, 32, 3, 2);
-  const Examples ln_train = make_examples(train_split, camera, 3, 32, "");
-  const Examples ln_val = make_examples(val_split, camera, 3, 32, "");
-  NetConfig ln = tiny("ln");
-  const TrainReport l =
-      cmpflow::learning::train(ln, ln_train, ln_val, quick(1), temp_dir("trunk_ln"));
+// An LN trained for one epoch on `n` synthetic 32-px demonstrations (three classes), and the same
+// train and validation splits with their position weights, for the models that take its trunk.
+struct WithTrunk {
+  TrainReport ln;
+  Examples train, val;
+};
 
-  const Examples train = make_examples(train_split, camera, 3, 32, "position");
-  const Examples val = make_examples(val_split, camera, 3, 32, "position");
+WithTrunk with_trunk(int n, const std::string& name) {
+  const auto camera = learning_test::test_camera(32);
+  const auto train_split = learning_test::synthetic_split("train", n, 32, 3, 1);
+  const auto val_split = learning_test::synthetic_split("val", 32, 32, 3, 2);
+  WithTrunk w;
+  w.ln = cmpflow::learning::train(tiny("ln"), make_examples(train_split, camera, 3, 32, ""),
+                                  make_examples(val_split, camera, 3, 32, ""), quick(1),
+                                  temp_dir(name));
+  w.train = make_examples(train_split, camera, 3, 32, "position");
+  w.val = make_examples(val_split, camera, 3, 32, "position");
+  return w;
+}
+
+TEST(Training, TrunkFromALocalizationNetwork) {
+  const WithTrunk w = with_trunk(64, "trunk_ln");
+  const TrainReport& l = w.ln;
+  const Examples &train = w.train, &val = w.val;
   TrainOptions o = quick(2);
   o.trunk_from = l.model.path;
   const TrainReport n = cmpflow::learning::train(tiny("nn"), train, val, o, temp_dir("trunk_nn"));
@@ -311,16 +323,9 @@ TEST(Training, TrunkFromALocalizationNetwork) {
 // network as the trunk run at every step: the same losses step by step, the same validation
 // scores, for cmp and nn, with the task tiled into the convolutions (early fusion).
 TEST(Training, CachedTrunkFeaturesTrainTheSameNetwork) {
-  const auto camera = learning_test::test_camera(32);
-  const auto train_split = learning_test::synthetic_split("train", 96, 32, 3, 1);
-  const auto val_split = learning_test::synthetic_split("val", 32, 32, 3, 2);
-  const Examples ln_train = make_examples(train_split, camera, 3, 32, "");
-  const Examples ln_val = make_examples(val_split, camera, 3, 32, "");
-  NetConfig ln = tiny("ln");
-  const TrainReport l =
-      cmpflow::learning::train(ln, ln_train, ln_val, quick(1), temp_dir("cached_ln"));
-  const Examples train = make_examples(train_split, camera, 3, 32, "position");
-  const Examples val = make_examples(val_split, camera, 3, 32, "position");
+  const WithTrunk w = with_trunk(96, "cached_ln");
+  const TrainReport& l = w.ln;
+  const Examples &train = w.train, &val = w.val;
   for (const std::string kind : {"cmp", "nn"}) {
     NetConfig net = tiny(kind);
     net.task_fusion = "early";
