@@ -7,6 +7,10 @@
 
 #include "cmpflow/learning/environment.hpp"
 
+#include <ATen/Parallel.h>
+#include <future>
+#include <thread>
+
 namespace cmpflow::learning {
 namespace {
 
@@ -34,6 +38,27 @@ TEST(Environment, TheFactsNameTorchItsBlasAndItsKernels) {
   const bool reference = by_key["blas"].value.find("reference BLAS") != std::string::npos;
   EXPECT_EQ(by_key["blas"].warning.empty(), !reference);
   EXPECT_TRUE(by_key.count("torch_cpu_capability"));
+}
+
+// Two nodes' threads: one sets its count and computes later, after the other set another count.
+// The first keeps its own (before the fix, its first parallel op took the other's count, so a
+// training's numbers depended on what else had just started).
+TEST(Environment, AThreadKeepsTheCountItSet) {
+  std::promise<void> first_set, second_set;
+  std::thread first([&] {
+    set_compute_threads(1);
+    first_set.set_value();
+    second_set.get_future().wait();
+    EXPECT_EQ(at::get_num_threads(), 1);
+  });
+  std::thread second([&] {
+    first_set.get_future().wait();
+    set_compute_threads(2);
+    second_set.set_value();
+    EXPECT_EQ(at::get_num_threads(), 2);
+  });
+  first.join();
+  second.join();
 }
 
 }  // namespace

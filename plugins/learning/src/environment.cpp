@@ -45,6 +45,11 @@ std::string config_line(const std::string& config, const std::string& prefix) {
 
 void set_compute_threads(int threads) {
   const int n = std::max(1, threads);
+  // torch's count is per thread, but a thread's first parallel op sets it to the count the
+  // process last stored (lazy_init_num_threads): were that first op to come after another node set
+  // its own count, this thread would compute with that one. get_num_threads() makes the lazy
+  // initialisation happen now, inside libtorch, before this thread's count is set.
+  (void)at::get_num_threads();
   at::set_num_threads(n);
   using SetThreads = void (*)(int);
   static const auto openblas_set =

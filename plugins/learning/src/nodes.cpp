@@ -252,6 +252,7 @@ LocalizationSummary run_localization(Context& ctx, const LocalizationOptions& op
   const common::Camera camera =
       split.scenes.empty() ? common::Camera{} : split.scenes.front().camera;
   const Examples data = make_examples(split, camera, d.num_classes, image_width_of(m), "");
+  set_compute_threads(ctx.threads());
   const LocalizationResult all = evaluate_localization(m, data);
   auto stats = [](const LocalizationResult& r) {
     return LocalizationStats{r.error_m.size(), r.mean_cm,  r.stderr_cm, r.median_cm,
@@ -303,6 +304,11 @@ void check_task(const common::Task& task, const NetConfig& c) {
   }
 }
 
+// The inference nodes' intra-op threads, set on whichever pool thread runs a tick: torch's thread
+// count is per OpenMP thread and a new thread starts from the last count any node set, so a tick
+// that did not set its own would compute with whatever ran before it (and round differently).
+constexpr int kInferenceThreads = 1;
+
 enum class Draw { kSample, kMean };
 struct SampleOptions {
   Draw mode = Draw::kSample;
@@ -344,6 +350,7 @@ class SampleWeights : public Node {
     const auto& image = ctx.in<common::Image>("image");
     const auto& task = ctx.in<common::Task>("task");
     check_task(task, predictor_->config());
+    set_compute_threads(kInferenceThreads);
     const Eigen::MatrixXd w =
         predictor_->sample({image.rgb}, {task.target_class}, 1, mean_, ctx.seed());
     common::Weights out;
@@ -387,6 +394,7 @@ class Localize : public Node {
     const auto& image = ctx.in<common::Image>("image");
     const auto& task = ctx.in<common::Task>("task");
     check_task(task, predictor_->config());
+    set_compute_threads(kInferenceThreads);
     common::Goal g;
     g.position = predictor_->localize(image.rgb, image.camera, task.target_class);
     g.source = common::GoalSource::kLocalization;
