@@ -54,7 +54,17 @@ void set_compute_threads(int threads) {
   using SetThreads = void (*)(int);
   static const auto openblas_set =
       reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-  if (openblas_set) openblas_set(n);
+  // OpenBLAS's count is process-wide: one node's setting would change another's mid-training, and
+  // a GEMM's rounding may follow it. It stays at one thread (torch's GEMMs are the small fully
+  // connected layers; the convolutions run in oneDNN on torch's threads).
+  if (openblas_set) openblas_set(1);
+}
+
+void set_blas_threads(int threads) {
+  using SetThreads = void (*)(int);
+  static const auto openblas_set =
+      reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (openblas_set) openblas_set(std::max(1, threads));
 }
 
 std::string blas_kind(const std::string& real_path) {

@@ -9,27 +9,17 @@
 #include <filesystem>
 #include <random>
 
+#include "synthetic.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using namespace cmpflow::learning;
 
-constexpr int kSize = 64, kChannels = 32, kWeights = 45, kClasses = 9;
+constexpr int kSize = 64, kChannels = 32;
 
 Examples synthetic(int n, std::uint64_t seed, int size = kSize) {
-  Examples e;
-  e.width = e.height = e.source_width = e.source_height = size;
-  e.num_classes = kClasses;
-  std::mt19937_64 rng(seed);
-  e.images.resize(static_cast<std::size_t>(n) * size * size * 3);
-  for (auto& b : e.images) b = static_cast<std::uint8_t>(rng());
-
-  e.weights = Eigen::MatrixXf::Random(n, kWeights);
-  for (int i = 0; i < n; ++i) e.tasks.push_back(static_cast<int>(rng() % kClasses));
-  e.goals = Eigen::MatrixXd::Zero(n, 3);
-  e.boxes = Eigen::MatrixXd::Zero(n, 4);
-  e.basis = {{"space", "position"}};
-  return e;
+  return cmpflow::learning::bench::synthetic(n, seed, size);
 }
 
 // Multiply-adds of one forward pass of the context CNN (the MLPs add < 2 %), ×2 for FLOPs.
@@ -42,6 +32,7 @@ double forward_flops() {
 
 void BM_GemmPeak(benchmark::State& state) {
   cmpflow::learning::set_compute_threads(static_cast<int>(state.range(0)));
+  cmpflow::learning::set_blas_threads(static_cast<int>(state.range(0)));
   const auto a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
   for (auto _ : state) benchmark::DoNotOptimize(torch::mm(a, b).data_ptr<float>());
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * 1024 * 1024 * 1024 * 1e-9,
@@ -73,17 +64,17 @@ void BM_TrainCmp(benchmark::State& state) {
 }
 BENCHMARK(BM_TrainCmp)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
 
-// Where a training step's time goes, per weight-network kind at its Table 2 shape (96 × 96 px, the
-// default 32 channels, batch 64; 32 steps of 2048 synthetic demonstrations, a 128-demonstration
-// validation): the share of data, forward, backward, optimiser, validation and checkpoint, as
-// counters (docs/benchmarks.md, "Training profile").
+// Where a training step's time goes, per network kind (CMP, CMP - SAS, NN, LN) at its Table 2 shape
+// (96 × 96 px, the default 32 channels, batch 64; 32 steps of 2048 synthetic demonstrations, a
+// 128-demonstration validation): the share of data, forward, backward, optimiser, validation and
+// checkpoint, as counters (docs/benchmarks.md, "Training profile").
 //   build/bin/learning_benchmark --benchmark_filter=TrainPhases
 void BM_TrainPhases(benchmark::State& state) {
   const int kind = static_cast<int>(state.range(0));
   constexpr int kTable2Size = 96;
   const Examples train = synthetic(2048, 1, kTable2Size), val = synthetic(128, 2, kTable2Size);
   NetConfig net;
-  net.kind = kind == 2 ? "nn" : "cmp";
+  net.kind = kind == 3 ? "ln" : kind == 2 ? "nn" : "cmp";
   net.spatial_softmax = kind != 1;  // 1: CMP - SAS
   TrainOptions o;
   o.epochs = 1;
@@ -102,11 +93,11 @@ void BM_TrainPhases(benchmark::State& state) {
   state.counters["opt%"] = 100 * p.optimizer / total;
   state.counters["val%"] = 100 * p.validation / total;
   state.counters["ckpt%"] = 100 * p.checkpoint / total;
-  state.SetLabel(kind == 0 ? "CMP" : kind == 1 ? "CMP - SAS" : "NN");
+  state.SetLabel(kind == 0 ? "CMP" : kind == 1 ? "CMP - SAS" : kind == 2 ? "NN" : "LN");
   fs::remove_all(dir);
 }
 BENCHMARK(BM_TrainPhases)
-    ->ArgsProduct({{0, 1, 2}, {1, 2}})  // the LN needs a camera that projects the goals: to do
+    ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);
@@ -133,9 +124,8 @@ void BM_SampleWeights(benchmark::State& state) {
   std::vector<int> tasks(batch, 3);
   std::uint64_t seed = 0;
   for (auto _ : state) benchmark::DoNotOptimize(p->sample(images, tasks, 1, false, ++seed));
-  state.counters["per image us"] =
-      benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate |
-                                    benchmark::Counter::kInvert);
+  state.counters["per image us"] = benchmark::Counter(
+      batch, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SampleWeights)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -16,9 +16,11 @@ std::vector<EnvironmentFact> torch_environment();
 // The intra-op thread count of torch's kernels (its OpenMP pool) and of the BLAS behind them:
 // OpenBLAS keeps a pool of its own (as many threads as cores by default), which would otherwise
 // run beside torch's and oversubscribe the cores. torch's count is the calling thread's (other
-// threads keep theirs, set before or after); OpenBLAS's is process-wide (its results do not
-// depend on it). Every node that runs torch calls it on its own thread before computing.
+// threads keep theirs, set before or after); OpenBLAS's is process-wide, so it is kept at one
+// thread. Every node that runs torch calls it on its own thread before computing.
 void set_compute_threads(int threads);
+// OpenBLAS's own pool, process-wide (the GEMM-peak benchmark; nodes keep it at one thread).
+void set_blas_threads(int threads);
 
 // The kind of BLAS a loaded library's real path names: "OpenBLAS (pthread)", "OpenBLAS
 // (OpenMP)", "OpenBLAS (serial)", "BLIS", "ATLAS", "MKL", "reference BLAS (netlib)", or "".
