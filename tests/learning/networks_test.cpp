@@ -2,11 +2,14 @@
 // CLL against a closed form, checkpoint round trips and the errors of bad checkpoints.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cmpflow/error.hpp>
 #include <cmpflow/learning/networks.hpp>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <vector>
 
 #include "support/scratch.hpp"
 
@@ -144,9 +147,54 @@ TEST(Densities, GaussianAndKl) {
 }
 
 Network trained_like(const std::string& kind, int seed) {
-  torch::manual_seed(seed);
-  Network n = make_network(small_config(kind));
-  return n;
+  return make_network(small_config(kind), seed);
+}
+
+std::vector<torch::Tensor> parameters_of(Network& n) {
+  std::vector<torch::Tensor> out;
+  for (const auto& p : n.module().parameters()) out.push_back(p.detach().clone());
+  return out;
+}
+
+bool same_parameters(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!torch::equal(a[i], b[i])) return false;
+  }
+  return true;
+}
+
+// A training builds its network while other nodes load checkpoints (which build networks too,
+// then overwrite them): the seeded network stays the seed's, whatever runs beside it. Before
+// every build took the generator's lock, a load on another thread drew from the generator between
+// a training's seeding and its layers' draws (a resumed run's model differed from a clean run's).
+TEST(Networks, ASeededNetworkIsTheSameWhileOtherThreadsLoadCheckpoints) {
+  const fs::path p = temp_dir() / "concurrent.pt";
+  {
+    Network saved = make_network(small_config("ln"), 5);
+    save_checkpoint(p, saved, {});
+  }
+  const NetConfig cfg = small_config("cmp");
+  Network reference = make_network(cfg, 42);
+  const auto expected = parameters_of(reference);
+  Network other = make_network(cfg, 43);
+  ASSERT_FALSE(same_parameters(expected, parameters_of(other)));  // the seed matters
+  std::atomic<bool> stop{false};
+  std::thread loader([&] {
+    while (!stop) (void)load_checkpoint(p);
+  });
+  std::thread builder([&] {  // another training starting, from its own seed
+    while (!stop) (void)make_network(small_config("nn"), 7);
+  });
+  int differing = 0;
+  for (int i = 0; i < 60; ++i) {
+    Network n = make_network(cfg, 42);
+    if (!same_parameters(expected, parameters_of(n))) ++differing;
+  }
+  stop = true;
+  loader.join();
+  builder.join();
+  EXPECT_EQ(differing, 0) << "of 60 networks built while other threads built networks";
 }
 
 torch::Tensor outputs(Network& n) {
@@ -216,7 +264,7 @@ TEST(Checkpoint, BadFilesAreClearErrors) {
   {  // tensors of another shape than the config says: latent 3 written under a latent-2 config
     NetConfig c3 = small_config("cmp");
     c3.latent = 3;
-    Network n3 = make_network(c3);
+    Network n3 = make_network(c3, 3);
     n3.config = small_config("cmp");
     save_checkpoint(dir / "shape.pt", n3, {});
   }

@@ -5,6 +5,7 @@
 #include <cmpflow/atomic_file.hpp>
 #include <cmpflow/error.hpp>
 #include <fstream>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -202,7 +203,10 @@ torch::nn::Module& Network::module() {
   return *ln;
 }
 
-Network make_network(const NetConfig& config) {
+Network make_network(const NetConfig& config, std::uint64_t seed) {
+  static std::mutex generator_mutex;
+  std::lock_guard<std::mutex> lock(generator_mutex);
+  torch::manual_seed(seed);
   Network n;
   n.config = config;
   if (config.kind == "cmp") {
@@ -298,7 +302,8 @@ Network load_checkpoint(const fs::path& path, std::map<std::string, std::string>
   } catch (const Error& e) {
     throw Error(where + ": " + e.what());
   }
-  Network net = make_network(cfg);
+  // The initial values are replaced by the archive's; the seed only keeps the draws in the lock.
+  Network net = make_network(cfg, 0);
   // torch's load replaces tensors without checking shapes: check them against the config.
   std::map<std::string, std::vector<std::int64_t>> expected;
   for (const auto& p : net.module().named_parameters()) expected[p.key()] = p.value().sizes().vec();

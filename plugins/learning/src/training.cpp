@@ -9,7 +9,6 @@
 #include <cmpflow/error.hpp>
 #include <initializer_list>
 #include <memory>
-#include <mutex>
 #include <numeric>
 #include <optional>
 #include <random>
@@ -25,13 +24,6 @@ using namespace detail;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// Parameter initialisation draws from torch's global generator: seed it and build the network
-// under one lock, so two trainings running in parallel nodes still start from their own seeds.
-std::mutex& init_mutex() {
-  static std::mutex m;
-  return m;
-}
 
 std::string fmt(double v, int precision = 3) {
   std::ostringstream s;
@@ -74,12 +66,6 @@ void share_trunk(Network& n, Kind kind, const NetConfig& net, const fs::path& fr
   }
 }
 
-// A new network of `net`, its parameters drawn from torch's generator seeded with `seed`.
-Network initialised_network(const NetConfig& net, std::uint64_t seed) {
-  std::lock_guard<std::mutex> lock(init_mutex());
-  torch::manual_seed(seed);
-  return make_network(net);
-}
 
 // LN: the grasp height per class (mean goal z over the train split), the plane the goal pixel is
 // lifted to, as the checkpoint's "grasp_height" entry. A class absent from the split gets the
@@ -349,7 +335,7 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
   }
   set_compute_threads(o.threads);
   at::globalContext().setDeterministicAlgorithms(true, false);
-  Network n = initialised_network(net, o.seed);
+  Network n = make_network(net, o.seed);
   if (!o.trunk_from.empty()) share_trunk(n, kind, net, o.trunk_from, o.freeze_trunk);
   std::map<std::string, std::string> meta = train.basis;
   if (kind == Kind::kLn) meta["grasp_height"] = grasp_heights(train, net.num_classes);

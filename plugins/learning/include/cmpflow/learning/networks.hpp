@@ -147,7 +147,11 @@ struct Network {
   LnNet ln{nullptr};
   torch::nn::Module& module();
 };
-Network make_network(const NetConfig& config);
+// A network of `config`, its parameters initialised from `seed`. libtorch's layers draw their
+// initial values from torch's one process-wide generator; every network is built here, the
+// generator seeded and the layers made under one lock, so a network built on one thread (a
+// training, or a checkpoint being loaded by another node) never takes numbers from another's draws.
+Network make_network(const NetConfig& config, std::uint64_t seed);
 
 // Checkpoint: a torch archive with the format name, its version, the kind, the full config map
 // (network shape + metadata such as the basis and grasp heights) and the module's tensors.
