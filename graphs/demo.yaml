@@ -13,7 +13,8 @@ seed: 2024
 # rest-to-rest, and the force-space weights fitted against a minimum-jerk start-goal line.
 # The localization network gets more epochs: its goal is what CMP's success hangs on.
 args: {demos: 1300, train: 1000, val: 200, test: 100, episodes: 24, image_size: 64, kernels: 15,
-       time_law: min_jerk, reference: min_jerk, epochs: 20, ln_epochs: 40, patience: 5}
+       time_law: min_jerk, reference: min_jerk, epochs: 20, ln_epochs: 40, patience: 5,
+       model_threads: 1}
 nodes:
   # ---- the training data: a small cube dataset (demos = train + val + test) ----
   data_scenes:
@@ -71,20 +72,26 @@ nodes:
     type: eval.OutcomeTable
     inputs: {outcome: demo_execute.outcome}
   # ---- the models, trained briefly (the weight models' first convolutions from the LN) ----
+  # The LN trains first, on every core; the four weight models then on `model_threads` each, so
+  # that they share the cores (the scheduler's core budget) instead of oversubscribing them.
   train_nn:
     type: learning.TrainNN
+    threads: "${model_threads}"
     inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   train_cmp_n01:
     type: learning.TrainCMP
+    threads: "${model_threads}"
     inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: position, prior: standard_normal, epochs: "${epochs}", patience: "${patience}"}
   train_cmp:
     type: learning.TrainCMP
+    threads: "${model_threads}"
     inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}"}
   train_cmp_force:
     type: learning.TrainCMP
+    threads: "${model_threads}"
     inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: force, epochs: "${epochs}", patience: "${patience}"}
   train_ln:
@@ -94,14 +101,17 @@ nodes:
   # ---- CLL of the test split (Table 1's metric) ----
   nn_cll:
     type: learning.EvaluateCLL
+    threads: "${model_threads}"
     inputs: {model: train_nn.model, dataset: data.dataset}
     params: {label: "NN"}
   cmp_n01_cll:
     type: learning.EvaluateCLL
+    threads: "${model_threads}"
     inputs: {model: train_cmp_n01.model, dataset: data.dataset}
     params: {label: "CMP, z ~ N(0, I)"}
   cmp_cll:
     type: learning.EvaluateCLL
+    threads: "${model_threads}"
     inputs: {model: train_cmp.model, dataset: data.dataset}
     params: {label: "CMP, learned prior"}
   cll:

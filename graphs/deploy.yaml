@@ -25,7 +25,7 @@ seed: 2024
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
        ln_epochs: 40, net_image_size: 96, patience: 5, first_scene: 0, pregrasp_height: 0.08,
        align_yaw: true, yaw_clearance: 0.02, descent_retries: 3, objects: cubes, gap: 0.02,
-       margin: 0.03}
+       margin: 0.03, model_threads: 1}
 nodes:
   cubes_5000_scenes:
     params: {count: "${demos}", objects: "${objects}", gap: "${gap}", margin: "${margin}"}
@@ -37,10 +37,12 @@ nodes:
   # same ids as table1-cll.yaml, which trains at 64 px: with --set net_image_size=64 they share
   # its entries too) ----
   # The weight models take their first convolutions from the LN (learning.TrainCMP's `trunk`,
-  # docs/learning.md "Context trunk from the LN"), so the LN trains first. Each training uses every
-  # core, one at a time (the core budget; docs/learning.md "Training speed").
+  # docs/learning.md "Context trunk from the LN"), so the LN trains first, on every core; each
+  # weight model then on `model_threads` threads, as many at once as --threads holds (the core
+  # budget; docs/learning.md "Training speed").
   cubes_5000_cmp_force:
     type: learning.TrainCMP
+    threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: force, epochs: "${epochs}", patience: "${patience}",
              image_size: "${net_image_size}"}

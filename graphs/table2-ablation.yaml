@@ -12,6 +12,7 @@ nodes:
   # ---- NN (graphs/ablation/nn.yaml) ----
   cubes_5000_nn:
     type: learning.TrainNN
+    threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}",
              image_size: "${net_image_size}"}
@@ -33,6 +34,7 @@ nodes:
   # ---- CMP − SAS − LN (graphs/ablation/cmp-minus-sas-minus-ln.yaml) ----
   cubes_5000_cmp_nosas:
     type: learning.TrainCMP
+    threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, spatial_softmax: false, gsnn_weight: 0.5, epochs: "${epochs}",
              patience: "${patience}",
@@ -58,6 +60,7 @@ nodes:
   # samples are executed as they are, with no goal to converge to (docs/learning.md).
   cubes_5000_cmp_gsnn:
     type: learning.TrainCMP
+    threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     # gsnn_weight 0.3 chosen on the validation scenes (0.3 / 0.5 / 0.8: 85.3 / 83.3 / 67.3 %,
     # docs/results.md); CMP − SAS − LN keeps 0.5.

@@ -10,6 +10,7 @@ remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
 nodes:
   cubes_5000_cmp_gsnn:
     type: learning.TrainCMP
+    threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     # gsnn_weight 0.3 chosen on the validation scenes (0.3 / 0.5 / 0.8: 85.3 / 83.3 / 67.3 %,
     # docs/results.md); CMP − SAS − LN keeps 0.5.

@@ -10,6 +10,7 @@ remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
 nodes:
   cubes_5000_cmp_nosas:
     type: learning.TrainCMP
+    threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, spatial_softmax: false, gsnn_weight: 0.5, epochs: "${epochs}",
              patience: "${patience}",

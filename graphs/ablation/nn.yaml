@@ -10,6 +10,7 @@ remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
 nodes:
   cubes_5000_nn:
     type: learning.TrainNN
+    threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}",
              image_size: "${net_image_size}"}

@@ -11,4 +11,4 @@ doc: >-
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
        ln_epochs: 40, net_image_size: 96, patience: 5, first_scene: 0, pregrasp_height: 0.08,
        align_yaw: true, yaw_clearance: 0.02, descent_retries: 3, objects: ycb, gap: 0.035,
-       margin: 0.05}
+       margin: 0.05, model_threads: 1}
