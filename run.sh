@@ -21,7 +21,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libyaml-cpp-dev
   libbullet-dev liburdfdom-dev
   libtorch-dev
-  libopenblas0-pthread python3-torch
+  libopenblas0-pthread python3-torch python3-h5py python3-numpy
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev clang-tidy
