@@ -21,15 +21,20 @@ class BinaryNotFound(Error):
 
 class RunError(Error):
     """``cmpflow run`` exited with a non-zero status; ``returncode``, ``stderr``, ``stdout`` and
-    ``command`` say how and why."""
+    ``command`` say how and why; ``run_dir`` is the directory of a run that started (its
+    manifest records the failure), else None."""
 
-    def __init__(self, command, returncode, stdout, stderr):
+    def __init__(self, command, returncode, stdout, stderr, run_dir=None):
         self.command = list(command)
         self.returncode = returncode
         self.stdout = stdout
         self.stderr = stderr
-        what = {1: "the run failed", 2: "bad usage or an invalid graph"}.get(
-            returncode, "it exited with status %s" % returncode)
+        self.run_dir = run_dir
+        if returncode is None:
+            what = "it did not finish"
+        else:
+            what = {1: "the run failed", 2: "bad usage or an invalid graph"}.get(
+                returncode, "it exited with status %s" % returncode)
         tail = stderr.strip() or stdout.strip() or "(no output)"
         super().__init__("%s: %s (exit %s):\n%s" % (" ".join(self.command), what, returncode,
                                                     tail))
