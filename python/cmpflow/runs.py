@@ -144,6 +144,8 @@ class Run:
     maps each CSV's path relative to the directory (``"cll/merged.csv"``) to its Table;
     ``timings`` is timings.csv."""
 
+    cache = None  # the run's cache directory, when known (cmpflow.run, runs.open(cache=))
+
     def __init__(self, path):
         self.path = os.path.abspath(os.fspath(path))
         if not os.path.isdir(self.path):
@@ -226,9 +228,56 @@ class Run:
         return sorted(os.path.join(root, f) for root, _, files in os.walk(d) for f in files)
 
 
-def open(run_dir):  # noqa: A001 - the module's reader
-    """Opens a run directory: manifest, resolved graph, every table, timings."""
-    return Run(run_dir)
+    def cache_dirs(self):
+        """Where this run's cache may be, in the order ``files`` looks: the cache the run was
+        started with (``cmpflow.run`` records it), $CMPFLOW_CACHE_DIR, ``.cache`` two levels up
+        (a default run directory is runs/<graph>/<time>/, its cache runs/.cache), and
+        runs/.cache under the current directory."""
+        dirs = [self.cache] if getattr(self, "cache", None) else []
+        if os.environ.get("CMPFLOW_CACHE_DIR"):
+            dirs.append(os.environ["CMPFLOW_CACHE_DIR"])
+        dirs.append(os.path.join(os.path.dirname(os.path.dirname(self.path)), ".cache"))
+        dirs.append(os.path.abspath(os.path.join("runs", ".cache")))
+        return dirs
+
+    def files(self, node, cache=None):
+        """The files of node ``node``'s outputs and artifacts: those it wrote into the run
+        directory, or, for a node the run restored from the cache (whose files are not copied
+        into the run directory), the files its cache entry holds (``cache``: the cache directory,
+        else ``cache_dirs()``)."""
+        mine = self.artifacts(node)
+        info = self.nodes[node]
+        if info.get("status") != "restored":
+            return mine
+        key = info.get("key")
+        dirs = [os.fspath(cache)] if cache is not None else self.cache_dirs()
+        for d in dirs:
+            entry = os.path.join(d, key[:2], key)
+            if os.path.isfile(os.path.join(entry, "meta.yaml")):
+                attached = sorted(os.path.join(root, f) for root, _, fs in os.walk(entry)
+                                  for f in fs if os.path.dirname(os.path.join(root, f)) != entry)
+                return mine + attached
+        raise RunDirError("node '%s' of run %s was restored from the cache (key %s), whose entry is "
+                          "in none of %s; pass cache= (the run's --cache)"
+                          % (node, self.path, key, ", ".join(dirs)))
+
+    def dataset(self, node, cache=None):
+        """The dataset file a ``scene.BuildDataset`` node made (also when restored from the
+        cache), opened with ``cmpflow.datasets.open``."""
+        h5 = [f for f in self.files(node, cache) if f.endswith(".h5")]
+        if len(h5) != 1:
+            raise RunDirError("node '%s' of run %s has %d .h5 files (%s), expected one dataset"
+                              % (node, self.path, len(h5), ", ".join(h5) or "none"))
+        from . import datasets
+        return datasets.open(h5[0])
+
+
+def open(run_dir, cache=None):  # noqa: A001 - the module's reader
+    """Opens a run directory: manifest, resolved graph, every table, timings. ``cache`` (the
+    run's --cache) is where ``files`` and ``dataset`` find what a restored node made."""
+    r = Run(run_dir)
+    r.cache = os.fspath(cache) if cache is not None else None
+    return r
 
 
 # ---- running the CLI ----
@@ -320,4 +369,7 @@ def run(graph, set=None, threads=None, out=None, binary=None, seed=None,  # noqa
     if run_dir is None:
         raise RunError(cmd, p.returncode, p.stdout,
                        "the command said no 'run directory: ...' line")
-    return Run(run_dir)
+    if cache is None:
+        cache = os.environ.get("CMPFLOW_CACHE_DIR") or os.path.join("runs", ".cache")
+    cache = os.path.join(cwd or os.getcwd(), os.fspath(cache))  # unchanged when absolute
+    return open(run_dir, cache=cache)

@@ -68,6 +68,12 @@ def dataset_path():
     return os.path.join(run_dir(), "cubes_5000", "python-fixture.h5")
 
 
+def cache_dir():
+    """The fixture run's cache directory."""
+    run_dir()
+    return _made["cache"]
+
+
 def scratch(name):
     """A path in the fixture's temporary directory."""
     run_dir()

@@ -178,6 +178,31 @@ class FixtureRunDirectory(unittest.TestCase):
                                cll.std(ddof=1) / np.sqrt(len(cll)), places=4)
         self.assertAlmostEqual(row["CLL per dim"], cll.mean() / row["W"], places=5)
 
+    def test_restored_nodes_files_come_from_the_cache(self):
+        # The fixture again, same cache: the dataset is restored, not copied into the run.
+        again = cmpflow.run(fixture.GRAPH, threads=2, out=fixture.scratch("again"),
+                            cache=fixture.cache_dir(), binary=fixture.binary())
+        self.assertEqual(again.nodes["cubes_5000"]["status"], "restored")
+        self.assertEqual(again.nodes["cubes_5000"]["key"], self.r.nodes["cubes_5000"]["key"])
+        self.assertEqual(again.artifacts("cubes_5000"), [])
+        self.assertEqual(again.tables, {})  # restored nodes write no artifacts
+        [h5] = [f for f in again.files("cubes_5000") if f.endswith(".h5")]
+        self.assertTrue(h5.startswith(fixture.cache_dir() + os.sep), h5)
+        ds = again.dataset("cubes_5000")
+        np.testing.assert_array_equal(ds["train"].images, self.ds["train"].images)
+        np.testing.assert_array_equal(ds["test"].weights_force.values,
+                                      self.ds["test"].weights_force.values)
+        # The run that made it has it in its own directory.
+        self.assertEqual(self.r.dataset("cubes_5000").path, fixture.dataset_path())
+        # Opened without its cache, the message says where it looked and what to pass.
+        with self.assertRaises(cmpflow.RunDirError) as cm:
+            runs.open(again.path).files("cubes_5000")
+        self.assertIn("node 'cubes_5000' of run %s was restored from the cache" % again.path,
+                      str(cm.exception))
+        self.assertIn("pass cache=", str(cm.exception))
+        self.assertEqual(runs.open(again.path, cache=fixture.cache_dir()).files("cubes_5000"),
+                         again.files("cubes_5000"))
+
     def test_curves(self):
         [row] = self.r.table("nn/curves.csv").records()
         self.assertEqual(row["epoch"], 1)
