@@ -222,10 +222,11 @@ def _string(f, obj, name, where="the root"):
 def _int(f, obj, name, where="the root"):
     v = _attr(f, obj, name, where)
     a = np.asarray(v)
+    x = a.reshape(-1)[0] if a.size == 1 else None
     if a.shape not in ((), (1,)) or not np.issubdtype(a.dtype, np.number) or \
-            float(a.reshape(-1)[0]) != int(a.reshape(-1)[0]):
+            not np.isfinite(x) or float(x) != int(x):
         raise f.fail("attribute '%s' of %s is %r, expected an integer" % (name, where, v))
-    return int(a.reshape(-1)[0])
+    return int(x)
 
 
 def _float(f, obj, name, where="the root"):

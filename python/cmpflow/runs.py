@@ -357,7 +357,11 @@ def run(graph, set=None, threads=None, out=None, binary=None, seed=None,  # noqa
     try:
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, timeout=timeout)
     except subprocess.TimeoutExpired as e:
-        raise RunError(cmd, None, e.stdout or "", "timed out after %s s" % timeout) from None
+        out = e.stdout or ""
+        if isinstance(out, bytes):  # TimeoutExpired keeps bytes even with text=True
+            out = out.decode("utf-8", "replace")
+        raise RunError(cmd, None, out, "timed out after %s s (the process was killed)"
+                       % timeout) from None
     run_dir = None
     for line in p.stdout.splitlines():
         if line.startswith("run directory: "):

@@ -106,6 +106,15 @@ class CliErrors(unittest.TestCase):
         self.assertNotEqual(failed.status, "ok")
         self.assertEqual(failed.nodes["cubes_5000"]["status"], "failed")
 
+    def test_timeout(self):
+        with self.assertRaises(cmpflow.RunError) as cm:
+            cmpflow.run(NUMBERS, set={"count": 10000000}, out=fixture.scratch("slow"),
+                        cache=fixture.scratch("slow-cache"), binary=fixture.binary(),
+                        timeout=0.5)
+        self.assertIsNone(cm.exception.returncode)
+        self.assertIn("it did not finish", str(cm.exception))
+        self.assertIn("timed out after 0.5 s", cm.exception.stderr)
+
     def test_binary_not_found(self):
         missing = fixture.scratch("no-such-cmpflow")
         with self.assertRaises(cmpflow.BinaryNotFound) as cm:
