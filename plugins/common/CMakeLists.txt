@@ -24,7 +24,8 @@ target_include_directories(cmpflow_types SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cmpflow_types PUBLIC cmpflow_framework Eigen3::Eigen opencv_core)
 cmpflow_warnings(cmpflow_types)
 
-add_library(cmpflow_dataset SHARED dataset/src/dataset.cpp dataset/src/dataset_type.cpp)
+add_library(cmpflow_dataset SHARED dataset/src/dataset.cpp dataset/src/hdf5_io.cpp
+  dataset/src/dataset_writer.cpp dataset/src/dataset_reader.cpp dataset/src/dataset_type.cpp)
 target_include_directories(cmpflow_dataset PUBLIC ${common_dir}/dataset/include)
 target_link_libraries(cmpflow_dataset PUBLIC cmpflow_types PRIVATE cmpflow_hdf5)
 cmpflow_warnings(cmpflow_dataset)
