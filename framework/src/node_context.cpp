@@ -45,12 +45,14 @@ const Port& NodeContext::declared_output(const std::string& port) const {
 void NodeContext::output(const std::string& port, Value value) {
   const Port& out = declared_output(port);
   if (value.empty()) throw Error("output '" + port + "' was given an empty value");
-  if (out.type != "Any" && value.type_name() != out.type) {
+  const auto idx =
+      static_cast<std::size_t>(&out - run_.graph().nodes[index_].contract().outputs().data());
+  // A value made for this port (ctx.out) has the port's registered type: no names to compare.
+  if (value.type() != run_.output_type(index_, idx) && out.type != "Any" &&
+      value.type_name() != out.type) {
     throw Error("output '" + port + "' is declared " + out.type + " but was given a " +
                 value.type_name());
   }
-  const auto idx =
-      static_cast<std::size_t>(&out - run_.graph().nodes[index_].contract().outputs().data());
   if (out.kind == Port::kValue) {
     run_.set_value(index_, idx, std::move(value), port);
     return;
@@ -91,7 +93,11 @@ const Params& NodeContext::params_() const { return run_.graph().nodes[index_].p
 const std::string& NodeContext::node_id_() const { return run_.graph().nodes[index_].id; }
 
 const TypeInfo& NodeContext::output_type(const std::string& port) const {
-  return run_.registry().type(declared_output(port).type);
+  const Port& out = declared_output(port);
+  const auto idx =
+      static_cast<std::size_t>(&out - run_.graph().nodes[index_].contract().outputs().data());
+  if (const TypeInfo* t = run_.output_type(index_, idx)) return *t;
+  return run_.registry().type(out.type);  // "Any": the registry says what it lacks
 }
 
 const TypeInfo& NodeContext::type(const std::string& name) const {
@@ -101,11 +107,11 @@ const TypeInfo& NodeContext::type(const std::string& name) const {
 // ---- the scheduler's side: what a node's context reads and writes ----
 
 const Value& Scheduler::value_of(const ResolvedInput& in) const {
-  return st_[in.producer].values[in.out_index];
+  return slot(in.producer, in.out_index).value;
 }
 
 const Value& Scheduler::packet_of(const ResolvedInput& in, std::int64_t tick) const {
-  return st_[in.producer].packets[in.out_index][static_cast<std::size_t>(tick)];
+  return slot(in.producer, in.out_index).packets[static_cast<std::size_t>(tick)];
 }
 
 void Scheduler::set_value(std::size_t node, std::size_t out, Value value,
@@ -114,17 +120,18 @@ void Scheduler::set_value(std::size_t node, std::size_t out, Value value,
   // A node without streams runs in one task; per-tick nodes may set values from any tick.
   std::unique_lock<std::mutex> l(m_, std::defer_lock);
   if (s.per_tick) l.lock();
-  if (!s.values[out].empty()) throw Error("value output '" + port + "' was set twice");
-  s.values[out] = std::move(value);
+  Value& v = slot(node, out).value;
+  if (!v.empty()) throw Error("value output '" + port + "' was set twice");
+  v = std::move(value);
 }
 
 void Scheduler::set_packet(std::size_t node, std::size_t out, std::int64_t tick, Value value,
                            const std::string& port) {
-  Value& slot = st_[node].packets[out][static_cast<std::size_t>(tick)];
-  if (!slot.empty()) {
+  Value& packet = slot(node, out).packets[static_cast<std::size_t>(tick)];
+  if (!packet.empty()) {
     throw Error("stream output '" + port + "' got two packets on tick " + std::to_string(tick));
   }
-  slot = std::move(value);
+  packet = std::move(value);
 }
 
 void Scheduler::set_ticks(std::size_t node, std::int64_t caller_tick, std::int64_t n) {

@@ -20,7 +20,15 @@ Scheduler::Scheduler(const ResolvedGraph& graph, const Registry& registry,
   budget_.emplace(threads_);
 }
 
+// Each node's run state, and one array of output slots for all of them (one allocation per
+// run, not per node), each with its port's registered type looked up once.
 void Scheduler::prepare_states() {
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    st_[i].first_output = total;
+    total += g_.nodes[i].contract().outputs().size();
+  }
+  outputs_.resize(total);
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
     const ResolvedNode& n = g_.nodes[i];
     NodeState& s = st_[i];
@@ -28,8 +36,8 @@ void Scheduler::prepare_states() {
       if (in.out_port->kind == Port::kStream) s.stream_fed.push_back(&in);
     }
     s.per_tick = n.contract().has_stream_output() || n.contract().has_stream_input();
-    s.values.resize(n.contract().outputs().size());
-    s.packets.resize(n.contract().outputs().size());
+    const auto& ports = n.contract().outputs();
+    for (std::size_t k = 0; k < ports.size(); ++k) slot(i, k).type = reg_.find_type(ports[k].type);
     if (!s.per_tick) {  // distinct producers (a node has a few inputs)
       int distinct = 0;
       for (std::size_t k = 0; k < n.inputs.size(); ++k) {
@@ -213,8 +221,8 @@ void Scheduler::do_restore(std::size_t i) {
       std::lock_guard<std::mutex> l(m_);
       s.ticks = ticks;
       for (std::size_t k = 0; k < outs.size(); ++k) {
-        s.values[k] = std::move(outs[k].value);
-        s.packets[k] = std::move(outs[k].packets);
+        slot(i, k).value = std::move(outs[k].value);
+        slot(i, k).packets = std::move(outs[k].packets);
       }
       s.tick_ready.assign(static_cast<std::size_t>(std::max<std::int64_t>(ticks, 0)), 1);
       s.opened = true;
@@ -231,15 +239,15 @@ void Scheduler::do_restore(std::size_t i) {
 
 void Scheduler::check_outputs(std::size_t i, std::int64_t tick) const {
   const Contract& c = g_.nodes[i].contract();
-  const NodeState& s = st_[i];
   for (std::size_t k = 0; k < c.outputs().size(); ++k) {
     const Port& p = c.outputs()[k];
+    const OutputSlot& out = slot(i, k);
     if (tick >= 0 && p.kind == Port::kStream &&
-        s.packets[k][static_cast<std::size_t>(tick)].empty()) {
+        out.packets[static_cast<std::size_t>(tick)].empty()) {
       throw Error("emitted no packet on stream output '" + p.name + "' for tick " +
                   std::to_string(tick) + " (each tick must emit one)");
     }
-    if (tick < 0 && p.kind == Port::kValue && s.values[k].empty()) {
+    if (tick < 0 && p.kind == Port::kValue && out.value.empty()) {
       throw Error("finished without setting its value output '" + p.name + "'");
     }
   }
@@ -297,7 +305,11 @@ void Scheduler::do_open(std::size_t i) {
       }
       s.ticks = 1;  // stream ports fed only by side inputs: one tick
     }
-    for (auto& p : s.packets) p.resize(static_cast<std::size_t>(s.ticks));
+    for (std::size_t k = 0; k < n.contract().outputs().size(); ++k) {
+      if (n.contract().outputs()[k].kind == Port::kStream) {
+        slot(i, k).packets.resize(static_cast<std::size_t>(s.ticks));
+      }
+    }
     s.tick_ready.assign(static_cast<std::size_t>(s.ticks), 0);
     reports_[i].ticks = s.ticks;
     s.phase = NodeState::kOpen;
@@ -368,8 +380,8 @@ void Scheduler::store_in_cache(std::size_t i) {
   std::vector<cache::Output> outs(n.contract().outputs().size());
   for (std::size_t k = 0; k < outs.size(); ++k) {
     outs[k].port = &n.contract().outputs()[k];
-    outs[k].value = s.values[k];
-    if (outs[k].port->kind == Port::kStream) outs[k].packets = s.packets[k];
+    outs[k].value = slot(i, k).value;
+    if (outs[k].port->kind == Port::kStream) outs[k].packets = slot(i, k).packets;
   }
   const bool rerun = std::find(opt_.rerun.begin(), opt_.rerun.end(), n.id) != opt_.rerun.end();
   cache::write_entry(opt_.cache_dir, keys_[i], n.id, n.contract(), s.per_tick ? s.ticks : -1,
@@ -456,13 +468,13 @@ RunResult Scheduler::collect() {
   }
   if (result.ok) {
     for (const auto& o : g_.outputs) {
-      const NodeState& s = st_[o.node];
+      const OutputSlot& out = slot(o.node, o.out_index);
       OutputData d;
       d.stream = g_.nodes[o.node].contract().outputs()[o.out_index].kind == Port::kStream;
       if (d.stream) {
-        d.packets = s.packets[o.out_index];
+        d.packets = out.packets;
       } else {
-        d.value = s.values[o.out_index];
+        d.value = out.value;
       }
       result.outputs[o.name] = std::move(d);
     }

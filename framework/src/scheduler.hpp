@@ -31,6 +31,14 @@ namespace cmpflow::detail {
 
 using Clock = std::chrono::steady_clock;
 
+// One output port of one node in a run: what the node wrote to it. The run holds every node's
+// outputs in one array (a node's are contiguous from NodeState::first_output), made once per run.
+struct OutputSlot {
+  Value value;                     // a value port's value
+  std::vector<Value> packets;      // a stream port's packets, by tick
+  const TypeInfo* type = nullptr;  // the port's registered type; null for "Any" (or unknown)
+};
+
 struct NodeState {
   enum Phase { kWaiting, kBusy, kOpen, kDone, kSkipped, kFailed };
   std::atomic<int> phase{kWaiting};
@@ -38,11 +46,10 @@ struct NodeState {
   bool restore = false;  // restore from the cache
   bool per_tick = false;  // process() once per tick (a stream port)
   std::atomic<int> pending{0};  // nodes without streams: producers not done yet
+  std::size_t first_output = 0;  // this node's output k is the run's outputs_[first_output + k]
   std::unique_ptr<Node> node;
   std::int64_t ticks = -1;
   std::int64_t next = 0, running = 0, finished = 0;
-  std::vector<Value> values;                // by output index
-  std::vector<std::vector<Value>> packets;  // by output index, then tick
   std::vector<char> tick_ready;
   std::vector<const ResolvedInput*> stream_fed;
   bool opened = false;  // ticks known and packet slots allocated (consumers may open)
@@ -61,6 +68,10 @@ class Scheduler {
   const Registry& registry() const { return reg_; }
   const Value& value_of(const ResolvedInput& in) const;
   const Value& packet_of(const ResolvedInput& in, std::int64_t tick) const;
+  // The registered type of node's output `out` (null for "Any"), found once per run.
+  const TypeInfo* output_type(std::size_t node, std::size_t out) const {
+    return outputs_[st_[node].first_output + out].type;
+  }
   void set_value(std::size_t node, std::size_t out, Value value, const std::string& port);
   void set_packet(std::size_t node, std::size_t out, std::int64_t tick, Value value,
                   const std::string& port);
@@ -100,12 +111,19 @@ class Scheduler {
   void store_in_cache(std::size_t i);
   void check_outputs(std::size_t i, std::int64_t tick) const;
   std::string where(std::size_t i) const;
+  OutputSlot& slot(std::size_t node, std::size_t out) {
+    return outputs_[st_[node].first_output + out];
+  }
+  const OutputSlot& slot(std::size_t node, std::size_t out) const {
+    return outputs_[st_[node].first_output + out];
+  }
 
   const ResolvedGraph& g_;
   const Registry& reg_;
   const RunOptions& opt_;
   int threads_ = 1;
   std::vector<NodeState> st_;
+  std::vector<OutputSlot> outputs_;  // every node's outputs, by NodeState::first_output
   std::vector<std::string> keys_;
   std::vector<cache::Lease> leases_;  // by node: on the entries this run restores
   std::vector<PluginEnvironment> environment_;  // what the plugins run on, probed once a run

@@ -17,7 +17,7 @@ void Scheduler::plan() {
   for (const auto& id : opt_.rerun) (void)g_.index_of(id);  // throws with "did you mean"
 
   std::vector<char> cached(g_.nodes.size(), 0);
-  leases_.resize(g_.nodes.size());
+  if (lookup) leases_.resize(g_.nodes.size());  // only a cache lookup takes leases
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
     const ResolvedNode& n = g_.nodes[i];
     NodeReport& r = reports_[i];
