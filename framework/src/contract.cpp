@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "cmpflow/error.hpp"
 #include "cmpflow/node.hpp"
+#include "yaml_out.hpp"
 
 namespace cmpflow {
 
@@ -28,10 +28,7 @@ std::string to_string(const ParamValue& value) {
     std::string operator()(bool b) const { return b ? "true" : "false"; }
     std::string operator()(std::int64_t i) const { return std::to_string(i); }
     std::string operator()(double d) const {
-      std::ostringstream s;
-      s.precision(17);
-      s << d;
-      std::string r = s.str();
+      std::string r = detail::format_g(d, 17);
       if (std::isfinite(d) && r.find_first_of(".eE") == std::string::npos) r += ".0";
       return r;
     }

@@ -5,10 +5,10 @@
 
 #include <cstdio>
 #include <ctime>
-#include <sstream>
 #include <thread>
 
 #include "cmpflow/atomic_file.hpp"
+#include "cmpflow/hash.hpp"
 #include "machine.hpp"
 #include "yaml_out.hpp"
 
@@ -39,6 +39,14 @@ std::string git_revision(const std::vector<fs::path>& files) {
   pclose(p);
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   return out;
+}
+
+// Whether this run's thread count caps a node's `threads:` (graph.yaml then notes it).
+bool caps_threads(const ResolvedGraph& g, int threads) {
+  for (const auto& n : g.nodes) {
+    if (n.threads > 0 && n.threads_in(threads) != n.threads) return true;
+  }
+  return false;
 }
 
 RunDirectory::Machine this_machine() {
@@ -73,9 +81,11 @@ void RunDirectory::begin() {
   git_revision_ = git_revision(g_.files);
   machine_ = this_machine();
   // The file notes where this run's --threads caps a node's `threads:`; the hash is the graph's
-  // own (that of `cmpflow check --print`), the same for every thread count.
-  graph_hash_ = g_.hash();
-  write_file_atomic(path_ / "graph.yaml", g_.to_yaml(threads_));
+  // own (that of `cmpflow check --print`, ResolvedGraph::hash), the same for every thread count.
+  // Without such a note the two texts are one, written once.
+  const std::string yaml = g_.to_yaml();
+  graph_hash_ = sha256_hex(yaml);
+  write_file_atomic(path_ / "graph.yaml", caps_threads(g_, threads_) ? g_.to_yaml(threads_) : yaml);
   log_.open(path_ / "log.txt");
   write_manifest("running", nullptr);
 }
@@ -86,13 +96,13 @@ void RunDirectory::log(const std::string& node, const std::string& message) {
 }
 
 void RunDirectory::finish(const RunResult& result) {
-  std::ostringstream t;
-  t << "node,type,status,seconds,ticks\n";
+  std::string t = "node,type,status,seconds,ticks\n";
   for (const auto& r : result.nodes) {
-    t << r.id << "," << r.type << "," << to_string(r.status) << "," << r.seconds << ","
-      << r.ticks << "\n";
+    t.append(r.id).append(",").append(r.type).append(",").append(to_string(r.status));
+    t.append(",").append(format_g(r.seconds, 6)).append(",").append(std::to_string(r.ticks));
+    t += '\n';
   }
-  write_file_atomic(path_ / "timings.csv", t.str());
+  write_file_atomic(path_ / "timings.csv", t);
   if (!result.ok) log("run", result.error);
   write_manifest(result.ok ? "ok" : result.interrupted ? "interrupted" : "failed", &result);
 }

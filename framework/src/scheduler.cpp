@@ -29,6 +29,8 @@ void Scheduler::prepare_states() {
     total += g_.nodes[i].contract().outputs().size();
   }
   outputs_.resize(total);
+  // Nodes of one type share their ports' types: looked up for the first, copied for the rest.
+  std::vector<std::pair<const Contract*, std::size_t>> typed;  // contract, its first node
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
     const ResolvedNode& n = g_.nodes[i];
     NodeState& s = st_[i];
@@ -37,7 +39,13 @@ void Scheduler::prepare_states() {
     }
     s.per_tick = n.contract().has_stream_output() || n.contract().has_stream_input();
     const auto& ports = n.contract().outputs();
-    for (std::size_t k = 0; k < ports.size(); ++k) slot(i, k).type = reg_.find_type(ports[k].type);
+    const auto seen = std::find_if(typed.begin(), typed.end(),
+                                   [&](const auto& t) { return t.first == &n.contract(); });
+    for (std::size_t k = 0; k < ports.size(); ++k) {
+      slot(i, k).type =
+          seen != typed.end() ? slot(seen->second, k).type : reg_.find_type(ports[k].type);
+    }
+    if (seen == typed.end()) typed.emplace_back(&n.contract(), i);
     if (!s.per_tick) {  // distinct producers (a node has a few inputs)
       int distinct = 0;
       for (std::size_t k = 0; k < n.inputs.size(); ++k) {

@@ -1,5 +1,6 @@
 #include "yaml_out.hpp"
 
+#include <charconv>
 #include <cstdio>
 
 namespace cmpflow::detail {
@@ -29,10 +30,9 @@ bool plain_ok(std::string_view s) {
   return true;
 }
 
-}  // namespace
-
-std::string yaml_quoted(std::string_view s) {
-  std::string o = "\"";
+// Appends `s` double-quoted, with YAML escapes.
+void append_quoted(std::string& o, std::string_view s) {
+  o += '"';
   for (char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
     switch (ch) {
@@ -52,27 +52,58 @@ std::string yaml_quoted(std::string_view s) {
         }
     }
   }
-  return o + "\"";
+  o += '"';
+}
+
+// Appends `s` plain when that reads back as `s`, else double-quoted.
+void append_scalar(std::string& o, std::string_view s) {
+  if (plain_ok(s)) {
+    o.append(s);
+  } else {
+    append_quoted(o, s);
+  }
+}
+
+}  // namespace
+
+std::string yaml_quoted(std::string_view s) {
+  std::string o;
+  append_quoted(o, s);
+  return o;
+}
+
+std::string format_g(double x, int precision) {
+  char buf[64];
+  const auto end = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, precision);
+  return std::string(buf, end.ptr);
 }
 
 std::string yaml_scalar(std::string_view s) {
-  return plain_ok(s) ? std::string(s) : yaml_quoted(s);
+  std::string o;
+  append_scalar(o, s);
+  return o;
 }
 
+// The lines are appended in place: no string is made per scalar.
 YamlLines& YamlLines::key(int indent, std::string_view k) {
   pad(indent);
-  out_ += yaml_scalar(k);
+  append_scalar(out_, k);
   out_ += ":\n";
   return *this;
 }
 
 YamlLines& YamlLines::pair(int indent, std::string_view k, std::string_view value) {
-  return pair_raw(indent, k, yaml_scalar(value));
+  pad(indent);
+  append_scalar(out_, k);
+  out_ += ": ";
+  append_scalar(out_, value);
+  out_ += '\n';
+  return *this;
 }
 
 YamlLines& YamlLines::pair_raw(int indent, std::string_view k, std::string_view text) {
   pad(indent);
-  out_ += yaml_scalar(k);
+  append_scalar(out_, k);
   out_ += ": ";
   out_ += text;
   out_ += '\n';

@@ -15,6 +15,10 @@ namespace cmpflow::detail {
 std::string yaml_scalar(std::string_view s);
 // `s` double-quoted, with YAML escapes.
 std::string yaml_quoted(std::string_view s);
+// `x` as printf's %.<precision>g writes it in the C locale, which is what an ostream of that
+// precision writes by default, without the cost of a stream (params in cache keys and graphs,
+// times in the manifest and timings.csv).
+std::string format_g(double x, int precision);
 
 // Lines of a block document; each call writes one line at `indent` levels of two spaces.
 class YamlLines {
