@@ -20,9 +20,10 @@ endforeach()
 cmpflow_add_test(framework_tests
   SOURCES validation_test.cpp overlays_test.cpp plugins_test.cpp executor_test.cpp cache_test.cpp
           cli_test.cpp options_test.cpp atomic_file_test.cpp include_test.cpp
-          yaml_out_test.cpp hardening_test.cpp cache_admin_test.cpp threads_test.cpp
+          yaml_out_test.cpp hardening_test.cpp cache_admin_test.cpp threads_test.cpp hash_test.cpp
   LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET})
-# yaml_out_test reads the framework's internal YAML writer, threads_test its core budget.
+# yaml_out_test reads the framework's internal YAML writer, threads_test its core budget,
+# hash_test its SHA-256 compression functions.
 target_include_directories(framework_tests PRIVATE ${CMAKE_SOURCE_DIR}/framework/src)
 target_compile_definitions(framework_tests PRIVATE
   CMPFLOW_TEST_PLUGIN_ROOT="${test_plugin_root}"

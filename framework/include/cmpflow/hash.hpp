@@ -16,7 +16,6 @@ class Sha256 {
   std::string hex();                      // finishes; the object is spent
 
  private:
-  void block(const unsigned char* p);
   std::uint32_t h_[8];
   unsigned char buf_[64];
   std::uint64_t len_ = 0;
