@@ -13,15 +13,16 @@ JOBS=${CMPFLOW_JOBS:-$(nproc)}
 
 # Every Debian package any part of cmpflow needs, settled once (see docs/setup in README).
 # libopenblas0-pthread: libtorch links libblas.so.3, which without it is the reference BLAS
-# (torch::mm 1024² at 2.2 GFLOP/s, OpenBLAS 60-71 on one loaded core; the learning plugin pins
-# OpenBLAS's own pool to each node's thread count). python3-torch: the Python peers of
-# tests/benchmarks, for ratios taken in one run.
+# (torch::mm 1024² at 2.2 GFLOP/s, OpenBLAS 60-71 on one loaded core; the learning plugin keeps
+# OpenBLAS's own pool at one thread, torch's threads doing the parallel work). python3-torch: the
+# Python peers of tests/benchmarks, for ratios taken in one run. python3-h5py, -numpy, -yaml: the
+# Python package (python/) and its tests.
 PACKAGES=(
   cmake g++ make pkg-config git
   libeigen3-dev libopencv-dev libyaml-cpp-dev
   libbullet-dev liburdfdom-dev
   libtorch-dev
-  libopenblas0-pthread python3-torch python3-h5py python3-numpy
+  libopenblas0-pthread python3-torch python3-h5py python3-numpy python3-yaml
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev clang-tidy
