@@ -1,6 +1,6 @@
 # cmpflow: Contextual Movement Primitives on a typed dataflow-graph framework.
 cmake_minimum_required(VERSION 3.22)
-project(cmpflow VERSION 0.1.0 LANGUAGES CXX)
+project(cmpflow VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,6 +29,14 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMPFLOW_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/cmpflow)
 set(CMAKE_BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+# No path of the source or build tree in what is installed (docs/sdk.md): the RPATHs are replaced
+# by $ORIGIN-relative ones on install, data is found relative to the framework library
+# (cmpflow/data_dir.hpp), and builds with debug information or assertions map the tree away.
+# (Release objects carry no source path: the project's code uses neither __FILE__ nor assert, and
+# tests/sdk checks the installed files; the flag is not added there, so the Release build keeps
+# its ccache entries.)
+add_compile_options("$<$<CONFIG:Debug,RelWithDebInfo>:-ffile-prefix-map=${CMAKE_BINARY_DIR}=build>"
+                    "$<$<CONFIG:Debug,RelWithDebInfo>:-ffile-prefix-map=${CMAKE_SOURCE_DIR}=.>")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CmpflowDependencies)
@@ -54,6 +62,8 @@ foreach(dir ${cmpflow_plugin_dirs})
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+include(CmpflowInstall)
 
 # Programs that draw the docs' pictures (built, never run as tests; they need the domain plugins).
 if(NOT CMPFLOW_CORE_ONLY)

@@ -15,7 +15,9 @@ function(cmpflow_warnings target)
 endfunction()
 
 # cmpflow_add_plugin(NAME SOURCES a.cpp b.cpp LIBS x y)
-# Builds plugins/NAME as ${CMAKE_BINARY_DIR}/lib/cmpflow/libcmpflow_NAME.so, linked to the framework.
+# Builds plugins/NAME as ${CMAKE_BINARY_DIR}/lib/cmpflow/libcmpflow_NAME.so, linked to the framework;
+# installed in <prefix>/lib/cmpflow. (Plugins outside the tree use the installed
+# cmake/cmpflowPlugin.cmake, the same function on cmpflow::framework.)
 function(cmpflow_add_plugin name)
   cmake_parse_arguments(P "" "" "SOURCES;LIBS" ${ARGN})
   add_library(cmpflow_${name} MODULE ${P_SOURCES})
@@ -23,8 +25,29 @@ function(cmpflow_add_plugin name)
   set_target_properties(cmpflow_${name} PROPERTIES
     PREFIX "lib" OUTPUT_NAME cmpflow_${name}
     LIBRARY_OUTPUT_DIRECTORY ${CMPFLOW_PLUGIN_OUTPUT_DIR}
-    CXX_VISIBILITY_PRESET hidden)
+    CXX_VISIBILITY_PRESET hidden
+    INSTALL_RPATH "$ORIGIN/..")
   cmpflow_warnings(cmpflow_${name})
+  install(TARGETS cmpflow_${name} LIBRARY DESTINATION lib/cmpflow)
+endfunction()
+
+# cmpflow_add_data(NAME DIRECTORY dir | FILE file)
+# Data the programs and plugins read at run time, found through cmpflow/data_dir.hpp: installed as
+# <prefix>/share/cmpflow/NAME, and linked (a symbolic link to the source) as
+# ${CMAKE_BINARY_DIR}/share/cmpflow/NAME, so the build tree has the installed layout.
+function(cmpflow_add_data name)
+  cmake_parse_arguments(D "" "DIRECTORY;FILE" "" ${ARGN})
+  set(share ${CMAKE_BINARY_DIR}/share/cmpflow)
+  file(MAKE_DIRECTORY ${share})
+  if(D_DIRECTORY)
+    file(CREATE_LINK ${D_DIRECTORY} ${share}/${name} SYMBOLIC)
+    install(DIRECTORY ${D_DIRECTORY}/ DESTINATION share/cmpflow/${name})
+  elseif(D_FILE)
+    file(CREATE_LINK ${D_FILE} ${share}/${name} SYMBOLIC)
+    install(FILES ${D_FILE} DESTINATION share/cmpflow RENAME ${name})
+  else()
+    message(FATAL_ERROR "cmpflow_add_data(${name}): give DIRECTORY or FILE")
+  endif()
 endfunction()
 
 # cmpflow_add_test(NAME SOURCES a.cpp LIBS x y [LABELS l])

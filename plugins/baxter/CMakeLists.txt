@@ -11,8 +11,8 @@ target_link_libraries(cmpflow_baxter_lib PUBLIC cmpflow_framework cmpflow_types 
                       Eigen3::Eigen
                       ${OpenCV_LIBS}
                       PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM)
-target_compile_definitions(cmpflow_baxter_lib PRIVATE
-                           CMPFLOW_BAXTER_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/baxter.urdf")
+# The URDF is data: share/cmpflow/urdf (installed from urdf/; the build tree links it).
+cmpflow_add_data(urdf DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/urdf)
 cmpflow_warnings(cmpflow_baxter_lib)
 
 cmpflow_add_plugin(baxter SOURCES plugin/nodes.cpp LIBS cmpflow_baxter_lib cmpflow_types)

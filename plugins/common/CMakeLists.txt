@@ -19,23 +19,28 @@ add_library(cmpflow_types SHARED
   types/src/outcome_types.cpp
   types/src/reach_map.cpp
   types/src/register.cpp)
-target_include_directories(cmpflow_types PUBLIC ${common_dir}/types/include)
-target_include_directories(cmpflow_types SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_include_directories(cmpflow_types PUBLIC $<BUILD_INTERFACE:${common_dir}/types/include>
+                           $<INSTALL_INTERFACE:include>)
+# (Installed: the include directory is the framework's; cmpflowConfig.cmake adds OpenCV's.)
+target_include_directories(cmpflow_types SYSTEM PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
 target_link_libraries(cmpflow_types PUBLIC cmpflow_framework Eigen3::Eigen opencv_core)
 cmpflow_warnings(cmpflow_types)
 
 add_library(cmpflow_dataset SHARED dataset/src/dataset.cpp dataset/src/dataset_type.cpp)
-target_include_directories(cmpflow_dataset PUBLIC ${common_dir}/dataset/include)
+target_include_directories(cmpflow_dataset PUBLIC $<BUILD_INTERFACE:${common_dir}/dataset/include>
+                           $<INSTALL_INTERFACE:include>)
 target_link_libraries(cmpflow_dataset PUBLIC cmpflow_types PRIVATE cmpflow_hdf5)
 cmpflow_warnings(cmpflow_dataset)
 
 add_library(cmpflow_report SHARED report/src/table.cpp)
-target_include_directories(cmpflow_report PUBLIC ${common_dir}/report/include)
+target_include_directories(cmpflow_report PUBLIC $<BUILD_INTERFACE:${common_dir}/report/include>
+                           $<INSTALL_INTERFACE:include>)
 target_link_libraries(cmpflow_report PUBLIC cmpflow_framework)
 cmpflow_warnings(cmpflow_report)
 
 add_library(cmpflow_policy INTERFACE)
-target_include_directories(cmpflow_policy INTERFACE ${common_dir}/policy/include)
+target_include_directories(cmpflow_policy INTERFACE $<BUILD_INTERFACE:${common_dir}/policy/include>
+                           $<INSTALL_INTERFACE:include>)
 target_link_libraries(cmpflow_policy INTERFACE Eigen3::Eigen)
 
 cmpflow_add_plugin(common_types SOURCES plugin/register.cpp

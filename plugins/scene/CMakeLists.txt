@@ -11,9 +11,8 @@ set_target_properties(cmpflow_scene_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cmpflow_scene_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cmpflow_scene_lib PUBLIC cmpflow_types PkgConfig::OMPL ${OpenCV_LIBS}
                       ${CMPFLOW_YAML_TARGET})
-# Object sets are data, found in the source tree unless a node's objects_dir param says otherwise.
-target_compile_definitions(cmpflow_scene_lib PRIVATE
-  CMPFLOW_SCENE_OBJECTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/objects")
+# Object sets are data: share/cmpflow/objects (installed from objects/; the build tree links it).
+cmpflow_add_data(objects DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/objects)
 cmpflow_warnings(cmpflow_scene_lib)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes.cpp)

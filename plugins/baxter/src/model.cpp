@@ -8,11 +8,8 @@
 #include <mutex>
 #include <sstream>
 
+#include "cmpflow/data_dir.hpp"
 #include "cmpflow/error.hpp"
-
-#ifndef CMPFLOW_BAXTER_URDF
-#error "CMPFLOW_BAXTER_URDF must be defined by the build (path of plugins/baxter/urdf/baxter.urdf)"
-#endif
 
 namespace cmpflow::baxter {
 namespace {
@@ -97,7 +94,9 @@ void check_inertial(const std::string& where, const Inertial& in) {
 
 }  // namespace
 
-std::string default_urdf_path() { return CMPFLOW_BAXTER_URDF; }
+// The plugin's shipped URDF: share/cmpflow/urdf/baxter.urdf of the prefix (or build tree) the
+// framework is in, or $CMPFLOW_DATA_DIR's (cmpflow/data_dir.hpp).
+std::string default_urdf_path() { return (data_dir() / "urdf" / "baxter.urdf").string(); }
 
 RobotModel RobotModel::from_file(const std::string& path) {
   std::ifstream in(path);

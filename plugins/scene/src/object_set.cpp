@@ -2,15 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmpflow/data_dir.hpp>
 #include <cmpflow/error.hpp>
 #include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#ifndef CMPFLOW_SCENE_OBJECTS_DIR
-#define CMPFLOW_SCENE_OBJECTS_DIR ""
-#endif
 
 namespace cmpflow::scene {
 namespace fs = std::filesystem;
@@ -66,7 +63,7 @@ fs::path default_objects_dir() {
   if (const char* env = std::getenv("CMPFLOW_SCENE_OBJECTS"); env != nullptr && *env != '\0') {
     return env;
   }
-  return CMPFLOW_SCENE_OBJECTS_DIR;
+  return data_dir() / "objects";
 }
 
 ObjectSet parse_object_set(const std::string& yaml_text, const std::string& file_name) {

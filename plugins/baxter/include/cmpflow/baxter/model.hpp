@@ -12,8 +12,9 @@
 
 namespace cmpflow::baxter {
 
-// The URDF shipped with the plugin (plugins/baxter/urdf/baxter.urdf, path fixed at build time).
-// Nodes take a `urdf` param that overrides it.
+// The URDF shipped with the plugin (plugins/baxter/urdf/baxter.urdf, installed as
+// share/cmpflow/urdf/baxter.urdf and found there through cmpflow/data_dir.hpp, so a moved install
+// finds it; $CMPFLOW_DATA_DIR overrides). Nodes take a `urdf` param that overrides it.
 std::string default_urdf_path();
 
 struct Inertial {

@@ -36,8 +36,9 @@ struct ObjectSet {
   std::vector<ObjectClass> classes;
 };
 
-// The directory the object sets are looked up in when none is given: the source tree's
-// plugins/scene/objects (a compile definition), or $CMPFLOW_SCENE_OBJECTS when set.
+// The directory the object sets are looked up in when none is given: $CMPFLOW_SCENE_OBJECTS when
+// set, else share/cmpflow/objects of the install or build tree (cmpflow/data_dir.hpp; an Error
+// saying where it looked when there is none).
 std::filesystem::path default_objects_dir();
 
 // `name_or_path` is a set name ("cubes": <dir>/cubes.yaml) or a path to a .yaml file.
