@@ -18,6 +18,7 @@
 
 #include "cmpflow/atomic_file.hpp"
 #include "cmpflow/cache_admin.hpp"
+#include "cmpflow/data_dir.hpp"
 #include "cmpflow/describe.hpp"
 #include "cmpflow/executor.hpp"
 #include "cmpflow/graph.hpp"
@@ -55,6 +56,8 @@ commands:
 common options:
   --plugin-path DIR   load plugins from DIR first (repeatable; then $CMPFLOW_PLUGIN_PATH,
                       then ../lib/cmpflow next to the binary)
+  --graph-path DIR    look up `extends: cmpflow:NAME` and `include: [cmpflow:NAME]` in DIR
+                      first (repeatable; then $CMPFLOW_GRAPH_PATH, then share/cmpflow/graphs)
   --help              help for a command, e.g. cmpflow run --help
   --version           print the version
 )";
@@ -83,8 +86,10 @@ would write) and its hash, e.g. to see what an overlay changes: diff two graphs'
 
 const char* kInspectHelp = R"(usage: cmpflow inspect [TYPE]
 
-Without TYPE: the loaded plugins, node types and value types. With TYPE: that node type's
-contract — its doc, input and output ports (value or stream, type), params (kind, default, range).
+Without TYPE: the loaded plugins (each with the file it was loaded from), node types, value
+types, and the plugin and graph search paths and the data directory. With TYPE: that node type's
+contract — its plugin and file, doc, input and output ports (value or stream, type), params (kind,
+default, range).
 )";
 
 const char* kCacheHelp = R"(usage: cmpflow cache ls | du | prune [options]
@@ -114,6 +119,7 @@ struct Args {
   std::string command;
   std::vector<std::string> positional;
   std::vector<fs::path> plugin_paths;
+  std::vector<fs::path> graph_paths;
   std::vector<cmpflow::Override> sets;
   std::optional<std::uint64_t> seed;
   int threads = 0;
@@ -204,7 +210,7 @@ Args parse(int argc, char** argv) {
       return argv[++i];
     };
     if (s.size() > 1 && s[0] == '-' && s != "--help" && s != "-h" && s != "--version" &&
-        s != "--plugin-path") {
+        s != "--plugin-path" && s != "--graph-path") {
       given.push_back(s == "-q" ? "--quiet" : s);
     }
     if (s == "--help" || s == "-h") {
@@ -214,6 +220,8 @@ Args parse(int argc, char** argv) {
       std::exit(kOk);
     } else if (s == "--plugin-path") {
       a.plugin_paths.emplace_back(value(s));
+    } else if (s == "--graph-path") {
+      a.graph_paths.emplace_back(value(s));
     } else if (s == "--set") {
       try {
         a.sets.push_back(cmpflow::parse_override(value(s)));
@@ -242,16 +250,15 @@ Args parse(int argc, char** argv) {
       a.quiet = true;
     } else if (s == "--print") {
       a.print = true;
-    } else if (s == "--older-than" || s == "--max-size" || s == "--keep-run" ||
-               s == "--dry-run") {
+    } else if (s == "--older-than" || s == "--max-size" || s == "--keep-run" || s == "--dry-run") {
       parse_cache_option(a, s, s == "--dry-run" ? std::string() : value(s));
     } else if (!s.empty() && s[0] == '-') {
       usage_error(
           "unknown option '" + s + "'" +
           cmpflow::did_you_mean(
-              s, {"--help", "--version", "--plugin-path", "--set", "--seed", "--threads", "--out",
-                  "--cache", "--trace", "--rerun", "--no-cache", "--explain", "--quiet", "--print",
-                  "--older-than", "--max-size", "--keep-run", "--dry-run"}));
+              s, {"--help", "--version", "--plugin-path", "--graph-path", "--set", "--seed",
+                  "--threads", "--out", "--cache", "--trace", "--rerun", "--no-cache", "--explain",
+                  "--quiet", "--print", "--older-than", "--max-size", "--keep-run", "--dry-run"}));
     } else if (a.command.empty()) {
       a.command = s;
     } else {
@@ -293,6 +300,17 @@ fs::path binary_plugin_dir() {
   return fs::is_directory(dir, ec) ? dir : fs::path();
 }
 
+// --graph-path DIRs must be directories (a typo would otherwise only show as a graph not found).
+cmpflow::GraphSearch graph_search(const Args& a) {
+  cmpflow::GraphSearch search;
+  search.explicit_dirs = a.graph_paths;
+  std::error_code ec;
+  for (const auto& d : a.graph_paths) {
+    if (!fs::is_directory(d, ec)) usage_error("--graph-path " + d.string() + " is not a directory");
+  }
+  return search;
+}
+
 // --cache, else $CMPFLOW_CACHE_DIR, else runs/.cache.
 fs::path cache_dir(const Args& a) {
   if (!a.cache.empty()) return a.cache;
@@ -303,7 +321,7 @@ fs::path cache_dir(const Args& a) {
 int with_graph(const Args& a, cmpflow::Registry& registry, cmpflow::ResolvedGraph& out) {
   if (a.positional.size() != 1) usage_error(a.command + " takes one graph file");
   try {
-    cmpflow::GraphSpec spec = cmpflow::load_graph_file(a.positional[0]);
+    cmpflow::GraphSpec spec = cmpflow::load_graph_file(a.positional[0], graph_search(a));
     cmpflow::apply_overrides(spec, a.sets);
     if (a.seed) spec.seed = *a.seed;
     out = cmpflow::resolve(spec, registry);
@@ -374,9 +392,27 @@ int cmd_check(const Args& a, cmpflow::Registry& registry) {
   return kOk;
 }
 
+// Where this cmpflow looks for plugins and graphs, and its data directory.
+std::string search_paths(const Args& a) {
+  std::string s = "\nPlugin search path:\n";
+  cmpflow::PluginSearch plugins;
+  plugins.explicit_dirs = a.plugin_paths;
+  plugins.next_to_binary = binary_plugin_dir();
+  for (const auto& d : cmpflow::plugin_directories(plugins)) s += "  " + d.string() + "\n";
+  s += "\nGraph search path (cmpflow:NAME):\n";
+  for (const auto& d : cmpflow::graph_directories(graph_search(a))) {
+    s += "  " + d.dir.string() + "  (" + d.origin + ")\n";
+  }
+  std::vector<std::string> looked;
+  const fs::path data = cmpflow::find_data_dir(&looked);
+  s += "\nData directory:\n  ";
+  s += data.empty() ? "none (looked in " + looked.front() + ")" : data.string();
+  return s + "\n";
+}
+
 int cmd_inspect(const Args& a, cmpflow::Registry& registry) {
   if (a.positional.empty()) {
-    std::cout << cmpflow::describe_registry(registry);
+    std::cout << cmpflow::describe_registry(registry) << search_paths(a);
     return kOk;
   }
   for (const auto& name : a.positional) {

@@ -97,6 +97,9 @@ std::string describe_node_type(const NodeType& type) {
   s << c.type() << "  " << c.doc() << "\n";
   s << "  plugin: " << (type.plugin ? type.plugin->name + " " + type.plugin->version : "?")
     << "   version: " << c.node_version() << "\n";
+  if (type.plugin != nullptr && !type.plugin->file.empty()) {
+    s << "  file: " << type.plugin->file.string() << "\n";
+  }
   std::string traits;
   if (c.is_reentrant()) traits += " reentrant";
   if (c.needs_own_thread()) traits += " own-thread";

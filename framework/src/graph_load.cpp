@@ -1,5 +1,5 @@
 // Loading graph files: YAML → GraphSpec, with `extends` overlays, `include`d fragments and
-// `remove` (--set overrides: graph_overrides.cpp).
+// `remove` (--set overrides: graph_overrides.cpp; `cmpflow:NAME` lookup: graph_path.cpp).
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -188,7 +188,22 @@ struct LoadState {
   std::vector<fs::path> chain;
   std::set<fs::path> included;
   std::vector<Diagnostic>& diags;
+  const GraphSearch& search;
 };
+
+// The file an `extends` or `include` value names: `cmpflow:NAME` through the graph search path,
+// anything else relative to the naming file's directory. Empty (and a diagnostic at `from`) when
+// a `cmpflow:` name is invalid or found nowhere.
+fs::path graph_reference(const std::string& written, const fs::path& base_dir, const Location& from,
+                         const char* how, LoadState& st) {
+  if (written.rfind(kStockGraphPrefix, 0) != 0) return base_dir / written;
+  try {
+    return find_graph(written.substr(kStockGraphPrefix.size()), st.search);
+  } catch (const Error& e) {
+    st.diags.push_back({from, std::string(how) + ": " + e.what()});
+    return {};
+  }
+}
 
 // Reads one document; merges it over `parent` when it extends one.
 void load_into(GraphSpec& spec, const std::string& text, const std::string& file,
@@ -319,7 +334,9 @@ void read_includes(GraphSpec& spec, Reader& r, const YAML::Node& root, const fs:
   for (const auto& item : inc) {
     std::string name;
     if (r.scalar(item, "an element of 'include'", name)) {
-      include_fragment(spec, base_dir / name, loc(r.file, item), st);
+      const Location from = loc(r.file, item);
+      const fs::path path = graph_reference(name, base_dir, from, "include", st);
+      if (!path.empty()) include_fragment(spec, path, from, st);
     }
   }
 }
@@ -507,7 +524,8 @@ void load_into(GraphSpec& spec, const std::string& text, const std::string& file
   if (const YAML::Node ext = (*root)["extends"]) {
     std::string parent;
     if (r.scalar(ext, "'extends'", parent)) {
-      load_file_into(spec, base_dir / parent, loc(file, ext), st);
+      const fs::path path = graph_reference(parent, base_dir, loc(file, ext), "extends", st);
+      if (!path.empty()) load_file_into(spec, path, loc(file, ext), st);
     }
   }
   if (st.diags.size() > before) return;
@@ -524,20 +542,20 @@ void load_into(GraphSpec& spec, const std::string& text, const std::string& file
 
 }  // namespace
 
-GraphSpec load_graph_file(const fs::path& file) {
+GraphSpec load_graph_file(const fs::path& file, const GraphSearch& search) {
   GraphSpec spec;
   std::vector<Diagnostic> diags;
-  LoadState st{{}, {}, diags};
+  LoadState st{{}, {}, diags, search};
   load_file_into(spec, file, Location{file.string(), 0, 0}, st);
   if (!diags.empty()) throw GraphError(std::move(diags));
   return spec;
 }
 
 GraphSpec load_graph_text(const std::string& text, const std::string& file,
-                          const fs::path& base_dir) {
+                          const fs::path& base_dir, const GraphSearch& search) {
   GraphSpec spec;
   std::vector<Diagnostic> diags;
-  LoadState st{{}, {}, diags};
+  LoadState st{{}, {}, diags, search};
   load_into(spec, text, file, base_dir, st);
   if (!diags.empty()) throw GraphError(std::move(diags));
   return spec;

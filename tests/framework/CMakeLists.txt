@@ -21,13 +21,15 @@ cmpflow_add_test(framework_tests
   SOURCES validation_test.cpp overlays_test.cpp plugins_test.cpp executor_test.cpp cache_test.cpp
           cli_test.cpp options_test.cpp atomic_file_test.cpp include_test.cpp
           yaml_out_test.cpp hardening_test.cpp cache_admin_test.cpp threads_test.cpp
+          graph_path_test.cpp
   LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET})
 # yaml_out_test reads the framework's internal YAML writer, threads_test its core budget.
 target_include_directories(framework_tests PRIVATE ${CMAKE_SOURCE_DIR}/framework/src)
 target_compile_definitions(framework_tests PRIVATE
   CMPFLOW_TEST_PLUGIN_ROOT="${test_plugin_root}"
   CMPFLOW_BINARY="$<TARGET_FILE:cmpflow>"
-  CMPFLOW_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
+  CMPFLOW_SOURCE_ROOT="${CMAKE_SOURCE_DIR}"
+  CMPFLOW_BUILD_TREE="${CMAKE_BINARY_DIR}")
 add_dependencies(framework_tests cmpflow_test_plugin cmpflow_test_bad_abi cmpflow_test_no_entry
   cmpflow_test_duplicate cmpflow)
 

@@ -1,5 +1,6 @@
-// Graph files: loading (YAML, format version 1, `extends` overlays, `remove`), command-line
-// overrides (--set), and resolution against the registry into a checked, executable graph.
+// Graph files: loading (YAML, format version 1, `extends` overlays, `include`d fragments,
+// `remove`; `cmpflow:NAME` through the graph search path), command-line overrides (--set), and
+// resolution against the registry into a checked, executable graph.
 //
 // Nothing here calls a node's open or process: resolve() is `cmpflow check`.
 #pragma once
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cmpflow/error.hpp"
@@ -62,11 +64,34 @@ struct GraphSpec {
   std::vector<std::filesystem::path> files;  // this file and every file it extends, child first
 };
 
+// ---- The graph search path: `extends: cmpflow:deploy.yaml`, `include: [cmpflow:NAME]` ----
+// A name after `cmpflow:` is a relative path (letters, digits, '_', '-', '.', '/'; no '..',
+// nothing absolute) looked up in, in order: --graph-path directories, $CMPFLOW_GRAPH_PATH
+// (':'-separated), then the stock graphs, share/cmpflow/graphs (cmpflow/data_dir.hpp). The first
+// directory holding the file wins. A graph outside the tree thereby overlays a stock graph by name.
+inline constexpr std::string_view kStockGraphPrefix = "cmpflow:";
+struct GraphSearch {
+  std::vector<std::filesystem::path> explicit_dirs;  // --graph-path, in order
+  bool use_environment = true;                       // $CMPFLOW_GRAPH_PATH
+  bool use_stock = true;                             // share/cmpflow/graphs, when there is one
+};
+struct GraphDir {
+  std::filesystem::path dir;
+  std::string origin;  // "--graph-path", "$CMPFLOW_GRAPH_PATH", "stock graphs"
+};
+std::vector<GraphDir> graph_directories(const GraphSearch& search);
+// What is wrong with NAME (the part after `cmpflow:`), "" when it is a valid name.
+std::string graph_name_problem(const std::string& name);
+// The file `cmpflow:NAME` names; throws Error saying what was looked for where (and a "did you
+// mean" among the graphs found) when no directory has it, or what is wrong with NAME.
+std::filesystem::path find_graph(const std::string& name, const GraphSearch& search);
+
 // Reads a graph file and everything it extends. Throws GraphError (with file:line:column).
-GraphSpec load_graph_file(const std::filesystem::path& file);
+GraphSpec load_graph_file(const std::filesystem::path& file, const GraphSearch& search = {});
 // Parses graph text; `file` names it in messages; `extends` is resolved relative to `base_dir`.
 GraphSpec load_graph_text(const std::string& text, const std::string& file,
-                          const std::filesystem::path& base_dir = {});
+                          const std::filesystem::path& base_dir = {},
+                          const GraphSearch& search = {});
 
 // One `--set key=value`: `arg=value` for a graph argument, `node.param=value` for a param.
 struct Override {
