@@ -51,6 +51,31 @@ nodes:
   EXPECT_EQ(cli("run " + ok.string() + " --set nope=1").code, 2);
 }
 
+TEST(Cli, GraphPathFindsStockNamesAndIsChecked) {
+  TempDir dir;
+  dir.write("mine/base.yaml",
+            "cmpflow: 1\nname: base\nnodes:\n  c: {type: test.Const, params: {value: 1}}\n");
+  const auto g = dir.write("user/g.yaml", "cmpflow: 1\nextends: cmpflow:base.yaml\nname: g\n");
+  const std::string mine = (dir.path() / "mine").string();
+  const auto ok = cli("check " + g.string() + " --graph-path " + mine);
+  EXPECT_EQ(ok.code, 0) << ok.text;
+  EXPECT_THAT(ok.text, HasSubstr("g.yaml: ok (1 nodes)"));
+  const auto missing = cli("check " + g.string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_THAT(missing.text, HasSubstr("g.yaml:2:10: error: extends: graph 'cmpflow:base.yaml' not "
+                                      "found in the graph search path: looked for "));
+  EXPECT_THAT(missing.text, HasSubstr("base.yaml (stock graphs)"));
+  const auto typo = cli("check " + g.string() + " --graph-path " + mine + "-typo");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_THAT(typo.text, HasSubstr("--graph-path " + mine + "-typo is not a directory"));
+  const auto paths = cli("inspect --graph-path " + mine);
+  EXPECT_THAT(paths.text, HasSubstr("Graph search path (cmpflow:NAME):\n  " + mine +
+                                    "  (--graph-path)\n"));
+  EXPECT_THAT(paths.text, HasSubstr("(stock graphs)"));
+  EXPECT_THAT(paths.text, HasSubstr("Plugin search path:\n  " CMPFLOW_TEST_PLUGIN_ROOT "/good\n"));
+  EXPECT_THAT(cli("inspect test.Const").text, HasSubstr("  file: "));
+}
+
 TEST(Cli, InspectDotSchema) {
   const auto i = cli("inspect test.Const");
   EXPECT_EQ(i.code, 0);

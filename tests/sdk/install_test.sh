@@ -81,6 +81,18 @@ plugin=$work/example/lib/cmpflow/libcmpflow_histogram.so
 [ -f "$plugin" ] || fail "the example built no $plugin"
 echo "example configured, built and tested ($(( $(date +%s) - t0 )) s)"
 
+# The version file (SameMinorVersion while 0.x) and cmpflow_add_plugin's checks of its arguments.
+project_with() {  # project_with DIR FIND_PACKAGE_VERSION PLUGIN_NAME: configure, output in DIR/log
+  mkdir -p "$1"
+  printf 'cmake_minimum_required(VERSION 3.22)\nproject(p LANGUAGES CXX)\nfind_package(cmpflow %s REQUIRED)\ncmpflow_add_plugin(%s SOURCES p.cpp)\n' "$2" "$3" > "$1/CMakeLists.txt"
+  touch "$1/p.cpp"
+  cmake -S "$1" -B "$1/build" -DCMAKE_PREFIX_PATH="$P" > "$1/log" 2>&1
+}
+if project_with "$work/old" 0.1 p; then fail "find_package(cmpflow 0.1) accepted $("$P/bin/cmpflow" --version)"; fi
+expect_in "$work/old/log" "The following configuration files were considered but not accepted" "find_package(cmpflow 0.1)"
+if project_with "$work/badname" 0.2 my-plugin; then fail "cmpflow_add_plugin took the name my-plugin"; fi
+expect_in "$work/badname/log" "cmpflow_add_plugin: NAME 'my-plugin' may hold only letters, digits and '_'" "a bad plugin name"
+
 # inspect: where each plugin was loaded from.
 "$P/bin/cmpflow" inspect --plugin-path "$work/example/lib/cmpflow" > inspect.txt
 expect_in inspect.txt "histogram 1.0.0  ($plugin)" "cmpflow inspect"
