@@ -73,13 +73,13 @@ TEST(Cli, GraphPathFindsStockNamesAndIsChecked) {
                                     "  (--graph-path)\n"));
   EXPECT_THAT(paths.text, HasSubstr("(stock graphs)"));
   EXPECT_THAT(paths.text, HasSubstr("Plugin search path:\n  " CMPFLOW_TEST_PLUGIN_ROOT "/good\n"));
-  EXPECT_THAT(cli("inspect test.Const").text, HasSubstr("  file: "));
 }
 
 TEST(Cli, InspectDotSchema) {
   const auto i = cli("inspect test.Const");
   EXPECT_EQ(i.code, 0);
   EXPECT_THAT(i.text, HasSubstr("value  (int, default 0, range [-1000000, 1000000])  what to emit"));
+  EXPECT_THAT(i.text, HasSubstr("  file: " CMPFLOW_TEST_PLUGIN_ROOT "/good/libcmpflow_test.so\n"));
   EXPECT_THAT(cli("inspect test.Cnst").text, HasSubstr("did you mean 'test.Const'"));
   EXPECT_THAT(cli("inspect").text, HasSubstr("test.Map"));
   TempDir dir;
