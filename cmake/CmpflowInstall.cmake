@@ -7,6 +7,7 @@
 #   P/lib/cmake/cmpflow/    find_package(cmpflow): targets cmpflow::framework, ::types, ::dataset,
 #                           ::report, ::policy, ::cmpflow (the program) and cmpflow_add_plugin()
 #   P/lib/pkgconfig/cmpflow.pc
+#   P/lib/python3/dist-packages/cmpflow/   the Python package (python/, docs/python.md)
 # Every path is relative to P (RPATHs are $ORIGIN-based, the config and the .pc compute P from
 # their own place), so a moved or copied prefix keeps working.
 include(CMakePackageConfigHelpers)
@@ -58,3 +59,7 @@ install(FILES ${CMAKE_BINARY_DIR}/cmake/cmpflow.pc DESTINATION lib/pkgconfig)
 # Stock graphs and the schema (the plugins' data: cmpflow_add_data in their CMakeLists).
 cmpflow_add_data(graphs DIRECTORY ${CMAKE_SOURCE_DIR}/graphs)
 cmpflow_add_data(graph.schema.json FILE ${CMAKE_SOURCE_DIR}/schemas/graph.schema.json)
+
+# The pure-Python package, where Debian's python3 looks under a prefix (PYTHONPATH for another P).
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/python/cmpflow DESTINATION lib/python3/dist-packages
+        PATTERN __pycache__ EXCLUDE)

@@ -55,6 +55,14 @@ if [ -f "$build/lib/cmpflow/libcmpflow_baxter.so" ]; then
     [ -f "$P/$f" ] || fail "the install has no $f"
   done
 fi
+# The Python package: installed beside the libraries and importable from there.
+[ -f "$P/lib/python3/dist-packages/cmpflow/datasets.py" ] || fail "the install has no Python package"
+if [ -x /usr/bin/python3 ]; then
+  got=$(cd / && PYTHONPATH="$P/lib/python3/dist-packages" /usr/bin/python3 -c \
+        'import cmpflow.primitives, cmpflow.runs, os; print(os.path.dirname(cmpflow.__file__))') ||
+    fail "the installed Python package does not import"
+  [ "$got" = "$P/lib/python3/dist-packages/cmpflow" ] || fail "python imported cmpflow from $got"
+fi
 [ -z "$(find "$P" -type l)" ] || fail "the install holds symbolic links: $(find "$P" -type l | head -3)"
 for path in "$src" "$build" "$work/installed"; do
   if hits=$(grep -rlF -- "$path" "$P"); then fail "installed files hold the path $path: $hits"; fi
