@@ -100,6 +100,9 @@ std::string describe_node_type(const NodeType& type) {
   if (type.plugin != nullptr && !type.plugin->file.empty()) {
     s << "  file: " << type.plugin->file.string() << "\n";
   }
+  if (type.plugin != nullptr && !type.plugin->compiler.empty()) {
+    s << "  compiler: " << type.plugin->compiler << "\n";
+  }
   std::string traits;
   if (c.is_reentrant()) traits += " reentrant";
   if (c.needs_own_thread()) traits += " own-thread";

@@ -18,6 +18,13 @@ std::string provider(const PluginInfo* p) {
   if (p == nullptr) return "?";
   return "plugin '" + p->name + "'" + (p->file.empty() ? "" : " (" + p->file.string() + ")");
 }
+
+// The standard-library part of a descriptor's compiler id ("gcc-12/libstdc++-12/cxx11abi-1" →
+// "libstdc++-12/cxx11abi-1"); an id without a '/' is all compiler, no library ("").
+std::string standard_library_of(const std::string& compiler_id) {
+  const auto slash = compiler_id.find('/');
+  return slash == std::string::npos ? "" : compiler_id.substr(slash + 1);
+}
 }  // namespace
 
 // The Registrar a plugin's entry sees: records on behalf of one plugin.
@@ -180,11 +187,16 @@ void load_plugin_file(Registry& registry, const fs::path& file) {
     throw Error("refusing plugin " + file.string() + ": built against framework ABI " + found +
                 ", expected " + expected_abi + " (rebuild the plugin against this framework)");
   }
-  if (std::string(d->compiler) != CMPFLOW_COMPILER_ID) {
-    const std::string found = d->compiler;
+  const std::string compiler = d->compiler == nullptr ? "" : d->compiler;
+  if (standard_library_of(compiler) != CMPFLOW_STDLIB_ID) {
     dlclose(handle);
-    throw Error("refusing plugin " + file.string() + ": built with " + found + ", expected " +
-                CMPFLOW_COMPILER_ID + " (rebuild the plugin with the framework's compiler)");
+    throw Error("refusing plugin " + file.string() + ": built with " +
+                (compiler.empty() ? std::string("an unnamed compiler") : compiler) +
+                ", whose C++ standard library (" + standard_library_of(compiler) +
+                ") is not the framework's (" + CMPFLOW_STDLIB_ID + ", built with " +
+                CMPFLOW_COMPILER_ID +
+                "); rebuild the plugin against the framework's standard library (g++ or "
+                "clang++ with it)");
   }
   // The handle stays open for the life of the process: node types and values point into it.
   registry.register_plugin(

@@ -121,6 +121,7 @@ void RunDirectory::write_manifest(const std::string& status, const RunResult* re
   for (const auto& p : reg_.plugins()) {
     std::string flow = "{name: " + yaml_scalar(p->name) + ", version: " + yaml_scalar(p->version);
     if (!p->file.empty()) flow += ", file: " + yaml_scalar(p->file.string());
+    if (!p->compiler.empty()) flow += ", compiler: " + yaml_scalar(p->compiler);
     y.item_raw(1, flow + "}");
   }
   if (!git_revision_.empty()) y.pair(0, "git_revision", git_revision_);

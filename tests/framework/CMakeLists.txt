@@ -7,7 +7,7 @@ set_target_properties(cmpflow_test_plugin PROPERTIES PREFIX "lib" OUTPUT_NAME cm
   LIBRARY_OUTPUT_DIRECTORY ${test_plugin_root}/good CXX_VISIBILITY_PRESET hidden)
 cmpflow_warnings(cmpflow_test_plugin)
 
-foreach(bad BAD_ABI NO_ENTRY DUPLICATE)
+foreach(bad BAD_ABI NO_ENTRY DUPLICATE OTHER_STDLIB OTHER_COMPILER)
   string(TOLOWER ${bad} dir)
   add_library(cmpflow_test_${dir} MODULE bad_plugins.cpp)
   target_link_libraries(cmpflow_test_${dir} PRIVATE cmpflow_framework)
@@ -33,7 +33,26 @@ target_compile_definitions(framework_tests PRIVATE
   CMPFLOW_SOURCE_ROOT="${CMAKE_SOURCE_DIR}"
   CMPFLOW_BUILD_TREE="${CMAKE_BINARY_DIR}")
 add_dependencies(framework_tests cmpflow_test_plugin cmpflow_test_bad_abi cmpflow_test_no_entry
-  cmpflow_test_duplicate cmpflow)
+  cmpflow_test_duplicate cmpflow_test_other_stdlib cmpflow_test_other_compiler cmpflow)
+
+# The compiler rule, for real: the README's plugin example compiled by clang++ (against libstdc++)
+# while the framework was built by the project's compiler (g++ in the Release tree) loads and runs.
+# (Only where the project's compiler is g++: the sanitizer tree is clang already.)
+find_program(CMPFLOW_CLANGXX NAMES clang++ clang++-14)
+if(CMPFLOW_CLANGXX AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(clang_plugin ${test_plugin_root}/clang/libcmpflow_hello_clang.so)
+  add_custom_command(OUTPUT ${clang_plugin}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${test_plugin_root}/clang
+    COMMAND ${CMPFLOW_CLANGXX} -std=c++20 -O1 -fPIC -shared -fvisibility=hidden
+            -I${CMAKE_SOURCE_DIR}/framework/include
+            ${CMAKE_SOURCE_DIR}/docs/examples/hello/hello.cpp
+            $<TARGET_FILE:cmpflow_framework> -o ${clang_plugin}
+    DEPENDS ${CMAKE_SOURCE_DIR}/docs/examples/hello/hello.cpp cmpflow_framework
+    COMMENT "the hello plugin built by clang++" VERBATIM)
+  add_custom_target(cmpflow_test_clang_plugin ALL DEPENDS ${clang_plugin})
+  add_dependencies(framework_tests cmpflow_test_clang_plugin)
+  target_compile_definitions(framework_tests PRIVATE CMPFLOW_TEST_CLANG_PLUGIN="${clang_plugin}")
+endif()
 
 # The committed JSON Schema must be what `cmpflow schema` prints with every plugin loaded (not in a
 # CMPFLOW_CORE_ONLY tree, which lacks the domain plugins; there only graphs/examples are checked).

@@ -80,6 +80,7 @@ TEST(Cli, InspectDotSchema) {
   EXPECT_EQ(i.code, 0);
   EXPECT_THAT(i.text, HasSubstr("value  (int, default 0, range [-1000000, 1000000])  what to emit"));
   EXPECT_THAT(i.text, HasSubstr("  file: " CMPFLOW_TEST_PLUGIN_ROOT "/good/libcmpflow_test.so\n"));
+  EXPECT_THAT(i.text, HasSubstr("  compiler: " CMPFLOW_COMPILER_ID "\n"));
   EXPECT_THAT(cli("inspect test.Cnst").text, HasSubstr("did you mean 'test.Const'"));
   EXPECT_THAT(cli("inspect").text, HasSubstr("test.Map"));
   TempDir dir;

@@ -37,6 +37,43 @@ TEST(Plugins, OtherAbiIsRefused) {
   EXPECT_THAT(e, HasSubstr("libcmpflow_bad_abi.so: built against framework ABI 2.0, expected 1.1"));
 }
 
+TEST(Plugins, AnotherStandardLibraryIsRefusedWithTheReason) {
+  const auto e = load_error({dir("other_stdlib")});
+  EXPECT_THAT(e, HasSubstr("libcmpflow_other_stdlib.so: built with clang-14/libc++-14000, whose C++ "
+                           "standard library (libc++-14000) is not the framework's (" +
+                           std::string(CMPFLOW_STDLIB_ID) + ", built with " CMPFLOW_COMPILER_ID));
+}
+
+TEST(Plugins, AnotherCompilerWithTheSameStandardLibraryIsAccepted) {
+  Registry r;
+  PluginSearch s;
+  s.explicit_dirs = {dir("other_compiler")};
+  s.use_environment = false;
+  load_plugins(r, s);
+  ASSERT_NE(r.find_node("other.Node"), nullptr);
+  EXPECT_EQ(r.find_node("other.Node")->plugin->compiler, "othercc-3/" CMPFLOW_STDLIB_ID);
+}
+
+#ifdef CMPFLOW_TEST_CLANG_PLUGIN
+TEST(Plugins, APluginBuiltByClangLoadsAndRuns) {
+  const fs::path file(CMPFLOW_TEST_CLANG_PLUGIN);
+  Session s({file.parent_path()}, false);
+  const auto* t = s.registry().find_node("hello.Greet");
+  ASSERT_NE(t, nullptr);
+  EXPECT_THAT(t->plugin->compiler, ::testing::StartsWith("clang-"));
+  EXPECT_NE(std::string(CMPFLOW_COMPILER_ID).rfind("clang-", 0), 0u);  // the framework's is not
+  const auto g = s.check_text(R"(cmpflow: 1
+name: hello
+nodes:
+  greet: {type: hello.Greet, params: {times: 2, style: loud}}
+outputs: {greeting: greet.greeting}
+)");
+  const auto r = s.run(g);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.outputs.at("greeting").value.get<std::string>(), "HELLO WORLD! HELLO WORLD! ");
+}
+#endif
+
 TEST(Plugins, MissingEntryIsRefused) {
   const auto e = load_error({dir("no_entry")});
   EXPECT_THAT(e, HasSubstr("libcmpflow_no_entry.so: it does not export the entry symbol 'cmpflow_plugin_entry'"));

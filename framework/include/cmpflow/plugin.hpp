@@ -24,12 +24,26 @@ inline constexpr std::uint32_t kAbiMinor = 1;  // 1: Registrar::add_environment
 
 #define CMPFLOW_STR2(x) #x
 #define CMPFLOW_STR(x) CMPFLOW_STR2(x)
-#if defined(__clang__)
-#define CMPFLOW_COMPILER_ID "clang-" CMPFLOW_STR(__clang_major__) "/libstdc++-" CMPFLOW_STR(_GLIBCXX_RELEASE)
-#elif defined(__GNUC__)
-#define CMPFLOW_COMPILER_ID "gcc-" CMPFLOW_STR(__GNUC__) "/libstdc++-" CMPFLOW_STR(_GLIBCXX_RELEASE)
+// What a plugin and the framework must share: the C++ standard library (std::string,
+// std::function and std::shared_ptr cross between them), by name, release and — for libstdc++ —
+// the std::string ABI. The compiler may differ: g++ and clang++ building against the same
+// libstdc++ make compatible plugins (docs/plugins.md, "The compiler rule").
+#if defined(_LIBCPP_VERSION)
+#define CMPFLOW_STDLIB_ID "libc++-" CMPFLOW_STR(_LIBCPP_VERSION)
+#elif defined(_GLIBCXX_RELEASE)
+#define CMPFLOW_STDLIB_ID \
+  "libstdc++-" CMPFLOW_STR(_GLIBCXX_RELEASE) "/cxx11abi-" CMPFLOW_STR(_GLIBCXX_USE_CXX11_ABI)
 #else
-#define CMPFLOW_COMPILER_ID "unknown"
+#define CMPFLOW_STDLIB_ID "unknown"
+#endif
+// "<compiler>-<major>/<standard library>": the descriptor's `compiler`. The loader compares the
+// part after the first '/' (the standard library) and records the whole.
+#if defined(__clang__)
+#define CMPFLOW_COMPILER_ID "clang-" CMPFLOW_STR(__clang_major__) "/" CMPFLOW_STDLIB_ID
+#elif defined(__GNUC__)
+#define CMPFLOW_COMPILER_ID "gcc-" CMPFLOW_STR(__GNUC__) "/" CMPFLOW_STDLIB_ID
+#else
+#define CMPFLOW_COMPILER_ID "unknown/" CMPFLOW_STDLIB_ID
 #endif
 
 using NodeFactory = std::function<std::unique_ptr<Node>()>;

@@ -80,7 +80,8 @@ void Registry::register_in_process(const std::string& plugin_name, F&& fn) {
 
 // Loads plugins: every `*.so` in each directory of `search_path`, in order, where a file name
 // already loaded from an earlier directory is skipped (earlier directories win). A library
-// without the entry symbol, or built against another ABI or compiler, is refused with an Error.
+// without the entry symbol, or built against another framework ABI or C++ standard library, is
+// refused with an Error.
 struct PluginSearch {
   std::vector<std::filesystem::path> explicit_dirs;  // --plugin-path, in order
   bool use_environment = true;                       // CMPFLOW_PLUGIN_PATH (':'-separated)
