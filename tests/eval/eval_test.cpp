@@ -81,6 +81,21 @@ class FakeTable : public Node {
   }
 };
 
+// Table 2's shape with standard errors: CMP 50 ± 10 % and NN 40 % without one.
+class FakeErrors : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Errors", "a table with standard errors")
+        .output("table", "Table", Port::kValue, "a table");
+  }
+  void process(Context& ctx) override {
+    Table t("t", {"model", "success %"});
+    t.add_row({Cell::text("CMP"), Cell::num(50.0, 10.0)});
+    t.add_row({Cell::text("NN"), Cell::num(40.0)});
+    ctx.out<Table>("table", t);
+  }
+};
+
 class FakeScene : public Node {
  public:
   static Contract contract() {
@@ -110,6 +125,7 @@ Session& session() {
       r.add_node<FakePictures>();
       r.add_node<FakeTable>();
       r.add_node<FakeScene>();
+      r.add_node<FakeErrors>();
     });
     return true;
   }();
@@ -207,6 +223,38 @@ outputs: {report: report.path, bars: bars.png}
   const cv::Mat fig =
       cv::imread((std::filesystem::path(path).parent_path() / "figure_2.png").string());
   ASSERT_FALSE(fig.empty());
+}
+
+// The bars' error bars, at max: 100 (the plot from y = 340, value 0, up to y = 60, value 100;
+// group g's first bar at x = 90 + 100 g, 32 px wide): CMP's bar ends at y = 200 (50 %), its
+// whisker runs from y = 172 (60 %) to 228 (40 %) at x = 106 with caps 12 px wide; NN's bar, with no
+// standard error, has nothing above its label (baseline 222) where a whisker would be.
+TEST(Eval, BarChartDrawsEachBarsStandardError) {
+  auto r = run(R"(cmpflow: 1
+name: errorbars
+nodes:
+  a: {type: fake.Errors}
+  bars: {type: eval.BarChart, inputs: {table: a.table}, params: {max: 100}}
+outputs: {bars: bars.png}
+)");
+  const cv::Mat img = cv::imread(r.outputs.at("bars").value.get<std::string>());
+  ASSERT_FALSE(img.empty());
+  auto dark = [&](int x, int y) {
+    const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+    return p[0] < 80 && p[1] < 80 && p[2] < 80;
+  };
+  auto white = [&](int x, int y) { return img.at<cv::Vec3b>(y, x) == cv::Vec3b(255, 255, 255); };
+  for (int y = 172; y <= 228; ++y) EXPECT_TRUE(dark(106, y)) << "whisker at y = " << y;
+  for (const int y : {172, 228}) {  // the caps
+    EXPECT_TRUE(dark(100, y)) << "cap at y = " << y;
+    EXPECT_TRUE(dark(112, y)) << "cap at y = " << y;
+  }
+  EXPECT_TRUE(white(106, 169));  // above the cap, below the label
+  EXPECT_TRUE(white(96, 190));   // beside the whisker, above the bar
+  const cv::Vec3b bar = img.at<cv::Vec3b>(215, 95);
+  EXPECT_EQ(bar, cv::Vec3b(180, 119, 31));  // the bar itself beside its whisker
+  for (int y = 201; y <= 208; ++y) EXPECT_TRUE(white(206, y)) << "NN at y = " << y;  // 200: grid
+  EXPECT_EQ(img.at<cv::Vec3b>(230, 206), cv::Vec3b(180, 119, 31));  // NN's bar, 40 %: y >= 228
 }
 
 // One panel per verdict, the first drawn episode of each: ticks 0 (success; drawn), 3

@@ -65,6 +65,13 @@ void write_png(const std::filesystem::path& path, const cv::Mat& bgr) {
   });
 }
 
+// A cell's standard error, 0 when it has none (or one that is not a finite positive number).
+double se(const common::Cell& c) {
+  return c.stderr_ && std::isfinite(*c.stderr_) && *c.stderr_ > 0 ? *c.stderr_ : 0.0;
+}
+
+const cv::Scalar kWhisker(40, 40, 40);  // BGR of the error bars
+
 struct BarChartOptions {
   std::string columns;
   std::string file = "bars.png";
@@ -75,14 +82,16 @@ class BarChart : public Node {
  public:
   static Contract contract() {
     return Contract("eval.BarChart",
-                    "Draws grouped bars of a table's numeric columns, one group per row")
+                    "Draws grouped bars of a table's numeric columns, one group per row, each "
+                    "with its standard error as an error bar (± 1 SE) where the cell has one")
         .input("table", "Table", Port::kValue, "rows: groups; columns: bars")
         .output("png", "String", Port::kValue, "path of the PNG")
         .param("columns", &BarChartOptions::columns,
                "comma-separated columns to draw (empty: every numeric column)")
         .param("file", &BarChartOptions::file, "file name in the node's artifacts")
         .output_file()
-        .param("max", &BarChartOptions::max, 0.0, 1e9, "top of the axis (0: the largest value)");
+        .param("max", &BarChartOptions::max, 0.0, 1e9, "top of the axis (0: the largest value)")
+        .version(2);  // 2: each bar's standard error drawn as an error bar
   }
   void process(Context& ctx) override {
     const auto opt = ctx.options<BarChartOptions>();
@@ -100,7 +109,7 @@ class BarChart : public Node {
     double top = opt.max;
     if (top <= 0) {
       for (const auto& r : t.rows())
-        for (auto c : cols) top = std::max(top, r[c].is_number() ? r[c].number() : 0.0);
+        for (auto c : cols) top = std::max(top, r[c].is_number() ? r[c].number() + se(r[c]) : 0.0);
       top = top > 0 ? top * 1.1 : 1.0;
     }
     const int group_w = 60 + 40 * static_cast<int>(cols.size());
@@ -120,13 +129,24 @@ class BarChart : public Node {
       for (std::size_t b = 0; b < cols.size(); ++b) {
         const auto& cell = r[cols[b]];
         if (!cell.is_number()) continue;
-        const double v = std::clamp(cell.number(), 0.0, top);
-        const int h = static_cast<int>(std::lround((y0 - 60) * v / top));
+        // The value's height above the axis, clamped to the plot.
+        auto y_of = [&](double v) {
+          return y0 - static_cast<int>(std::lround((y0 - 60) * std::clamp(v, 0.0, top) / top));
+        };
         const int x = gx + static_cast<int>(b) * 40;
-        cv::rectangle(img, {x, y0 - h}, {x + 32, y0}, palette()[b % palette().size()], cv::FILLED);
+        const int y = y_of(cell.number());
+        cv::rectangle(img, {x, y}, {x + 32, y0}, palette()[b % palette().size()], cv::FILLED);
+        int label_y = y;
+        if (const double e = se(cell); e > 0) {  // the error bar: value ± one standard error
+          const int hi = y_of(cell.number() + e), lo = y_of(cell.number() - e), cx = x + 16;
+          cv::line(img, {cx, hi}, {cx, lo}, kWhisker, 2);
+          cv::line(img, {cx - 6, hi}, {cx + 6, hi}, kWhisker, 2);
+          cv::line(img, {cx - 6, lo}, {cx + 6, lo}, kWhisker, 2);
+          label_y = std::min(label_y, hi);
+        }
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.1f", cell.number());
-        cv::putText(img, buf, {x, y0 - h - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1);
+        cv::putText(img, buf, {x, label_y - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1);
       }
       cv::putText(img, ascii(r[0].str()), {gx, y0 + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0},
                   1);
