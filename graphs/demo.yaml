@@ -199,10 +199,10 @@ nodes:
     inputs: {outcome: nn_execute.outcome, picture: nn_execute.picture}
     params: {file: nn_verdicts.png}
   cmp_curves:
-    type: learning.TrainingCurves
+    type: eval.TrainingCurves
     inputs: {model: train_cmp_force.model}
   ln_curves:
-    type: learning.TrainingCurves
+    type: eval.TrainingCurves
     inputs: {model: train_ln.model}
   report:
     type: eval.Report

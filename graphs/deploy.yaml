@@ -83,10 +83,10 @@ nodes:
     inputs: {outcome: cmp_execute.outcome, picture: cmp_execute.picture}
     params: {file: cmp_verdicts.png}
   cmp_curves:
-    type: learning.TrainingCurves
+    type: eval.TrainingCurves
     inputs: {model: cubes_5000_cmp_force.model}
   ln_curves:
-    type: learning.TrainingCurves
+    type: eval.TrainingCurves
     inputs: {model: cubes_5000_ln.model}
   # ---- report: the ablations rewire comparison.table and the figures to their own ----
   comparison:

@@ -36,7 +36,7 @@ nodes:
     inputs: {outcome: noln_execute.outcome, picture: noln_execute.picture}
     params: {file: noln_verdicts.png}
   noln_curves:
-    type: learning.TrainingCurves
+    type: eval.TrainingCurves
     inputs: {model: cubes_5000_cmp_gsnn.model}
   comparison:
     inputs: {table: noln_outcomes.table}

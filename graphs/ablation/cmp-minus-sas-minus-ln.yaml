@@ -35,7 +35,7 @@ nodes:
     inputs: {outcome: nosas_execute.outcome, picture: nosas_execute.picture}
     params: {file: nosas_verdicts.png}
   nosas_curves:
-    type: learning.TrainingCurves
+    type: eval.TrainingCurves
     inputs: {model: cubes_5000_cmp_nosas.model}
   comparison:
     inputs: {table: nosas_outcomes.table}

@@ -33,7 +33,7 @@ nodes:
     inputs: {outcome: nn_execute.outcome, picture: nn_execute.picture}
     params: {file: nn_verdicts.png}
   nn_curves:
-    type: learning.TrainingCurves
+    type: eval.TrainingCurves
     inputs: {model: cubes_5000_nn.model}
   comparison:
     inputs: {table: nn_outcomes.table}

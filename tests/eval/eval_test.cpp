@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cmpflow/session.hpp>
 #include <cmpflow/testing.hpp>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "cmpflow/report/table.hpp"
 #include "cmpflow/types/image.hpp"
+#include "cmpflow/types/model.hpp"
 #include "cmpflow/types/outcome.hpp"
 #include "cmpflow/types/trajectory.hpp"
 
@@ -96,6 +98,29 @@ class FakeErrors : public Node {
   }
 };
 
+// A model whose training wrote curves.csv beside it: epochs 1..10, training loss 1.0, 0.9, ..
+// 0.1 and a validation CLL of 0.5 e; with bad: true a cell that is not a number on line 3.
+class FakeModel : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Model", "a model with its training curves")
+        .output("model", "Model", Port::kValue, "a model")
+        .param_bool("bad", false, "a broken curves.csv");
+  }
+  void process(Context& ctx) override {
+    std::string csv = "epoch,train_loss,train_kl,val_cll_per_dim,seconds\n";
+    for (int e = 1; e <= 10; ++e) {
+      csv += std::to_string(e) + "," + std::to_string(1.0 - 0.1 * (e - 1)) + ",0," +
+             (ctx.params().get_bool("bad") && e == 2 ? "x" : std::to_string(0.5 * e)) + ",1\n";
+    }
+    std::ofstream(ctx.artifacts_dir() / "curves.csv") << csv;
+    common::Model m;
+    m.kind = "cmp";
+    m.path = ctx.artifacts_dir() / "model.pt";
+    ctx.out<common::Model>("model", m);
+  }
+};
+
 class FakeScene : public Node {
  public:
   static Contract contract() {
@@ -126,6 +151,7 @@ Session& session() {
       r.add_node<FakeTable>();
       r.add_node<FakeScene>();
       r.add_node<FakeErrors>();
+      r.add_node<FakeModel>();
     });
     return true;
   }();
@@ -255,6 +281,78 @@ outputs: {bars: bars.png}
   EXPECT_EQ(bar, cv::Vec3b(180, 119, 31));  // the bar itself beside its whisker
   for (int y = 201; y <= 208; ++y) EXPECT_TRUE(white(206, y)) << "NN at y = " << y;  // 200: grid
   EXPECT_EQ(img.at<cv::Vec3b>(230, 206), cv::Vec3b(180, 119, 31));  // NN's bar, 40 %: y >= 228
+}
+
+// The training curves' axes (plot.hpp's layout: each plot 440 x 320, its box from x = 78 to 424
+// and y = 34 to 268): the loss's ticks 0, 0.2, .., 1.0 at y = 268 - 234 v and the epochs' 0, 2, ..,
+// 10 at x = 78 + 34.6 e each carry a number beside them and none lies halfway between two; both
+// axes carry their label, the y axis's upright.
+TEST(Eval, TrainingCurvesHaveLabelledAxesWithNumberedTicks) {
+  auto r = run(R"(cmpflow: 1
+name: curves
+nodes:
+  m: {type: fake.Model}
+  curves: {type: eval.TrainingCurves, inputs: {model: m.model}}
+outputs: {png: curves.png}
+)");
+  const cv::Mat img = cv::imread(r.outputs.at("png").value.get<std::string>());
+  ASSERT_FALSE(img.empty());
+  ASSERT_EQ(img.cols, 880);
+  ASSERT_EQ(img.rows, 320);
+  // Dark pixels in the box [x0, x1] x [y0, y1].
+  auto ink = [&](int x0, int x1, int y0, int y1) {
+    int n = 0;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+        n += p[0] < 160 && p[1] < 160 && p[2] < 160;
+      }
+    return n;
+  };
+  for (int k = 0; k <= 5; ++k) {
+    const int y = static_cast<int>(std::lround(268 - 234 * 0.2 * k));
+    EXPECT_GT(ink(40, 69, y - 3, y + 3), 0) << "no number at the y tick " << 0.2 * k;
+    EXPECT_GT(ink(73, 77, y, y), 0) << "no tick mark at " << 0.2 * k;
+    if (k < 5) {
+      const int mid = static_cast<int>(std::lround(268 - 234 * (0.2 * k + 0.1)));
+      EXPECT_EQ(ink(40, 69, mid - 2, mid + 2), 0) << "a number between the ticks at " << mid;
+    }
+  }
+  for (int e = 0; e <= 10; e += 2) {
+    const int x = static_cast<int>(std::lround(78 + 34.6 * e));
+    EXPECT_GT(ink(x - 3, x + 3, 276, 288), 0) << "no number at the epoch tick " << e;
+    if (e < 10) {
+      EXPECT_EQ(ink(x + 15, x + 19, 276, 288), 0) << "a number beside epoch " << e;
+    }
+  }
+  EXPECT_GT(ink(200, 300, 298, 312), 0);  // "epoch" under the axis
+  // The y axis's label runs upright along it: its ink is taller than wide.
+  int y_top = 320, y_bottom = 0, x_left = 40, x_right = 0;
+  for (int y = 34; y <= 268; ++y)
+    for (int x = 0; x < 30; ++x)
+      if (ink(x, x, y, y)) {
+        y_top = std::min(y_top, y), y_bottom = std::max(y_bottom, y);
+        x_left = std::min(x_left, x), x_right = std::max(x_right, x);
+      }
+  EXPECT_GT(y_bottom - y_top, 100);
+  EXPECT_LT(x_right - x_left, 20);
+  EXPECT_GT(ink(440 + 40, 440 + 69, 30, 270), 0);  // the validation plot's numbers
+}
+
+TEST(Eval, TrainingCurvesNameTheBadLine) {
+  RunOptions o;
+  o.run_dir =
+      std::filesystem::temp_directory_path() / ("cmpflow-eval-bad-" + std::to_string(::getpid()));
+  auto r = session().run(session().check_text(R"(cmpflow: 1
+name: badcurves
+nodes:
+  m: {type: fake.Model, params: {bad: true}}
+  curves: {type: eval.TrainingCurves, inputs: {model: m.model}}
+outputs: {png: curves.png}
+)"),
+                         o);
+  EXPECT_FALSE(r.ok);
+  EXPECT_THAT(r.error, HasSubstr("curves.csv:3: 'x' is not a number"));
 }
 
 // One panel per verdict, the first drawn episode of each: ticks 0 (success; drawn), 3

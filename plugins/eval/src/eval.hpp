@@ -23,6 +23,7 @@ void write_table_files(const common::Table& table, const std::filesystem::path& 
 
 void register_tables(Registrar& r);
 void register_figures(Registrar& r);
+void register_curves(Registrar& r);
 void register_report(Registrar& r);
 
 }  // namespace cmpflow::eval
