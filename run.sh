@@ -18,7 +18,7 @@ JOBS=${CMPFLOW_JOBS:-$(nproc)}
 # tests/benchmarks, for ratios taken in one run.
 PACKAGES=(
   cmake g++ make pkg-config git
-  libeigen3-dev libopencv-dev libyaml-cpp-dev
+  libeigen3-dev libopencv-dev libopencv-contrib-dev fonts-dejavu-core libyaml-cpp-dev
   libbullet-dev liburdfdom-dev
   libtorch-dev
   libopenblas0-pthread python3-torch

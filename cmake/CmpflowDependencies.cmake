@@ -4,6 +4,18 @@ find_package(PkgConfig REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# Text in pictures (plugins/common/draw): OpenCV's freetype module and the DejaVu Sans font.
+if(NOT TARGET opencv_freetype)
+  message(FATAL_ERROR "OpenCV's freetype module (opencv_freetype, for the pictures' text) was not "
+                      "found: install Debian's libopencv-contrib-dev (./run.sh installs it)")
+endif()
+find_file(CMPFLOW_FONT DejaVuSans.ttf PATHS /usr/share/fonts/truetype/dejavu
+          DOC "the TrueType font of the pictures' text")
+if(NOT CMPFLOW_FONT)
+  message(FATAL_ERROR "the font DejaVuSans.ttf (for the pictures' text) was not found in "
+                      "/usr/share/fonts/truetype/dejavu: install Debian's fonts-dejavu-core "
+                      "(./run.sh installs it), or configure with -DCMPFLOW_FONT=<a .ttf file>")
+endif()
 find_package(HDF5 REQUIRED COMPONENTS CXX)
 # Bullet: the float64 build only (adds -DBT_USE_DOUBLE_PRECISION); never mix with the float build.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)

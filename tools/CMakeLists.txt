@@ -5,13 +5,13 @@
 #   build/bin/baxter_reach_map           the top-down reachability map of docs/baxter.md
 # identity-check.sh compares two builds' outputs of the same graphs byte for byte.
 add_executable(primitives_make_figure pictures/primitives_figure.cpp)
-target_link_libraries(primitives_make_figure PRIVATE cmpflow_primitives_lib ${OpenCV_LIBS})
+target_link_libraries(primitives_make_figure PRIVATE cmpflow_primitives_lib cmpflow_draw ${OpenCV_LIBS})
 target_include_directories(primitives_make_figure PRIVATE ${CMAKE_SOURCE_DIR}/tests/primitives)
 target_include_directories(primitives_make_figure SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 cmpflow_warnings(primitives_make_figure)
 
 add_executable(scene_contact_sheet pictures/scene_contact_sheet.cpp)
-target_link_libraries(scene_contact_sheet PRIVATE cmpflow_scene_lib)
+target_link_libraries(scene_contact_sheet PRIVATE cmpflow_scene_lib cmpflow_draw)
 cmpflow_warnings(scene_contact_sheet)
 
 add_executable(baxter_episode_pictures pictures/baxter_episode_pictures.cpp)

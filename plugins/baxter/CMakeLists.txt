@@ -8,7 +8,7 @@ target_include_directories(cmpflow_baxter_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 # cmpflow_framework for cmpflow::Error, cmpflow_types for the table and the verdict,
 # cmpflow_policy for Policy; Bullet stays private (World hides it behind a pimpl).
 target_link_libraries(cmpflow_baxter_lib PUBLIC cmpflow_framework cmpflow_types cmpflow_policy
-                      Eigen3::Eigen
+                      cmpflow_draw Eigen3::Eigen
                       ${OpenCV_LIBS}
                       PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM)
 target_compile_definitions(cmpflow_baxter_lib PRIVATE

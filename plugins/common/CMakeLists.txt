@@ -6,6 +6,8 @@
 #   cmpflow_dataset  lib/libcmpflow_dataset.so  the HDF5 dataset codec and the Dataset handle
 #                    (HDF5 private); cmpflow/dataset/*.hpp
 #   cmpflow_report   lib/libcmpflow_report.so   the report Table; cmpflow/report/*.hpp
+#   cmpflow_draw     lib/libcmpflow_draw.so     text in pictures, any script (OpenCV's freetype
+#                    module, DejaVu Sans); cmpflow/draw/*.hpp
 #   cmpflow_policy   header-only                the Policy interface; cmpflow/policy/policy.hpp
 # and a small plugin (lib/cmpflow/libcmpflow_common_types.so) that registers the types' names and
 # serializers with the framework.
@@ -33,6 +35,13 @@ add_library(cmpflow_report SHARED report/src/table.cpp)
 target_include_directories(cmpflow_report PUBLIC ${common_dir}/report/include)
 target_link_libraries(cmpflow_report PUBLIC cmpflow_framework)
 cmpflow_warnings(cmpflow_report)
+
+add_library(cmpflow_draw SHARED draw/src/text.cpp)
+target_include_directories(cmpflow_draw PUBLIC ${common_dir}/draw/include)
+target_include_directories(cmpflow_draw SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(cmpflow_draw PUBLIC cmpflow_framework opencv_core opencv_imgproc opencv_freetype)
+target_compile_definitions(cmpflow_draw PRIVATE CMPFLOW_FONT="${CMPFLOW_FONT}")
+cmpflow_warnings(cmpflow_draw)
 
 add_library(cmpflow_policy INTERFACE)
 target_include_directories(cmpflow_policy INTERFACE ${common_dir}/policy/include)

@@ -9,3 +9,4 @@ cmpflow_add_test(common_plugin_test SOURCES plugin_test.cpp LIBS cmpflow_framewo
 target_compile_definitions(common_plugin_test PRIVATE
                            CMPFLOW_PLUGIN_DIR="${CMPFLOW_PLUGIN_OUTPUT_DIR}")
 add_dependencies(common_plugin_test cmpflow_common_types)
+cmpflow_add_test(common_draw_test SOURCES text_test.cpp LIBS cmpflow_draw opencv_imgproc)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cmpflow/baxter/reach.hpp"
+#include "cmpflow/draw/text.hpp"
 
 int main(int argc, char** argv) {
   using cmpflow::baxter::reachable_top_down;
@@ -63,13 +64,13 @@ int main(int argc, char** argv) {
                          static_cast<int>((y1 - y) / step * cell + cell / 2),
                      static_cast<int>((x1 - x) / step * cell + cell / 2));
   };
+  cmpflow::common::TextPainter text;
   for (std::size_t h = 0; h < heights.size(); ++h) {
     cv::rectangle(img, to_px(h, 1.10, 0.75), to_px(h, 0.20, -0.15), cv::Scalar(200, 60, 20), 2);
     cv::circle(img, to_px(h, 0.064, 0.259), 5, cv::Scalar(30, 30, 220), cv::FILLED);
     char label[64];
     std::snprintf(label, sizeof label, "tool z %+.2f m", heights[h]);
-    cv::putText(img, label, to_px(h, 1.25, 1.35), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                cv::Scalar(0, 0, 0), 1);
+    text.put(img, label, to_px(h, 1.25, 1.35), 15, cv::Scalar(0, 0, 0));
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%ld queries in %.2f s (%.3f ms each, including the lift check)\n", calls, s,

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cmpflow/draw/text.hpp"
 #include "cmpflow/primitives/dmp.hpp"
 #include "cmpflow/primitives/policies.hpp"
 #include "cmpflow/primitives/position.hpp"
@@ -40,14 +41,13 @@ struct Panel {
   void axes(const std::string& title, const std::string& xl, const std::string& yl,
             const std::vector<double>& xt, const std::vector<double>& yt) const {
     cv::rectangle(img, px, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
-    const auto font = cv::FONT_HERSHEY_SIMPLEX;
+    cmpflow::common::TextPainter text;
     for (double x : xt) {
       const cv::Point p = map(x, y0);
       cv::line(img, p, p + cv::Point(0, 5), cv::Scalar(90, 90, 90));
       char b[32];
       std::snprintf(b, sizeof b, "%g", x);
-      cv::putText(img, b, p + cv::Point(-12, 22), font, 0.45, cv::Scalar(60, 60, 60), 1,
-                  cv::LINE_AA);
+      text.put(img, b, p + cv::Point(-12, 22), 14, cv::Scalar(60, 60, 60));
     }
     for (double y : yt) {
       const cv::Point p = map(x0, y);
@@ -55,14 +55,11 @@ struct Panel {
       cv::line(img, p, map(x1, y), cv::Scalar(235, 235, 235));
       char b[32];
       std::snprintf(b, sizeof b, "%g", y);
-      cv::putText(img, b, p + cv::Point(-52, 5), font, 0.45, cv::Scalar(60, 60, 60), 1,
-                  cv::LINE_AA);
+      text.put(img, b, p + cv::Point(-52, 5), 14, cv::Scalar(60, 60, 60));
     }
-    cv::putText(img, title, {px.x, px.y - 12}, font, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::putText(img, xl, {px.x + px.width / 2 - 40, px.y + px.height + 45}, font, 0.5,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::putText(img, yl, {px.x - 70, px.y - 12 + 0}, font, 0.5, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
+    text.put(img, title, {px.x, px.y - 12}, 18, cv::Scalar(0, 0, 0));
+    text.put(img, xl, {px.x + px.width / 2 - 40, px.y + px.height + 45}, 15, cv::Scalar(0, 0, 0));
+    text.put(img, yl, {px.x - 70, px.y - 12 + 0}, 15, cv::Scalar(0, 0, 0));
   }
   void line(const std::vector<cv::Point2d>& pts, cv::Scalar colour, int thickness = 2,
             bool dashed = false) const {
@@ -172,7 +169,7 @@ int main(int argc, char** argv) {
   top.line(xy(dmp_kicked.path), red, 2);
   top.marker(x0(0), x0(1), grey);
   top.marker(g(0), g(1), black, 8);
-  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  cmpflow::common::TextPainter text;
   const std::vector<std::pair<std::string, cv::Scalar>> legend = {
       {"demonstration", black},
       {"position space: Phi^T w (K = 15)", blue},
@@ -182,7 +179,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < legend.size(); ++i) {
     const int y = 345 + 24 * static_cast<int>(i);
     cv::line(img, {330, y - 5}, {360, y - 5}, legend[i].second, 3, cv::LINE_AA);
-    cv::putText(img, legend[i].first, {368, y}, font, 0.48, black, 1, cv::LINE_AA);
+    text.put(img, legend[i].first, {368, y}, 15, black);
   }
 
   Panel dist{img, cv::Rect(800, 60, 460, 420), 0.0, 2.5, 1e-4, 1.0, true};
@@ -191,10 +188,9 @@ int main(int argc, char** argv) {
   dist.line(replay_dev, orange, 2);
   dist.line(dmp_dev, red, 2);
   dist.line({{0.0, 1e-3}, {2.5, 1e-3}}, grey, 1, true);
-  cv::putText(img, "1 mm", dist.map(2.05, 1.3e-3), font, 0.45, grey, 1, cv::LINE_AA);
-  cv::putText(img, "10 cm kick at s = 0.5", dist.map(0.55, 0.16), font, 0.45, black, 1,
-              cv::LINE_AA);
-  cv::putText(img, "s = 1", dist.map(1.02, 2e-4), font, 0.45, grey, 1, cv::LINE_AA);
+  text.put(img, "1 mm", dist.map(2.05, 1.3e-3), 14, grey);
+  text.put(img, "10 cm kick at s = 0.5", dist.map(0.55, 0.16), 14, black);
+  text.put(img, "s = 1", dist.map(1.02, 2e-4), 14, grey);
   dist.line({{1.0, 1e-4}, {1.0, 1.0}}, grey, 1, true);
 
   std::filesystem::path out;

@@ -1,6 +1,7 @@
 // Draws docs/img/scene_contact_sheet.png: 16 sampled scenes (8 cubes, 8 YCB) as the camera sees
 // them, each with the target's box and four planned demonstrations (different seeds) on it.
 //   scene_contact_sheet <out.png> [image size]
+#include <cmpflow/draw/text.hpp>
 #include <cmpflow/scene/planner.hpp>
 #include <cmpflow/scene/renderer.hpp>
 #include <cmpflow/scene/sampler.hpp>
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
     const std::vector<cv::Scalar> colours = {
         {255, 255, 255}, {255, 60, 60}, {255, 230, 0}, {0, 255, 120}};
     std::vector<cv::Mat> tiles;
+    cmpflow::common::TextPainter text;
     for (const std::string set_name : {"cubes", "ycb"}) {
       const ObjectSet set = load_object_set(set_name);
       SamplerConfig scfg;
@@ -40,8 +42,8 @@ int main(int argc, char** argv) {
               plan_demonstration(s.scene, s.task.target_class, PlannerConfig(), seed * 10 + k);
           draw_trajectory(big, r.image.camera, d.positions, colours[k], 1);
         }
-        cv::putText(big, set_name + " target " + s.task.target_name, cv::Point(4, 12),
-                    cv::FONT_HERSHEY_PLAIN, 0.8, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        text.put(big, set_name + " target " + s.task.target_name, cv::Point(4, 12), 11,
+                 cv::Scalar(255, 255, 255));
         tiles.push_back(big);
       }
     }

@@ -189,7 +189,7 @@ Contract& execution_contract(Contract& c) {
         return sha256_file(urdf_path(p.options<O>().run));
       })
       .reentrant()
-      .version(1);
+      .version(2);  // 2: the pictures' text drawn by cmpflow_draw (render: true)
 }
 
 class ExecuteEpisode : public Node {

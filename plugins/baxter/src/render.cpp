@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "cmpflow/draw/text.hpp"
+
 namespace cmpflow::baxter {
 namespace {
 
@@ -117,18 +119,20 @@ cv::Mat render_episode(const ArmChain& arm, const EpisodeScene& scene,
     polyline(img, *v, result.executed_tool, executed, 2);
     cv::drawMarker(img, v->at(scene.grasp_point), cv::Scalar(0, 0, 0), cv::MARKER_CROSS, 14, 2);
   }
-  cv::putText(img, "top (x up, y left)", {top.panel.x + 4, top.panel.y + 16},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "side (x right, z up)", {side.panel.x + 4, side.panel.y + 16},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  common::TextPainter text;
+  text.put(img, "top (x up, y left)", {top.panel.x + 4, top.panel.y + 16}, 14, cv::Scalar(0, 0, 0));
+  text.put(img, "side (x right, z up)", {side.panel.x + 4, side.panel.y + 16}, 14,
+           cv::Scalar(0, 0, 0));
   std::string verdict = to_string(result.verdict);
   std::transform(verdict.begin(), verdict.end(), verdict.begin(), ::toupper);
-  cv::putText(img, verdict, {pad, height - caption + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.7, executed,
-              2, cv::LINE_AA);
+  text.put(img, verdict, {pad, height - caption + 20}, 22, executed);
   std::string reason = result.reason;
-  if (reason.size() > 110) reason = reason.substr(0, 107) + "...";
-  cv::putText(img, reason, {pad, height - caption + 46}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (reason.size() > 130) {  // cut at a character's first byte, not inside a UTF-8 sequence
+    std::size_t cut = 127;
+    while (cut > 0 && (static_cast<unsigned char>(reason[cut]) & 0xC0) == 0x80) --cut;
+    reason = reason.substr(0, cut) + "…";
+  }
+  text.put(img, reason, {pad, height - caption + 46}, 14, cv::Scalar(0, 0, 0));
   return img;
 }
 

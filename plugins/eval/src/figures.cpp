@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cmpflow/atomic_file.hpp"
+#include "cmpflow/draw/text.hpp"
 #include "cmpflow/types/goal.hpp"
 #include "cmpflow/types/image.hpp"
 #include "cmpflow/types/outcome.hpp"
@@ -18,25 +19,6 @@ namespace cmpflow::eval {
 using common::Table;
 
 namespace {
-
-// OpenCV's Hershey fonts draw ASCII only.
-std::string ascii(const std::string& s) {
-  std::string o;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c < 0x80) {
-      o += static_cast<char>(c);
-    } else if (c == 0xE2 && i + 2 < s.size() && static_cast<unsigned char>(s[i + 1]) == 0x88 &&
-               static_cast<unsigned char>(s[i + 2]) == 0x92) {
-      o += '-';  // U+2212 minus
-      i += 2;
-    } else if ((c & 0xC0) == 0xC0) {
-      o += '?';
-      while (i + 1 < s.size() && (static_cast<unsigned char>(s[i + 1]) & 0xC0) == 0x80) ++i;
-    }
-  }
-  return o;
-}
 
 const std::vector<cv::Scalar>& palette() {  // BGR
   static const std::vector<cv::Scalar> p = {{180, 119, 31}, {14, 127, 255},  {44, 160, 44},
@@ -91,7 +73,7 @@ class BarChart : public Node {
         .param("file", &BarChartOptions::file, "file name in the node's artifacts")
         .output_file()
         .param("max", &BarChartOptions::max, 0.0, 1e9, "top of the axis (0: the largest value)")
-        .version(2);  // 2: each bar's standard error drawn as an error bar
+        .version(2);  // 2: each bar's standard error as an error bar; text in any script
   }
   void process(Context& ctx) override {
     const auto opt = ctx.options<BarChartOptions>();
@@ -115,13 +97,14 @@ class BarChart : public Node {
     const int group_w = 60 + 40 * static_cast<int>(cols.size());
     const int W = 90 + group_w * static_cast<int>(t.rows().size()) + 30, H = 440, y0 = 340, x0 = 70;
     cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-    cv::putText(img, ascii(t.title()), {x0, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.7, {0, 0, 0}, 2);
+    common::TextPainter text;
+    text.put(img, t.title(), {x0, 30}, 22, {0, 0, 0});
     for (int k = 0; k <= 4; ++k) {  // axis ticks
       const int y = y0 - (y0 - 60) * k / 4;
       cv::line(img, {x0 - 5, y}, {W - 20, y}, {225, 225, 225}, 1);
       char buf[32];
       std::snprintf(buf, sizeof buf, "%.3g", top * k / 4);
-      cv::putText(img, buf, {5, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {60, 60, 60}, 1);
+      text.put(img, buf, {5, y + 5}, 14, {60, 60, 60});
     }
     for (std::size_t g = 0; g < t.rows().size(); ++g) {
       const auto& r = t.rows()[g];
@@ -146,24 +129,22 @@ class BarChart : public Node {
         }
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.1f", cell.number());
-        cv::putText(img, buf, {x, label_y - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1);
+        text.put(img, buf, {x, label_y - 6}, 12, {0, 0, 0});
       }
-      cv::putText(img, ascii(r[0].str()), {gx, y0 + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0},
-                  1);
+      text.put(img, r[0].str(), {gx, y0 + 22}, 14, {0, 0, 0});
     }
     // Legend: each entry as wide as its text, wrapping to a second line when the image is full.
     int lx = x0, ly = H - 28;
     for (std::size_t b = 0; b < cols.size(); ++b) {
-      const std::string name = ascii(t.columns()[cols[b]]);
-      int base = 0;
-      const int tw = cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base).width;
+      const std::string& name = t.columns()[cols[b]];
+      const int tw = text.size(name, 14).width;
       if (lx > x0 && lx + 20 + tw > W - 10) {
         lx = x0;
         ly += 20;
       }
       cv::rectangle(img, {lx, ly - 12}, {lx + 14, ly + 2}, palette()[b % palette().size()],
                     cv::FILLED);
-      cv::putText(img, name, {lx + 20, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1);
+      text.put(img, name, {lx + 20, ly}, 14, {0, 0, 0});
       lx += 20 + tw + 24;
     }
     const auto path = ctx.artifacts_dir() / opt.file;
@@ -198,7 +179,8 @@ class TrajectoryFigure : public Node {
         .param("columns", &TrajectoryFigureOptions::columns, 1, 16, "scenes per row")
         .param("scale", &TrajectoryFigureOptions::scale, 1, 8, "pixel magnification")
         .param("file", &TrajectoryFigureOptions::file, "file name in the node's artifacts")
-        .output_file();
+        .output_file()
+        .version(2);  // 2: the legend's text in any script (cmpflow_draw), not ASCII only
   }
   void open(Context& ctx) override { opt_ = ctx.options<TrajectoryFigureOptions>(); }
   void process(Context& ctx) override {
@@ -247,13 +229,13 @@ class TrajectoryFigure : public Node {
       t.copyTo(sheet(cv::Rect(c * (tw + pad), legend + r * (th + pad), tw, th)));
     }
     const auto labels = split_list(opt_.labels);
+    common::TextPainter text;
     int x = 8;
     for (std::size_t i = 0; i < 3 && i < labels.size(); ++i) {
       if (!ctx.has_input(std::string(1, static_cast<char>('a' + i)))) continue;
       cv::line(sheet, {x, 15}, {x + 24, 15}, palette()[i], 3);
-      cv::putText(sheet, ascii(labels[i]), {x + 30, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0},
-                  1);
-      x += 40 + 10 * static_cast<int>(labels[i].size());
+      text.put(sheet, labels[i], {x + 30, 20}, 15, {0, 0, 0});
+      x += 40 + text.size(labels[i], 15).width;
     }
     const auto path = ctx.artifacts_dir() / opt_.file;
     write_png(path, sheet);
@@ -286,7 +268,8 @@ class VerdictGallery : public Node {
         .output("png", "String", Port::kValue, "path of the PNG")
         .param("file", &VerdictGalleryOptions::file, "file name in the node's artifacts")
         .output_file()
-        .param("height", &VerdictGalleryOptions::height, 64, 4096, "height of each panel (px)");
+        .param("height", &VerdictGalleryOptions::height, 64, 4096, "height of each panel (px)")
+        .version(2);  // 2: the captions drawn by cmpflow_draw
   }
   void open(Context& ctx) override { opt_ = ctx.options<VerdictGalleryOptions>(); }
   void process(Context& ctx) override {
@@ -315,12 +298,12 @@ class VerdictGallery : public Node {
     int w = 0;
     for (const auto& p : panels_) w += p.cols;
     cv::Mat img(h + 36, w, CV_8UC3, cv::Scalar(255, 255, 255));
+    common::TextPainter text;
     int x = 0;
     for (std::size_t v = 0; v < panels_.size(); ++v) {
       if (panels_[v].empty()) continue;
       panels_[v].copyTo(img(cv::Rect(x, 36, panels_[v].cols, h)));
-      cv::putText(img, captions_[v], {x + 10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1,
-                  cv::LINE_AA);
+      text.put(img, captions_[v], {x + 10, 24}, 18, {0, 0, 0});
       x += panels_[v].cols;
     }
     const auto path = ctx.artifacts_dir() / opt_.file;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "cmpflow/draw/text.hpp"
+
 namespace cmpflow::eval {
 
 std::vector<double> nice_ticks(double lo, double hi, int count, bool integers) {
@@ -41,16 +43,15 @@ std::string tick_text(double v, double step) {
   return buf;
 }
 
-constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 const cv::Scalar kInk(0, 0, 0), kGrid(230, 230, 230), kTickInk(60, 60, 60);
 
 // `text` turned upright (reading bottom to top), centred on `centre`: drawn on white, rotated and
 // laid over the image by the darker of the two.
-void put_upright(cv::Mat& img, const std::string& text, cv::Point centre, double scale) {
-  int base = 0;
-  const cv::Size ts = cv::getTextSize(text, kFont, scale, 1, &base);
-  cv::Mat strip(ts.height + base + 4, ts.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(strip, text, {2, ts.height + 2}, kFont, scale, kInk, 1, cv::LINE_AA);
+void put_upright(cv::Mat& img, common::TextPainter& painter, const std::string& text,
+                 cv::Point centre, int height) {
+  const cv::Size ts = painter.size(text, height);
+  cv::Mat strip(height + 4, ts.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
+  painter.put(strip, text, {2, ts.height + 2}, height, kInk);
   cv::rotate(strip, strip, cv::ROTATE_90_COUNTERCLOCKWISE);
   cv::Rect r(centre.x - strip.cols / 2, centre.y - strip.rows / 2, strip.cols, strip.rows);
   r &= cv::Rect(0, 0, img.cols, img.rows);
@@ -84,29 +85,26 @@ void draw_plot(cv::Mat& img, cv::Point origin, const std::string& title, const s
                      bottom - static_cast<int>(std::lround(
                                   (p.y - yt.front()) / (yt.back() - yt.front()) * (bottom - top))));
   };
-  int base = 0;
+  common::TextPainter text;
   for (const double v : yt) {
     const int y = px({xt.front(), v}).y;
     cv::line(img, {left, y}, {right, y}, kGrid, 1);
     cv::line(img, {left - 5, y}, {left, y}, kInk, 1);
     const std::string s = tick_text(v, yt[1] - yt[0]);
-    const cv::Size ts = cv::getTextSize(s, kFont, 0.4, 1, &base);
-    cv::putText(img, s, {left - 8 - ts.width, y + ts.height / 2}, kFont, 0.4, kTickInk, 1,
-                cv::LINE_AA);
+    const cv::Size ts = text.size(s, 12);
+    text.put(img, s, {left - 8 - ts.width, y + ts.height / 2}, 12, kTickInk);
   }
   for (const double v : xt) {
     const int x = px({v, yt.front()}).x;
     cv::line(img, {x, bottom}, {x, bottom + 5}, kInk, 1);
     const std::string s = tick_text(v, 1.0);
-    const cv::Size ts = cv::getTextSize(s, kFont, 0.4, 1, &base);
-    cv::putText(img, s, {x - ts.width / 2, bottom + 20}, kFont, 0.4, kTickInk, 1, cv::LINE_AA);
+    text.put(img, s, {x - text.size(s, 12).width / 2, bottom + 20}, 12, kTickInk);
   }
   cv::rectangle(img, {left, top}, {right, bottom}, kInk, 1);
-  const cv::Size xs = cv::getTextSize(x_label, kFont, 0.45, 1, &base);
-  cv::putText(img, x_label, {(left + right - xs.width) / 2, bottom + 42}, kFont, 0.45, kInk, 1,
-              cv::LINE_AA);
-  put_upright(img, y_label, {origin.x + 14, (top + bottom) / 2}, 0.45);
-  cv::putText(img, title, {left, top - 12}, kFont, 0.5, kInk, 1, cv::LINE_AA);
+  text.put(img, x_label, {(left + right - text.size(x_label, 14).width) / 2, bottom + 42}, 14,
+           kInk);
+  put_upright(img, text, y_label, {origin.x + 14, (top + bottom) / 2}, 14);
+  text.put(img, title, {left, top - 12}, 15, kInk);
   std::vector<cv::Point> pts;
   for (const auto& p : points)
     if (std::isfinite(p.x) && std::isfinite(p.y)) pts.push_back(px(p));
