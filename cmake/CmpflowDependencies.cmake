@@ -9,6 +9,10 @@ if(NOT TARGET opencv_freetype)
   message(FATAL_ERROR "OpenCV's freetype module (opencv_freetype, for the pictures' text) was not "
                       "found: install Debian's libopencv-contrib-dev (./run.sh installs it)")
 endif()
+if(NOT TARGET opencv_videoio)
+  message(FATAL_ERROR "OpenCV's videoio module (opencv_videoio, for the episodes' MP4 videos) was "
+                      "not found: install Debian's libopencv-dev (./run.sh installs it)")
+endif()
 find_file(CMPFLOW_FONT DejaVuSans.ttf PATHS /usr/share/fonts/truetype/dejavu
           DOC "the TrueType font of the pictures' text")
 if(NOT CMPFLOW_FONT)

@@ -198,6 +198,9 @@ nodes:
     type: eval.VerdictGallery
     inputs: {outcome: nn_execute.outcome, picture: nn_execute.picture}
     params: {file: nn_verdicts.png}
+  cmp_videos:
+    type: baxter.EpisodeVideos
+    inputs: {outcome: cmp_execute.outcome, image: render.image, path: cmp_integrate.trajectory}
   cmp_curves:
     type: eval.TrainingCurves
     inputs: {model: train_cmp_force.model}
@@ -215,6 +218,9 @@ nodes:
       figure_4: nn_gallery.png
       figure_5: cmp_curves.png
       figure_6: ln_curves.png
+      video_1: cmp_videos.success
+      video_2: cmp_videos.unfeasible
+      video_3: cmp_videos.wrong
     params:
       title: cmpflow demo
       intro: >-
@@ -225,6 +231,7 @@ nodes:
         model. At this size the numbers are a smoke test, not the paper's experiment (see
         docs/results.md).
       captions: "Trajectories over held-out scene images: NN, CMP with z ~ N(0, I), CMP (to the localization network's goal, marked);Verdicts of the executed episodes (%);CMP: the first episode of each verdict (top and side views, planned path blue, executed red or green);NN: the first episode of each verdict;CMP (force space) training curves (loss, validation CLL per weight dimension);Localization network training curves (loss, validation error in px)"
+      video_captions: "CMP, the first success;CMP, the first unfeasible episode;CMP, the first wrong episode"
 outputs:
   dataset: data.dataset
   outcomes: comparison.table

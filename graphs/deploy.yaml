@@ -82,6 +82,13 @@ nodes:
     type: eval.VerdictGallery
     inputs: {outcome: cmp_execute.outcome, picture: cmp_execute.picture}
     params: {file: cmp_verdicts.png}
+  cmp_integrate:  # the sampled weights rolled out open loop: the path the videos overlay
+    type: primitives.Integrate
+    inputs: {weights: cmp_sample.weights, goal: cmp_localize.goal}
+    params: {start: [0.40, 0.30, 0.145]}
+  cmp_videos:
+    type: baxter.EpisodeVideos
+    inputs: {outcome: cmp_execute.outcome, image: render.image, path: cmp_integrate.trajectory}
   cmp_curves:
     type: eval.TrainingCurves
     inputs: {model: cubes_5000_cmp_force.model}
@@ -101,7 +108,8 @@ nodes:
   report:
     type: eval.Report
     inputs: {table_1: comparison.table, figure_1: bars.png, figure_2: cmp_gallery.png,
-             figure_3: cmp_curves.png, figure_4: ln_curves.png}
+             figure_3: cmp_curves.png, figure_4: ln_curves.png, video_1: cmp_videos.success,
+             video_2: cmp_videos.unfeasible, video_3: cmp_videos.wrong}
     params:
       title: "cmpflow: deployment on held-out scenes"
       intro: >-
@@ -110,6 +118,7 @@ nodes:
         tried ${tries} times with fresh samples; executed on the simulated Baxter and judged
         success / unfeasible / wrong.
       captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP training curves (loss, validation CLL per weight dimension);Localization network training curves (loss, validation error in px)"
+      video_captions: "CMP, the first success;CMP, the first unfeasible episode;CMP, the first wrong episode"
 outputs:
   outcomes: comparison.table
   report: report.path

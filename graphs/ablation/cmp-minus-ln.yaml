@@ -6,7 +6,7 @@ doc: >-
   trained on position-space weights and its sample is executed as the trajectory itself (the MCS
   as trajectory solver, tau = Phi^T w); the goal is wherever the generated path ends.
 remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
-         cmp_execute, cmp_outcomes, cmp_gallery, cmp_curves]
+         cmp_execute, cmp_outcomes, cmp_gallery, cmp_curves, cmp_integrate, cmp_videos]
 nodes:
   cubes_5000_cmp_gsnn:
     type: learning.TrainCMP
@@ -35,12 +35,17 @@ nodes:
     type: eval.VerdictGallery
     inputs: {outcome: noln_execute.outcome, picture: noln_execute.picture}
     params: {file: noln_verdicts.png}
+  noln_videos:
+    type: baxter.EpisodeVideos
+    inputs: {outcome: noln_execute.outcome, image: render.image, path: noln_reconstruct.trajectory}
   noln_curves:
     type: eval.TrainingCurves
     inputs: {model: cubes_5000_cmp_gsnn.model}
   comparison:
     inputs: {table: noln_outcomes.table}
   report:
-    inputs: {figure_2: noln_gallery.png, figure_3: noln_curves.png}
+    inputs: {figure_2: noln_gallery.png, figure_3: noln_curves.png, video_1: noln_videos.success,
+             video_2: noln_videos.unfeasible, video_3: noln_videos.wrong}
     params:
       captions: "Verdicts (%);CMP − LN: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP − LN training curves (loss, validation CLL per weight dimension);Localization network training curves, its trunk shared (loss, validation error in px)"
+      video_captions: "CMP − LN, the first success;CMP − LN, the first unfeasible episode;CMP − LN, the first wrong episode"

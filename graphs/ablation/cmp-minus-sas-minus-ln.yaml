@@ -6,7 +6,7 @@ doc: >-
   trajectory, no localization network), and the context embedding without Spatial Soft-Argmax
   (the last feature map, flattened).
 remove: [cubes_5000_cmp_force, cmp_sample, cmp_localize, cmp_policy,
-         cmp_execute, cmp_outcomes, cmp_gallery, cmp_curves]
+         cmp_execute, cmp_outcomes, cmp_gallery, cmp_curves, cmp_integrate, cmp_videos]
 nodes:
   cubes_5000_cmp_nosas:
     type: learning.TrainCMP
@@ -34,12 +34,17 @@ nodes:
     type: eval.VerdictGallery
     inputs: {outcome: nosas_execute.outcome, picture: nosas_execute.picture}
     params: {file: nosas_verdicts.png}
+  nosas_videos:
+    type: baxter.EpisodeVideos
+    inputs: {outcome: nosas_execute.outcome, image: render.image, path: nosas_reconstruct.trajectory}
   nosas_curves:
     type: eval.TrainingCurves
     inputs: {model: cubes_5000_cmp_nosas.model}
   comparison:
     inputs: {table: nosas_outcomes.table}
   report:
-    inputs: {figure_2: nosas_gallery.png, figure_3: nosas_curves.png}
+    inputs: {figure_2: nosas_gallery.png, figure_3: nosas_curves.png, video_1: nosas_videos.success,
+             video_2: nosas_videos.unfeasible, video_3: nosas_videos.wrong}
     params:
       captions: "Verdicts (%);CMP − SAS − LN: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP − SAS − LN training curves (loss, validation CLL per weight dimension);Localization network training curves, its trunk shared (loss, validation error in px)"
+      video_captions: "CMP − SAS − LN, the first success;CMP − SAS − LN, the first unfeasible episode;CMP − SAS − LN, the first wrong episode"

@@ -9,10 +9,10 @@ target_include_directories(cmpflow_baxter_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 # cmpflow_policy for Policy; Bullet stays private (World hides it behind a pimpl).
 target_link_libraries(cmpflow_baxter_lib PUBLIC cmpflow_framework cmpflow_types cmpflow_policy
                       cmpflow_draw Eigen3::Eigen
-                      ${OpenCV_LIBS}
+                      ${OpenCV_LIBS} opencv_videoio
                       PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM)
 target_compile_definitions(cmpflow_baxter_lib PRIVATE
                            CMPFLOW_BAXTER_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/baxter.urdf")
 cmpflow_warnings(cmpflow_baxter_lib)
 
-cmpflow_add_plugin(baxter SOURCES plugin/nodes.cpp LIBS cmpflow_baxter_lib cmpflow_types)
+cmpflow_add_plugin(baxter SOURCES plugin/nodes.cpp plugin/video_node.cpp LIBS cmpflow_baxter_lib cmpflow_types)

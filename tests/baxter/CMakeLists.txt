@@ -18,6 +18,7 @@ if(TARGET cmpflow_baxter AND TARGET cmpflow_scene)
 endif()
 cmpflow_add_test(baxter_policy_test SOURCES policy_test.cpp LIBS cmpflow_baxter_lib)
 cmpflow_add_test(baxter_render_test SOURCES render_test.cpp LIBS cmpflow_baxter_lib)
+cmpflow_add_test(baxter_video_test SOURCES video_test.cpp LIBS cmpflow_baxter_lib)
 # The plugin's nodes one at a time (cmpflow::testkit::NodeRun), loaded from the build tree.
 if(TARGET cmpflow_baxter)
   cmpflow_add_test(baxter_node_test SOURCES node_test.cpp LIBS cmpflow_types cmpflow_baxter_lib)

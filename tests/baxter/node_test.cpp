@@ -2,17 +2,23 @@
 // (cmpflow::testkit::NodeRun): their params are bound to options structs, so a list of the wrong
 // length is refused before anything runs, and a param's value reaches the node.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmpflow/policy/policy.hpp>
 #include <cmpflow/registry.hpp>
 #include <cmpflow/testing.hpp>
+#include <cmpflow/types/image.hpp>
+#include <cmpflow/types/outcome.hpp>
 #include <cmpflow/types/reach_map.hpp>
 #include <cmpflow/types/scene.hpp>
 #include <cmpflow/types/task.hpp>
 #include <cmpflow/types/trajectory.hpp>
 #include <filesystem>
+#include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
+
+#include "cmpflow/baxter/kinematics.hpp"
 
 namespace cmpflow::baxter {
 namespace {
@@ -110,6 +116,40 @@ TEST(BaxterNodes, ExecuteEpisodeNamesAWrongTrajectoryShape) {
   const std::string e = thrown([&] { run.run(); });
   EXPECT_NE(e.find("node 'execute' (baxter.ExecuteEpisode) failed"), std::string::npos) << e;
   EXPECT_NE(e.find("found 5 x 2"), std::string::npos) << e;
+}
+
+// baxter.EpisodeVideos: one MP4 for the first episode of each verdict (ticks 0 wrong, 1 success,
+// 2 wrong again), named by the verdict; a verdict no episode had gives an empty path.
+TEST(BaxterNodes, EpisodeVideosFilmTheFirstEpisodeOfEachVerdict) {
+  std::vector<common::Outcome> outcomes(3);
+  std::vector<common::Image> images(3);
+  for (int k = 0; k < 3; ++k) {
+    outcomes[k].episode = k;
+    outcomes[k].verdict = k == 1 ? common::Verdict::kSuccess : common::Verdict::kWrong;
+    outcomes[k].joints = neutral_pose().transpose().replicate(4, 1);
+    outcomes[k].executed = Eigen::MatrixXd::Zero(4, 3);
+    outcomes[k].planned = Eigen::MatrixXd::Zero(2, 3);
+    images[k].camera = common::Camera::look_at({0.65, 0.30, 1.6}, {0.65, 0.30, -0.15},
+                                               {1.0, 0.0, 0.0}, 90.0, 32, 32);
+    images[k].rgb = cv::Mat(32, 32, CV_8UC3, cv::Scalar(40 * k, 80, 120));
+  }
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("cmpflow-videos-" + std::to_string(::getpid()));
+  const auto out = NodeRun(registry(), "baxter.EpisodeVideos")
+                       .packets_of("outcome", outcomes)
+                       .packets_of("image", images)
+                       .param("frames", 4)
+                       .artifacts_dir(dir)
+                       .run();
+  EXPECT_EQ(out.value<std::string>("success"), (dir / "success.mp4").string());
+  EXPECT_EQ(out.value<std::string>("wrong"), (dir / "wrong.mp4").string());
+  EXPECT_EQ(out.value<std::string>("unfeasible"), "");
+  EXPECT_TRUE(std::filesystem::exists(dir / "success.mp4"));
+  cv::VideoCapture wrong((dir / "wrong.mp4").string());
+  cv::Mat frame;
+  ASSERT_TRUE(wrong.read(frame));
+  EXPECT_LT(frame.at<cv::Vec3b>(120, 4)[2], 30);  // tick 0's red 0, not tick 2's 80
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -121,6 +121,22 @@ class FakeModel : public Node {
   }
 };
 
+// A video file and an empty path (no episode of that verdict), as baxter.EpisodeVideos gives.
+class FakeVideos : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Videos", "video paths for tests")
+        .output("a", "String", Port::kValue, "an MP4's path")
+        .output("none", "String", Port::kValue, "empty");
+  }
+  void process(Context& ctx) override {
+    const auto path = ctx.artifacts_dir() / "wrong.mp4";
+    std::ofstream(path) << "not really a video";
+    ctx.out<std::string>("a", path.string());
+    ctx.out<std::string>("none", "");
+  }
+};
+
 class FakeScene : public Node {
  public:
   static Contract contract() {
@@ -152,6 +168,7 @@ Session& session() {
       r.add_node<FakeScene>();
       r.add_node<FakeErrors>();
       r.add_node<FakeModel>();
+      r.add_node<FakeVideos>();
     });
     return true;
   }();
@@ -353,6 +370,38 @@ outputs: {png: curves.png}
                          o);
   EXPECT_FALSE(r.ok);
   EXPECT_THAT(r.error, HasSubstr("curves.csv:3: 'x' is not a number"));
+}
+
+// Videos are linked (copied beside the report), an empty one says so, and the captions count.
+TEST(Eval, ReportLinksTheVideos) {
+  auto r = run(R"(cmpflow: 1
+name: videos
+nodes:
+  v: {type: fake.Videos}
+  report: {type: eval.Report, inputs: {video_1: v.none, video_2: v.a},
+           params: {video_captions: "first success;first wrong"}}
+outputs: {report: report.path}
+)");
+  const std::filesystem::path path = r.outputs.at("report").value.get<std::string>();
+  std::ifstream in(path);
+  const std::string md((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_THAT(md, HasSubstr("- first success: no such episode\n"));
+  EXPECT_THAT(md, HasSubstr("- [first wrong](video_2.mp4)\n"));
+  EXPECT_TRUE(std::filesystem::exists(path.parent_path() / "video_2.mp4"));
+  RunOptions o;
+  o.run_dir =
+      std::filesystem::temp_directory_path() / ("cmpflow-eval-vc-" + std::to_string(::getpid()));
+  auto bad = session().run(session().check_text(R"(cmpflow: 1
+name: videocaptions
+nodes:
+  v: {type: fake.Videos}
+  report: {type: eval.Report, inputs: {video_1: v.a}, params: {video_captions: "a;b"}}
+outputs: {report: report.path}
+)"),
+                           o);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_THAT(bad.error, HasSubstr("'video_captions' has 2 ';'-separated entries but the videos "
+                                   "run to video_1"));
 }
 
 // One panel per verdict, the first drawn episode of each: ticks 0 (success; drawn), 3

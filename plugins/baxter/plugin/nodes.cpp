@@ -397,10 +397,13 @@ class ReachMapNode : public Node {
   }
 };
 
+void register_video_nodes(Registrar& r);  // video_node.cpp
+
 }  // namespace cmpflow::baxter
 
 CMPFLOW_PLUGIN("baxter", "0.1.0", registrar) {
   registrar.add_node<cmpflow::baxter::ExecuteEpisode>();
   registrar.add_node<cmpflow::baxter::ExecutePolicy>();
   registrar.add_node<cmpflow::baxter::ReachMapNode>();
+  cmpflow::baxter::register_video_nodes(registrar);
 }

@@ -14,6 +14,7 @@ struct ReportOptions {
   std::string title = "cmpflow report";
   std::string intro;
   std::string captions;
+  std::string video_captions;
   int precision = 3;
 };
 
@@ -24,6 +25,8 @@ std::vector<std::string> split_captions(const std::string& text) {
   for (std::string item; std::getline(s, item, ';');) captions.push_back(item);
   return captions;
 }
+
+constexpr int kVideos = 6;
 
 class Report : public Node {
  public:
@@ -37,11 +40,17 @@ class Report : public Node {
       c.optional_input("figure_" + std::to_string(i), "String", Port::kValue,
                        "path of a PNG to include");
     }
+    for (int i = 1; i <= kVideos; ++i) {
+      c.optional_input("video_" + std::to_string(i), "String", Port::kValue,
+                       "path of an MP4 to link (empty: none, e.g. no episode of that verdict)");
+    }
     return c.output("path", "String", Port::kValue, "path of report.md")
         .param("title", &ReportOptions::title, "the page's heading")
         .param("intro", &ReportOptions::intro, "a paragraph under the heading")
         .param("captions", &ReportOptions::captions,
                "';'-separated captions of figure_1, figure_2, ...")
+        .param("video_captions", &ReportOptions::video_captions,
+               "';'-separated captions of video_1, video_2, ...")
         .param("precision", &ReportOptions::precision, 0, 10, "decimals in the tables")
         .uncacheable();  // it writes into this run's directory
   }
@@ -83,10 +92,45 @@ class Report : public Node {
           i - 1 < static_cast<int>(captions.size()) ? captions[i - 1] : src.filename().string();
       md << "![" << caption << "](" << name << ")\n\n*" << caption << "*\n\n";
     }
+    write_videos(ctx, opt, md);
     const fs::path path = dir / "report.md";
     write_file_atomic(path, md.str());
     ctx.log("report: " + path.string());
     ctx.out<std::string>("path", path.string());
+  }
+
+ private:
+  // The videos as links (a Markdown page cannot show an MP4), copied beside the report.
+  static void write_videos(Context& ctx, const ReportOptions& opt, std::ostringstream& md) {
+    const std::vector<std::string> captions = split_captions(opt.video_captions);
+    int last = 0;
+    for (int i = 1; i <= kVideos; ++i)
+      if (ctx.has_input("video_" + std::to_string(i))) last = i;
+    if (last == 0) return;
+    if (!captions.empty() && static_cast<int>(captions.size()) != last) {
+      throw Error("param 'video_captions' has " + std::to_string(captions.size()) +
+                  " ';'-separated entries but the videos run to video_" + std::to_string(last) +
+                  "; give one caption per video (no ';' inside a caption)");
+    }
+    md << "Videos (MP4, from the scene camera):\n\n";
+    for (int i = 1; i <= kVideos; ++i) {
+      const std::string port = "video_" + std::to_string(i);
+      if (!ctx.has_input(port)) continue;
+      const fs::path src = ctx.in<std::string>(port);
+      const std::string caption =
+          i - 1 < static_cast<int>(captions.size()) ? captions[i - 1] : port;
+      if (src.empty()) {
+        md << "- " << caption << ": no such episode\n";
+        continue;
+      }
+      if (!fs::exists(src)) throw Error("video on '" + port + "' does not exist: " + src.string());
+      const std::string name = port + src.extension().string();
+      write_atomic(ctx.artifacts_dir() / name, [&](const fs::path& tmp) {
+        fs::copy_file(src, tmp, fs::copy_options::overwrite_existing);
+      });
+      md << "- [" << caption << "](" << name << ")\n";
+    }
+    md << "\n";
   }
 };
 
