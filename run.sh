@@ -19,7 +19,7 @@ JOBS=${CMPFLOW_JOBS:-$(nproc)}
 # Python package (python/) and its tests.
 PACKAGES=(
   cmake g++ make pkg-config git
-  libeigen3-dev libopencv-dev libyaml-cpp-dev
+  libeigen3-dev libopencv-dev libopencv-contrib-dev fonts-dejavu-core libyaml-cpp-dev
   libbullet-dev liburdfdom-dev
   libtorch-dev
   libopenblas0-pthread python3-torch python3-h5py python3-numpy python3-yaml

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cmpflow/session.hpp>
 #include <cmpflow/testing.hpp>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "cmpflow/report/table.hpp"
 #include "cmpflow/types/image.hpp"
+#include "cmpflow/types/model.hpp"
 #include "cmpflow/types/outcome.hpp"
 #include "cmpflow/types/trajectory.hpp"
 
@@ -81,6 +83,60 @@ class FakeTable : public Node {
   }
 };
 
+// Table 2's shape with standard errors: CMP 50 ± 10 % and NN 40 % without one.
+class FakeErrors : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Errors", "a table with standard errors")
+        .output("table", "Table", Port::kValue, "a table");
+  }
+  void process(Context& ctx) override {
+    Table t("t", {"model", "success %"});
+    t.add_row({Cell::text("CMP"), Cell::num(50.0, 10.0)});
+    t.add_row({Cell::text("NN"), Cell::num(40.0)});
+    ctx.out<Table>("table", t);
+  }
+};
+
+// A model whose training wrote curves.csv beside it: epochs 1..10, training loss 1.0, 0.9, ..
+// 0.1 and a validation CLL of 0.5 e; with bad: true a cell that is not a number on line 3.
+class FakeModel : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Model", "a model with its training curves")
+        .output("model", "Model", Port::kValue, "a model")
+        .param_bool("bad", false, "a broken curves.csv");
+  }
+  void process(Context& ctx) override {
+    std::string csv = "epoch,train_loss,train_kl,val_cll_per_dim,seconds\n";
+    for (int e = 1; e <= 10; ++e) {
+      csv += std::to_string(e) + "," + std::to_string(1.0 - 0.1 * (e - 1)) + ",0," +
+             (ctx.params().get_bool("bad") && e == 2 ? "x" : std::to_string(0.5 * e)) + ",1\n";
+    }
+    std::ofstream(ctx.artifacts_dir() / "curves.csv") << csv;
+    common::Model m;
+    m.kind = "cmp";
+    m.path = ctx.artifacts_dir() / "model.pt";
+    ctx.out<common::Model>("model", m);
+  }
+};
+
+// A video file and an empty path (no episode of that verdict), as baxter.EpisodeVideos gives.
+class FakeVideos : public Node {
+ public:
+  static Contract contract() {
+    return Contract("fake.Videos", "video paths for tests")
+        .output("a", "String", Port::kValue, "an MP4's path")
+        .output("none", "String", Port::kValue, "empty");
+  }
+  void process(Context& ctx) override {
+    const auto path = ctx.artifacts_dir() / "wrong.mp4";
+    std::ofstream(path) << "not really a video";
+    ctx.out<std::string>("a", path.string());
+    ctx.out<std::string>("none", "");
+  }
+};
+
 class FakeScene : public Node {
  public:
   static Contract contract() {
@@ -110,6 +166,9 @@ Session& session() {
       r.add_node<FakePictures>();
       r.add_node<FakeTable>();
       r.add_node<FakeScene>();
+      r.add_node<FakeErrors>();
+      r.add_node<FakeModel>();
+      r.add_node<FakeVideos>();
     });
     return true;
   }();
@@ -207,6 +266,142 @@ outputs: {report: report.path, bars: bars.png}
   const cv::Mat fig =
       cv::imread((std::filesystem::path(path).parent_path() / "figure_2.png").string());
   ASSERT_FALSE(fig.empty());
+}
+
+// The bars' error bars, at max: 100 (the plot from y = 340, value 0, up to y = 60, value 100;
+// group g's first bar at x = 90 + 100 g, 32 px wide): CMP's bar ends at y = 200 (50 %), its
+// whisker runs from y = 172 (60 %) to 228 (40 %) at x = 106 with caps 12 px wide; NN's bar, with no
+// standard error, has nothing above its label (baseline 222) where a whisker would be.
+TEST(Eval, BarChartDrawsEachBarsStandardError) {
+  auto r = run(R"(cmpflow: 1
+name: errorbars
+nodes:
+  a: {type: fake.Errors}
+  bars: {type: eval.BarChart, inputs: {table: a.table}, params: {max: 100}}
+outputs: {bars: bars.png}
+)");
+  const cv::Mat img = cv::imread(r.outputs.at("bars").value.get<std::string>());
+  ASSERT_FALSE(img.empty());
+  auto dark = [&](int x, int y) {
+    const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+    return p[0] < 80 && p[1] < 80 && p[2] < 80;
+  };
+  auto white = [&](int x, int y) { return img.at<cv::Vec3b>(y, x) == cv::Vec3b(255, 255, 255); };
+  for (int y = 172; y <= 228; ++y) EXPECT_TRUE(dark(106, y)) << "whisker at y = " << y;
+  for (const int y : {172, 228}) {  // the caps
+    EXPECT_TRUE(dark(100, y)) << "cap at y = " << y;
+    EXPECT_TRUE(dark(112, y)) << "cap at y = " << y;
+  }
+  EXPECT_TRUE(white(106, 169));  // above the cap, below the label
+  EXPECT_TRUE(white(96, 190));   // beside the whisker, above the bar
+  const cv::Vec3b bar = img.at<cv::Vec3b>(215, 95);
+  EXPECT_EQ(bar, cv::Vec3b(180, 119, 31));  // the bar itself beside its whisker
+  for (int y = 201; y <= 208; ++y) EXPECT_TRUE(white(206, y)) << "NN at y = " << y;  // 200: grid
+  EXPECT_EQ(img.at<cv::Vec3b>(230, 206), cv::Vec3b(180, 119, 31));  // NN's bar, 40 %: y >= 228
+}
+
+// The training curves' axes (plot.hpp's layout: each plot 440 x 320, its box from x = 78 to 424
+// and y = 34 to 268): the loss's ticks 0, 0.2, .., 1.0 at y = 268 - 234 v and the epochs' 0, 2, ..,
+// 10 at x = 78 + 34.6 e each carry a number beside them and none lies halfway between two; both
+// axes carry their label, the y axis's upright.
+TEST(Eval, TrainingCurvesHaveLabelledAxesWithNumberedTicks) {
+  auto r = run(R"(cmpflow: 1
+name: curves
+nodes:
+  m: {type: fake.Model}
+  curves: {type: eval.TrainingCurves, inputs: {model: m.model}}
+outputs: {png: curves.png}
+)");
+  const cv::Mat img = cv::imread(r.outputs.at("png").value.get<std::string>());
+  ASSERT_FALSE(img.empty());
+  ASSERT_EQ(img.cols, 880);
+  ASSERT_EQ(img.rows, 320);
+  // Dark pixels in the box [x0, x1] x [y0, y1].
+  auto ink = [&](int x0, int x1, int y0, int y1) {
+    int n = 0;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+        n += p[0] < 160 && p[1] < 160 && p[2] < 160;
+      }
+    return n;
+  };
+  for (int k = 0; k <= 5; ++k) {
+    const int y = static_cast<int>(std::lround(268 - 234 * 0.2 * k));
+    EXPECT_GT(ink(40, 69, y - 3, y + 3), 0) << "no number at the y tick " << 0.2 * k;
+    EXPECT_GT(ink(73, 77, y, y), 0) << "no tick mark at " << 0.2 * k;
+    if (k < 5) {
+      const int mid = static_cast<int>(std::lround(268 - 234 * (0.2 * k + 0.1)));
+      EXPECT_EQ(ink(40, 69, mid - 2, mid + 2), 0) << "a number between the ticks at " << mid;
+    }
+  }
+  for (int e = 0; e <= 10; e += 2) {
+    const int x = static_cast<int>(std::lround(78 + 34.6 * e));
+    EXPECT_GT(ink(x - 3, x + 3, 276, 288), 0) << "no number at the epoch tick " << e;
+    if (e < 10) {
+      EXPECT_EQ(ink(x + 15, x + 19, 276, 288), 0) << "a number beside epoch " << e;
+    }
+  }
+  EXPECT_GT(ink(200, 300, 298, 312), 0);  // "epoch" under the axis
+  // The y axis's label runs upright along it: its ink is taller than wide.
+  int y_top = 320, y_bottom = 0, x_left = 40, x_right = 0;
+  for (int y = 34; y <= 268; ++y)
+    for (int x = 0; x < 30; ++x)
+      if (ink(x, x, y, y)) {
+        y_top = std::min(y_top, y), y_bottom = std::max(y_bottom, y);
+        x_left = std::min(x_left, x), x_right = std::max(x_right, x);
+      }
+  EXPECT_GT(y_bottom - y_top, 100);
+  EXPECT_LT(x_right - x_left, 20);
+  EXPECT_GT(ink(440 + 40, 440 + 69, 30, 270), 0);  // the validation plot's numbers
+}
+
+TEST(Eval, TrainingCurvesNameTheBadLine) {
+  RunOptions o;
+  o.run_dir =
+      std::filesystem::temp_directory_path() / ("cmpflow-eval-bad-" + std::to_string(::getpid()));
+  auto r = session().run(session().check_text(R"(cmpflow: 1
+name: badcurves
+nodes:
+  m: {type: fake.Model, params: {bad: true}}
+  curves: {type: eval.TrainingCurves, inputs: {model: m.model}}
+outputs: {png: curves.png}
+)"),
+                         o);
+  EXPECT_FALSE(r.ok);
+  EXPECT_THAT(r.error, HasSubstr("curves.csv:3: 'x' is not a number"));
+}
+
+// Videos are linked (copied beside the report), an empty one says so, and the captions count.
+TEST(Eval, ReportLinksTheVideos) {
+  auto r = run(R"(cmpflow: 1
+name: videos
+nodes:
+  v: {type: fake.Videos}
+  report: {type: eval.Report, inputs: {video_1: v.none, video_2: v.a},
+           params: {video_captions: "first success;first wrong"}}
+outputs: {report: report.path}
+)");
+  const std::filesystem::path path = r.outputs.at("report").value.get<std::string>();
+  std::ifstream in(path);
+  const std::string md((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_THAT(md, HasSubstr("- first success: no such episode\n"));
+  EXPECT_THAT(md, HasSubstr("- [first wrong](video_2.mp4)\n"));
+  EXPECT_TRUE(std::filesystem::exists(path.parent_path() / "video_2.mp4"));
+  RunOptions o;
+  o.run_dir =
+      std::filesystem::temp_directory_path() / ("cmpflow-eval-vc-" + std::to_string(::getpid()));
+  auto bad = session().run(session().check_text(R"(cmpflow: 1
+name: videocaptions
+nodes:
+  v: {type: fake.Videos}
+  report: {type: eval.Report, inputs: {video_1: v.a}, params: {video_captions: "a;b"}}
+outputs: {report: report.path}
+)"),
+                           o);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_THAT(bad.error, HasSubstr("'video_captions' has 2 ';'-separated entries but the videos "
+                                   "run to video_1"));
 }
 
 // One panel per verdict, the first drawn episode of each: ticks 0 (success; drawn), 3

@@ -189,7 +189,7 @@ Contract& execution_contract(Contract& c) {
         return sha256_file(urdf_path(p.options<O>().run));
       })
       .reentrant()
-      .version(1);
+      .version(2);  // 2: the pictures' text drawn by cmpflow_draw (render: true)
 }
 
 class ExecuteEpisode : public Node {
@@ -397,10 +397,13 @@ class ReachMapNode : public Node {
   }
 };
 
+void register_video_nodes(Registrar& r);  // video_node.cpp
+
 }  // namespace cmpflow::baxter
 
 CMPFLOW_PLUGIN("baxter", "0.1.0", registrar) {
   registrar.add_node<cmpflow::baxter::ExecuteEpisode>();
   registrar.add_node<cmpflow::baxter::ExecutePolicy>();
   registrar.add_node<cmpflow::baxter::ReachMapNode>();
+  cmpflow::baxter::register_video_nodes(registrar);
 }
