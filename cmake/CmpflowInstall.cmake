@@ -34,6 +34,10 @@ install(TARGETS ${cmpflow_exported_libs} cmpflow EXPORT cmpflowTargets
         RUNTIME DESTINATION bin
         INCLUDES DESTINATION include)
 install(TARGETS cll_paired weight_variance RUNTIME DESTINATION bin)
+# Libraries the stock plugins link but plugin authors do not build against (not exported, headers
+# not installed): installed beside the others so the plugins load.
+set_target_properties(cmpflow_draw PROPERTIES INSTALL_RPATH "$ORIGIN")
+install(TARGETS cmpflow_draw LIBRARY DESTINATION lib)
 
 # Public headers: include/cmpflow/*.hpp (framework), include/cmpflow/{types,dataset,report,policy}.
 foreach(dir framework/include plugins/common/types/include plugins/common/dataset/include

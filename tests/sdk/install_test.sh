@@ -51,7 +51,8 @@ if [ -f "$build/lib/cmpflow/libcmpflow_baxter.so" ]; then
   for f in share/cmpflow/urdf/baxter.urdf share/cmpflow/objects/cubes.yaml \
            share/cmpflow/objects/ycb.yaml share/cmpflow/graphs/deploy.yaml \
            share/cmpflow/graphs/datasets/cubes-5000.yaml lib/cmpflow/libcmpflow_baxter.so \
-           lib/cmpflow/libcmpflow_scene.so lib/cmpflow/libcmpflow_learning.so; do
+           lib/cmpflow/libcmpflow_scene.so lib/cmpflow/libcmpflow_learning.so \
+           lib/cmpflow/libcmpflow_eval.so lib/libcmpflow_draw.so; do
     [ -f "$P/$f" ] || fail "the install has no $f"
   done
 fi
