@@ -1,4 +1,4 @@
-// cmpflow: the command line. run | check | inspect | dot | schema | cache.
+// cmpflow: the command line. run | check | inspect | dot | schema | cache | new.
 // Exit codes: 0 success, 1 run failed, 2 bad usage or invalid graph.
 #include <unistd.h>
 
@@ -23,6 +23,7 @@
 #include "cmpflow/executor.hpp"
 #include "cmpflow/graph.hpp"
 #include "cmpflow/registry.hpp"
+#include "scaffold.hpp"
 
 namespace fs = std::filesystem;
 
@@ -52,6 +53,7 @@ commands:
   dot GRAPH       print the graph as Graphviz (cmpflow dot g.yaml | dot -Tpng > g.png)
   schema          print the JSON Schema of graph files (all registered node types)
   cache ls|du|prune  list the output cache, its size, or remove entries least recently used first
+  new plugin NAME [DIR]  write a plugin project (CMake, a node, its test, a graph) into DIR
 
 common options:
   --plugin-path DIR   load plugins from DIR first (repeatable; then $CMPFLOW_PLUGIN_PATH,
@@ -111,6 +113,18 @@ The last use is recorded by the cache itself on every restore (the entry's last_
 taken from the file system's access times.
 )";
 
+const char* kNewHelp = R"(usage: cmpflow new plugin NAME [DIR]
+
+Writes a plugin project into DIR (default ./NAME, which must not exist) that builds against this
+installed cmpflow: CMakeLists.txt (find_package(cmpflow), cmpflow_add_plugin), src/NAME.cpp (the
+node NAME.Scale with its contract), tests/NAME_test.cpp (GoogleTest with cmpflow/testing.hpp),
+graphs/NAME.yaml (the node between stock nodes) and a README. NAME holds ASCII letters, digits
+and '_', starting with a letter (it is the plugin's C++ namespace and library name).
+
+  cmpflow new plugin mytool && cd mytool
+  cmake -S . -B build -DCMAKE_PREFIX_PATH=PREFIX && cmake --build build && ctest --test-dir build
+)";
+
 const char* kDotHelp = "usage: cmpflow dot GRAPH [--set KEY=VALUE]...\n\nPrints Graphviz.\n";
 const char* kSchemaHelp =
     "usage: cmpflow schema [--out FILE]\n\nPrints (or writes) the JSON Schema of graph files.\n";
@@ -159,6 +173,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOpti
     {"dot", {"--set", "--seed"}},
     {"inspect", {}},
     {"schema", {"--out"}},
+    {"new", {}},
     {"cache", {"--cache", "--older-than", "--max-size", "--keep-run", "--dry-run"}},
 };
 
@@ -544,6 +559,42 @@ int cmd_cache(const Args& a) {
   return cache_prune(a, dir);
 }
 
+// The prefix this cmpflow is installed in, when it is an install (it has the CMake package).
+std::string install_prefix() {
+  std::error_code ec;
+  const fs::path prefix = fs::read_symlink("/proc/self/exe", ec).parent_path().parent_path();
+  if (!ec && fs::exists(prefix / "lib/cmake/cmpflow/cmpflowConfig.cmake", ec)) {
+    return prefix.string();
+  }
+  return "<the prefix cmpflow is installed in>";
+}
+
+// cmpflow new plugin NAME [DIR]
+int cmd_new(const Args& a) {
+  const auto& p = a.positional;
+  if (p.empty() || p[0] != "plugin") {
+    usage_error(p.empty() ? "`cmpflow new` makes a plugin: cmpflow new plugin NAME [DIR]"
+                          : "`cmpflow new` cannot make a '" + p[0] +
+                                "'; it makes a plugin: cmpflow new plugin NAME [DIR]");
+  }
+  if (p.size() < 2 || p.size() > 3) {
+    usage_error(
+        "`cmpflow new plugin` takes NAME and an optional DIR: cmpflow new plugin NAME [DIR]");
+  }
+  const fs::path dir = p.size() == 3 ? fs::path(p[2]) : fs::path(p[1]);
+  try {
+    const auto files = cmpflow::scaffold::new_plugin(p[1], dir);
+    std::cout << "wrote the plugin project " << p[1] << " in " << dir.string() << ":\n";
+    for (const auto& f : files) std::cout << "  " << f << "\n";
+    std::cout << "build and test it:\n  cd " << dir.string()
+              << " && cmake -S . -B build -DCMAKE_PREFIX_PATH=" << install_prefix()
+              << " && cmake --build build && ctest --test-dir build\n";
+    return kOk;
+  } catch (const cmpflow::Error& e) {
+    usage_error(e.what());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -552,7 +603,8 @@ int main(int argc, char** argv) {
     std::cout << kUsageText;
     return a.help ? kOk : kUsage;
   }
-  const std::vector<std::string> commands = {"run", "check", "inspect", "dot", "schema", "cache"};
+  const std::vector<std::string> commands = {"run",    "check", "inspect", "dot",
+                                             "schema", "cache", "new"};
   if (std::find(commands.begin(), commands.end(), a.command) == commands.end()) {
     usage_error("unknown command '" + a.command + "'" + cmpflow::did_you_mean(a.command, commands));
   }
@@ -562,9 +614,11 @@ int main(int argc, char** argv) {
                   : a.command == "inspect" ? kInspectHelp
                   : a.command == "dot"     ? kDotHelp
                   : a.command == "cache"   ? kCacheHelp
+                  : a.command == "new"     ? kNewHelp
                                            : kSchemaHelp);
     return kOk;
   }
+  if (a.command == "new") return cmd_new(a);
   if (a.command == "cache") {  // needs no plugin
     try {
       return cmd_cache(a);

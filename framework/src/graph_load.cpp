@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "cmpflow/graph.hpp"
+#include "cmpflow/names.hpp"
 #include "keyed.hpp"
 
 namespace cmpflow {
@@ -142,11 +143,10 @@ void read_file_text(const fs::path& file, std::string& text, const Location& fro
   text = s.str();
 }
 
-// Node ids and graph names name directories (a node's artifacts, the run directory), so they
-// are plain: ASCII letters, digits, '_' and '-'. Returns what is wrong with `name` ("" if fine),
-// showing the first offending character with its code point (look-alikes such as a Cyrillic
-// 'а' or a '∕' are refused by what they are).
-std::string plain_name_problem(const std::string& name) {
+}  // namespace
+
+// See cmpflow/names.hpp.
+std::string plain_name_problem(const std::string& name, bool allow_dash) {
   if (name.empty()) return "is empty";
   for (std::size_t i = 0; i < name.size();) {
     const auto c = static_cast<unsigned char>(name[i]);
@@ -154,7 +154,7 @@ std::string plain_name_problem(const std::string& name) {
       ++i;
       continue;
     }
-    if (c == '_' || c == '-') {
+    if (c == '_' || (c == '-' && allow_dash)) {
       ++i;
       continue;
     }
@@ -176,10 +176,12 @@ std::string plain_name_problem(const std::string& name) {
     char code[16];
     std::snprintf(code, sizeof code, "U+%04X", cp);
     return "contains '" + name.substr(i, len) + "' (" + code +
-           "); use ASCII letters, digits, '_' and '-'";
+           "); use ASCII letters, digits" + (allow_dash ? ", '_' and '-'" : " and '_'");
   }
   return "";
 }
+
+namespace {
 
 // What one load shares across the files it reads: the chain of files being read (a file that
 // extends or includes itself, directly or not, is a loop) and the fragments already included

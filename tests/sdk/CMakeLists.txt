@@ -7,3 +7,8 @@ endif()
 add_test(NAME sdk_install_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(sdk_install_test PROPERTIES TIMEOUT 300 LABELS sdk)
+
+# `cmpflow new plugin` from the moved install: the generated project builds, tests and runs.
+add_test(NAME sdk_scaffold_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scaffold_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(sdk_scaffold_test PROPERTIES TIMEOUT 300 LABELS sdk)
+
