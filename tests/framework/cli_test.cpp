@@ -3,6 +3,8 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 
 #include "helpers.hpp"
 
@@ -90,6 +92,36 @@ TEST(Cli, InspectDotSchema) {
   EXPECT_THAT(dot.text, HasSubstr("\"s\" -> \"m\""));
   const auto schema = cli("schema");
   EXPECT_THAT(schema.text, HasSubstr("\"const\": \"test.Const\""));
+}
+
+TEST(Cli, NewPluginWritesAProjectAndRefusesBadNamesAndExistingDirs) {
+  TempDir dir;
+  const auto project = dir.path() / "proj";
+  const auto ok = cli("new plugin my_tool " + project.string());
+  ASSERT_EQ(ok.code, 0) << ok.text;
+  EXPECT_THAT(ok.text, HasSubstr("wrote the plugin project my_tool in " + project.string()));
+  for (const char* f : {"CMakeLists.txt", "src/my_tool.cpp", "tests/my_tool_test.cpp",
+                        "graphs/my_tool.yaml", "README.md"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(project / f)) << f;
+  }
+  std::ifstream source(project / "src/my_tool.cpp");
+  const std::string text((std::istreambuf_iterator<char>(source)), {});
+  EXPECT_THAT(text, HasSubstr("cmpflow::Contract(\"my_tool.Scale\""));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("@NAME@")));
+
+  const auto again = cli("new plugin other " + project.string());
+  EXPECT_EQ(again.code, 2);
+  EXPECT_THAT(again.text, HasSubstr(project.string() + " already exists; give a new directory"));
+  const auto dash = cli("new plugin my-tool " + (dir.path() / "dash").string());
+  EXPECT_EQ(dash.code, 2);
+  EXPECT_THAT(dash.text, HasSubstr("plugin name 'my-tool' contains '-' (U+002D); use ASCII letters, digits and '_'"));
+  const auto digit = cli("new plugin 9lives " + (dir.path() / "digit").string());
+  EXPECT_EQ(digit.code, 2);
+  EXPECT_THAT(digit.text, HasSubstr("plugin name '9lives' starts with '9'"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "dash"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "digit"));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);  // proj only
+  EXPECT_THAT(cli("new --help").text, HasSubstr("usage: cmpflow new plugin NAME [DIR]"));
 }
 
 }  // namespace
