@@ -64,6 +64,7 @@ foreach(dir ${cmpflow_plugin_dirs})
 endforeach()
 
 include(CmpflowInstall)
+include(CmpflowPackage)
 
 # Programs that draw the docs' pictures (built, never run as tests; they need the domain plugins).
 if(NOT CMPFLOW_CORE_ONLY)

@@ -28,6 +28,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev clang-tidy
   clang libfuzzer-14-dev
   liborocos-kdl-dev
+  dpkg-dev
 )
 
 usage() {

@@ -12,3 +12,8 @@ set_tests_properties(sdk_install_test PROPERTIES TIMEOUT 300 LABELS sdk)
 add_test(NAME sdk_scaffold_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scaffold_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(sdk_scaffold_test PROPERTIES TIMEOUT 300 LABELS sdk)
 
+# The Debian package: cpack -G DEB, its contents, an extracted copy run from a temporary root.
+add_test(NAME sdk_deb_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deb_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                 ${PROJECT_VERSION})
+set_tests_properties(sdk_deb_test PROPERTIES TIMEOUT 300 LABELS sdk SKIP_RETURN_CODE 77)
