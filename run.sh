@@ -22,7 +22,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libyaml-cpp-dev
   libbullet-dev liburdfdom-dev
   libtorch-dev
-  libopenblas0-pthread python3-torch python3-h5py python3-numpy python3-yaml
+  libopenblas0-pthread python3-torch python3-h5py python3-numpy python3-yaml python3-jsonschema
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev clang-tidy

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/graph.schema.json
 cmpflow: 1
 include: [datasets/cubes-5000.yaml]
 name: deploy

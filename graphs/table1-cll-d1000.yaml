@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/graph.schema.json
 cmpflow: 1
 name: table1-cll-d1000
 doc: >-

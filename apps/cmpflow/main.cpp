@@ -113,7 +113,9 @@ taken from the file system's access times.
 
 const char* kDotHelp = "usage: cmpflow dot GRAPH [--set KEY=VALUE]...\n\nPrints Graphviz.\n";
 const char* kSchemaHelp =
-    "usage: cmpflow schema [--out FILE]\n\nPrints (or writes) the JSON Schema of graph files.\n";
+    "usage: cmpflow [--plugin-path DIR]... schema [--out FILE]\n\nPrints (or writes) the JSON Schema "
+    "(draft-07, for the YAML language server of editors) of graph files, with every node type of the\n"
+    "plugins loaded (those in --plugin-path DIRs and $CMPFLOW_PLUGIN_PATH too).\n";
 
 struct Args {
   std::string command;

@@ -166,9 +166,11 @@ std::string graph_json_schema(const Registry& registry) {
       "\"maximum\": " +
       std::to_string(kMaxNodeThreads) +
       "}, {\"type\": \"string\", \"pattern\": \"\\\\$\\\\{\"}, {\"type\": \"null\"}]}";
+  const auto names = registry.node_type_names();
+  std::string type_enum;
+  for (std::size_t k = 0; k < names.size(); ++k) type_enum += (k ? ", " : "") + json_str(names[k]);
   std::ostringstream s;
-  s << "{\n  \"$schema\": \"https://json-schema.org/draft/2020-12/schema\",\n"
-    << "  \"$id\": \"cmpflow/graph.schema.json\",\n"
+  s << "{\n  \"$schema\": \"http://json-schema.org/draft-07/schema#\",\n"
     << "  \"title\": \"cmpflow graph file, format version " << kGraphFormatVersion << "\",\n"
     << "  \"type\": \"object\",\n  \"additionalProperties\": false,\n"
     << "  \"required\": [\"cmpflow\"],\n  \"properties\": {\n"
@@ -181,17 +183,18 @@ std::string graph_json_schema(const Registry& registry) {
        "\"description\": \"fragments (args and nodes) merged before this file's own\"},\n"
     << "    \"remove\": {\"type\": \"array\", \"items\": {\"type\": \"string\"}},\n"
     << "    \"args\": {\"type\": \"object\", \"additionalProperties\": {\"type\": [\"string\", \"number\", \"boolean\"]}},\n"
-    << "    \"outputs\": {\"type\": \"object\", \"additionalProperties\": {\"$ref\": \"#/$defs/portRef\"}},\n"
-    << "    \"nodes\": {\"type\": \"object\", \"additionalProperties\": {\"$ref\": \"#/$defs/node\"}}\n"
-    << "  },\n  \"$defs\": {\n"
+    << "    \"outputs\": {\"type\": \"object\", \"additionalProperties\": {\"$ref\": \"#/definitions/portRef\"}},\n"
+    << "    \"nodes\": {\"type\": \"object\", \"additionalProperties\": {\"$ref\": \"#/definitions/node\"}}\n"
+    << "  },\n  \"definitions\": {\n"
     << "    \"portRef\": {\"anyOf\": [{\"type\": \"string\", \"pattern\": \"^[^.]+\\\\.[^.]+$\"}, {\"type\": \"null\"}]},\n"
     << "    \"node\": {\n      \"type\": \"object\",\n"
-    << "      \"properties\": {\"type\": {\"type\": \"string\"}, \"doc\": {\"type\": \"string\"}, "
+    << "      \"properties\": {\"type\": {\"description\": \"the node type (omitted in an overlay "
+       "node, which overrides the params of a node of the graph it extends)\", \"enum\": ["
+    << type_enum << "]}, \"doc\": {\"type\": \"string\"}, "
        "\"params\": {\"type\": [\"object\", \"null\"]}, \"inputs\": {\"type\": [\"object\", \"null\"]}, "
        "\"threads\": "
     << threads_schema << "},\n"
     << "      \"additionalProperties\": false,\n      \"allOf\": [\n";
-  const auto names = registry.node_type_names();
   for (std::size_t k = 0; k < names.size(); ++k) {
     const Contract& c = registry.find_node(names[k])->contract;
     s << "        {\"if\": {\"properties\": {\"type\": {\"const\": " << json_str(c.type())
@@ -208,7 +211,7 @@ std::string graph_json_schema(const Registry& registry) {
       const Port& p = c.inputs()[i];
       s << (i ? ", " : "") << json_str(p.name) << ": {\"description\": "
         << json_str(std::string(to_string(p.kind)) + " of " + p.type + ": " + p.doc)
-        << ", \"$ref\": \"#/$defs/portRef\"}";
+        << ", \"allOf\": [{\"$ref\": \"#/definitions/portRef\"}]}";
     }
     s << "}}}}}" << (k + 1 < names.size() ? "," : "") << "\n";
   }

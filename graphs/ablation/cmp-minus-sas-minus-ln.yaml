@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/graph.schema.json
 cmpflow: 1
 extends: ../deploy.yaml
 name: ablation-cmp-minus-sas-minus-ln

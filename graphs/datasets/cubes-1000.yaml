@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/graph.schema.json
 cmpflow: 1
 doc: >-
   The numbered cubes (the paper's "sim") dataset with 1000 training demonstrations: scenes sampled,

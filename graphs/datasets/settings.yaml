@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/graph.schema.json
 cmpflow: 1
 doc: The settings every dataset of graphs/datasets/ reads (override them with --set).
 # image_size: rendered image width and height (px); samples: phase samples per trajectory;

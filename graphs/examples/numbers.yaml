@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/graph.schema.json
 cmpflow: 1
 name: numbers
 doc: The framework on its own - a stream of noisy numbers, squared in parallel, summarised

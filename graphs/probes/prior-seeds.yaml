@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/graph.schema.json
 cmpflow: 1
 extends: ../table1-cll.yaml
 name: probe-prior-seeds

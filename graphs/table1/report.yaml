@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/graph.schema.json
 cmpflow: 1
 doc: >-
   Table 1's tables and report: every (model, dataset) row, the paper's layout (one row per model,

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/graph.schema.json
 cmpflow: 1
 doc: The training schedule and scoring of every Table 1 column (override them with --set).
 # epochs: the weight models' epoch cap (high enough that the early stopping ends every training);

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/graph.schema.json
 cmpflow: 1
 doc: >-
   Table 1's column "D=2000 YCB": NN, CMP with z ~ N(0, I) and CMP with the learned prior trained on

@@ -60,6 +60,23 @@ if(NOT CMPFLOW_CORE_ONLY)
   add_test(NAME schema_is_fresh COMMAND ${CMAKE_COMMAND}
     -DCMPFLOW=$<TARGET_FILE:cmpflow> -DSCHEMA=${CMAKE_SOURCE_DIR}/schemas/graph.schema.json
     -DOUT=${CMAKE_BINARY_DIR}/graph.schema.json -P ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.cmake)
+  add_test(NAME schema_plugin_path COMMAND ${CMAKE_COMMAND}
+    -DCMPFLOW=$<TARGET_FILE:cmpflow> -DPLUGIN_DIR=${test_plugin_root}/good
+    -DSCHEMA=${CMAKE_SOURCE_DIR}/schemas/graph.schema.json
+    -DOUT=${CMAKE_BINARY_DIR}/graph-with-test-plugin.schema.json
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_schema_plugin_path.cmake)
+endif()
+
+# The committed schema as an editor's YAML language server reads it (draft-07): every graph in graphs/
+# validates and names the schema on its first line; the fixtures in schema/ (a ${arg} for an int
+# param, an overlay node without a type) validate and the broken ones (an unknown param, a wrong
+# kind of value, an unknown type) do not. Skipped when python3-jsonschema is missing.
+find_program(CMPFLOW_PYTHON3 NAMES python3)
+if(CMPFLOW_PYTHON3)
+  add_test(NAME schema_validates_graphs COMMAND ${CMPFLOW_PYTHON3}
+    ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate_graphs.py ${CMAKE_SOURCE_DIR}/schemas/graph.schema.json
+    ${CMAKE_SOURCE_DIR}/graphs ${CMAKE_CURRENT_SOURCE_DIR}/schema)
+  set_tests_properties(schema_validates_graphs PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # Every graph in graphs/ must pass `cmpflow check` (fragments, the files without a `name:` that
