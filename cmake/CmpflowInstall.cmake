@@ -63,6 +63,9 @@ install(FILES ${CMAKE_BINARY_DIR}/cmake/cmpflow.pc DESTINATION lib/pkgconfig)
 # Stock graphs and the schema (the plugins' data: cmpflow_add_data in their CMakeLists).
 cmpflow_add_data(graphs DIRECTORY ${CMAKE_SOURCE_DIR}/graphs)
 cmpflow_add_data(graph.schema.json FILE ${CMAKE_SOURCE_DIR}/schemas/graph.schema.json)
+# The stock graphs' first line points editors at ../schemas/graph.schema.json (from graphs/; one
+# more ../ from its subfolders): the same file there, so the installed graphs' link holds too.
+cmpflow_add_data(schemas DIRECTORY ${CMAKE_SOURCE_DIR}/schemas)
 
 # The pure-Python package, where Debian's python3 looks under a prefix (PYTHONPATH for another P).
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/python/cmpflow DESTINATION lib/python3/dist-packages

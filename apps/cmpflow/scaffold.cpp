@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <fstream>
+#include <set>
 #include <system_error>
 #include <utility>
 
@@ -172,6 +173,23 @@ std::string plugin_name_problem(const std::string& name) {
   }
   if (std::isalpha(static_cast<unsigned char>(name[0])) == 0) {
     return "starts with '" + name.substr(0, 1) + "'; a plugin name starts with an ASCII letter";
+  }
+  // The name becomes a C++ namespace: a keyword (or an alternative token) would not compile.
+  static const std::set<std::string> keywords = {
+      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
+      "case", "catch", "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept",
+      "const", "consteval", "constexpr", "constinit", "const_cast", "continue", "co_await",
+      "co_return", "co_yield", "decltype", "default", "delete", "do", "double", "dynamic_cast",
+      "else", "enum", "explicit", "export", "extern", "false", "float", "for", "friend", "goto",
+      "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq",
+      "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register",
+      "reinterpret_cast", "requires", "return", "short", "signed", "sizeof", "static",
+      "static_assert", "static_cast", "struct", "switch", "template", "this", "thread_local",
+      "throw", "true", "try", "typedef", "typeid", "typename", "union", "unsigned", "using",
+      "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq", "std", "cmpflow"};
+  if (keywords.count(name) != 0) {
+    return "is a C++ keyword or a namespace cmpflow uses (the name is also the plugin's C++ "
+           "namespace); choose another";
   }
   return "";
 }

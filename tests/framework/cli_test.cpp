@@ -118,6 +118,10 @@ TEST(Cli, NewPluginWritesAProjectAndRefusesBadNamesAndExistingDirs) {
   const auto digit = cli("new plugin 9lives " + (dir.path() / "digit").string());
   EXPECT_EQ(digit.code, 2);
   EXPECT_THAT(digit.text, HasSubstr("plugin name '9lives' starts with '9'"));
+  const auto keyword = cli("new plugin int " + (dir.path() / "keyword").string());
+  EXPECT_EQ(keyword.code, 2);
+  EXPECT_THAT(keyword.text, HasSubstr("plugin name 'int' is a C++ keyword"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "keyword"));
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "dash"));
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "digit"));
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);  // proj only

@@ -39,7 +39,7 @@ for f in bin/cmpflow bin/cll_paired bin/weight_variance lib/libcmpflow_framework
          lib/cmpflow/libcmpflow_common_types.so include/cmpflow/plugin.hpp \
          include/cmpflow/testing.hpp include/cmpflow/data_dir.hpp include/cmpflow/types/scene.hpp \
          include/cmpflow/dataset/dataset.hpp include/cmpflow/report/table.hpp \
-         include/cmpflow/policy/policy.hpp share/cmpflow/graph.schema.json \
+         include/cmpflow/policy/policy.hpp share/cmpflow/graph.schema.json share/cmpflow/schemas/graph.schema.json \
          share/cmpflow/graphs/examples/numbers.yaml lib/cmake/cmpflow/cmpflowConfig.cmake \
          lib/cmake/cmpflow/cmpflowConfigVersion.cmake lib/cmake/cmpflow/cmpflowTargets.cmake \
          lib/cmake/cmpflow/cmpflowPlugin.cmake lib/pkgconfig/cmpflow.pc; do
