@@ -22,6 +22,19 @@ std::string load_error(const std::vector<fs::path>& dirs) {
   return "";
 }
 
+// The README's hello plugin, loaded in `s`, greets as the README shows.
+void expect_hello_runs(Session& s) {
+  const auto g = s.check_text(R"(cmpflow: 1
+name: hello
+nodes:
+  greet: {type: hello.Greet, params: {times: 2, style: loud}}
+outputs: {greeting: greet.greeting}
+)");
+  const auto r = s.run(g);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.outputs.at("greeting").value.get<std::string>(), "HELLO WORLD! HELLO WORLD! ");
+}
+
 TEST(Plugins, GoodPluginRegistersItsTypes) {
   const Registry& r = session().registry();
   ASSERT_NE(r.find_node("test.Const"), nullptr);
@@ -62,15 +75,7 @@ TEST(Plugins, APluginBuiltByClangLoadsAndRuns) {
   ASSERT_NE(t, nullptr);
   EXPECT_THAT(t->plugin->compiler, ::testing::StartsWith("clang-"));
   EXPECT_NE(std::string(CMPFLOW_COMPILER_ID).rfind("clang-", 0), 0u);  // the framework's is not
-  const auto g = s.check_text(R"(cmpflow: 1
-name: hello
-nodes:
-  greet: {type: hello.Greet, params: {times: 2, style: loud}}
-outputs: {greeting: greet.greeting}
-)");
-  const auto r = s.run(g);
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(r.outputs.at("greeting").value.get<std::string>(), "HELLO WORLD! HELLO WORLD! ");
+  expect_hello_runs(s);
 }
 #endif
 
@@ -115,15 +120,7 @@ namespace {
 
 TEST(Plugins, ReadmeExampleBuildsAndRuns) {
   Session s({std::filesystem::path(CMPFLOW_TEST_PLUGIN_ROOT) / "hello"}, false);
-  const auto g = s.check_text(R"(cmpflow: 1
-name: hello
-nodes:
-  greet: {type: hello.Greet, params: {times: 2, style: loud}}
-outputs: {greeting: greet.greeting}
-)");
-  const auto r = s.run(g);
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(r.outputs.at("greeting").value.get<std::string>(), "HELLO WORLD! HELLO WORLD! ");
+  expect_hello_runs(s);
 }
 
 }  // namespace

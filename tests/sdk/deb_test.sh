@@ -13,14 +13,8 @@ build=$(cd "$1" && pwd); src=$(cd "$2" && pwd); version=$3
 for tool in cpack dpkg-deb; do
   command -v $tool > /dev/null || { echo "SKIP: $tool is not installed (apt-get install cmake dpkg)"; exit 77; }
 done
-work=$(mktemp -d /tmp/cmpflow-deb.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-unset CMPFLOW_BUILD_DIR CMPFLOW_SOURCE_DIR CMPFLOW_PLUGIN_PATH CMPFLOW_DATA_DIR CMPFLOW_GRAPH_PATH \
-      CMPFLOW_SCENE_OBJECTS CMPFLOW_CACHE_DIR
-fail() { echo "FAIL: $*" >&2; exit 1; }
-expect_in() {  # expect_in FILE TEXT WHAT
-  grep -qF -- "$2" "$1" || { cat "$1" >&2; fail "$3: no '$2' in the output above"; }
-}
+. "$(dirname "$0")/common.sh"
+sdk_scratch cmpflow-deb
 t0=$(date +%s)
 
 (cd "$build" && cpack -G DEB -B "$work/pkg") > "$work/cpack.log" 2>&1 || { cat "$work/cpack.log"; fail "cpack -G DEB"; }

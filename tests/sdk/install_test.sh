@@ -19,14 +19,8 @@
 #   install_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$(cd "$1" && pwd); src=$(cd "$2" && pwd)
-work=$(mktemp -d /tmp/cmpflow-sdk.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-unset CMPFLOW_BUILD_DIR CMPFLOW_SOURCE_DIR CMPFLOW_PLUGIN_PATH CMPFLOW_DATA_DIR CMPFLOW_GRAPH_PATH \
-      CMPFLOW_SCENE_OBJECTS CMPFLOW_CACHE_DIR
-fail() { echo "FAIL: $*" >&2; exit 1; }
-expect_in() {  # expect_in FILE TEXT WHAT
-  grep -qF -- "$2" "$1" || { cat "$1" >&2; fail "$3: no '$2' in the output above"; }
-}
+. "$(dirname "$0")/common.sh"
+sdk_scratch cmpflow-sdk
 t0=$(date +%s)
 
 cmake --install "$build" --prefix "$work/installed" > "$work/install.log" || { cat "$work/install.log"; fail "cmake --install"; }
