@@ -23,6 +23,7 @@
 #include "cmpflow/executor.hpp"
 #include "cmpflow/graph.hpp"
 #include "cmpflow/registry.hpp"
+#include "cache_command.hpp"
 #include "scaffold.hpp"
 
 namespace fs = std::filesystem;
@@ -454,82 +455,6 @@ int cmd_schema(const Args& a, cmpflow::Registry& registry) {
   return kOk;
 }
 
-std::string entry_line(const cmpflow::CacheEntryInfo& e) {
-  char line[512];
-  std::snprintf(line, sizeof line, "%-12s  %-20s %-28s %10s  %-20s  %s",
-                e.key.substr(0, 12).c_str(), e.node.c_str(), e.type.c_str(),
-                cmpflow::format_size(e.bytes).c_str(), cmpflow::format_utc(e.created).c_str(),
-                cmpflow::format_utc(e.last_use).c_str());
-  return line;
-}
-
-int cache_ls(const fs::path& dir) {
-  const cmpflow::CacheListing l = cmpflow::list_cache(dir);
-  if (l.entries.empty()) {
-    std::cout << "cache " << dir.string() << " is empty\n";
-    return kOk;
-  }
-  char line[512];
-  std::snprintf(line, sizeof line, "%-12s  %-20s %-28s %10s  %-20s  %s", "KEY", "NODE", "TYPE",
-                "SIZE", "CREATED", "LAST USED");
-  std::cout << line << "\n";
-  for (const auto& e : l.entries) std::cout << entry_line(e) << "\n";
-  return kOk;
-}
-
-int cache_du(const fs::path& dir) {
-  const cmpflow::CacheListing l = cmpflow::list_cache(dir);
-  std::cout << "cache " << dir.string() << ": " << l.entries.size()
-            << (l.entries.size() == 1 ? " entry, " : " entries, ")
-            << cmpflow::format_size(l.bytes()) << "\n";
-  std::map<std::string, std::pair<std::size_t, std::uint64_t>> by_type;
-  for (const auto& e : l.entries) {
-    ++by_type[e.type].first;
-    by_type[e.type].second += e.bytes;
-  }
-  for (const auto& [type, n] : by_type) {
-    char line[256];
-    std::snprintf(line, sizeof line, "  %-28s %6zu  %10s", type.c_str(), n.first,
-                  cmpflow::format_size(n.second).c_str());
-    std::cout << line << "\n";
-  }
-  if (l.temps > 0) {
-    std::cout << "temporaries (writes under way, or left by killed runs): " << l.temps << ", "
-              << cmpflow::format_size(l.temp_bytes) << "\n";
-  }
-  return kOk;
-}
-
-int cache_prune(const Args& a, const fs::path& dir) {
-  cmpflow::PruneOptions o;
-  o.older_than = a.older_than;
-  o.max_bytes = a.max_size;
-  o.dry_run = a.dry_run;
-  for (const auto& run : a.keep_runs) {
-    try {
-      const std::set<std::string> keys = cmpflow::run_cache_keys(run);
-      o.keep.insert(keys.begin(), keys.end());
-    } catch (const cmpflow::Error& e) {
-      usage_error("--keep-run " + run.string() + ": " + e.what());
-    }
-  }
-  const cmpflow::PruneReport r = cmpflow::prune_cache(dir, o);
-  std::uint64_t freed = 0;
-  for (const auto& e : r.removed) {
-    std::cout << (a.dry_run ? "would remove  " : "removed  ") << entry_line(e) << "\n";
-    freed += e.bytes;
-  }
-  for (const auto& e : r.in_use) {
-    std::cout << "in use, kept  " << entry_line(e) << "\n";
-  }
-  std::cout << (a.dry_run ? "would remove " : "removed ") << r.removed.size()
-            << (r.removed.size() == 1 ? " entry (" : " entries (") << cmpflow::format_size(freed)
-            << "); " << r.entries_left << (r.entries_left == 1 ? " entry (" : " entries (")
-            << cmpflow::format_size(r.bytes_left) << ") " << (a.dry_run ? "would remain" : "remain")
-            << "\n";
-  return kOk;
-}
-
 int cmd_cache(const Args& a) {
   const std::vector<std::string> subcommands = {"ls", "du", "prune"};
   if (a.positional.size() != 1 ||
@@ -556,9 +481,21 @@ int cmd_cache(const Args& a) {
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     usage_error("--cache " + dir.string() + " is a file, not a directory");
   }
-  if (sub == "ls") return cache_ls(dir);
-  if (sub == "du") return cache_du(dir);
-  return cache_prune(a, dir);
+  if (sub == "ls") return cmpflow::cli::cache_ls(dir);
+  if (sub == "du") return cmpflow::cli::cache_du(dir);
+  cmpflow::PruneOptions o;
+  o.older_than = a.older_than;
+  o.max_bytes = a.max_size;
+  o.dry_run = a.dry_run;
+  for (const auto& run : a.keep_runs) {
+    try {
+      const std::set<std::string> keys = cmpflow::run_cache_keys(run);
+      o.keep.insert(keys.begin(), keys.end());
+    } catch (const cmpflow::Error& e) {
+      usage_error("--keep-run " + run.string() + ": " + e.what());
+    }
+  }
+  return cmpflow::cli::cache_prune(dir, o);
 }
 
 // The prefix this cmpflow is installed in, when it is an install (it has the CMake package).
