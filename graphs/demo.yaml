@@ -51,6 +51,12 @@ nodes:
   scenes:
     type: scene.SampleScenes
     params: {objects: cubes, count: "${episodes}", image_size: "${image_size}"}
+  # What the robot perceived (the actor's only view of the objects: the target's yaw, the
+  # neighbours). For now the scene's ground truth, which a learned perception replaces
+  # (docs/baxter.md, "World and actor").
+  perceive:
+    type: scene.GroundTruthPerception
+    inputs: {scene: scenes.scene, task: scenes.task}
   render:
     type: scene.Render
     inputs: {scene: scenes.scene, task: scenes.task}
@@ -67,7 +73,8 @@ nodes:
     inputs: {weights: demo_fit.weights}
   demo_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: demo_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: demo_reconstruct.trajectory}
     params: {label: "Demonstration (RBF fit)", align_yaw: true, yaw_clearance: 0.02}
   demo_outcomes:
     type: eval.OutcomeTable
@@ -128,7 +135,8 @@ nodes:
     inputs: {weights: nn_sample.weights}
   nn_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: nn_reconstruct.trajectory}
     params: {label: NN, render: true, align_yaw: true, yaw_clearance: 0.02}
   nn_outcomes:
     type: eval.OutcomeTable
@@ -150,7 +158,8 @@ nodes:
     inputs: {weights: noln_sample.weights}
   noln_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: noln_reconstruct.trajectory}
     params: {label: "CMP − LN", align_yaw: true, yaw_clearance: 0.02}
   noln_outcomes:
     type: eval.OutcomeTable
@@ -174,7 +183,8 @@ nodes:
     inputs: {weights: cmp_sample.weights, goal: cmp_localize.goal}
   cmp_execute:
     type: baxter.ExecutePolicy
-    inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             policy: cmp_policy.policy,
              goal: cmp_localize.goal}
     params: {label: CMP, render: true, pregrasp_height: 0.08, descent_retries: 3,
              align_yaw: true, yaw_clearance: 0.02}

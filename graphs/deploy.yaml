@@ -57,6 +57,12 @@ nodes:
     params: {objects: "${objects}", count: "${episodes}", demos_per_scene: "${tries}",
              image_size: "${image_size}", first: "${first_scene}", gap: "${gap}",
              margin: "${margin}"}
+  # What the robot perceived (the actor's only view of the objects: the target's yaw, the
+  # neighbours). For now the scene's ground truth, which a learned perception replaces
+  # (docs/baxter.md, "World and actor").
+  perceive:
+    type: scene.GroundTruthPerception
+    inputs: {scene: scenes.scene, task: scenes.task}
   render:
     type: scene.Render
     inputs: {scene: scenes.scene, task: scenes.task}
@@ -73,7 +79,8 @@ nodes:
     inputs: {weights: cmp_sample.weights, goal: cmp_localize.goal}
   cmp_execute:
     type: baxter.ExecutePolicy
-    inputs: {scene: scenes.scene, task: scenes.task, policy: cmp_policy.policy,
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             policy: cmp_policy.policy,
              goal: cmp_localize.goal}
     params: {label: CMP, render: true, pregrasp_height: "${pregrasp_height}",
              descent_retries: "${descent_retries}", align_yaw: "${align_yaw}",

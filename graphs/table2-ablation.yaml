@@ -25,7 +25,8 @@ nodes:
     inputs: {weights: nn_sample.weights}
   nn_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: nn_reconstruct.trajectory}
     params: {label: NN, render: true, align_yaw: "${align_yaw}",
              yaw_clearance: "${yaw_clearance}"}
   nn_outcomes:
@@ -49,7 +50,8 @@ nodes:
     inputs: {weights: nosas_sample.weights}
   nosas_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: nosas_reconstruct.trajectory}
     params: {label: "CMP − SAS − LN", render: true, align_yaw: "${align_yaw}",
              yaw_clearance: "${yaw_clearance}"}
   nosas_outcomes:
@@ -76,7 +78,8 @@ nodes:
     inputs: {weights: noln_sample.weights}
   noln_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: noln_reconstruct.trajectory}
     params: {label: "CMP − LN", render: true, align_yaw: "${align_yaw}",
              yaw_clearance: "${yaw_clearance}"}
   noln_outcomes:

@@ -26,7 +26,8 @@ nodes:
     inputs: {weights: noln_sample.weights}
   noln_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: noln_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: noln_reconstruct.trajectory}
     params: {label: "CMP − LN", render: true, align_yaw: "${align_yaw}",
              yaw_clearance: "${yaw_clearance}"}
   noln_outcomes:

@@ -25,7 +25,8 @@ nodes:
     inputs: {weights: nosas_sample.weights}
   nosas_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nosas_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: nosas_reconstruct.trajectory}
     params: {label: "CMP − SAS − LN", render: true, align_yaw: "${align_yaw}",
              yaw_clearance: "${yaw_clearance}"}
   nosas_outcomes:

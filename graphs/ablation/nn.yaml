@@ -23,7 +23,8 @@ nodes:
     inputs: {weights: nn_sample.weights}
   nn_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: nn_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: nn_reconstruct.trajectory}
     params: {label: NN, render: true, align_yaw: "${align_yaw}",
              yaw_clearance: "${yaw_clearance}"}
   nn_outcomes:

@@ -14,6 +14,12 @@ nodes:
     type: scene.SampleScenes
     params: {objects: "${objects}", count: "${count}", image_size: 96, first: 1000000, gap: "${gap}",
              margin: "${margin}"}
+  # What the robot perceived (the actor's only view of the objects: the target's yaw, the
+  # neighbours). For now the scene's ground truth, which a learned perception replaces
+  # (docs/baxter.md, "World and actor").
+  perceive:
+    type: scene.GroundTruthPerception
+    inputs: {scene: scenes.scene, task: scenes.task}
   demo_plan:
     type: scene.PlanDemonstration
     inputs: {scene: scenes.scene, task: scenes.task}
@@ -27,7 +33,8 @@ nodes:
     inputs: {weights: demo_fit.weights}
   demo_execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: demo_reconstruct.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: demo_reconstruct.trajectory}
     params: {label: "Demonstration (RBF fit)", align_yaw: true, yaw_clearance: 0.02}
   demo_outcomes:
     type: eval.OutcomeTable

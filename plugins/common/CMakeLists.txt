@@ -1,7 +1,8 @@
 # plugins/common: what the domain plugins share, as small libraries (namespace cmpflow::common),
 # each linked only by those that need it:
 #   cmpflow_types    lib/libcmpflow_types.so    the value types (Camera, Image, Scene, Task,
-#                    Trajectory, Weights, Goal, Model, Outcome, ReachMap) and their serializers;
+#                    Trajectory, Weights, Goal, Model, Outcome, ReachMap, Perception) and their
+#                    serializers;
 #                    headers cmpflow/types/*.hpp
 #   cmpflow_dataset  lib/libcmpflow_dataset.so  the HDF5 dataset codec and the Dataset handle
 #                    (HDF5 private); cmpflow/dataset/*.hpp
@@ -20,6 +21,7 @@ add_library(cmpflow_types SHARED
   types/src/model_types.cpp
   types/src/outcome_types.cpp
   types/src/reach_map.cpp
+  types/src/perception_types.cpp
   types/src/register.cpp)
 target_include_directories(cmpflow_types PUBLIC $<BUILD_INTERFACE:${common_dir}/types/include>
                            $<INSTALL_INTERFACE:include>)

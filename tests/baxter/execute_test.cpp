@@ -48,7 +48,8 @@ EpisodeScene two_cubes() {
 
 TEST(ExecutePath, CleanApproachIsASuccess) {
   const EpisodeScene scene = two_cubes();
-  const EpisodeResult r = execute_path(model(), scene, approach(kStart, scene.grasp_point));
+  const EpisodeResult r = execute_path(model(), scene, perceive_ground_truth(scene),
+                                       approach(kStart, scene.grasp_point));
   EXPECT_EQ(r.verdict, Verdict::kSuccess) << r.reason;
   EXPECT_LT(r.final_distance, 0.01);
   EXPECT_GT(r.lifted_by, 0.09);
@@ -65,7 +66,7 @@ TEST(GraspYaw, FingersCloseAcrossTheNarrowerSide) {
   box.size << 0.03, 0.09, 0.1;  // narrow along its own x
   const double theta = 0.4;
   box.pose.linear() = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const double yaw = grasp_yaw(box, 0.0);
+  const double yaw = grasp_yaw(perceived_object(box), 0.0);
   const Eigen::Vector2d fingers(std::sin(yaw), -std::cos(yaw));
   const Eigen::Vector2d narrow(std::cos(theta), std::sin(theta));
   EXPECT_NEAR(std::abs(fingers.dot(narrow)), 1.0, 1e-12);
@@ -73,12 +74,12 @@ TEST(GraspYaw, FingersCloseAcrossTheNarrowerSide) {
   // Equal sides: every 90 degrees is a grasp; the one nearest the current yaw is chosen.
   ObjectSpec cube = cube_at(0.7, 0.2);
   cube.pose.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  EXPECT_NEAR(grasp_yaw(cube, 1.5), 0.3 + M_PI / 2, 1e-12);
-  EXPECT_NEAR(grasp_yaw(cube, 0.0), 0.3, 1e-12);
+  EXPECT_NEAR(grasp_yaw(perceived_object(cube), 1.5), 0.3 + M_PI / 2, 1e-12);
+  EXPECT_NEAR(grasp_yaw(perceived_object(cube), 0.0), 0.3, 1e-12);
   // Round solids: any yaw; the current one is kept.
   ObjectSpec can;
   can.kind = ObjectSpec::Kind::kCylinder;
-  EXPECT_EQ(grasp_yaw(can, 0.7), 0.7);
+  EXPECT_EQ(grasp_yaw(perceived_object(can), 0.7), 0.7);
 }
 
 // The open fingers' footprints come from the URDF: the inner gap 7.17 cm open, 1.35 cm thick
@@ -122,21 +123,25 @@ TEST(GraspYaw, ARoundTargetIsGraspedAcrossTheSideAwayFromItsNeighbour) {
   const EpisodeScene scene = can_beside_a_box();
   const auto fingers = open_finger_footprints(model(), WorldOptions{}, kGripperLink);
   // Turned to 90 degrees, the fingers close along x, into the box.
-  const GraspYaw kept = clear_grasp_yaw(scene, scene.grasp_point, M_PI / 2, fingers, 0.0);
+  const GraspYaw kept =
+      clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, M_PI / 2, fingers, 0.0);
   EXPECT_EQ(kept.yaw, M_PI / 2);
   EXPECT_LT(kept.clearance, 0.0);
   // Asking for more than any yaw gives: the most, closing along y, the fingers' 0.5 cm half width
   // from the box's face 4.8 cm away.
-  const GraspYaw most = clear_grasp_yaw(scene, scene.grasp_point, M_PI / 2, fingers, 0.1);
+  const GraspYaw most =
+      clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, M_PI / 2, fingers, 0.1);
   EXPECT_NEAR(std::sin(most.yaw), 0.0, 1e-9) << most.yaw;
   EXPECT_NEAR(most.clearance, 0.048 - 0.005, 1e-6);
   // Enough clearance at a smaller turn wins over more at a larger one.
-  const GraspYaw some = clear_grasp_yaw(scene, scene.grasp_point, M_PI / 2, fingers, 0.02);
+  const GraspYaw some =
+      clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, M_PI / 2, fingers, 0.02);
   EXPECT_GE(some.clearance, 0.02);
   EXPECT_LT(some.clearance, most.clearance);
   EXPECT_LT(std::abs(some.yaw - M_PI / 2), M_PI / 2 - 0.1) << some.yaw;
   // Already clear: no turn at all.
-  const GraspYaw still = clear_grasp_yaw(scene, scene.grasp_point, 0.1, fingers, 0.01);
+  const GraspYaw still =
+      clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, 0.1, fingers, 0.01);
   EXPECT_EQ(still.yaw, 0.1);
 }
 
@@ -145,14 +150,18 @@ TEST(GraspYaw, ASquareTargetTakesTheOtherQuarterTurnWhenANeighbourIsInTheWay) {
   scene.objects[1] = cube_at(0.70, 0.15 + 0.025 + 0.015 + 0.025);  // 1.5 cm beside, along +y
   const auto fingers = open_finger_footprints(model(), WorldOptions{}, kGripperLink);
   // At yaw 0 the fingers close along y: into the neighbour. 90 degrees turns them along x.
-  EXPECT_LT(clear_grasp_yaw(scene, scene.grasp_point, 0.0, fingers, 0.0).clearance, 0.0);
-  const GraspYaw g = clear_grasp_yaw(scene, scene.grasp_point, 0.0, fingers, 0.02);
+  EXPECT_LT(
+      clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, 0.0, fingers, 0.0).clearance,
+      0.0);
+  const GraspYaw g =
+      clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, 0.0, fingers, 0.02);
   EXPECT_NEAR(std::abs(g.yaw), M_PI / 2, 1e-9);
   EXPECT_GT(g.clearance, 0.01);
   // A box's narrow side leaves no choice: the same yaw, whatever the neighbours.
   scene.objects[0].size << 0.03, 0.09, 0.05;
-  EXPECT_EQ(clear_grasp_yaw(scene, scene.grasp_point, 0.2, fingers, 0.02).yaw,
-            grasp_yaw(scene.objects[0], 0.2));
+  EXPECT_EQ(
+      clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, 0.2, fingers, 0.02).yaw,
+      grasp_yaw(perceived_object(scene.objects[0]), 0.2));
 }
 
 TEST(GraspYaw, ANeighbourBelowTheFingertipsDoesNotCount) {
@@ -160,11 +169,13 @@ TEST(GraspYaw, ANeighbourBelowTheFingertipsDoesNotCount) {
   scene.objects[1].size.z() = 0.02;  // a flat box, its top 3.5 cm under the grasp point
   scene.objects[1].pose.translation().z() = -0.155 + 0.01;
   const auto fingers = open_finger_footprints(model(), WorldOptions{}, kGripperLink);
-  const GraspYaw g = clear_grasp_yaw(scene, scene.grasp_point, M_PI / 2, fingers, 0.02);
+  const GraspYaw g =
+      clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, M_PI / 2, fingers, 0.02);
   EXPECT_EQ(g.yaw, M_PI / 2);
   EXPECT_TRUE(std::isinf(g.clearance));
   scene.target = 5;
-  EXPECT_THROW(clear_grasp_yaw(scene, scene.grasp_point, 0.0, fingers, 0.02), cmpflow::Error);
+  EXPECT_THROW(clear_grasp_yaw(perceive_ground_truth(scene), scene.grasp_point, 0.0, fingers, 0.02),
+               cmpflow::Error);
 }
 
 // In the world: descending onto the can with the fingers toward the box touches it; with the yaw
@@ -177,7 +188,8 @@ TEST(ExecutePath, ARoundTargetBesideATallNeighbourIsGraspedClearOfIt) {
   const std::vector<Eigen::Vector3d> path = approach(kStart, scene.grasp_point, 25, 0.25);
   // Without a choice the wrist keeps the start's free yaw for a can: put the box on the fingers'
   // closing axis at that yaw, 1.5 cm from the can.
-  const EpisodeResult first = execute_path(model(), scene, path, options);
+  const EpisodeResult first =
+      execute_path(model(), scene, perceive_ground_truth(scene), path, options);
   const Eigen::Matrix3d r =
       ArmChain::from_model(model()).fk(first.planned_joints.front()).rotation();
   const double yaw = std::atan2(r(1, 0), r(0, 0));
@@ -187,11 +199,13 @@ TEST(ExecutePath, ARoundTargetBesideATallNeighbourIsGraspedClearOfIt) {
       scene.objects[0].pose.translation().head<2>() + (0.033 + 0.015 + 0.03) * axis;
   box.pose.linear() = Eigen::AngleAxisd(std::atan2(axis.y(), axis.x()), Eigen::Vector3d::UnitZ())
                           .toRotationMatrix();
-  const EpisodeResult blind = execute_path(model(), scene, path, options);
+  const EpisodeResult blind =
+      execute_path(model(), scene, perceive_ground_truth(scene), path, options);
   EXPECT_EQ(blind.verdict, Verdict::kWrong) << blind.reason;
   EXPECT_NE(blind.reason.find("touched object 1 (cracker_box)"), std::string::npos) << blind.reason;
   options.grasp.yaw_clearance = 0.02;
-  const EpisodeResult clear = execute_path(model(), scene, path, options);
+  const EpisodeResult clear =
+      execute_path(model(), scene, perceive_ground_truth(scene), path, options);
   EXPECT_EQ(clear.verdict, Verdict::kSuccess) << clear.reason;
 }
 
@@ -201,8 +215,8 @@ TEST(ExecutePath, TurnedCubeIsGraspedWithTheWristTurned) {
       Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   ExecutionOptions options;
   options.grasp.align_yaw = true;
-  const EpisodeResult r =
-      execute_path(model(), scene, approach(kStart, scene.grasp_point), options);
+  const EpisodeResult r = execute_path(model(), scene, perceive_ground_truth(scene),
+                                       approach(kStart, scene.grasp_point), options);
   EXPECT_EQ(r.verdict, Verdict::kSuccess) << r.reason;
 }
 
@@ -215,7 +229,7 @@ TEST(ExecutePath, PathThroughAnotherObjectIsWrong) {
   for (const Eigen::Vector3d& p : approach(kStart, low_start, 15)) path.push_back(p);
   for (int i = 1; i <= 30; ++i)
     path.push_back(low_start + (scene.grasp_point - low_start) * i / 30.0);
-  const EpisodeResult r = execute_path(model(), scene, path);
+  const EpisodeResult r = execute_path(model(), scene, perceive_ground_truth(scene), path);
   EXPECT_EQ(r.verdict, Verdict::kWrong) << r.reason;
   EXPECT_NE(r.reason.find("cube 5"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("touched"), std::string::npos) << r.reason;
@@ -227,7 +241,8 @@ TEST(ExecutePath, TargetOutOfReachIsUnfeasible) {
   scene.grasp_point = scene.objects[0].pose.translation();
   ExecutionOptions o;
   o.ik.max_attempts = 20;
-  const EpisodeResult r = execute_path(model(), scene, approach(kStart, scene.grasp_point), o);
+  const EpisodeResult r = execute_path(model(), scene, perceive_ground_truth(scene),
+                                       approach(kStart, scene.grasp_point), o);
   EXPECT_EQ(r.verdict, Verdict::kUnfeasible) << r.reason;
   EXPECT_NE(r.reason.find("no IK solution for waypoint"), std::string::npos) << r.reason;
   EXPECT_LT(r.planned_joints.size(), 49u);  // stopped at the first unreachable waypoint
@@ -239,7 +254,8 @@ TEST(ExecutePath, TooFastForTheJointsIsUnfeasible) {
   const EpisodeScene scene = two_cubes();
   ExecutionOptions o;
   o.approach.duration = 0.2;
-  const EpisodeResult r = execute_path(model(), scene, approach(kStart, scene.grasp_point), o);
+  const EpisodeResult r = execute_path(model(), scene, perceive_ground_truth(scene),
+                                       approach(kStart, scene.grasp_point), o);
   EXPECT_EQ(r.verdict, Verdict::kUnfeasible) << r.reason;
   EXPECT_NE(r.reason.find("velocity limit"), std::string::npos) << r.reason;
 }
@@ -247,7 +263,8 @@ TEST(ExecutePath, TooFastForTheJointsIsUnfeasible) {
 TEST(ExecutePath, StoppingShortIsWrongByItsDistance) {
   const EpisodeScene scene = two_cubes();
   const Eigen::Vector3d short_goal = scene.grasp_point + Eigen::Vector3d(0, 0, 0.05);
-  const EpisodeResult r = execute_path(model(), scene, approach(kStart, short_goal));
+  const EpisodeResult r =
+      execute_path(model(), scene, perceive_ground_truth(scene), approach(kStart, short_goal));
   EXPECT_EQ(r.verdict, Verdict::kWrong) << r.reason;
   EXPECT_NEAR(r.final_distance, 0.05, 0.005);
   EXPECT_NE(r.reason.find("5.0 cm from the target"), std::string::npos) << r.reason;
@@ -255,9 +272,9 @@ TEST(ExecutePath, StoppingShortIsWrongByItsDistance) {
 
 TEST(ExecutePath, BadInputIsAnError) {
   EpisodeScene scene = two_cubes();
-  EXPECT_THROW(execute_path(model(), scene, {}), Error);
+  EXPECT_THROW(execute_path(model(), scene, perceive_ground_truth(scene), {}), Error);
   scene.target = 5;
-  EXPECT_THROW(execute_path(model(), scene, {kStart}), Error);
+  EXPECT_THROW(execute_path(model(), scene, perceive_ground_truth(scene), {kStart}), Error);
 }
 
 }  // namespace

@@ -23,13 +23,17 @@ nodes:
   scenes:
     type: scene.SampleScenes
     params: {objects: cubes, count: 4, image_size: 32, min_objects: 3, max_objects: 4}
+  perceive:
+    type: scene.GroundTruthPerception
+    inputs: {scene: scenes.scene, task: scenes.task}
   plan:
     type: scene.PlanDemonstration
     inputs: {scene: scenes.scene, task: scenes.task}
     params: {samples: 40}
   execute:
     type: baxter.ExecuteEpisode
-    inputs: {scene: scenes.scene, task: scenes.task, trajectory: plan.trajectory}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             trajectory: plan.trajectory}
     params: {label: planned, render: true}
 outputs:
   outcome: execute.outcome
@@ -92,6 +96,9 @@ nodes:
   scenes:
     type: scene.SampleScenes
     params: {objects: cubes, count: 2, image_size: 32, min_objects: 3, max_objects: 4}
+  perceive:
+    type: scene.GroundTruthPerception
+    inputs: {scene: scenes.scene, task: scenes.task}
   plan:
     type: scene.PlanDemonstration
     inputs: {scene: scenes.scene, task: scenes.task}
@@ -105,7 +112,8 @@ nodes:
     inputs: {weights: fit.weights, goal: fit.goal}
   execute:
     type: baxter.ExecutePolicy
-    inputs: {scene: scenes.scene, task: scenes.task, policy: policy.policy, goal: plan.goal}
+    inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
+             policy: policy.policy, goal: plan.goal}
     params: {label: dmp}
 outputs:
   outcome: execute.outcome

@@ -9,6 +9,7 @@
 #include <cmpflow/testing.hpp>
 #include <cmpflow/types/image.hpp>
 #include <cmpflow/types/outcome.hpp>
+#include <cmpflow/types/perception.hpp>
 #include <cmpflow/types/reach_map.hpp>
 #include <cmpflow/types/scene.hpp>
 #include <cmpflow/types/task.hpp>
@@ -97,6 +98,7 @@ TEST(BaxterNodes, ExecutePolicyChecksThePushedLinkWhenItOpens) {
                             .param("push_link", "left_elbow_pad")
                             .packets_of<common::Scene>("scene", {common::Scene{}})
                             .packets_of<common::Task>("task", {common::Task{}})
+                            .packets_of<common::Perception>("perception", {common::Perception{}})
                             .packets_of<common::PolicyHandle>("policy", {common::PolicyHandle{}})
                             .error();
   EXPECT_EQ(e, "world: no link 'left_elbow_pad'");
@@ -110,6 +112,7 @@ TEST(BaxterNodes, ExecuteEpisodeNamesAWrongTrajectoryShape) {
   NodeRun run(registry(), "baxter.ExecuteEpisode", "execute");
   run.packets_of<common::Scene>("scene", {common::Scene{}})
       .packets_of<common::Task>("task", {common::Task{}})
+      .packets_of<common::Perception>("perception", {common::Perception{}})
       .packets_of<common::Trajectory>("trajectory", {t});
   EXPECT_EQ(run.error(), "the trajectory must be T x 3 (xyz), found 5 x 2");
   // The framework names the node, its type and the tick.

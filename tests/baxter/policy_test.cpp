@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "cmpflow/baxter/execute.hpp"
+#include "cmpflow/baxter/grasp_geometry.hpp"
 #include "cmpflow/error.hpp"
 #include "objects.hpp"
 
@@ -70,8 +71,8 @@ const Eigen::Vector3d kStart(0.70, 0.20, 0.12);  // 25 cm above the cube: a stra
 
 TEST(ExecutePolicy, UnpushedSpringReachesAndLifts) {
   const EpisodeScene scene = one_cube();
-  const EpisodeResult r =
-      execute_policy(model(), scene, Spring(true), kStart, scene.grasp_point, 3.0);
+  const EpisodeResult r = execute_policy(model(), scene, perceive_ground_truth(scene), Spring(true),
+                                         kStart, scene.grasp_point, 3.0);
   EXPECT_EQ(r.verdict, Verdict::kSuccess) << r.reason;
   EXPECT_LT(r.final_distance, 0.005);
 }
@@ -97,8 +98,8 @@ Push strong_push() {
 TEST(ExecutePolicy, PushedClosedLoopStillConvergesToTheGoal) {
   const EpisodeScene scene = one_cube();
   const Push push = strong_push();
-  const EpisodeResult r =
-      execute_policy(model(), scene, Spring(true), kStart, scene.grasp_point, 3.0, {}, &push);
+  const EpisodeResult r = execute_policy(model(), scene, perceive_ground_truth(scene), Spring(true),
+                                         kStart, scene.grasp_point, 3.0, {}, &push);
   std::printf("closed loop: %s (%s), largest deviation %.1f cm\n", to_string(r.verdict),
               r.reason.c_str(), 100 * largest_deviation(r));
   // The push moved the arm far off the straight descent, and the system still ended at its goal.
@@ -113,8 +114,8 @@ TEST(ExecutePolicy, WeakPushIsResistedByTheMotors) {
   const EpisodeScene scene = one_cube();
   Push push = strong_push();
   push.force = Eigen::Vector3d(0, -30, 0);
-  const EpisodeResult r =
-      execute_policy(model(), scene, Spring(true), kStart, scene.grasp_point, 3.0, {}, &push);
+  const EpisodeResult r = execute_policy(model(), scene, perceive_ground_truth(scene), Spring(true),
+                                         kStart, scene.grasp_point, 3.0, {}, &push);
   EXPECT_EQ(r.verdict, Verdict::kSuccess) << r.reason;
   EXPECT_LT(largest_deviation(r), 0.01);
 }
@@ -128,7 +129,8 @@ TEST(ExecutePolicy, PushedPositionTrackerForComparison) {
   ExecutionOptions o;
   o.approach.duration = 3.0;
   const Push push = strong_push();
-  const EpisodeResult r = execute_path(model(), scene, path, o, &push);
+  const EpisodeResult r =
+      execute_path(model(), scene, perceive_ground_truth(scene), path, o, &push);
   std::printf("position tracker: %s (%s), largest deviation %.1f cm\n", to_string(r.verdict),
               r.reason.c_str(), 100 * largest_deviation(r));
   EXPECT_GT(largest_deviation(r), 0.05);
@@ -142,8 +144,9 @@ TEST(ExecutePolicy, MovedTargetSeparatesClosedLoopFromThePlannedPath) {
   TargetMove move;
   move.phase = 0.3;
   move.offset = Eigen::Vector3d(0, 0.06, 0);
-  const EpisodeResult closed = execute_policy(model(), scene, Spring(true), kStart,
-                                              scene.grasp_point, 3.0, {}, nullptr, &move);
+  const EpisodeResult closed =
+      execute_policy(model(), scene, perceive_ground_truth(scene), Spring(true), kStart,
+                     scene.grasp_point, 3.0, {}, nullptr, &move);
   EXPECT_EQ(closed.verdict, Verdict::kSuccess) << closed.reason;
   EXPECT_LT(closed.final_distance, 0.01);
 
@@ -151,7 +154,8 @@ TEST(ExecutePolicy, MovedTargetSeparatesClosedLoopFromThePlannedPath) {
   for (int i = 0; i <= 60; ++i) path.push_back(kStart + (scene.grasp_point - kStart) * i / 60.0);
   ExecutionOptions o;
   o.approach.duration = 3.0;
-  const EpisodeResult planned = execute_path(model(), scene, path, o, nullptr, &move);
+  const EpisodeResult planned =
+      execute_path(model(), scene, perceive_ground_truth(scene), path, o, nullptr, &move);
   EXPECT_EQ(planned.verdict, Verdict::kWrong) << planned.reason;
   EXPECT_NEAR(planned.final_distance, 0.06, 0.005);
   std::printf("moved target: closed loop %s (%s); planned path %s (%s)\n",
@@ -181,11 +185,11 @@ TEST(ExecutePolicy, PregraspEndsTheApproachStraightDown) {
   const EpisodeScene scene = one_cube();
   const Eigen::Vector3d low_start(0.50, 0.40, -0.06);
   ExecutionOptions o;
-  const EpisodeResult sweep =
-      execute_policy(model(), scene, Spring(true), low_start, scene.grasp_point, 3.0, o);
+  const EpisodeResult sweep = execute_policy(model(), scene, perceive_ground_truth(scene),
+                                             Spring(true), low_start, scene.grasp_point, 3.0, o);
   o.descent.pregrasp_height = 0.08;
-  const EpisodeResult down =
-      execute_policy(model(), scene, Spring(true), low_start, scene.grasp_point, 3.0, o);
+  const EpisodeResult down = execute_policy(model(), scene, perceive_ground_truth(scene),
+                                            Spring(true), low_start, scene.grasp_point, 3.0, o);
   const double h = 0.06;  // tool 6 cm over the cube's centre: the fingertips 3.5 cm over its top
   std::printf(
       "low side start: without pre-grasp %.1f cm beside below %.0f cm, %s; with %.1f cm, "
@@ -200,8 +204,9 @@ TEST(ExecutePolicy, PregraspEndsTheApproachStraightDown) {
   TargetMove move;
   move.phase = 0.3;
   move.offset = Eigen::Vector3d(0, 0.06, 0);
-  const EpisodeResult moved = execute_policy(model(), scene, Spring(true), low_start,
-                                             scene.grasp_point, 3.0, o, nullptr, &move);
+  const EpisodeResult moved =
+      execute_policy(model(), scene, perceive_ground_truth(scene), Spring(true), low_start,
+                     scene.grasp_point, 3.0, o, nullptr, &move);
   EXPECT_EQ(moved.verdict, Verdict::kSuccess) << moved.reason;
   EXPECT_LT(moved.final_distance, 0.01);
 }
@@ -227,20 +232,96 @@ TEST(ExecutePolicy, GuardedDescentRetriesAGoalOffAlongTheClosingAxis) {
   ExecutionOptions o;
   o.descent.pregrasp_height = 0.08;
   o.grasp.align_yaw = true;
-  const EpisodeResult through = execute_policy(model(), scene, Spring(true), kStart, goal, 3.0, o);
+  const EpisodeResult through = execute_policy(model(), scene, perceive_ground_truth(scene),
+                                               Spring(true), kStart, goal, 3.0, o);
   EXPECT_EQ(through.verdict, Verdict::kWrong) << through.reason;
   EXPECT_EQ(through.descent_retries, 0);
   o.descent.retries = 3;
-  const EpisodeResult guarded = execute_policy(model(), scene, Spring(true), kStart, goal, 3.0, o);
+  const EpisodeResult guarded = execute_policy(model(), scene, perceive_ground_truth(scene),
+                                               Spring(true), kStart, goal, 3.0, o);
   EXPECT_EQ(guarded.verdict, Verdict::kSuccess) << guarded.reason;
   EXPECT_EQ(guarded.descent_retries, 1);
   EXPECT_LT(guarded.final_distance, 0.003);
   EXPECT_NE(guarded.reason.find("the descent retried once"), std::string::npos) << guarded.reason;
   // On target, the guard never trips.
-  const EpisodeResult centred =
-      execute_policy(model(), scene, Spring(true), kStart, scene.grasp_point, 3.0, o);
+  const EpisodeResult centred = execute_policy(model(), scene, perceive_ground_truth(scene),
+                                               Spring(true), kStart, scene.grasp_point, 3.0, o);
   EXPECT_EQ(centred.verdict, Verdict::kSuccess) << centred.reason;
   EXPECT_EQ(centred.descent_retries, 0);
+}
+
+// World and actor (ARCHITECTURE.md): the controller decides from the perception alone. A can with a
+// tall box 4 cm off one side; asking for 10 cm of finger clearance, the wrist turns so that the
+// fingers close across the side away from the box. The world then changes in what the perception
+// did not report — the box stands on another side — and the commanded joint path is the same to
+// the last sample (nothing touches: the box is beyond the open fingers either way). A perception
+// that does report the move turns the wrist elsewhere: the test would see a controller that read
+// the world.
+EpisodeScene can_and_box(const Eigen::Vector2d& box_offset) {
+  EpisodeScene s;
+  const ObjectSpec can = testing::soup_can(0.70, 0.20);
+  ObjectSpec box;
+  box.size << 0.06, 0.06, 0.21;
+  box.pose.translation() << 0.70 + box_offset.x(), 0.20 + box_offset.y(),
+      testing::kTableTop + 0.105;
+  box.mass = 0.4;
+  s.objects = {can, box};
+  s.names = {"tomato_soup_can", "box"};
+  s.grasp_point = can.pose.translation() + Eigen::Vector3d(0, 0, 0.02);
+  return s;
+}
+
+TEST(WorldAndActor, TheCommandedPathDoesNotDependOnWhatPerceptionDidNotReport) {
+  const double gap = 0.033 + 0.04 + 0.03;  // can radius + 4 cm + half the box
+  const EpisodeScene seen = can_and_box({gap, 0.0});
+  const EpisodeScene moved = can_and_box({0.0, gap});
+  const common::Perception perceived = perceive_ground_truth(seen);
+  ExecutionOptions o;
+  o.grasp.align_yaw = true;
+  o.grasp.yaw_clearance = 0.1;
+  o.descent.pregrasp_height = 0.08;
+  const EpisodeResult a =
+      execute_policy(model(), seen, perceived, Spring(true), kStart, seen.grasp_point, 3.0, o);
+  const EpisodeResult b =
+      execute_policy(model(), moved, perceived, Spring(true), kStart, seen.grasp_point, 3.0, o);
+  const EpisodeResult told = execute_policy(model(), moved, perceive_ground_truth(moved),
+                                            Spring(true), kStart, seen.grasp_point, 3.0, o);
+  EXPECT_EQ(a.verdict, Verdict::kSuccess) << a.reason;
+  EXPECT_TRUE(b.touched.empty()) << b.touched.front();
+  ASSERT_EQ(a.planned_joints.size(), b.planned_joints.size());
+  for (std::size_t k = 0; k < a.planned_joints.size(); ++k) {
+    ASSERT_EQ(a.planned_joints[k], b.planned_joints[k]) << "control step " << k;
+  }
+  ASSERT_FALSE(told.planned_joints.empty());
+  EXPECT_GT((told.planned_joints.back() - a.planned_joints.back()).norm(), 0.1)
+      << "the box's side should change the wrist's turn when it is perceived";
+
+  // The planned path: the same.
+  const std::vector<Eigen::Vector3d> path{kStart, seen.grasp_point + Eigen::Vector3d(0, 0, 0.1),
+                                          seen.grasp_point};
+  const EpisodeResult pa = execute_path(model(), seen, perceived, path, o);
+  const EpisodeResult pb = execute_path(model(), moved, perceived, path, o);
+  EXPECT_EQ(pa.planned_joints, pb.planned_joints);
+  EXPECT_EQ(pa.executed_joints.size(), pb.executed_joints.size());
+}
+
+// A perception without a target, or not confident enough, is not acted on: "wrong", with its
+// reason, and the arm never moves.
+TEST(WorldAndActor, NoTargetOrLowConfidenceIsWrongWithoutMoving) {
+  const EpisodeScene scene = one_cube();
+  common::Perception none;
+  none.reason = "no object of class 4 in view";
+  const EpisodeResult r =
+      execute_policy(model(), scene, none, Spring(true), kStart, scene.grasp_point, 3.0);
+  EXPECT_EQ(r.verdict, Verdict::kWrong);
+  EXPECT_EQ(r.reason, "perception found no target: no object of class 4 in view");
+  EXPECT_TRUE(r.executed_joints.empty());
+  common::Perception unsure = perceive_ground_truth(scene);
+  unsure.confidence = 0.3;
+  const EpisodeResult p = execute_path(model(), scene, unsure, {kStart, scene.grasp_point});
+  EXPECT_EQ(p.verdict, Verdict::kWrong);
+  EXPECT_EQ(p.reason, "perception is not confident enough: 0.30 < 0.50");
+  EXPECT_TRUE(p.planned_joints.empty());
 }
 
 TEST(ExecutePolicy, WrongDimensionsAreAnError) {
@@ -250,7 +331,9 @@ TEST(ExecutePolicy, WrongDimensionsAreAnError) {
     Eigen::Index dims() const override { return 2; }
   };
   const EpisodeScene scene = one_cube();
-  EXPECT_THROW(execute_policy(model(), scene, Planar(), kStart, scene.grasp_point, 3.0), Error);
+  EXPECT_THROW(execute_policy(model(), scene, perceive_ground_truth(scene), Planar(), kStart,
+                              scene.grasp_point, 3.0),
+               Error);
 }
 
 }  // namespace

@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
   cases.push_back({"unfeasible", s3, over_and_down(start, s3.grasp_point)});
 
   for (const Case& c : cases) {
-    const auto r = cmpflow::baxter::execute_path(model, c.scene, c.path);
+    const auto r = cmpflow::baxter::execute_path(
+        model, c.scene, cmpflow::baxter::perceive_ground_truth(c.scene), c.path);
     const cv::Mat img = cmpflow::baxter::render_episode(arm, c.scene, c.path, r);
     const std::string file = dir + "/baxter_" + c.name + ".png";
     cv::imwrite(file, img);

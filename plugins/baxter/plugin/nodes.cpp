@@ -10,6 +10,7 @@
 #include <cmpflow/policy/policy.hpp>
 #include <cmpflow/types/goal.hpp>
 #include <cmpflow/types/outcome.hpp>
+#include <cmpflow/types/perception.hpp>
 #include <cmpflow/types/reach_map.hpp>
 #include <cmpflow/types/scene.hpp>
 #include <cmpflow/types/task.hpp>
@@ -172,14 +173,21 @@ Contract& execution_contract(Contract& c) {
              "largest distance from the approach's end to the grasp point (m)")
       .param("lift", exec_field<O>(&ExecutionOptions::grasp, &GraspOptions::lift), 0.0, 0.5,
              "how high the target is lifted (m)")
+      .input("perception", "Perception", Port::kStream,
+             "what the robot perceived: the target's yaw and the neighbours the grasp "
+             "decides from (the controller reads this, never the scene)")
       .param("align_yaw", exec_field<O>(&ExecutionOptions::grasp, &GraspOptions::align_yaw),
              "turn the wrist during the approach so that the fingers close across the "
-             "target's narrower side (its yaw from the scene); false: the IK's free yaw")
+             "target's narrower side (its perceived yaw); false: the IK's free yaw")
       .param("yaw_clearance", exec_field<O>(&ExecutionOptions::grasp, &GraspOptions::yaw_clearance),
              0.0, 0.2,
-             "with align_yaw: the fingers' clearance from the other objects (m, from the "
-             "scene) that counts as enough when choosing among the yaws that close across "
-             "the target (a round or square one has several); 0: the smallest turn")
+             "with align_yaw: the fingers' clearance from the perceived neighbours (m) that "
+             "counts as enough when choosing among the yaws that close across the target (a "
+             "round or square one has several); 0: the smallest turn")
+      .param("min_confidence",
+             exec_field<O>(&ExecutionOptions::grasp, &GraspOptions::min_confidence), 0.0, 1.0,
+             "a perception less confident than this, or one without a target, is not acted "
+             "on: the episode is wrong with the perception's reason")
       .param("solver_iterations",
              exec_field<O>(&ExecutionOptions::world, &WorldOptions::solver_iterations), 1, 1000,
              "Bullet solver iterations per step")
@@ -189,7 +197,7 @@ Contract& execution_contract(Contract& c) {
         return sha256_file(urdf_path(p.options<O>().run));
       })
       .reentrant()
-      .version(2);  // 2: the pictures' text drawn by cmpflow_draw (render: true)
+      .version(3);  // 3: the perception input; 2: the pictures' text drawn by cmpflow_draw
 }
 
 class ExecuteEpisode : public Node {
@@ -199,7 +207,8 @@ class ExecuteEpisode : public Node {
     Contract c("baxter.ExecuteEpisode",
                "Execute an approach trajectory on the simulated Baxter (IK per waypoint, joint "
                "motors, grasp, lift, return) and judge it: success, unfeasible, wrong");
-    c.input("scene", "Scene", Port::kStream, "the table and objects (base frame)")
+    c.input("scene", "Scene", Port::kStream,
+            "the world: the table and objects Bullet is built from and the verdict judges")
         .input("task", "Task", Port::kStream, "which object is the target")
         .input("trajectory", "Trajectory", Port::kStream,
                "the gripper's approach path, xyz of the tool frame in the base frame")
@@ -233,7 +242,8 @@ class ExecuteEpisode : public Node {
     for (Eigen::Index t = 0; t < trajectory.samples(); ++t) {
       path.emplace_back(trajectory.positions.row(t).transpose());
     }
-    const EpisodeResult r = execute_path(*model_, es, path, opt_.run.execution);
+    const auto& perceived = ctx.in<common::Perception>("perception");
+    const EpisodeResult r = execute_path(*model_, es, perceived, path, opt_.run.execution);
     ctx.out<std::string>("picture",
                          opt_.run.render ? write_picture(ctx, *model_, es, path, r) : "");
     ctx.out<common::Outcome>("outcome", to_outcome(r, ctx.tick(), opt_.run.label, task.target_class,
@@ -253,11 +263,13 @@ class ExecutePolicy : public Node {
                "Run a movement primitive in closed loop on the simulated Baxter (the force-space "
                "MCS: measured state fed back after a perturbation), then grasp, lift, return, and "
                "judge it");
-    c.input("scene", "Scene", Port::kStream, "the table and objects; its start is x0")
+    c.input("scene", "Scene", Port::kStream,
+            "the world: the table and objects Bullet is built from and the verdict judges; its "
+            "start is x0")
         .input("task", "Task", Port::kStream, "which object is the target")
         .input("policy", "Policy", Port::kStream, "the primitive (primitives.MakePolicy)")
         .optional_input("goal", "Goal", Port::kStream,
-                        "the goal (default: the target's ground-truth grasp point)")
+                        "the goal (default: the perceived target's grasp point)")
         .output("outcome", "Outcome", Port::kStream, "verdict, reason, executed paths")
         .param("duration", &O::duration, 0.1, 120.0, "the primitive's duration (s)")
         .param("feedback_threshold",
@@ -310,7 +322,8 @@ class ExecutePolicy : public Node {
     const auto& handle = ctx.in<common::PolicyHandle>("policy");
     if (!handle.policy) throw Error("the policy input is empty");
     const EpisodeScene es = episode_scene(scene, task);
-    Eigen::Vector3d goal = es.grasp_point;
+    const auto& perceived = ctx.in<common::Perception>("perception");
+    Eigen::Vector3d goal = perceived.grasp_point;
     if (ctx.has_input("goal")) {
       const auto& g = ctx.in<common::Goal>("goal");
       if (g.position.size() != 3) {
@@ -321,8 +334,8 @@ class ExecutePolicy : public Node {
     }
     const Push* push = opt_.push.phase >= 0.0 ? &opt_.push : nullptr;
     const TargetMove* move = opt_.move.phase >= 0.0 ? &opt_.move : nullptr;
-    const EpisodeResult r = execute_policy(*model_, es, *handle.policy, scene.start, goal,
-                                           opt_.duration, opt_.run.execution, push, move);
+    const EpisodeResult r = execute_policy(*model_, es, perceived, *handle.policy, scene.start,
+                                           goal, opt_.duration, opt_.run.execution, push, move);
     ctx.out<std::string>(
         "picture", opt_.run.render ? write_picture(ctx, *model_, es, {scene.start, goal}, r) : "");
     Eigen::MatrixXd planned(2, 3);

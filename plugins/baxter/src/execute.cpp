@@ -168,6 +168,45 @@ void check_target(const EpisodeScene& scene) {
   }
 }
 
+// The controller's side of an episode: the perception and the robot's own model (its IK, its open
+// fingers). It holds nothing of the world (no EpisodeScene, no World): the grasp's yaw is decided
+// here, from what was perceived.
+struct Actor {
+  Actor(const RobotModel& model, const common::Perception& p, const ExecutionOptions& o,
+        const IkSolver& solver)
+      : perceived(p),
+        options(o),
+        ik(solver),
+        fingers(o.grasp.align_yaw
+                    ? open_finger_footprints(model, o.world, solver.chain().tip_link())
+                    : std::vector<FingerFootprint>{}) {}
+
+  // The wrist's yaw at the grasp, the tool closing at `tool`, turning from `from` (with align_yaw:
+  // the open fingers are known only then).
+  double grasp_yaw(const Eigen::Vector3d& tool, double from) const {
+    return clear_grasp_yaw(perceived, tool, from, fingers, options.grasp.yaw_clearance).yaw;
+  }
+
+  // Why the controller will not act on this perception; empty when it will.
+  std::string refusal() const {
+    if (!perceived.found) {
+      return "perception found no target" +
+             (perceived.reason.empty() ? std::string() : ": " + perceived.reason);
+    }
+    if (!(perceived.confidence >= options.grasp.min_confidence)) {
+      return fmt("perception is not confident enough: %.2f < %.2f", perceived.confidence,
+                 options.grasp.min_confidence) +
+             (perceived.reason.empty() ? std::string() : " (" + perceived.reason + ")");
+    }
+    return {};
+  }
+
+  const common::Perception& perceived;
+  const ExecutionOptions& options;
+  const IkSolver& ik;
+  std::vector<FingerFootprint> fingers;
+};
+
 // Why a grasp failed with `on` fingers on the target: where the target is against where it was
 // put and against the tool `end` (a target pushed away during the approach and a tool beside or
 // above it are different faults).
@@ -258,22 +297,17 @@ IkResult solve_down(const IkSolver& ik, const Eigen::Vector3d& p, const double* 
 
 // Step 1 of execute_path: IK per waypoint, seeded by the previous solution; with align_yaw the
 // wrist turns from the first waypoint's free yaw to the grasp's, evenly over the waypoints.
-std::vector<IkResult> solve_approach(const RobotModel& model, const Episode& e,
-                                     const std::vector<Eigen::Vector3d>& path) {
-  const ExecutionOptions& options = e.options;
-  std::vector<IkResult> solutions =
-      e.ik.solve_path(path, -Eigen::Vector3d::UnitZ(), neutral_pose());
-  if (!options.grasp.align_yaw || !solutions.back().ok || path.size() <= 1) return solutions;
-  const double from = tool_yaw(e.arm.fk(solutions.front().q).rotation());
-  const double to = clear_grasp_yaw(e.current, path.back(), from,
-                                    open_finger_footprints(model, options.world, e.arm.tip_link()),
-                                    options.grasp.yaw_clearance)
-                        .yaw;
+std::vector<IkResult> solve_approach(const Actor& actor, const std::vector<Eigen::Vector3d>& path) {
+  const IkSolver& ik = actor.ik;
+  std::vector<IkResult> solutions = ik.solve_path(path, -Eigen::Vector3d::UnitZ(), neutral_pose());
+  if (!actor.options.grasp.align_yaw || !solutions.back().ok || path.size() <= 1) return solutions;
+  const double from = tool_yaw(ik.chain().fk(solutions.front().q).rotation());
+  const double to = actor.grasp_yaw(path.back(), from);
   std::vector<IkResult> turned{solutions.front()};
   for (std::size_t k = 1; k < path.size(); ++k) {
     const double u = static_cast<double>(k) / static_cast<double>(path.size() - 1);
     const double yaw = yaw_at(from, to, u);
-    turned.push_back(solve_down(e.ik, path[k], &yaw, turned.back().q));
+    turned.push_back(solve_down(ik, path[k], &yaw, turned.back().q));
     if (!turned.back().ok) break;
   }
   return turned;
@@ -451,15 +485,18 @@ bool guarded_descent(Episode& e, const LoopEnd& from, const double* yaw) {
 }  // namespace
 
 EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
+                           const common::Perception& perceived,
                            const std::vector<Eigen::Vector3d>& path,
                            const ExecutionOptions& options, const Push* push,
                            const TargetMove* move) {
   if (path.empty()) throw Error("execute: the approach path has no waypoints");
   check_target(scene);
   Episode e(model, scene, options);
+  const Actor actor(model, perceived, options, e.ik);
   EpisodeResult& result = e.result;
+  if (const std::string no = actor.refusal(); !no.empty()) return e.finish(Verdict::kWrong, no);
   // 1. IK per waypoint.
-  const std::vector<IkResult> solutions = solve_approach(model, e, path);
+  const std::vector<IkResult> solutions = solve_approach(actor, path);
   for (const IkResult& r : solutions) result.planned_joints.push_back(r.q);
   if (!solutions.back().ok) {
     const std::size_t k = solutions.size() - 1;
@@ -483,9 +520,9 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
 }
 
 EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
-                             const common::Policy& policy, const Eigen::Vector3d& start,
-                             const Eigen::Vector3d& goal, double duration,
-                             const ExecutionOptions& options, const Push* push,
+                             const common::Perception& perceived, const common::Policy& policy,
+                             const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                             double duration, const ExecutionOptions& options, const Push* push,
                              const TargetMove* move) {
   check_target(scene);
   if (policy.dims() != 3) {
@@ -493,6 +530,8 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
                 " dimensions; the gripper needs 3 (xyz)");
   }
   Episode e(model, scene, options);
+  const Actor actor(model, perceived, options, e.ik);
+  if (const std::string no = actor.refusal(); !no.empty()) return e.finish(Verdict::kWrong, no);
   const IkResult home = e.ik.solve_axis(start, -Eigen::Vector3d::UnitZ(), neutral_pose());
   e.result.planned_joints.push_back(home.q);
   if (!home.ok) {
@@ -504,11 +543,7 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
   }
   e.build(home.q);
   const double yaw_from = tool_yaw(e.arm.fk(home.q).rotation());
-  const double yaw_to =
-      clear_grasp_yaw(scene, goal, yaw_from,
-                      open_finger_footprints(model, options.world, e.arm.tip_link()),
-                      options.grasp.yaw_clearance)
-          .yaw;
+  const double yaw_to = options.grasp.align_yaw ? actor.grasp_yaw(goal, yaw_from) : yaw_from;
   const LoopEnd end =
       run_closed_loop(e, policy, start, goal, duration, home.q, yaw_from, yaw_to, push, move);
   if (!end.ok) return e.result;

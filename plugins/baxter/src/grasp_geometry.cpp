@@ -13,8 +13,8 @@ namespace {
 
 // How often a grasp yaw closing across `object` repeats: every 180 degrees for a box (its narrow
 // side), every 90 for equal sides, and 0 for a round solid (any yaw closes across it).
-double grasp_period(const ObjectSpec& object) {
-  if (object.kind != ObjectSpec::Kind::kBox) return 0.0;
+double grasp_period(const common::PerceivedObject& object) {
+  if (object.shape != common::Shape::kBox) return 0.0;
   return std::abs(object.size.x() - object.size.y()) < 1e-6 ? 0.5 * M_PI : M_PI;
 }
 
@@ -53,11 +53,19 @@ Polygon rectangle(const Eigen::Vector2d& centre, const Eigen::Vector2d& half,
   return p;
 }
 
+// The rotation by `yaw` about the vertical, in the plane.
+Eigen::Matrix2d planar_rotation(double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Eigen::Matrix2d r;
+  r << c, -s, s, c;
+  return r;
+}
+
 // An object's footprint: a box's rectangle; a round solid's circle as the regular 24-gon around it.
-Polygon footprint(const ObjectSpec& o) {
-  const Eigen::Vector2d c = o.pose.translation().head<2>();
-  if (o.kind == ObjectSpec::Kind::kBox) {
-    return rectangle(c, 0.5 * o.size.head<2>(), o.pose.linear().topLeftCorner<2, 2>());
+Polygon footprint(const common::PerceivedObject& o) {
+  const Eigen::Vector2d c = o.position.head<2>();
+  if (o.shape == common::Shape::kBox) {
+    return rectangle(c, 0.5 * o.size.head<2>(), planar_rotation(o.yaw));
   }
   constexpr int kSides = 24;
   const double r = 0.5 * o.size.x() / std::cos(M_PI / kSides);
@@ -85,9 +93,9 @@ double separation(const Polygon& a, const Polygon& b) {
   return best;
 }
 
-// The fingers' clearance from the other objects with the tool at `tool` and turned to `yaw`.
-double finger_clearance(const EpisodeScene& scene, const Eigen::Vector3d& tool, double yaw,
-                        const std::vector<FingerFootprint>& fingers) {
+// The fingers' clearance from the perceived neighbours with the tool at `tool` and turned to `yaw`.
+double finger_clearance(const common::Perception& perceived, const Eigen::Vector3d& tool,
+                        double yaw, const std::vector<FingerFootprint>& fingers) {
   const Eigen::Matrix2d r = top_down_rotation(yaw).topLeftCorner<2, 2>();
   const Eigen::Matrix3d r3 = top_down_rotation(yaw);
   double clearance = std::numeric_limits<double>::infinity();
@@ -96,11 +104,9 @@ double finger_clearance(const EpisodeScene& scene, const Eigen::Vector3d& tool, 
     const double low = tool.z() + r3(2, 2) * (r3(2, 2) < 0 ? f.z_high : f.z_low);
     const double high = tool.z() + r3(2, 2) * (r3(2, 2) < 0 ? f.z_low : f.z_high);
     const Polygon finger = rectangle(tool.head<2>() + r * f.centre, f.half, r);
-    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-      if (static_cast<int>(i) == scene.target) continue;
-      const ObjectSpec& o = scene.objects[i];
+    for (const common::PerceivedObject& o : perceived.neighbours) {
       const double half_height = 0.5 * o.size.z();
-      const double z = o.pose.translation().z();
+      const double z = o.position.z();
       if (z + half_height < low || z - half_height > high) continue;
       clearance = std::min(clearance, separation(finger, footprint(o)));
     }
@@ -110,11 +116,11 @@ double finger_clearance(const EpisodeScene& scene, const Eigen::Vector3d& tool, 
 
 }  // namespace
 
-double grasp_yaw(const ObjectSpec& object, double current) {
+double grasp_yaw(const common::PerceivedObject& object, double current) {
   const double period = grasp_period(object);
   if (period == 0.0) return current;
-  const Eigen::Matrix3d r = object.pose.rotation();
-  const double theta = std::atan2(r(1, 0), r(0, 0));  // the object's x axis in the base's xy
+  // The object's x axis in the base's xy, in (-pi, pi].
+  const double theta = std::atan2(std::sin(object.yaw), std::cos(object.yaw));
   // The tool's y axis is (sin yaw, -cos yaw): along the object's x axis at yaw = theta + 90 deg,
   // along its y axis at yaw = theta.
   const double base =
@@ -167,15 +173,42 @@ std::vector<FingerFootprint> open_finger_footprints(const RobotModel& model,
   return fingers;
 }
 
-GraspYaw clear_grasp_yaw(const EpisodeScene& scene, const Eigen::Vector3d& tool, double current,
-                         const std::vector<FingerFootprint>& fingers, double enough) {
+common::PerceivedObject perceived_object(const ObjectSpec& object) {
+  common::PerceivedObject p;
+  p.shape = object.kind == ObjectSpec::Kind::kBox        ? common::Shape::kBox
+            : object.kind == ObjectSpec::Kind::kCylinder ? common::Shape::kCylinder
+                                                         : common::Shape::kSphere;
+  p.size = object.size;
+  p.position = object.pose.translation();
+  const Eigen::Matrix3d r = object.pose.rotation();
+  p.yaw = std::atan2(r(1, 0), r(0, 0));
+  return p;
+}
+
+common::Perception perceive_ground_truth(const EpisodeScene& scene) {
   if (scene.target < 0 || scene.target >= static_cast<int>(scene.objects.size())) {
-    throw Error("grasp yaw: target index " + std::to_string(scene.target) + " is not among the " +
-                std::to_string(scene.objects.size()) + " objects");
+    throw Error("ground-truth perception: target index " + std::to_string(scene.target) +
+                " is not among the " + std::to_string(scene.objects.size()) + " objects");
   }
-  const ObjectSpec& target = scene.objects[scene.target];
+  common::Perception p;
+  p.found = true;
+  p.confidence = 1.0;
+  p.source = "ground truth (episode scene)";
+  p.target = perceived_object(scene.objects[scene.target]);
+  p.grasp_point = scene.grasp_point;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    if (static_cast<int>(i) != scene.target)
+      p.neighbours.push_back(perceived_object(scene.objects[i]));
+  }
+  return p;
+}
+
+GraspYaw clear_grasp_yaw(const common::Perception& perceived, const Eigen::Vector3d& tool,
+                         double current, const std::vector<FingerFootprint>& fingers,
+                         double enough) {
+  const common::PerceivedObject& target = perceived.target;
   const double nearest = grasp_yaw(target, current);
-  if (enough <= 0.0) return {nearest, finger_clearance(scene, tool, nearest, fingers)};
+  if (enough <= 0.0) return {nearest, finger_clearance(perceived, tool, nearest, fingers)};
   // The candidates: the grasp yaws within 90 degrees of the current one.
   const double period = grasp_period(target);
   const double step = period > 0.0 ? period : M_PI / 24.0;  // round: tried every 7.5 degrees
@@ -187,7 +220,7 @@ GraspYaw clear_grasp_yaw(const EpisodeScene& scene, const Eigen::Vector3d& tool,
   GraspYaw best{nearest, -std::numeric_limits<double>::infinity()};
   double best_score = -std::numeric_limits<double>::infinity();
   for (double yaw : candidates) {
-    const double c = finger_clearance(scene, tool, yaw, fingers);
+    const double c = finger_clearance(perceived, tool, yaw, fingers);
     const double score = std::min(c, enough);
     const bool better = score > best_score + 1e-9 ||
                         (score > best_score - 1e-9 &&

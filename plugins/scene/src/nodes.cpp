@@ -8,6 +8,7 @@
 #include <cmpflow/plugin.hpp>
 #include <cmpflow/types/goal.hpp>
 #include <cmpflow/types/image.hpp>
+#include <cmpflow/types/perception.hpp>
 #include <cmpflow/types/scene.hpp>
 #include <cmpflow/types/task.hpp>
 #include <cmpflow/types/trajectory.hpp>
@@ -455,6 +456,30 @@ class BuildDataset : public Node {
 };
 
 // ---------------------------------------------------------------------------------------------
+// The scene's truth as a flawless perception would report it. It reads the world, so it is not a
+// deployed robot's perception: graphs use it for probes, as the upper bound a learned perception
+// is measured against, and until a learned one replaces it (docs/scene.md, "Perception").
+class GroundTruthPerception : public Node {
+ public:
+  static Contract contract() {
+    return Contract("scene.GroundTruthPerception",
+                    "A perfect perception of the scene for the task: the target's true pose, shape "
+                    "and grasp point, and every other object as a neighbour (reads the world)")
+        .input("scene", "Scene", Port::kStream, "the scene (the world's truth)")
+        .input("task", "Task", Port::kStream, "which object is the target")
+        .output("perception", "Perception", Port::kStream,
+                "the target and its neighbours, confidence 1")
+        .reentrant();
+  }
+  void process(Context& ctx) override {
+    const Scene& scene = ctx.in<Scene>("scene");
+    const Task& task = ctx.in<Task>("task");
+    ctx.out<common::Perception>("perception",
+                                common::perceive_ground_truth(scene, task.target_class));
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
 class LoadDataset : public Node {
  public:
   static Contract contract() {
@@ -481,4 +506,5 @@ CMPFLOW_PLUGIN("scene", "0.1.0", registrar) {
   registrar.add_node<cmpflow::scene::PlanDemonstration>();
   registrar.add_node<cmpflow::scene::BuildDataset>();
   registrar.add_node<cmpflow::scene::LoadDataset>();
+  registrar.add_node<cmpflow::scene::GroundTruthPerception>();
 }

@@ -60,7 +60,7 @@ void BM_Episode(benchmark::State& state) {
   long episodes = 0;
   for (auto _ : state) {
     const double t0 = cpu_seconds();
-    const EpisodeResult r = execute_path(model(), scene, path);
+    const EpisodeResult r = execute_path(model(), scene, perceive_ground_truth(scene), path);
     cpu += cpu_seconds() - t0;
     if (r.verdict != Verdict::kSuccess) state.SkipWithError(r.reason.c_str());
     simulated += r.simulated_seconds;

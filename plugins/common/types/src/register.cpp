@@ -10,6 +10,7 @@ void register_types(Registrar& registrar) {
   register_model_type(registrar);
   register_outcome_type(registrar);
   register_reach_map_type(registrar);
+  register_perception_type(registrar);
 }
 
 }  // namespace cmpflow::common

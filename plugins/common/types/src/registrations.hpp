@@ -15,6 +15,7 @@ void register_motion_types(Registrar& r);    // Trajectory, Weights, WeightDistr
 void register_model_type(Registrar& r);      // Model (model_types.cpp)
 void register_outcome_type(Registrar& r);    // Outcome (outcome_types.cpp)
 void register_reach_map_type(Registrar& r);  // ReachMap (reach_map.cpp)
+void register_perception_type(Registrar& r);  // Perception (perception_types.cpp)
 
 // Reads the layout version a serializer wrote first; another one is an Error saying what to do.
 inline void check_version(InArchive& a, std::int32_t expected, const char* type) {

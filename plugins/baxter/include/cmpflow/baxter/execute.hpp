@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <cmpflow/policy/policy.hpp>
 #include <cmpflow/types/outcome.hpp>
+#include <cmpflow/types/perception.hpp>
 #include <string>
 #include <vector>
 
@@ -34,14 +35,17 @@ struct ApproachOptions {
 struct GraspOptions {
   // true turns the gripper about its (vertical) axis during the approach, linearly in phase, so
   // that the fingers close across the target's narrower side (for equal sides, the turn closest to
-  // the start's); false leaves that rotation to the IK. The yaw is read from the scene's target
-  // pose (the approach being judged gives position only).
+  // the start's); false leaves that rotation to the IK. The yaw is the perceived target's (the
+  // approach being judged gives position only).
   bool align_yaw = false;
-  // With align_yaw, the finger clearance from the other objects (m) that counts as enough: of the
-  // yaws that close across the target, the one whose open fingers keep the most clearance, counted
-  // up to this, then the smallest turn (clear_grasp_yaw). 0: the smallest turn alone (grasp_yaw).
-  // Like the yaw, the neighbours' poses are read from the scene (as a scene estimate gives them).
+  // With align_yaw, the finger clearance from the perceived neighbours (m) that counts as enough:
+  // of the yaws that close across the target, the one whose open fingers keep the most clearance,
+  // counted up to this, then the smallest turn (clear_grasp_yaw). 0: the smallest turn alone
+  // (grasp_yaw).
   double yaw_clearance = 0.0;
+  // A perception less confident than this (or one that found no target) is not acted on: the
+  // episode is "wrong" with the perception's reason, before the arm moves.
+  double min_confidence = 0.5;
   double close_time = 0.6;       // s for the fingers to close
   double lift = 0.10;            // m
   double lift_duration = 1.0;    // s
@@ -108,10 +112,19 @@ struct TargetMove {
   Eigen::Vector3d offset = Eigen::Vector3d(0, 0.06, 0);
 };
 
+// World and actor: `scene` is the world — what Bullet is built from and what the verdict judges
+// (the target, the touched objects, the grasp point the approach must reach). `perceived` is all
+// the controller knows of the objects: the grasp's yaw and the neighbours' clearance are decided
+// from it alone (the code that decides them takes a Perception, never an EpisodeScene). Its own
+// sensing — joint positions and velocities, the fingers' contacts in the guarded descent — comes
+// from the simulated robot.
+//
 // Runs one episode in a fresh world. Throws cmpflow::Error only for bad input (empty path, target
-// index out of range); everything the robot can get wrong is a verdict.
+// index out of range); everything the robot can get wrong is a verdict, a perception that found
+// no target included ("wrong", with its reason, before the arm moves).
 // `push`, when given, perturbs the arm at that fraction of the approach.
 EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
+                           const common::Perception& perceived,
                            const std::vector<Eigen::Vector3d>& path,
                            const ExecutionOptions& options = {}, const Push* push = nullptr,
                            const TargetMove* move = nullptr);
@@ -127,9 +140,9 @@ EpisodeResult execute_path(const RobotModel& model, const EpisodeScene& scene,
 // target's new goal) is raised by that height and a straight vertical descent onto the goal
 // follows.
 EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
-                             const common::Policy& policy, const Eigen::Vector3d& start,
-                             const Eigen::Vector3d& goal, double duration,
-                             const ExecutionOptions& options = {}, const Push* push = nullptr,
-                             const TargetMove* move = nullptr);
+                             const common::Perception& perceived, const common::Policy& policy,
+                             const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                             double duration, const ExecutionOptions& options = {},
+                             const Push* push = nullptr, const TargetMove* move = nullptr);
 
 }  // namespace cmpflow::baxter

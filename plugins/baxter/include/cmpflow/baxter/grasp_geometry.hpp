@@ -1,9 +1,12 @@
 // The scripted grasp's geometry in the horizontal plane: which gripper yaws close the fingers
 // across a target, the open fingers' footprints read from the robot model, and their clearance
-// from the neighbouring objects (convex footprints, separating-axis test).
+// from the neighbouring objects (convex footprints, separating-axis test). Everything here reads
+// a Perception (what the robot perceived), never the world's EpisodeScene: these are the
+// controller's decisions.
 #pragma once
 
 #include <Eigen/Core>
+#include <cmpflow/types/perception.hpp>
 #include <string>
 #include <vector>
 
@@ -15,8 +18,15 @@ namespace cmpflow::baxter {
 
 // The gripper yaw (top_down_rotation's angle) for grasping `object`: its fingers (the tool's y
 // axis) close across the object's narrower horizontal side; of the equivalent yaws (every 180
-// degrees, or every 90 for equal sides and round solids) the one nearest `current`.
-double grasp_yaw(const ObjectSpec& object, double current);
+// degrees, or every 90 for equal sides; any for round solids: `current` itself) the one nearest
+// `current`.
+double grasp_yaw(const common::PerceivedObject& object, double current);
+
+// An object of the world as a flawless perception reports it (tests, probes).
+common::PerceivedObject perceived_object(const ObjectSpec& object);
+// The episode scene as a flawless perception reports it: its target, grasp point and the other
+// objects as neighbours (tests, probes; a deployed robot's perception comes from its camera).
+common::Perception perceive_ground_truth(const EpisodeScene& scene);
 
 // One open finger's footprint: the bounding box of its collision shapes in the tool frame, with the
 // gripper fully open (the finger joints at their limits away from closed).
@@ -45,7 +55,9 @@ struct GraspYaw {
 // equal sides, and for a round solid any, tried every 7.5 degrees), those within 90 degrees of
 // `current`, the one whose fingers keep the most clearance from every other object, counted up to
 // `enough` (m); among equals, the smallest turn. enough <= 0 gives grasp_yaw(target, current).
-GraspYaw clear_grasp_yaw(const EpisodeScene& scene, const Eigen::Vector3d& tool, double current,
-                         const std::vector<FingerFootprint>& fingers, double enough);
+// The objects are the perceived target and neighbours.
+GraspYaw clear_grasp_yaw(const common::Perception& perceived, const Eigen::Vector3d& tool,
+                         double current, const std::vector<FingerFootprint>& fingers,
+                         double enough);
 
 }  // namespace cmpflow::baxter
