@@ -11,6 +11,7 @@ add_library(cmpflow_learning_lib STATIC
   src/evaluation.cpp
   src/inference.cpp
   src/data.cpp
+  src/perception_data.cpp
   src/environment.cpp)
 set_target_properties(cmpflow_learning_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cmpflow_learning_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

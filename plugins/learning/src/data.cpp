@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cmpflow/learning/learning.hpp"
+#include "perception_internal.hpp"
 
 namespace cmpflow::learning {
 namespace fs = std::filesystem;
@@ -45,7 +46,9 @@ Examples make_examples(const common::DatasetSplit& split, const common::Camera& 
   }
   e.goals = split.goals;
   e.boxes = split.bboxes;
-  if (!space.empty()) {
+  if (space == "perception") {
+    add_perception_labels(split, e);
+  } else if (!space.empty()) {
     const common::WeightsTable* w = nullptr;
     if (space == "position") w = &split.weights_position;
     if (space == "force") w = &split.weights_force;
@@ -186,7 +189,9 @@ void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind
   fs::create_directories(csv.parent_path());
   {
     std::ostringstream out;
-    const char* score = kind == "ln" ? "val_error_px" : "val_cll_per_dim";
+    const char* score = kind == "ln"           ? "val_error_px"
+                        : kind == "perception" ? "val_loss"
+                                               : "val_cll_per_dim";
     out << "epoch,train_loss,train_kl," << score << ",seconds\n";
     out.precision(9);
     for (const auto& r : curve) {
@@ -234,7 +239,10 @@ void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind
       0, kind + ": training loss per dim", [](const EpochRecord& r) { return r.train_loss; },
       cv::Scalar(200, 80, 30));
   panel(
-      pw, kind == "ln" ? "validation goal error (px)" : "validation CLL per dim (w-space)",
+      pw,
+      kind == "ln"           ? "validation goal error (px)"
+      : kind == "perception" ? "validation loss"
+                             : "validation CLL per dim (w-space)",
       [](const EpochRecord& r) { return r.val_score; }, cv::Scalar(30, 140, 30));
   write_atomic(png, [&](const fs::path& tmp) {
     if (!cv::imwrite(tmp.string(), img)) throw Error("cv::imwrite failed");

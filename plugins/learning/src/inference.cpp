@@ -1,17 +1,55 @@
 // Predictor: a loaded, checked model for sampling weights and localizing goals.
+#include <algorithm>
+#include <cmath>
 #include <cmpflow/error.hpp>
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
 #include <sstream>
 
 #include "cmpflow/learning/networks.hpp"
+#include "perception_internal.hpp"
 
 namespace cmpflow::learning {
 
 struct Predictor::Impl {
   common::Model model;
   Network net;
-  std::vector<double> heights;  // ln
+  std::vector<double> heights;  // ln, perception
+  // perception: each class's shape and size (shape unset: a class the training split lacked)
+  std::vector<std::optional<common::PerceivedObject>> shapes;
+  double table_z = 0.0;
 };
+
+namespace {
+
+// A perception checkpoint's class shapes and table height; throws Error naming the file.
+void parse_perception_meta(const std::map<std::string, std::string>& config,
+                           const std::string& where, int classes, Predictor::Impl& impl) {
+  const auto shapes = config.find("class_shapes");
+  const auto table = config.find("table_z");
+  if (shapes == config.end() || table == config.end()) {
+    throw Error("perception checkpoint " + where + " has no class shapes or table height");
+  }
+  std::istringstream in(shapes->second);
+  for (std::string item; std::getline(in, item, ';');) {
+    impl.shapes.push_back(item == "-" ? std::nullopt
+                                      : std::optional(parse_shape_entry(item, where)));
+  }
+  if (static_cast<int>(impl.shapes.size()) != classes) {
+    throw Error("perception checkpoint " + where + " has " + std::to_string(impl.shapes.size()) +
+                " class shapes for " + std::to_string(classes) + " classes");
+  }
+  try {
+    impl.table_z = std::stod(table->second);
+  } catch (const std::exception&) {
+    throw Error("perception checkpoint " + where + ": malformed table height '" + table->second +
+                "'");
+  }
+}
+
+}  // namespace
 
 Predictor::Predictor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Predictor::~Predictor() = default;
@@ -44,7 +82,10 @@ std::shared_ptr<const Predictor> Predictor::load(const common::Model& model,
   if (!expected_kind.empty() && model.kind != expected_kind) {
     throw Error(where + " is a '" + model.kind + "' model; this node needs a '" + expected_kind +
                 "' model (train it with learning.Train" +
-                (expected_kind == "ln" ? std::string("LN") : std::string("CMP or TrainNN")) + ")");
+                (expected_kind == "ln"           ? std::string("LN")
+                 : expected_kind == "perception" ? std::string("Perception")
+                                                 : std::string("CMP or TrainNN")) +
+                ")");
   }
   if (model.format_version != kCheckpointVersion) {
     throw Error(where + " was written with checkpoint version " +
@@ -72,7 +113,12 @@ std::shared_ptr<const Predictor> Predictor::load(const common::Model& model,
                   "; the file was replaced by another network's; retrain (--rerun)");
     }
   }
-  if (c.kind == "ln") impl->heights = parse_heights(file_config, model.path.string(), c.num_classes);
+  if (c.kind == "ln" || c.kind == "perception") {
+    impl->heights = parse_heights(file_config, model.path.string(), c.num_classes);
+  }
+  if (c.kind == "perception") {
+    parse_perception_meta(file_config, model.path.string(), c.num_classes, *impl);
+  }
   impl->net.module().eval();
   return std::shared_ptr<const Predictor>(new Predictor(std::move(impl)));
 }
@@ -86,12 +132,13 @@ void check_tasks(const std::vector<cv::Mat>& images, const std::vector<int>& tas
 }
 }  // namespace
 
-Eigen::MatrixXd Predictor::sample(const std::vector<cv::Mat>& images,
-                                  const std::vector<int>& tasks, int n, bool mean,
-                                  std::uint64_t seed) const {
+Eigen::MatrixXd Predictor::sample(const std::vector<cv::Mat>& images, const std::vector<int>& tasks,
+                                  int n, bool mean, std::uint64_t seed) const {
   check_tasks(images, tasks);
   Network& net = impl_->net;
-  if (!net.cmp && !net.nn) throw Error("an ln model does not sample weights");
+  if (!net.cmp && !net.nn) {
+    throw Error("a '" + net.config.kind + "' model does not sample weights");
+  }
   if (n < 1) throw Error("samples per image must be at least 1, got " + std::to_string(n));
   torch::NoGradGuard no_grad;
   const auto x = image_tensor(images, net.config.width, net.config.height);
@@ -131,9 +178,9 @@ Eigen::MatrixX2d Predictor::localize_pixels(const std::vector<cv::Mat>& images,
   Network& net = impl_->net;
   if (!net.ln) throw Error("a '" + net.config.kind + "' model does not localize; use an ln model");
   torch::NoGradGuard no_grad;
-  const auto loc = net.ln->locate(net.ln->forward(
-      image_tensor(images, net.config.width, net.config.height),
-      one_hot(tasks, {}, net.config.num_classes)));
+  const auto loc =
+      net.ln->locate(net.ln->forward(image_tensor(images, net.config.width, net.config.height),
+                                     one_hot(tasks, {}, net.config.num_classes)));
   const auto a = loc.accessor<float, 2>();
   Eigen::MatrixX2d px(loc.size(0), 2);
   for (std::int64_t i = 0; i < loc.size(0); ++i) {
@@ -151,6 +198,96 @@ Eigen::Vector3d Predictor::localize(const cv::Mat& image, const common::Camera& 
   const Eigen::Vector2d cam_px((px.x() + 0.5) * camera.width / image.cols - 0.5,
                                (px.y() + 0.5) * camera.height / image.rows - 0.5);
   return camera.unproject(cam_px, impl_->heights.at(task));
+}
+
+namespace {
+
+// The neighbours in a perception's map (CV_32F probabilities at the network's size): each
+// connected region above one half, its pixels' corners lifted to the table plane, as the smallest
+// rectangle around them. Their height is not seen: each stands as a tall box (30 cm), so that it
+// counts against the fingers whatever its height.
+std::vector<common::PerceivedObject> neighbours_of(const cv::Mat& probability,
+                                                   const common::Camera& camera, double table_z) {
+  cv::Mat occupied = probability > 0.5;
+  cv::Mat labels;
+  const int n = cv::connectedComponents(occupied, labels, 8, CV_32S);
+  std::vector<std::vector<cv::Point2f>> regions(std::max(0, n - 1));
+  const double sx = static_cast<double>(camera.width) / probability.cols;
+  const double sy = static_cast<double>(camera.height) / probability.rows;
+  for (int v = 0; v < labels.rows; ++v) {
+    for (int u = 0; u < labels.cols; ++u) {
+      const int l = labels.at<int>(v, u);
+      if (l == 0) continue;
+      for (const auto& [du, dv] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}, {1.0, 1.0}}) {
+        const Eigen::Vector2d cam_px((u + du) * sx - 0.5, (v + dv) * sy - 0.5);
+        const Eigen::Vector3d p = camera.unproject(cam_px, table_z);
+        regions[l - 1].emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+      }
+    }
+  }
+  constexpr double kHeight = 0.30;
+  std::vector<common::PerceivedObject> out;
+  for (const auto& points : regions) {
+    const cv::RotatedRect r = cv::minAreaRect(points);
+    common::PerceivedObject o;
+    o.shape = common::Shape::kBox;
+    o.size = Eigen::Vector3d(r.size.width, r.size.height, kHeight);
+    o.position = Eigen::Vector3d(r.center.x, r.center.y, table_z + 0.5 * kHeight);
+    o.yaw = r.angle * M_PI / 180.0;
+    out.push_back(o);
+  }
+  return out;
+}
+
+}  // namespace
+
+common::Perception Predictor::perceive(const cv::Mat& image, const common::Camera& camera,
+                                       int task) const {
+  Network& net = impl_->net;
+  if (!net.perception) {
+    throw Error("a '" + net.config.kind + "' model does not perceive; use a perception model");
+  }
+  if (task < 0 || task >= net.config.num_classes) {
+    throw Error("task class " + std::to_string(task) + " is outside the model's " +
+                std::to_string(net.config.num_classes) + " classes");
+  }
+  torch::NoGradGuard no_grad;
+  const auto maps =
+      net.perception->forward(image_tensor({image}, net.config.width, net.config.height),
+                              one_hot({task}, {}, net.config.num_classes));
+  const double peak = torch::sigmoid(maps[0][0]).max().item<double>();
+  const auto loc = net.perception->locate(maps);
+  const auto yaw = PerceptionNetImpl::yaw(maps);
+  common::Perception p;
+  p.source = "learned perception (" + impl_->model.path.filename().string() + ")";
+  p.confidence = std::clamp(peak, 0.0, 1.0);
+  p.found = peak >= 0.5 && impl_->shapes[task].has_value();
+  if (!impl_->shapes[task]) {
+    p.reason = "the model knows no shape for class " + std::to_string(task);
+  } else if (!p.found) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "the target's objectness peaks at %.2f (< 0.5)", peak);
+    p.reason = buf;
+  }
+  const Eigen::Vector2d px =
+      to_source_pixel(loc[0][0].item<double>(), loc[0][1].item<double>(), net.config.width,
+                      net.config.height, image.cols, image.rows);
+  const Eigen::Vector2d cam_px((px.x() + 0.5) * camera.width / image.cols - 0.5,
+                               (px.y() + 0.5) * camera.height / image.rows - 0.5);
+  p.grasp_point = camera.unproject(cam_px, impl_->heights.at(task));
+  if (impl_->shapes[task]) {
+    p.target = *impl_->shapes[task];
+    const int k = yaw_order(p.target.shape, p.target.size);
+    p.target.yaw = k > 0 ? std::atan2(yaw[0][1].item<double>(), yaw[0][0].item<double>()) / k : 0.0;
+    // The solid's centre under the grasp point (common::grasp_point's rule, inverted).
+    const double h = p.target.size.z();
+    p.target.position = p.grasp_point - Eigen::Vector3d(0, 0, 0.5 * h - std::min(0.5 * h, 0.04));
+  }
+  cv::Mat neighbours(net.config.height, net.config.width, CV_32F);
+  const auto prob = torch::sigmoid(maps[0][3]).contiguous();
+  std::memcpy(neighbours.data, prob.data_ptr<float>(), sizeof(float) * prob.numel());
+  p.neighbours = neighbours_of(neighbours, camera, impl_->table_z);
+  return p;
 }
 
 }  // namespace cmpflow::learning

@@ -196,10 +196,42 @@ torch::Tensor LnNetImpl::locate(const torch::Tensor& logits) {
   return sas->forward(logits).squeeze(1);
 }
 
+PerceptionNetImpl::PerceptionNetImpl(const NetConfig& c) : config(c) {
+  const int ch = c.channels;
+  trunk = register_module("trunk", ConvTrunk(ch));
+  conv1 =
+      register_module("conv1", nn::Conv2d(nn::Conv2dOptions(ch + c.num_classes, ch, 3).padding(1)));
+  conv2 = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(ch, ch, 3).padding(1)));
+  head = register_module("head", nn::Conv2d(nn::Conv2dOptions(ch, 4, 1)));
+  sas = register_module("sas", SpatialSoftArgmax(1.0, true));
+}
+
+torch::Tensor PerceptionNetImpl::forward(const torch::Tensor& images, const torch::Tensor& onehot) {
+  auto f = torch::relu(task_conv(conv1, trunk->forward(images), onehot));
+  f = head->forward(torch::relu(conv2->forward(f)));
+  namespace F = torch::nn::functional;
+  return F::interpolate(f, F::InterpolateFuncOptions()
+                               .size(std::vector<std::int64_t>{images.size(2), images.size(3)})
+                               .mode(torch::kBilinear)
+                               .align_corners(false));
+}
+
+torch::Tensor PerceptionNetImpl::locate(const torch::Tensor& maps) {
+  return sas->forward(maps.narrow(1, 0, 1)).squeeze(1);
+}
+
+torch::Tensor PerceptionNetImpl::yaw(const torch::Tensor& maps) {
+  const auto b = maps.size(0);
+  const auto attention = torch::softmax(maps.narrow(1, 0, 1).reshape({b, 1, -1}), 2);
+  const auto yaw_maps = maps.narrow(1, 1, 2).reshape({b, 2, -1});
+  return (yaw_maps * attention).sum(2);
+}
+
 // --- Network, checkpoints -----------------------------------------------------------------------
 torch::nn::Module& Network::module() {
   if (cmp) return *cmp;
   if (nn) return *nn;
+  if (perception) return *perception;
   return *ln;
 }
 
@@ -215,8 +247,11 @@ Network make_network(const NetConfig& config, std::uint64_t seed) {
     n.nn = NnNet(config);
   } else if (config.kind == "ln") {
     n.ln = LnNet(config);
+  } else if (config.kind == "perception") {
+    n.perception = PerceptionNet(config);
   } else {
-    throw Error("unknown model kind '" + config.kind + "'; expected one of: cmp, nn, ln");
+    throw Error("unknown model kind '" + config.kind +
+                "'; expected one of: cmp, nn, ln, perception");
   }
   return n;
 }

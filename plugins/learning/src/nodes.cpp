@@ -65,7 +65,7 @@ Contract& training_params(Contract& c) {
              "epochs on a plateau before a learning-rate drop")
       .param("val_split", &O::val_split, "split validated on every epoch")
       .own_thread()
-        .depends_on_threads();
+      .depends_on_threads();
 }
 
 // What the two weight models (TrainCMP, TrainNN) share: the weight space and the context
@@ -190,6 +190,29 @@ class TrainLN : public Node {
     auto opt = ctx.options<LnTrainingOptions>();
     opt.net.kind = "ln";
     run_training(ctx, opt.net, opt.train, opt.image_size, opt.val_split, "");
+  }
+};
+
+class TrainPerception : public Node {
+ public:
+  static Contract contract() {
+    Contract c("learning.TrainPerception",
+               "Train the grasp perception: the LN's task-conditioned maps plus the target's yaw "
+               "modulo its symmetry and the neighbours' silhouettes, from the datasets' scenes");
+    c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and their scenes")
+        .output("model", "Model", Port::kValue, "the best checkpoint (kind perception)")
+        .param("coord_weight", field(&LnTrainingOptions::train, &TrainOptions::coord_weight), 0.0,
+               10000.0, "weight of the squared soft-argmax error to the grasp point's pixel")
+        .param("yaw_weight", field(&LnTrainingOptions::train, &TrainOptions::yaw_weight), 0.0,
+               10000.0, "weight of the yaw term (squared error of (cos kθ, sin kθ))")
+        .version(1);
+    return training_params<LnTrainingOptions>(c);
+  }
+
+  void process(Context& ctx) override {
+    auto opt = ctx.options<LnTrainingOptions>();
+    opt.net.kind = "perception";
+    run_training(ctx, opt.net, opt.train, opt.image_size, opt.val_split, "perception");
   }
 };
 
@@ -405,6 +428,39 @@ class Localize : public Node {
   std::shared_ptr<const Predictor> predictor_;
 };
 
+class Perceive : public Node {
+ public:
+  static Contract contract() {
+    return Contract("learning.Perceive",
+                    "What the image shows for the task (learning.TrainPerception's model): the "
+                    "target's place, yaw modulo its symmetry and grasp point, the neighbours' "
+                    "footprints on the table — the actor's perception, from the image alone")
+        .input("image", "Image", Port::kStream, "the scene image (with its camera)")
+        .input("task", "Task", Port::kStream, "the target")
+        .input("model", "Model", Port::kValue, "a perception model (side input)")
+        .output("perception", "Perception", Port::kStream,
+                "the target and its neighbours (found = false when the target is not seen)")
+        .reentrant()
+        .version(1);
+  }
+
+  void open(Context& ctx) override {
+    predictor_ = Predictor::load(ctx.in<Model>("model"), "perception");
+  }
+
+  void process(Context& ctx) override {
+    const auto& image = ctx.in<common::Image>("image");
+    const auto& task = ctx.in<common::Task>("task");
+    check_task(task, predictor_->config());
+    set_compute_threads(kInferenceThreads);
+    ctx.out<common::Perception>("perception",
+                                predictor_->perceive(image.rgb, image.camera, task.target_class));
+  }
+
+ private:
+  std::shared_ptr<const Predictor> predictor_;
+};
+
 }  // namespace
 }  // namespace cmpflow::learning
 
@@ -413,8 +469,10 @@ CMPFLOW_PLUGIN("learning", "0.1.0", r) {
   r.add_node<TrainCMP>();
   r.add_node<TrainNN>();
   r.add_node<TrainLN>();
+  r.add_node<TrainPerception>();
   register_evaluation_nodes(r);
   r.add_node<SampleWeights>();
   r.add_node<Localize>();
+  r.add_node<Perceive>();
   r.add_environment(torch_environment);
 }

@@ -17,7 +17,8 @@ Kind kind_of(const std::string& kind) {
   if (kind == "cmp") return Kind::kCmp;
   if (kind == "nn") return Kind::kNn;
   if (kind == "ln") return Kind::kLn;
-  throw Error("unknown model kind '" + kind + "'; expected one of: cmp, nn, ln");
+  if (kind == "perception") return Kind::kPerception;
+  throw Error("unknown model kind '" + kind + "'; expected one of: cmp, nn, ln, perception");
 }
 
 const char* name(Kind kind) {
@@ -26,6 +27,8 @@ const char* name(Kind kind) {
       return "cmp";
     case Kind::kNn:
       return "nn";
+    case Kind::kPerception:
+      return "perception";
     case Kind::kLn:
       break;
   }
@@ -221,6 +224,88 @@ class LnObjective : public Objective {
   torch::Tensor masks_, centres_, pos_weight_;
 };
 
+// Perception: the LN's terms on the objectness map, plus yaw_weight times the squared error of the
+// attended (cos kθ, sin kθ) where the target has a yaw (k > 0), plus the neighbours' per-pixel BCE
+// against their silhouettes (positives weighted by their rarity).
+class PerceptionObjective : public Objective {
+ public:
+  PerceptionObjective(Network& n, const Examples& train, const TrainOptions& o)
+      : n_(n), train_(train), o_(o), labels_(labels(train)) {}
+
+  torch::Tensor input(const torch::Tensor& idx) override { return image_batch(train_, idx); }
+
+  BatchLoss loss(const Batch& b) override {
+    return {loss_of(n_.perception->forward(b.input, b.onehot), labels_, b.idx), {}};
+  }
+
+  double validate(const Examples& val) override {
+    if (!val_labels_) val_labels_ = labels(val);
+    torch::NoGradGuard no_grad;
+    double sum = 0;
+    for (std::int64_t i = 0; i < val.size(); i += kEvalBatch) {
+      const auto idx = range_index(i, std::min(val.size(), i + kEvalBatch));
+      const auto maps =
+          n_.perception->forward(image_batch(val, idx), one_hot(val.tasks, idx, val.num_classes));
+      sum += loss_of(maps, *val_labels_, idx).item<double>() * idx.size(0);
+    }
+    return sum / static_cast<double>(val.size());
+  }
+
+ private:
+  struct Labels {
+    torch::Tensor masks, centres, pos_weight, yaw, has_yaw, neighbours, neighbour_weight;
+  };
+
+  static Labels labels(const Examples& e) {
+    Labels l;
+    auto maps = [&](const std::vector<std::uint8_t>& v) {
+      return torch::from_blob(const_cast<std::uint8_t*>(v.data()), {e.size(), 1, e.height, e.width},
+                              torch::kUInt8)
+          .to(torch::kFloat32)
+          .div_(255.0);
+    };
+    auto rarity = [](const torch::Tensor& m) {
+      const double p = m.mean().item<double>();
+      return torch::full({1}, std::clamp((1.0 - p) / std::max(p, 1e-6), 1.0, 100.0));
+    };
+    l.masks = maps(e.masks);
+    l.neighbours = maps(e.neighbour_masks);
+    l.pos_weight = rarity(l.masks);
+    l.neighbour_weight = rarity(l.neighbours);
+    l.centres = goal_coordinates(e);
+    l.yaw = weights_tensor(e.yaw_labels);
+    std::vector<float> has(e.yaw_order.size());
+    for (std::size_t i = 0; i < has.size(); ++i) has[i] = e.yaw_order[i] > 0 ? 1.f : 0.f;
+    l.has_yaw = torch::tensor(has, torch::kFloat32);
+    return l;
+  }
+
+  torch::Tensor loss_of(const torch::Tensor& maps, const Labels& l, const torch::Tensor& idx) {
+    namespace F = torch::nn::functional;
+    auto bce = [](const torch::Tensor& logits, const torch::Tensor& target,
+                  const torch::Tensor& weight) {
+      return F::binary_cross_entropy_with_logits(
+          logits, target, F::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(weight));
+    };
+    torch::Tensor loss =
+        bce(maps.narrow(1, 0, 1), l.masks.index_select(0, idx), l.pos_weight) +
+        bce(maps.narrow(1, 3, 1), l.neighbours.index_select(0, idx), l.neighbour_weight);
+    if (o_.coord_weight > 0) {
+      const auto loc = n_.perception->locate(maps);
+      loss = loss + o_.coord_weight * (loc - l.centres.index_select(0, idx)).pow(2).sum(1).mean();
+    }
+    const auto has = l.has_yaw.index_select(0, idx);
+    const auto err = (PerceptionNetImpl::yaw(maps) - l.yaw.index_select(0, idx)).pow(2).sum(1);
+    return loss + o_.yaw_weight * (err * has).sum() / has.sum().clamp_min(1.0);
+  }
+
+  Network& n_;
+  const Examples& train_;
+  const TrainOptions& o_;
+  Labels labels_;
+  std::optional<Labels> val_labels_;
+};
+
 }  // namespace
 
 std::unique_ptr<Objective> make_objective(Kind kind, Network& n, const Examples& train,
@@ -232,6 +317,8 @@ std::unique_ptr<Objective> make_objective(Kind kind, Network& n, const Examples&
     case Kind::kNn:
       return std::make_unique<NnObjective>(n, train, normalise_train_weights(n, train, weight_dim),
                                            o, weight_dim);
+    case Kind::kPerception:
+      return std::make_unique<PerceptionObjective>(n, train, o);
     case Kind::kLn:
       break;
   }

@@ -34,7 +34,7 @@ std::string fmt(double v, int precision = 3) {
 
 void check_examples(Kind kind, const Examples& data, const char* split) {
   if (data.size() == 0) throw Error(std::string("the ") + split + " split is empty");
-  if (kind != Kind::kLn && data.weights.rows() != data.size()) {
+  if (learns_weights(kind) && data.weights.rows() != data.size()) {
     throw Error(std::string("the ") + split + " split has no weights to train on");
   }
 }
@@ -42,7 +42,9 @@ void check_examples(Kind kind, const Examples& data, const char* split) {
 // Copies the first convolutions of an LN checkpoint into the context network of `n` (the layers
 // the method shares between the localization and the context networks), frozen or not.
 void share_trunk(Network& n, Kind kind, const NetConfig& net, const fs::path& from, bool freeze) {
-  if (kind == Kind::kLn) throw Error("trunk_from is for cmp and nn models, not ln");
+  if (!learns_weights(kind)) {
+    throw Error(std::string("trunk_from is for cmp and nn models, not ") + name(kind));
+  }
   std::map<std::string, std::string> meta;
   Network src = load_checkpoint(from, &meta);
   if (!src.ln) {
@@ -66,7 +68,6 @@ void share_trunk(Network& n, Kind kind, const NetConfig& net, const fs::path& fr
   }
 }
 
-
 // LN: the grasp height per class (mean goal z over the train split), the plane the goal pixel is
 // lifted to, as the checkpoint's "grasp_height" entry. A class absent from the split gets the
 // overall mean.
@@ -85,6 +86,21 @@ std::string grasp_heights(const Examples& train, int num_classes) {
     heights += (k ? "," : "") + s.str();
   }
   return heights;
+}
+
+// Perception: what the Predictor needs beyond the network — each class's shape and size (the
+// object catalogue the perceived target is described with; "-" for a class the split lacks) and
+// the table's top, where the neighbours' silhouettes are lifted to.
+void add_perception_meta(const Examples& train, std::map<std::string, std::string>& meta) {
+  std::string shapes;
+  for (std::size_t k = 0; k < train.class_shapes.size(); ++k) {
+    shapes += (k ? ";" : "") + (train.class_shapes[k].empty() ? "-" : train.class_shapes[k]);
+  }
+  meta["class_shapes"] = shapes;
+  std::ostringstream z;
+  z.precision(17);
+  z << train.table_z;
+  meta["table_z"] = z.str();
 }
 
 double seconds_since(Clock::time_point t) {
@@ -224,7 +240,7 @@ class TrainingLoop {
 
   // Saves the checkpoint when `score` is the best so far.
   void keep_if_better(int epoch, double score) {
-    const bool lower_is_better = kind_ == Kind::kLn;
+    const bool lower_is_better = !learns_weights(kind_);
     const bool better = report_.best_epoch < 0 ||
                         (lower_is_better ? score < report_.best_score : score > report_.best_score);
     if (!better) return;
@@ -232,7 +248,7 @@ class TrainingLoop {
     report_.best_score = score;
     auto cfg = meta_;
     cfg["best_epoch"] = std::to_string(epoch);
-    cfg[kind_ == Kind::kLn ? "val_error_px" : "val_cll_per_dim"] = fmt(score, 6);
+    cfg[score_entry(kind_)] = fmt(score, 6);
     save_checkpoint(ckpt_, n_, cfg);
   }
 
@@ -243,7 +259,9 @@ class TrainingLoop {
     const int epoch = r.epoch;
     const int patience_left = o_.patience - (epoch - report_.best_epoch);
     const bool ln = kind_ == Kind::kLn;
-    const std::string score_name = ln ? "val err " : "val CLL ";
+    const std::string score_name = ln                           ? "val err "
+                                   : kind_ == Kind::kPerception ? "val loss "
+                                                                : "val CLL ";
     const std::string msg =
         "epoch " + std::to_string(epoch) + "/" + std::to_string(o_.epochs) + " loss " +
         fmt(r.train_loss) + (kind_ == Kind::kCmp ? " kl " + fmt(r.train_kl) : std::string()) + " " +
@@ -328,8 +346,12 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
   net.width = train.width;
   net.height = train.height;
   net.num_classes = train.num_classes;
-  net.weight_dim = kind == Kind::kLn ? 0 : static_cast<int>(train.weights.cols());
-  if (kind != Kind::kLn && net.weight_dim == 0) throw Error("the weights have no dimensions");
+  net.weight_dim = learns_weights(kind) ? static_cast<int>(train.weights.cols()) : 0;
+  if (learns_weights(kind) && net.weight_dim == 0) throw Error("the weights have no dimensions");
+  if (kind == Kind::kPerception &&
+      train.yaw_order.size() != static_cast<std::size_t>(train.size())) {
+    throw Error("the train split has no perception labels (load it with space \"perception\")");
+  }
   if (kind == Kind::kCmp && !(o.train_sigma > 0 && std::isfinite(o.train_sigma))) {
     throw Error("train_sigma must be a positive number, got " + std::to_string(o.train_sigma));
   }
@@ -338,7 +360,8 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
   Network n = make_network(net, o.seed);
   if (!o.trunk_from.empty()) share_trunk(n, kind, net, o.trunk_from, o.freeze_trunk);
   std::map<std::string, std::string> meta = train.basis;
-  if (kind == Kind::kLn) meta["grasp_height"] = grasp_heights(train, net.num_classes);
+  if (!learns_weights(kind)) meta["grasp_height"] = grasp_heights(train, net.num_classes);
+  if (kind == Kind::kPerception) add_perception_meta(train, meta);
   const auto t_setup = Clock::now();
   const auto objective = make_objective(kind, n, train, o, net.weight_dim);
   return TrainingLoop(kind, net, n, *objective, train, val, o, out_dir, cb, std::move(meta))

@@ -30,10 +30,17 @@ torch::Tensor goal_coordinates(const Examples& data);
 Eigen::MatrixX2d ln_pixels(Network& net, const Examples& data);
 double mean_pixel_error(const Eigen::MatrixX2d& px, const Examples& data);
 
-// The three kinds of model, as NetConfig::kind names them.
-enum class Kind { kCmp, kNn, kLn };
+// The kinds of model, as NetConfig::kind names them.
+enum class Kind { kCmp, kNn, kLn, kPerception };
 Kind kind_of(const std::string& kind);  // throws cmpflow::Error on an unknown name
 const char* name(Kind kind);
+// cmp and nn learn weights (their validation score, a CLL, is higher-better); ln and perception
+// learn maps of the image (their score, an error or a loss, is lower-better).
+inline bool learns_weights(Kind kind) { return kind == Kind::kCmp || kind == Kind::kNn; }
+// The checkpoint entry of the validation score.
+inline const char* score_entry(Kind kind) {
+  return learns_weights(kind) ? "val_cll_per_dim" : kind == Kind::kLn ? "val_error_px" : "val_loss";
+}
 
 // ---- objectives: what each kind of model is trained to minimise, and how it is validated ----
 
@@ -57,7 +64,8 @@ class Objective {
   virtual torch::Tensor input(const torch::Tensor& idx) = 0;
   virtual BatchLoss loss(const Batch& b) = 0;
   virtual bool trunk_cached() const { return false; }
-  // cmp, nn: the validation CLL per dimension (higher is better); ln: the goal error in pixels.
+  // cmp, nn: the validation CLL per dimension (higher is better); ln: the goal error in pixels;
+  // perception: the loss on the validation split.
   virtual double validate(const Examples& val) = 0;
 };
 

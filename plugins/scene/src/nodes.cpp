@@ -3,6 +3,7 @@
 // the node's or the tick's seed, so a dataset is reproducible bit for bit.
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/hash.hpp>
 #include <cmpflow/plugin.hpp>
@@ -13,6 +14,7 @@
 #include <cmpflow/types/task.hpp>
 #include <cmpflow/types/trajectory.hpp>
 #include <cmpflow/types/weights.hpp>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <tuple>
@@ -459,8 +461,15 @@ class BuildDataset : public Node {
 // The scene's truth as a flawless perception would report it. It reads the world, so it is not a
 // deployed robot's perception: graphs use it for probes, as the upper bound a learned perception
 // is measured against, and until a learned one replaces it (docs/scene.md, "Perception").
+// `yaw_error` adds a deliberate error to the target's yaw: the probe of how much yaw error the
+// grasp tolerates (graphs/probes/yaw-tolerance.yaml).
+struct GroundTruthPerceptionOptions {
+  double yaw_error = 0.0;  // degrees
+};
+
 class GroundTruthPerception : public Node {
  public:
+  using O = GroundTruthPerceptionOptions;
   static Contract contract() {
     return Contract("scene.GroundTruthPerception",
                     "A perfect perception of the scene for the task: the target's true pose, shape "
@@ -469,14 +478,26 @@ class GroundTruthPerception : public Node {
         .input("task", "Task", Port::kStream, "which object is the target")
         .output("perception", "Perception", Port::kStream,
                 "the target and its neighbours, confidence 1")
+        .param("yaw_error", &O::yaw_error, -180.0, 180.0,
+               "degrees added to the target's yaw (a deliberate error, for probes; 0: none)")
         .reentrant();
   }
+  void open(Context& ctx) override { opt_ = ctx.options<O>(); }
   void process(Context& ctx) override {
     const Scene& scene = ctx.in<Scene>("scene");
     const Task& task = ctx.in<Task>("task");
-    ctx.out<common::Perception>("perception",
-                                common::perceive_ground_truth(scene, task.target_class));
+    common::Perception p = common::perceive_ground_truth(scene, task.target_class);
+    if (opt_.yaw_error != 0.0) {
+      p.target.yaw += opt_.yaw_error * M_PI / 180.0;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, ", target yaw off by %g degrees", opt_.yaw_error);
+      p.source += buf;
+    }
+    ctx.out<common::Perception>("perception", std::move(p));
   }
+
+ private:
+  O opt_;
 };
 
 // ---------------------------------------------------------------------------------------------

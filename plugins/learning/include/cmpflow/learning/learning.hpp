@@ -9,7 +9,10 @@
 //   nn   the NN baseline: the same context network regressing w, a Gaussian of per-dimension σ
 //        fitted on the validation split around its prediction;
 //   ln   the localization network: a task-conditioned objectness map whose spatial soft-argmax
-//        is the goal pixel, lifted to the table plane through the camera.
+//        is the goal pixel, lifted to the table plane through the camera;
+//   perception  the grasp perception: the LN's layers with three more maps — the target's yaw
+//        (modulo its shape's symmetry) read under the target's soft-argmax, and the neighbours'
+//        silhouettes, lifted to the table plane — what the actor grasps from (a Perception).
 // Weights are normalised per dimension with the train split's mean and std (kept in the
 // checkpoint); every likelihood reported here is in the ORIGINAL w-space (the log-Jacobian of the
 // normalisation is added), so CMP and NN numbers compare.
@@ -28,6 +31,7 @@
 #include "cmpflow/dataset/dataset.hpp"
 #include "cmpflow/types/camera.hpp"
 #include "cmpflow/types/model.hpp"
+#include "cmpflow/types/perception.hpp"
 
 namespace cmpflow::learning {
 
@@ -49,18 +53,34 @@ struct Examples {
   common::Camera camera;
   // space, and the dataset's basis attributes as basis_kernels, basis_width, basis_dims, ...
   std::map<std::string, std::string> basis;
+  // Perception labels (space "perception"), from the scenes: per example the target's yaw
+  // symmetry order k (4: a box of equal sides, 2: another box, 0: a round solid, whose yaw means
+  // nothing) and (cos kθ, sin kθ) of its yaw θ; the other objects' silhouettes (N·height·width,
+  // 255 inside), their footprint and top face projected through the camera.
+  std::vector<int> yaw_order;
+  Eigen::MatrixXf yaw_labels;  // N × 2
+  std::vector<std::uint8_t> neighbour_masks;
+  double table_z = 0.0;  // the table's top (base frame), where the neighbours stand
+  // Per class: its shape and size as "box 0.05 0.05 0.05" (the robot's object catalogue; empty
+  // for a class no scene of the split holds).
+  std::vector<std::string> class_shapes;
 
   std::int64_t size() const { return static_cast<std::int64_t>(tasks.size()); }
 };
 
 // Reads a split of a dataset file and resizes its images (area interpolation) to `width`
-// pixels wide, keeping the aspect ratio. space: "position", "force" or "" (no weights: LN).
+// pixels wide, keeping the aspect ratio. space: "position", "force", "" (no weights: LN) or
+// "perception" (no weights; the perception labels from the split's scenes).
 // Throws cmpflow::Error when the split or the weights of that space are missing.
 Examples load_examples(const common::Dataset& dataset, const std::string& split, int width,
                        const std::string& space);
 // The same from a split in memory (tests, benchmarks).
 Examples make_examples(const common::DatasetSplit& split, const common::Camera& camera,
                        int num_classes, int width, const std::string& space);
+
+// The yaw symmetry order k of a solid, as the perception labels its yaw θ by (cos kθ, sin kθ): 4
+// for a box of equal sides, 2 for another box, 0 for a round one (any yaw is the same).
+int yaw_order(common::Shape shape, const Eigen::Vector3d& size);
 
 // The trajectory metric of a weight space, from the basis entries of Examples::basis
 // (basis_kernels, basis_width, basis_dims, space): the W x W block-diagonal upper triangular R
@@ -72,7 +92,7 @@ Eigen::MatrixXd trajectory_metric(const std::map<std::string, std::string>& basi
 
 // The network's shape: what a checkpoint must agree with.
 struct NetConfig {
-  std::string kind = "cmp";     // cmp | nn | ln
+  std::string kind = "cmp";     // cmp | nn | ln | perception
   int width = 64, height = 64;  // input image size
   int channels = 32;            // feature maps of every convolution
   bool spatial_softmax = true;  // false: flattened last feature map (ablation "- SAS")
@@ -117,7 +137,8 @@ struct TrainOptions {
   // reconstruction weight, 1/σ²). The likelihoods (validation, CLL) use the fitted σ per
   // dimension instead. See docs/learning.md, "Posterior collapse".
   double train_sigma = 0.2;
-  double coord_weight = 100.0;  // ln: weight of the soft-argmax coordinate term
+  double coord_weight = 100.0;  // ln, perception: weight of the soft-argmax coordinate term
+  double yaw_weight = 1.0;      // perception: weight of the yaw term (squared error of (cos, sin))
   // cmp, nn: an LN checkpoint whose first convolutions (the trunk the two networks share, see
   // docs/learning.md) initialise the context network's; empty: random initialisation.
   std::filesystem::path trunk_from;
@@ -161,9 +182,9 @@ struct TrainReport {
   int best_epoch = -1;
   double best_score = 0;
   std::int64_t steps = 0;
-  std::int64_t examples = 0;  // demonstrations trained on (summed over the epochs)
+  std::int64_t examples = 0;        // demonstrations trained on (summed over the epochs)
   std::vector<double> step_losses;  // the minibatch loss of every optimiser step, in order
-  bool trunk_cached = false;  // a frozen trunk's features were computed once (cache_trunk)
+  bool trunk_cached = false;        // a frozen trunk's features were computed once (cache_trunk)
   double seconds = 0;
   double examples_per_second = 0;
   TrainPhases phases;
@@ -225,6 +246,10 @@ class Predictor {
                                    const std::vector<int>& tasks) const;
   // ln: the goal in the base frame: the pixel lifted to the plane of the class's grasp height.
   Eigen::Vector3d localize(const cv::Mat& image, const common::Camera& camera, int task) const;
+  // perception: what the image shows of the task's target and its neighbours (docs/learning.md,
+  // "Grasp perception"). No target (its objectness nowhere above one half) is found = false with
+  // the reason; confidence is the objectness peak.
+  common::Perception perceive(const cv::Mat& image, const common::Camera& camera, int task) const;
 
   struct Impl;
 

@@ -10,6 +10,8 @@
 //   NN:   w = out(h), σ per dimension fitted on the validation split.
 //   LN:   ConvTrunk (the same module class; its own weights) ⊕ tiled one-hot t ──► 2 × conv 3×3
 //         ──► 1×1 conv: objectness logits, upsampled to the input size; goal = soft-argmax.
+//   perception: the LN's layers, the 1×1 conv giving 4 maps: objectness, the target's yaw as
+//         (cos kθ, sin kθ) per pixel (read out under softmax(objectness)), neighbours' logits.
 #pragma once
 
 #include <torch/torch.h>
@@ -120,7 +122,7 @@ class NnNetImpl : public torch::nn::Module {
   NetConfig config;
   ContextEmbedding embedding{nullptr};
   torch::nn::Linear out{nullptr};
-  torch::Tensor log_sigma;      // W buffer, fitted on the validation split (normalised space)
+  torch::Tensor log_sigma;  // W buffer, fitted on the validation split (normalised space)
   torch::Tensor w_mean, w_std, w_metric, w_metric_inv;  // as CmpNetImpl's
 };
 TORCH_MODULE(NnNet);
@@ -139,12 +141,29 @@ class LnNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(LnNet);
 
+class PerceptionNetImpl : public torch::nn::Module {
+ public:
+  explicit PerceptionNetImpl(const NetConfig& c);
+  // B × 4 × H × W (the input's size): objectness logits, cos kθ, sin kθ, neighbour logits.
+  torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& onehot);
+  torch::Tensor locate(const torch::Tensor& maps);  // B × 2, (x, y) in [-1, 1] of the objectness
+  // B × 2: the yaw maps' mean under softmax(objectness): (cos kθ, sin kθ) of the target's yaw θ.
+  static torch::Tensor yaw(const torch::Tensor& maps);
+
+  NetConfig config;
+  ConvTrunk trunk{nullptr};
+  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, head{nullptr};
+  SpatialSoftArgmax sas{nullptr};
+};
+TORCH_MODULE(PerceptionNet);
+
 // One network of any kind, as its holder.
 struct Network {
   NetConfig config;
   CmpNet cmp{nullptr};
   NnNet nn{nullptr};
   LnNet ln{nullptr};
+  PerceptionNet perception{nullptr};
   torch::nn::Module& module();
 };
 // A network of `config`, its parameters initialised from `seed`. libtorch's layers draw their
