@@ -1,4 +1,4 @@
-// cmpflow: the command line. run | check | inspect | dot | schema | cache | new.
+// cmpflow: the command line. run | check | inspect | dot | schema | cache | new | export.
 // Exit codes: 0 success, 1 run failed, 2 bad usage or invalid graph.
 #include <unistd.h>
 
@@ -24,6 +24,7 @@
 #include "cmpflow/graph.hpp"
 #include "cmpflow/registry.hpp"
 #include "cache_command.hpp"
+#include "export_command.hpp"
 #include "scaffold.hpp"
 
 namespace fs = std::filesystem;
@@ -55,6 +56,7 @@ commands:
   schema          print the JSON Schema of graph files (all registered node types)
   cache ls|du|prune  list the output cache, its size, or remove entries least recently used first
   new plugin NAME [DIR]  write a plugin project (CMake, a node, its test, a graph) into DIR
+  export model|dataset SOURCE --out DIR  a model or dataset as files Python and NumPy read
 
 common options:
   --plugin-path DIR   load plugins from DIR first (repeatable; then $CMPFLOW_PLUGIN_PATH,
@@ -127,6 +129,20 @@ and '_', starting with a letter (it is the plugin's C++ namespace and library na
 )";
 
 const char* kDotHelp = "usage: cmpflow dot GRAPH [--set KEY=VALUE]...\n\nPrints Graphviz.\n";
+const char* kExportHelp = R"(usage: cmpflow export model SOURCE --out DIR [--cache DIR]
+       cmpflow export dataset FILE --format npz --out DIR
+
+  model    SOURCE: a model.pt, a run directory's node (RUN_DIR/NODE: its folder, or its cache
+           entry when the run restored it) or a cache entry; writes DIR/model.pt (torch.load:
+           a dict of named tensors) and DIR/model.json (the network's shape and config)
+  dataset  FILE: a dataset .h5; writes DIR/<split>.npz per split and DIR/dataset.json
+  --cache DIR   where RUN_DIR/NODE's cache entry is (default $CMPFLOW_CACHE_DIR, runs/.cache,
+                and RUN_DIR/../../.cache)
+
+KIND is exported by the plugin node type named <plugin>.Export<Kind> (learning.ExportModel,
+common.ExportDataset); DIR is replaced only when the export succeeds. docs/python.md.
+)";
+
 const char* kSchemaHelp =
     "usage: cmpflow [--plugin-path DIR]... schema [--out FILE]\n\nPrints (or writes) the JSON Schema "
     "(draft-07, for the YAML language server of editors) of graph files, with every node type of the\n"
@@ -141,6 +157,7 @@ struct Args {
   std::optional<std::uint64_t> seed;
   int threads = 0;
   fs::path out, cache, trace, schema_out;
+  std::string format;  // export --format
   bool no_cache = false, explain = false, quiet = false, help = false, print = false;
   std::vector<std::string> rerun;
   std::optional<std::chrono::seconds> older_than;
@@ -178,6 +195,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOpti
     {"schema", {"--out"}},
     {"new", {}},
     {"cache", {"--cache", "--older-than", "--max-size", "--keep-run", "--dry-run"}},
+    {"export", {"--out", "--format", "--cache"}},
 };
 
 // The options of `cmpflow cache prune` (`value` is empty for --dry-run).
@@ -256,6 +274,8 @@ Args parse(int argc, char** argv) {
       a.schema_out = a.out;
     } else if (s == "--cache") {
       a.cache = value(s);
+    } else if (s == "--format") {
+      a.format = value(s);
     } else if (s == "--trace") {
       a.trace = value(s);
     } else if (s == "--rerun") {
@@ -276,7 +296,8 @@ Args parse(int argc, char** argv) {
           cmpflow::did_you_mean(
               s, {"--help", "--version", "--plugin-path", "--graph-path", "--set", "--seed",
                   "--threads", "--out", "--cache", "--trace", "--rerun", "--no-cache", "--explain",
-                  "--quiet", "--print", "--older-than", "--max-size", "--keep-run", "--dry-run"}));
+                  "--quiet", "--print", "--older-than", "--max-size", "--keep-run", "--dry-run",
+                  "--format"}));
     } else if (a.command.empty()) {
       a.command = s;
     } else {
@@ -455,6 +476,25 @@ int cmd_schema(const Args& a, cmpflow::Registry& registry) {
   return kOk;
 }
 
+int cmd_export(const Args& a, const cmpflow::Registry& registry) {
+  if (a.positional.size() != 2) {
+    usage_error("export takes a kind and a source: cmpflow export model RUN_DIR/NODE --out DIR");
+  }
+  cmpflow::cli::ExportRequest r{a.positional[0], a.positional[1], a.format, a.out, {}};
+  if (!a.cache.empty()) r.cache_dirs.push_back(a.cache);
+  const char* env = std::getenv("CMPFLOW_CACHE_DIR");
+  if (env && *env) r.cache_dirs.emplace_back(env);
+  r.cache_dirs.push_back(fs::path("runs") / ".cache");
+  try {
+    return cmpflow::cli::export_command(r, registry);
+  } catch (const cmpflow::cli::UsageProblem& e) {
+    usage_error(e.what());
+  } catch (const cmpflow::GraphError& e) {
+    for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
+    return kUsage;
+  }
+}
+
 int cmd_cache(const Args& a) {
   const std::vector<std::string> subcommands = {"ls", "du", "prune"};
   if (a.positional.size() != 1 ||
@@ -542,8 +582,8 @@ int main(int argc, char** argv) {
     std::cout << kUsageText;
     return a.help ? kOk : kUsage;
   }
-  const std::vector<std::string> commands = {"run",    "check", "inspect", "dot",
-                                             "schema", "cache", "new"};
+  const std::vector<std::string> commands = {"run",   "check", "inspect", "dot",
+                                             "schema", "cache", "new",     "export"};
   if (std::find(commands.begin(), commands.end(), a.command) == commands.end()) {
     usage_error("unknown command '" + a.command + "'" + cmpflow::did_you_mean(a.command, commands));
   }
@@ -554,6 +594,7 @@ int main(int argc, char** argv) {
                   : a.command == "dot"     ? kDotHelp
                   : a.command == "cache"   ? kCacheHelp
                   : a.command == "new"     ? kNewHelp
+                  : a.command == "export"  ? kExportHelp
                                            : kSchemaHelp);
     return kOk;
   }
@@ -581,6 +622,7 @@ int main(int argc, char** argv) {
     if (a.command == "check") return cmd_check(a, registry);
     if (a.command == "inspect") return cmd_inspect(a, registry);
     if (a.command == "schema") return cmd_schema(a, registry);
+    if (a.command == "export") return cmd_export(a, registry);
     cmpflow::ResolvedGraph g;
     if (int rc = with_graph(a, registry, g)) return rc;
     std::cout << cmpflow::to_dot(g);

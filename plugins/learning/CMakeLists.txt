@@ -1,7 +1,7 @@
 # plugins/learning: context encoder with spatial soft-argmax, CMP (conditional VAE), NN baseline,
 # localization network (libtorch). cmpflow_learning_lib is the plain library (tested and
-# benchmarked on its own); the learning plugin adds the nodes. Torch is included by six .cpp
-# files only (networks, context_inputs, training, objectives, evaluation, inference): each takes
+# benchmarked on its own); the learning plugin adds the nodes. Torch is included by seven .cpp
+# files only (networks, context_inputs, training, objectives, evaluation, inference, model_export): each takes
 # ~25 s to compile.
 add_library(cmpflow_learning_lib STATIC
   src/context_inputs.cpp
@@ -10,6 +10,7 @@ add_library(cmpflow_learning_lib STATIC
   src/objectives.cpp
   src/evaluation.cpp
   src/inference.cpp
+  src/model_export.cpp
   src/data.cpp
   src/environment.cpp)
 set_target_properties(cmpflow_learning_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -20,5 +21,5 @@ target_link_libraries(cmpflow_learning_lib PUBLIC cmpflow_dataset ${TORCH_LIBRAR
                       ${CMAKE_DL_LIBS})
 cmpflow_warnings(cmpflow_learning_lib)
 
-cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp
+cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp src/export_node.cpp
                    LIBS cmpflow_learning_lib cmpflow_report)

@@ -72,7 +72,8 @@ std::shared_ptr<const Predictor> Predictor::load(const common::Model& model,
                   "; the file was replaced by another network's; retrain (--rerun)");
     }
   }
-  if (c.kind == "ln") impl->heights = parse_heights(file_config, model.path.string(), c.num_classes);
+  if (c.kind == "ln")
+    impl->heights = parse_heights(file_config, model.path.string(), c.num_classes);
   impl->net.module().eval();
   return std::shared_ptr<const Predictor>(new Predictor(std::move(impl)));
 }
@@ -86,9 +87,28 @@ void check_tasks(const std::vector<cv::Mat>& images, const std::vector<int>& tas
 }
 }  // namespace
 
-Eigen::MatrixXd Predictor::sample(const std::vector<cv::Mat>& images,
-                                  const std::vector<int>& tasks, int n, bool mean,
-                                  std::uint64_t seed) const {
+namespace {
+Eigen::MatrixXd to_eigen(const torch::Tensor& t) {
+  const auto w = t.to(torch::kFloat64).contiguous();
+  Eigen::MatrixXd out(w.size(0), w.size(1));
+  const auto a = w.accessor<double, 2>();
+  for (std::int64_t i = 0; i < w.size(0); ++i)
+    for (std::int64_t j = 0; j < w.size(1); ++j) out(i, j) = a[i][j];
+  return out;
+}
+
+// cmp: w for the noise `eps` (undefined: z = the prior's mean).
+torch::Tensor cmp_weights(CmpNet& net, const torch::Tensor& x, const torch::Tensor& onehot, int n,
+                          const torch::Tensor& eps) {
+  const auto h = net->embed(x, onehot).repeat_interleave(n, 0);
+  const auto p = net->prior(h);
+  const torch::Tensor z = eps.defined() ? p.mean + (0.5 * p.logvar).exp() * eps : p.mean;
+  return denormalize_weights(net->decode(h, z), net->w_mean, net->w_std, net->w_metric_inv);
+}
+}  // namespace
+
+Eigen::MatrixXd Predictor::sample(const std::vector<cv::Mat>& images, const std::vector<int>& tasks,
+                                  int n, bool mean, std::uint64_t seed) const {
   check_tasks(images, tasks);
   Network& net = impl_->net;
   if (!net.cmp && !net.nn) throw Error("an ln model does not sample weights");
@@ -96,33 +116,42 @@ Eigen::MatrixXd Predictor::sample(const std::vector<cv::Mat>& images,
   torch::NoGradGuard no_grad;
   const auto x = image_tensor(images, net.config.width, net.config.height);
   const auto onehot = one_hot(tasks, {}, net.config.num_classes);
-  torch::Tensor w;
-  if (net.cmp) {
-    const auto h = net.cmp->embed(x, onehot).repeat_interleave(n, 0);
-    const auto p = net.cmp->prior(h);
-    torch::Tensor z = p.mean;
-    if (!mean) {
-      // Noise from a local generator: concurrent calls do not share torch's global one.
-      std::mt19937_64 rng(seed);
-      std::normal_distribution<float> normal;
-      auto eps = torch::empty(p.mean.sizes(), torch::kFloat32);
-      auto* e = eps.data_ptr<float>();
-      for (std::int64_t i = 0; i < eps.numel(); ++i) e[i] = normal(rng);
-      z = p.mean + (0.5 * p.logvar).exp() * eps;
-    }
-    w = denormalize_weights(net.cmp->decode(h, z), net.cmp->w_mean, net.cmp->w_std,
-                            net.cmp->w_metric_inv);
-  } else {
-    w = denormalize_weights(net.nn->forward(x, onehot), net.nn->w_mean, net.nn->w_std,
-                            net.nn->w_metric_inv)
-            .repeat_interleave(n, 0);
+  if (!net.cmp) {
+    return to_eigen(denormalize_weights(net.nn->forward(x, onehot), net.nn->w_mean, net.nn->w_std,
+                                        net.nn->w_metric_inv)
+                        .repeat_interleave(n, 0));
   }
-  w = w.to(torch::kFloat64).contiguous();
-  Eigen::MatrixXd out(w.size(0), w.size(1));
-  const auto a = w.accessor<double, 2>();
-  for (std::int64_t i = 0; i < w.size(0); ++i)
-    for (std::int64_t j = 0; j < w.size(1); ++j) out(i, j) = a[i][j];
-  return out;
+  torch::Tensor eps;
+  if (!mean) {
+    // Noise from a local generator: concurrent calls do not share torch's global one.
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<float> normal;
+    eps = torch::empty({static_cast<std::int64_t>(images.size()) * n, net.config.latent},
+                       torch::kFloat32);
+    auto* e = eps.data_ptr<float>();
+    for (std::int64_t i = 0; i < eps.numel(); ++i) e[i] = normal(rng);
+  }
+  return to_eigen(cmp_weights(net.cmp, x, onehot, n, eps));
+}
+
+Eigen::MatrixXd Predictor::sample_noise(const std::vector<cv::Mat>& images,
+                                        const std::vector<int>& tasks, int n,
+                                        const Eigen::MatrixXf& eps) const {
+  check_tasks(images, tasks);
+  Network& net = impl_->net;
+  if (!net.cmp) throw Error("only a cmp model samples from noise");
+  const auto rows = static_cast<std::int64_t>(images.size()) * n;
+  if (n < 1 || eps.rows() != rows || eps.cols() != net.config.latent) {
+    throw Error("noise of " + std::to_string(eps.rows()) + " x " + std::to_string(eps.cols()) +
+                " for " + std::to_string(rows) + " samples of a latent of " +
+                std::to_string(net.config.latent));
+  }
+  torch::NoGradGuard no_grad;
+  const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> e = eps;
+  const auto noise =
+      torch::from_blob(const_cast<float*>(e.data()), {rows, eps.cols()}, torch::kFloat32).clone();
+  return to_eigen(cmp_weights(net.cmp, image_tensor(images, net.config.width, net.config.height),
+                              one_hot(tasks, {}, net.config.num_classes), n, noise));
 }
 
 Eigen::MatrixX2d Predictor::localize_pixels(const std::vector<cv::Mat>& images,
@@ -131,9 +160,9 @@ Eigen::MatrixX2d Predictor::localize_pixels(const std::vector<cv::Mat>& images,
   Network& net = impl_->net;
   if (!net.ln) throw Error("a '" + net.config.kind + "' model does not localize; use an ln model");
   torch::NoGradGuard no_grad;
-  const auto loc = net.ln->locate(net.ln->forward(
-      image_tensor(images, net.config.width, net.config.height),
-      one_hot(tasks, {}, net.config.num_classes)));
+  const auto loc =
+      net.ln->locate(net.ln->forward(image_tensor(images, net.config.width, net.config.height),
+                                     one_hot(tasks, {}, net.config.num_classes)));
   const auto a = loc.accessor<float, 2>();
   Eigen::MatrixX2d px(loc.size(0), 2);
   for (std::int64_t i = 0; i < loc.size(0); ++i) {

@@ -48,5 +48,6 @@ CllSummary run_cll(Context& ctx, const CllOptions& options);
 LocalizationSummary run_localization(Context& ctx, const LocalizationOptions& options);
 
 void register_evaluation_nodes(Registrar& r);
+void register_export_nodes(Registrar& r);  // export_node.cpp
 
 }  // namespace cmpflow::learning

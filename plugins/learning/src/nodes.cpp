@@ -414,6 +414,7 @@ CMPFLOW_PLUGIN("learning", "0.1.0", r) {
   r.add_node<TrainNN>();
   r.add_node<TrainLN>();
   register_evaluation_nodes(r);
+  register_export_nodes(r);
   r.add_node<SampleWeights>();
   r.add_node<Localize>();
   r.add_environment(torch_environment);

@@ -220,6 +220,10 @@ class Predictor {
   // nn: its prediction (n copies). Images: CV_8UC3 RGB of any size (resized here).
   Eigen::MatrixXd sample(const std::vector<cv::Mat>& images, const std::vector<int>& tasks, int n,
                          bool mean, std::uint64_t seed) const;
+  // cmp: the same with the standard normal noise given: z = prior mean + prior σ · eps, eps
+  // (images · n) × latent, rows in sample()'s order (the check of python/cmpflow/models.py).
+  Eigen::MatrixXd sample_noise(const std::vector<cv::Mat>& images, const std::vector<int>& tasks,
+                               int n, const Eigen::MatrixXf& eps) const;
   // ln: the goal pixel (u, v) in each image's own pixel coordinates.
   Eigen::MatrixX2d localize_pixels(const std::vector<cv::Mat>& images,
                                    const std::vector<int>& tasks) const;
