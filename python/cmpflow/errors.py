@@ -11,6 +11,11 @@ class DatasetError(Error):
     lacks a split or an array (or has one of the wrong shape)."""
 
 
+class ModelError(Error):
+    """A model export (``cmpflow export model``) is missing, truncated, of another format or
+    version, or holds tensors its config does not imply."""
+
+
 class RunDirError(Error):
     """A run directory is missing, or a file of it is missing or unreadable."""
 

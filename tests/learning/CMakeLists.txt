@@ -7,6 +7,10 @@ if(TARGET cmpflow_learning_lib)
                    LABELS learning)
   cmpflow_add_test(learning_environment_test SOURCES environment_test.cpp
                    LIBS cmpflow_learning_lib LABELS learning)
+  # The C++ numbers tests/python/test_models.py compares cmpflow.models with (not a test itself).
+  add_executable(model_reference model_reference.cpp)
+  target_link_libraries(model_reference PRIVATE cmpflow_learning_lib)
+  cmpflow_warnings(model_reference)
 endif()
 if(TARGET cmpflow_learning)
   cmpflow_add_test(learning_graph_test SOURCES graph_test.cpp

@@ -10,7 +10,7 @@ if(NOT EXISTS ${CMPFLOW_PYTHON})
 endif()
 # The fixture graph needs these plugins (a core-only tree, e.g. the sanitizer build, has none).
 foreach(target cmpflow cmpflow_scene cmpflow_primitives cmpflow_learning cmpflow_examples
-        cmpflow_common_types)
+        cmpflow_common_types model_reference)
   if(NOT TARGET ${target})
     return()
   endif()
@@ -23,6 +23,7 @@ foreach(file ${cmpflow_python_tests})
   add_test(NAME python_${unit}_test
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/python
                    CMPFLOW_BIN=$<TARGET_FILE:cmpflow> PYTHONDONTWRITEBYTECODE=1
+                   CMPFLOW_MODEL_REFERENCE=$<TARGET_FILE:model_reference>
                    ${CMPFLOW_PYTHON} -m unittest -v test_${unit}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(python_${unit}_test PROPERTIES TIMEOUT 120 LABELS python
