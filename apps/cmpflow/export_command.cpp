@@ -133,6 +133,12 @@ int export_command(const ExportRequest& r, const Registry& registry) {
   fs::create_directories(parent, ec);
   const fs::path scratch =
       parent / ("." + out.filename().string() + ".export-" + std::to_string(::getpid()));
+  // A folder the export cannot be written into is refused before anything runs.
+  if (ec || !fs::create_directory(scratch, ec) || ec) {
+    throw Error("--out " + out.string() + ": cannot write into " + parent.string() + " (" +
+                (ec ? ec.message() : std::string("not a directory")) + ")");
+  }
+  fs::remove(scratch, ec);
   std::string graph = "cmpflow: 1\nname: export-" + r.kind +
                       "\nnodes:\n  export:\n    type: " + exporter.contract.type() +
                       "\n    params: {source: " + yaml_quoted(source.string());

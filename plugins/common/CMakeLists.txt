@@ -4,13 +4,13 @@
 #                    Trajectory, Weights, Goal, Model, Outcome, ReachMap) and their serializers;
 #                    headers cmpflow/types/*.hpp
 #   cmpflow_dataset  lib/libcmpflow_dataset.so  the HDF5 dataset codec and the Dataset handle
-#                    (HDF5 private); cmpflow/dataset/*.hpp
+#                    (HDF5 private), the .npz export; cmpflow/dataset/*.hpp
 #   cmpflow_report   lib/libcmpflow_report.so   the report Table; cmpflow/report/*.hpp
 #   cmpflow_draw     lib/libcmpflow_draw.so     text in pictures, any script (OpenCV's freetype
 #                    module, DejaVu Sans); cmpflow/draw/*.hpp
 #   cmpflow_policy   header-only                the Policy interface; cmpflow/policy/policy.hpp
 # and a small plugin (lib/cmpflow/libcmpflow_common_types.so) that registers the types' names and
-# serializers with the framework.
+# serializers with the framework, and the node common.ExportDataset.
 set(common_dir ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(cmpflow_types SHARED
@@ -29,7 +29,8 @@ target_link_libraries(cmpflow_types PUBLIC cmpflow_framework Eigen3::Eigen openc
 cmpflow_warnings(cmpflow_types)
 
 add_library(cmpflow_dataset SHARED dataset/src/dataset.cpp dataset/src/hdf5_io.cpp
-  dataset/src/dataset_writer.cpp dataset/src/dataset_reader.cpp dataset/src/dataset_type.cpp)
+  dataset/src/dataset_writer.cpp dataset/src/dataset_reader.cpp dataset/src/dataset_type.cpp
+  dataset/src/npz.cpp dataset/src/npz_export.cpp)
 target_include_directories(cmpflow_dataset PUBLIC $<BUILD_INTERFACE:${common_dir}/dataset/include>
                            $<INSTALL_INTERFACE:include>)
 target_link_libraries(cmpflow_dataset PUBLIC cmpflow_types PRIVATE cmpflow_hdf5)
@@ -53,5 +54,5 @@ target_include_directories(cmpflow_policy INTERFACE $<BUILD_INTERFACE:${common_d
                            $<INSTALL_INTERFACE:include>)
 target_link_libraries(cmpflow_policy INTERFACE Eigen3::Eigen)
 
-cmpflow_add_plugin(common_types SOURCES plugin/register.cpp
+cmpflow_add_plugin(common_types SOURCES plugin/register.cpp plugin/export_dataset_node.cpp
                    LIBS cmpflow_types cmpflow_dataset cmpflow_report cmpflow_policy)

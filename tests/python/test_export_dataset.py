@@ -1,6 +1,7 @@
 """python3 -m cmpflow.export_dataset on the fixture's dataset: every .npz array read back by numpy
 equal to the HDF5 content (raw h5py), dataset.json's fields against the file's attributes, and
-the command's errors."""
+the command's errors; the C++ `cmpflow export dataset FILE --format npz` (common.ExportDataset):
+the same arrays as the Python export, a valid zip, its errors."""
 
 import json
 import os
@@ -129,6 +130,64 @@ class Export(unittest.TestCase):
         p = export(fixture.dataset_path(), "--out", fixture.dataset_path())
         self.assertEqual(p.returncode, 1)
         self.assertIn("exists and is not a directory", p.stderr)
+
+
+def cxx_export(*args):
+    return subprocess.run([fixture.binary(), "export", "dataset", *args], capture_output=True,
+                          text=True)
+
+
+@fixture.requires_h5py
+class CxxExport(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.py_out = fixture.scratch("npz-python")
+        cls.out = fixture.scratch("npz-cxx")
+        export(fixture.dataset_path(), "--out", cls.py_out)
+        cls.p = cxx_export(fixture.dataset_path(), "--format", "npz", "--out", cls.out)
+
+    def test_same_arrays_as_the_python_export(self):
+        self.assertEqual(self.p.returncode, 0, self.p.stderr)
+        self.assertEqual(sorted(os.listdir(self.out)), sorted(os.listdir(self.py_out)))
+        for name in fixture.SPLITS:
+            path = os.path.join(self.out, name + ".npz")
+            import zipfile
+            with zipfile.ZipFile(path) as z:
+                self.assertIsNone(z.testzip())  # every member's CRC right
+            with np.load(path) as c, np.load(os.path.join(self.py_out, name + ".npz")) as p:
+                self.assertEqual(sorted(c.files), sorted(p.files))
+                for key in p.files:
+                    with self.subTest(split=name, array=key):
+                        self.assertEqual((c[key].dtype, c[key].shape), (p[key].dtype, p[key].shape))
+                        np.testing.assert_array_equal(c[key], p[key])
+
+    def test_json(self):
+        with open(os.path.join(self.out, "dataset.json")) as j:
+            meta = json.load(j)
+        self.assertEqual(meta["format"], "cmpflow-dataset-npz")
+        self.assertEqual({k: v["count"] for k, v in meta["split_contents"].items()},
+                         fixture.SPLITS)
+        basis = meta["split_contents"]["train"]["weights_position"]
+        self.assertEqual((basis["space"], basis["kernels"]), ("position", fixture.KERNELS))
+
+    def test_errors(self):
+        bad = fixture.scratch("export-bad-cxx.h5")
+        with open(bad, "w") as f:
+            f.write("text\n")
+        out = fixture.scratch("npz-bad-cxx")
+        p = cxx_export(bad, "--format", "npz", "--out", out)
+        self.assertEqual(p.returncode, 1, p.stderr)
+        self.assertIn("dataset %s is not an HDF5 file" % bad, p.stderr)
+        self.assertFalse(os.path.exists(out))
+        p = cxx_export(fixture.dataset_path(), "--format", "csv", "--out", out)
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("csv", p.stderr)
+        p = cxx_export(fixture.dataset_path(), "--out", fixture.dataset_path())
+        self.assertEqual(p.returncode, 1)
+        self.assertIn("is a file, not a directory", p.stderr)
+        p = cxx_export(os.path.join(fixture.scratch("nowhere"), "x.h5"), "--out", out)
+        self.assertEqual(p.returncode, 1)
+        self.assertIn("does not exist", p.stderr)
 
 
 if __name__ == "__main__":

@@ -174,6 +174,9 @@ class ModelsTest(unittest.TestCase):
         open(a_file, "w").close()
         self.assertIn("is a file, not a directory",
                       self.cli_error(os.path.join(self.made.path, "cmp"), "--out", a_file))
+        self.assertIn("cannot write into " + a_file,
+                      self.cli_error(os.path.join(self.made.path, "cmp"), "--out",
+                                     os.path.join(a_file, "sub")))
         self.assertIn("needs --out", self.cli_error(os.path.join(self.made.path, "cmp"), code=2))
         self.assertFalse(os.path.exists(os.path.join(self.tmp, "bad")))
 
