@@ -16,7 +16,8 @@ JOBS=${CMPFLOW_JOBS:-$(nproc)}
 # (torch::mm 1024² at 2.2 GFLOP/s, OpenBLAS 60-71 on one loaded core; the learning plugin keeps
 # OpenBLAS's own pool at one thread, torch's threads doing the parallel work). python3-torch: the
 # Python peers of tests/benchmarks, for ratios taken in one run, and cmpflow.models. python3-h5py,
-# -numpy, -yaml: the Python package (python/) and its tests; python3-matplotlib: its example
+# -numpy, -yaml: the Python package (python/) and its tests; python3-opencv: cmpflow.models' resize
+# of images of another size (INTER_AREA, as the C++); python3-matplotlib: its example
 # (python/examples/plot_samples.py).
 PACKAGES=(
   cmake g++ make pkg-config git
@@ -24,7 +25,7 @@ PACKAGES=(
   libbullet-dev liburdfdom-dev
   libtorch-dev
   libopenblas0-pthread python3-torch python3-h5py python3-numpy python3-yaml python3-jsonschema
-  python3-matplotlib
+  python3-opencv python3-matplotlib
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev clang-tidy

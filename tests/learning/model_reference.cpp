@@ -2,7 +2,8 @@
 // Predictor the learning nodes use on images and noise the Python test wrote, and writes the
 // numbers for the test to compare with python/cmpflow/models.py:
 //   model_reference CHECKPOINT IMAGES N H W TASKS SAMPLES NOISE|mean OUT
-// IMAGES: N·H·W·3 uint8 RGB (at the network's size: no resize); TASKS: comma-separated classes;
+// IMAGES: N·H·W·3 uint8 RGB (resized by the Predictor when not the network's size); TASKS:
+// comma-separated classes;
 // NOISE: (N·SAMPLES) × latent float32 (cmp), or "mean"; OUT: float64 rows, sample()'s
 // (N·SAMPLES) × W weights (cmp, nn) or localize_pixels' N × 2 pixels (ln).
 #include <cmpflow/error.hpp>

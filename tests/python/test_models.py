@@ -23,7 +23,7 @@ except ImportError:
     HAVE_TORCH = False
 
 GRAPH = os.path.join(HERE, "models.yaml")
-MODELS = ["cmp", "cmp_n01_nosas", "cmp_late", "nn", "ln"]
+MODELS = ["cmp", "cmp_n01_nosas", "cmp_late", "cmp_16", "nn", "ln"]
 TOLERANCE = 1e-5
 SAMPLES = 3
 
@@ -117,6 +117,21 @@ class ModelsTest(unittest.TestCase):
                 np.testing.assert_allclose(m.sample(self.images, self.tasks, SAMPLES, z=z),
                                            m.sample(self.images, self.tasks, SAMPLES, eps=eps),
                                            atol=1e-6)
+
+    def test_resized_images_equal_cpp(self):
+        # A 16-px network on the dataset's 32-px images: Python resizes with python3-opencv's
+        # INTER_AREA, the C++ Predictor with OpenCV's; then the same network.
+        from cmpflow import models
+        try:
+            import cv2  # noqa: F401
+        except ImportError:
+            self.skipTest("python3-opencv is not installed")
+        m = models.load(self.exports["cmp_16"])
+        self.assertEqual((m.width, self.images.shape[2]), (16, 32))
+        eps = np.random.RandomState(3).standard_normal(
+            (len(self.images) * SAMPLES, m.latent)).astype(np.float32)
+        self.check("cmp_16 (resized)", m.sample(self.images, self.tasks, SAMPLES, eps=eps),
+                   self.cxx("cmp_16", self.images, self.tasks, eps))
 
     def test_nn_equal_cpp(self):
         from cmpflow import models
