@@ -294,10 +294,10 @@ Args parse(int argc, char** argv) {
       usage_error(
           "unknown option '" + s + "'" +
           cmpflow::did_you_mean(
-              s, {"--help", "--version", "--plugin-path", "--graph-path", "--set", "--seed",
-                  "--threads", "--out", "--cache", "--trace", "--rerun", "--no-cache", "--explain",
-                  "--quiet", "--print", "--older-than", "--max-size", "--keep-run", "--dry-run",
-                  "--format"}));
+              s, {"--help",       "--version",  "--plugin-path", "--graph-path", "--set",
+                  "--seed",       "--threads",  "--out",         "--cache",      "--trace",
+                  "--rerun",      "--no-cache", "--explain",     "--quiet",      "--print",
+                  "--older-than", "--max-size", "--keep-run",    "--dry-run",    "--format"}));
     } else if (a.command.empty()) {
       a.command = s;
     } else {
@@ -582,7 +582,7 @@ int main(int argc, char** argv) {
     std::cout << kUsageText;
     return a.help ? kOk : kUsage;
   }
-  const std::vector<std::string> commands = {"run",   "check", "inspect", "dot",
+  const std::vector<std::string> commands = {"run",    "check", "inspect", "dot",
                                              "schema", "cache", "new",     "export"};
   if (std::find(commands.begin(), commands.end(), a.command) == commands.end()) {
     usage_error("unknown command '" + a.command + "'" + cmpflow::did_you_mean(a.command, commands));

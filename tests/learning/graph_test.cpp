@@ -14,6 +14,7 @@
 #include <cmpflow/types/task.hpp>
 #include <cmpflow/types/weights.hpp>
 #include <filesystem>
+#include <fstream>
 
 #include "synthetic.hpp"
 
@@ -254,6 +255,50 @@ outputs:
   // The restored LN's files are laid out in the second run's directory, its curves among them.
   EXPECT_EQ(fs::path(png).parent_path().parent_path(), o.run_dir) << png;
   EXPECT_TRUE(fs::exists(png)) << png;
+}
+
+// learning.ExportModel with its model input (in a graph; the CLI gives the source param instead):
+// model.pt and model.json in its artifacts; without either, a clear error.
+TEST(LearningGraph, ExportModelWritesTensorsAndConfig) {
+  if (session().registry().find_node("learning.ExportModel") == nullptr) GTEST_SKIP();
+  const fs::path data = temp_dir("export") / "data.h5";
+  learning_test::write_synthetic_dataset(data, 40, 16, 8, 32, 3, 6);
+  std::string yaml = R"(cmpflow: 1
+name: learning-export-test
+doc: a trained NN exported for Python
+seed: 5
+nodes:
+  data:
+    type: learningtest.Data
+    params: {path: ")" +
+                     data.string() +
+                     R"("}
+  nn:
+    type: learning.TrainNN
+    inputs: {dataset: data.dataset}
+    params: {image_size: 32, channels: 4, hidden: 8, epochs: 1, batch: 32}
+  export:
+    type: learning.ExportModel
+    inputs: {model: nn.model}
+outputs:
+  dir: export.directory
+)";
+  const auto r = run(yaml, temp_dir("export") / "run");
+  ASSERT_TRUE(r.ok) << r.error;
+  const fs::path dir = r.outputs.at("dir").value.get<std::string>();
+  ASSERT_TRUE(fs::exists(dir / "model.pt")) << dir;
+  std::ifstream in(dir / "model.json");
+  const std::string json((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(json.find("\"format\": \"cmpflow-model-export\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"kind\": \"nn\", \"width\": 32"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"out.weight\": ["), std::string::npos) << json;
+  EXPECT_NE(json.find("\"log_sigma\": ["), std::string::npos) << json;
+
+  yaml.replace(yaml.find("    inputs: {model: nn.model}\n"), 29, "");
+  const auto bad = run(yaml, temp_dir("export") / "bad");
+  ASSERT_FALSE(bad.ok);
+  EXPECT_NE(bad.error.find("needs its model input or the source param"), std::string::npos)
+      << bad.error;
 }
 
 TEST(LearningGraph, WrongModelKindIsAClearError) {
