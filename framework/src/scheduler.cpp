@@ -108,6 +108,12 @@ void Scheduler::run_task(const Task& first) {
   Task task = first;
   for (;;) {
     const auto start = trace_ ? Clock::now() : Clock::time_point();
+    if (opt_.on_activity) {
+      const auto& n = g_.nodes[task.node];
+      opt_.on_activity("node '" + n.id + "' (" + n.contract().type() + ", " +
+                       (task.tick >= 0 ? "tick " + std::to_string(task.tick) : kNames[task.kind]) +
+                       ")");
+    }
     switch (task.kind) {
       case kSingle: do_single(task.node); break;
       case kOpen: do_open(task.node); break;

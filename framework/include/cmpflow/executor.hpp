@@ -51,6 +51,11 @@ struct RunOptions {
   ProgressSink* progress = nullptr;    // null: silent
   bool write_run_dir = true;           // false: no run directory (in-process tests, benchmarks)
   std::vector<std::pair<std::string, std::string>> manifest_extra;  // e.g. plugin list, command
+  // Called (from the worker thread) as each task starts: "node 'train' (learning.TrainCMP,
+  // node)", "node 'sim' (baxter.Execute, tick 3)". Must be cheap and thread-safe. A run
+  // over many ranks gives it to Communicator::set_current_activity, so that a lost rank is
+  // reported with what it was running.
+  std::function<void(const std::string& activity)> on_activity;
 };
 
 struct NodeReport {
