@@ -20,6 +20,12 @@ option(CMPFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 if(CMPFLOW_CORE_ONLY)
   set(CMPFLOW_BUILD_BENCHMARKS OFF)
 endif()
+# Runs over many processes (apps/c10d, docs/distributed.md): on PyTorch's c10d, not in the core tree.
+if(CMPFLOW_CORE_ONLY)
+  set(CMPFLOW_WITH_C10D OFF)
+else()
+  option(CMPFLOW_WITH_C10D "Build the c10d (Gloo) communicator for runs over many processes" ON)
+endif()
 option(CMPFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CMPFLOW_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 

@@ -16,12 +16,13 @@ JOBS=${CMPFLOW_JOBS:-$(nproc)}
 # (torch::mm 1024² at 2.2 GFLOP/s, OpenBLAS 60-71 on one loaded core; the learning plugin keeps
 # OpenBLAS's own pool at one thread, torch's threads doing the parallel work). python3-torch: the
 # Python peers of tests/benchmarks, for ratios taken in one run. python3-h5py, -numpy, -yaml: the
-# Python package (python/) and its tests.
+# Python package (python/) and its tests. libgloo-dev: the headers of c10d's Gloo backend
+# (apps/c10d, runs over many processes).
 PACKAGES=(
   cmake g++ make pkg-config git
   libeigen3-dev libopencv-dev libopencv-contrib-dev fonts-dejavu-core libyaml-cpp-dev
   libbullet-dev liburdfdom-dev
-  libtorch-dev
+  libtorch-dev libgloo-dev
   libopenblas0-pthread python3-torch python3-h5py python3-numpy python3-yaml python3-jsonschema
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libhdf5-dev
