@@ -24,6 +24,8 @@
 #include "cmpflow/graph.hpp"
 #include "cmpflow/registry.hpp"
 #include "cache_command.hpp"
+#include "cmpflow/c10d/dist_settings.hpp"
+#include "dist_run.hpp"
 #include "scaffold.hpp"
 
 namespace fs = std::filesystem;
@@ -49,6 +51,7 @@ usage: cmpflow <command> [options]
 
 commands:
   run GRAPH       check the graph, then run it (restoring cached stages)
+  launch -n N -- run GRAPH ...  run on N local ranks (docs/distributed.md)
   check GRAPH     validate a graph (after overlays and --set) without running anything
   inspect [TYPE]  list plugins, node types and value types, or print one node type's contract
   dot GRAPH       print the graph as Graphviz (cmpflow dot g.yaml | dot -Tpng > g.png)
@@ -77,6 +80,16 @@ const char* kRunHelp = R"(usage: cmpflow run GRAPH [options]
   --explain         say why each node ran, was restored or skipped
   --trace FILE      write a Chrome/Perfetto trace (chrome://tracing, ui.perfetto.dev)
   --quiet           no progress output
+
+Over many processes (docs/distributed.md; also read from RANK/WORLD_SIZE, SLURM_PROCID/
+SLURM_NTASKS, OMPI_COMM_WORLD_RANK/OMPI_COMM_WORLD_SIZE, MASTER_ADDR, MASTER_PORT, LOCAL_RANK):
+  --rank R --world-size N   this process's rank of N (the flags win over the environment)
+  --master-addr HOST --master-port P   where rank 0 hosts the rendezvous (port default 29500)
+  --local-rank R            the rank on this machine
+  --dist-interface IF       the network interface Gloo binds to (else GLOO_SOCKET_IFNAME, else
+                            the one that routes to MASTER_ADDR)
+  --dist-connect-timeout S  reaching the rendezvous and every rank joining (default 30)
+  --dist-heartbeat-timeout S  a rank silent this long is lost and the run stops (default 10)
 )";
 
 const char* kCheckHelp = R"(usage: cmpflow check GRAPH [--set KEY=VALUE]... [--print]
@@ -148,6 +161,7 @@ struct Args {
   std::vector<fs::path> keep_runs;
   bool dry_run = false;
   std::vector<std::string> given;  // the options used, for the per-command check
+  cmpflow::c10d::DistFlags dist;   // --rank, --world-size, ... by name without "--"
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -171,7 +185,9 @@ long long parse_number(const std::string& flag, const std::string& v, long long 
 // The options each command takes; any other is refused (it would mean nothing there).
 const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOptions = {
     {"run", {"--set", "--seed", "--threads", "--out", "--cache", "--no-cache", "--rerun",
-             "--explain", "--trace", "--quiet"}},
+             "--explain", "--trace", "--quiet", "--rank", "--world-size", "--master-addr",
+             "--master-port", "--local-rank", "--dist-interface", "--dist-connect-timeout",
+             "--dist-heartbeat-timeout"}},
     {"check", {"--set", "--seed", "--print"}},
     {"dot", {"--set", "--seed"}},
     {"inspect", {}},
@@ -268,6 +284,11 @@ Args parse(int argc, char** argv) {
       a.quiet = true;
     } else if (s == "--print") {
       a.print = true;
+    } else if (s.size() > 2 && s.rfind("--", 0) == 0 &&
+               std::find(cmpflow::c10d::dist_flag_names().begin(),
+                         cmpflow::c10d::dist_flag_names().end(),
+                         s.substr(2)) != cmpflow::c10d::dist_flag_names().end()) {
+      a.dist[s.substr(2)] = value(s);
     } else if (s == "--older-than" || s == "--max-size" || s == "--keep-run" || s == "--dry-run") {
       parse_cache_option(a, s, s == "--dry-run" ? std::string() : value(s));
     } else if (!s.empty() && s[0] == '-') {
@@ -276,7 +297,9 @@ Args parse(int argc, char** argv) {
           cmpflow::did_you_mean(
               s, {"--help", "--version", "--plugin-path", "--graph-path", "--set", "--seed",
                   "--threads", "--out", "--cache", "--trace", "--rerun", "--no-cache", "--explain",
-                  "--quiet", "--print", "--older-than", "--max-size", "--keep-run", "--dry-run"}));
+                  "--quiet", "--print", "--older-than", "--max-size", "--keep-run", "--dry-run",
+                  "--rank", "--world-size", "--master-addr", "--master-port", "--local-rank",
+                  "--dist-interface", "--dist-connect-timeout", "--dist-heartbeat-timeout"}));
     } else if (a.command.empty()) {
       a.command = s;
     } else {
@@ -356,10 +379,11 @@ int with_graph(const Args& a, cmpflow::Registry& registry, cmpflow::ResolvedGrap
   }
 }
 
-int cmd_run(const Args& a, cmpflow::Registry& registry) {
-  cmpflow::ResolvedGraph g;
-  if (int rc = with_graph(a, registry, g)) return rc;
+// Runs the graph in this process; `comm` (a run over many ranks) hears what is running.
+int run_here(const Args& a, cmpflow::Registry& registry, const cmpflow::ResolvedGraph& g,
+             cmpflow::Communicator* comm, std::string& error) {
   cmpflow::RunOptions opt;
+  if (comm) opt.on_activity = [comm](const std::string& what) { comm->set_current_activity(what); };
   opt.threads = a.threads;
   opt.run_dir = a.out;
   opt.use_cache = !a.no_cache;
@@ -394,9 +418,28 @@ int cmd_run(const Args& a, cmpflow::Registry& registry) {
   if (!r.run_dir.empty()) std::cout << "run directory: " << r.run_dir.string() << "\n";
   if (!r.ok) {
     std::cerr << "error: " << r.error << "\n";
+    error = r.error;
     return r.interrupted && g_signal != 0 ? 128 + g_signal.load() : kFailed;
   }
   return kOk;
+}
+
+// One process as before, or one rank of many (RANK/WORLD_SIZE, ...: docs/distributed.md).
+int cmd_run(const Args& a, cmpflow::Registry& registry) {
+  cmpflow::c10d::DistSettings dist;
+  try {
+    dist = cmpflow::c10d::dist_settings(a.dist, [](const char* n) { return std::getenv(n); });
+  } catch (const cmpflow::Error& e) {
+    usage_error(e.what());
+  }
+  cmpflow::ResolvedGraph g;
+  if (int rc = with_graph(a, registry, g)) return rc;
+  std::string error;
+  if (!dist.distributed) return run_here(a, registry, g, nullptr, error);
+  return cmpflow::cli::run_distributed(
+      dist, g, registry, g_interrupt, [&](cmpflow::Communicator& comm, std::string& err) {
+        return run_here(a, registry, g, &comm, err);
+      });
 }
 
 int cmd_check(const Args& a, cmpflow::Registry& registry) {
@@ -537,6 +580,9 @@ int cmd_new(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "launch") {
+    return cmpflow::cli::launch(std::vector<std::string>(argv + 2, argv + argc));
+  }
   const Args a = parse(argc, argv);
   if (a.command.empty()) {
     std::cout << kUsageText;

@@ -1,0 +1,79 @@
+// cmpflow run on many ranks: connect, run on rank 0, finish or abort together.
+#include "dist_run.hpp"
+
+#include <iostream>
+#include <memory>
+
+#ifdef CMPFLOW_HAVE_C10D
+#include "cmpflow/c10d/c10d_communicator.hpp"
+#endif
+
+namespace cmpflow::cli {
+
+#ifndef CMPFLOW_HAVE_C10D
+int run_distributed(const c10d::DistSettings& s, const ResolvedGraph&, const Registry&,
+                    std::atomic<bool>&, const std::function<int(Communicator&, std::string&)>&) {
+  std::cerr << "error: a run of " << s.world_size << " ranks (" << s.source
+            << ") needs the c10d communicator, which this cmpflow was built without "
+               "(CMPFLOW_WITH_C10D=OFF or CMPFLOW_CORE_ONLY)\n";
+  return 2;
+}
+#else
+namespace {
+
+c10d::Identity identity(const ResolvedGraph& g, const Registry& registry) {
+  c10d::Identity id;
+  id.graph_hash = g.hash();
+  id.plugins.push_back(std::string("framework ") + CMPFLOW_VERSION);
+  for (const auto& p : registry.plugins()) {
+    id.plugins.push_back(p->name + " " + p->version + " " + p->build_hash);
+  }
+  return id;
+}
+
+int follow_rank0(c10d::C10dCommunicator& comm) {
+  std::cerr << "cmpflow: " << comm.describe()
+            << " joined; rank 0 runs the whole graph (tick sharding and node placement are "
+               "not implemented yet: docs/distributed.md)\n";
+  comm.set_current_activity("waiting for rank 0 to finish the graph");
+  comm.wait_finished(0);
+  comm.finish();
+  std::cerr << "cmpflow: rank " << comm.rank() << ": rank 0 finished the graph\n";
+  return 0;
+}
+
+}  // namespace
+
+int run_distributed(const c10d::DistSettings& s, const ResolvedGraph& graph,
+                    const Registry& registry, std::atomic<bool>& interrupt,
+                    const std::function<int(Communicator&, std::string&)>& run_here) {
+  c10d::ConnectOptions o;
+  o.settings = s;
+  o.identity = identity(graph, registry);
+  const int rank = s.rank;
+  auto told = std::make_shared<std::atomic<bool>>(false);  // on_lost printed the failure
+  o.on_lost = [&interrupt, rank, told](const std::string& m) {
+    std::cerr << "error: rank " << rank << ": " << m << "\n";
+    *told = true;
+    interrupt = true;
+  };
+  try {
+    auto comm = c10d::C10dCommunicator::connect(o);
+    if (rank != 0) return follow_rank0(*comm);
+    std::string error;
+    const int rc = run_here(*comm, error);
+    if (!comm->failure().empty()) return 1;
+    if (rc != 0) {
+      comm->abort(error.empty() ? "exit code " + std::to_string(rc) : error);
+      return rc;
+    }
+    comm->finish();
+    return 0;
+  } catch (const Error& e) {
+    if (!*told) std::cerr << "error: rank " << rank << " of " << s.world_size << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+#endif
+
+}  // namespace cmpflow::cli
