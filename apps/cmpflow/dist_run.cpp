@@ -5,6 +5,10 @@
 #include <memory>
 
 #ifdef CMPFLOW_HAVE_C10D
+#include <dlfcn.h>
+
+#include <filesystem>
+
 #include "cmpflow/c10d/c10d_communicator.hpp"
 #endif
 
@@ -29,6 +33,25 @@ c10d::Identity identity(const ResolvedGraph& g, const Registry& registry) {
     id.plugins.push_back(p->name + " " + p->version + " " + p->build_hash);
   }
   return id;
+}
+
+// libcmpflow_c10d.so from the lib/ directory beside bin/ (build tree and install alike): loaded
+// only by runs over many ranks, so that every other command starts without libtorch.
+std::unique_ptr<c10d::C10dCommunicator> connect(const c10d::ConnectOptions& o) {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const auto lib = exe.parent_path().parent_path() / "lib" / "libcmpflow_c10d.so";
+  void* handle = dlopen(lib.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) {
+    throw Error("cannot load the c10d communicator " + lib.string() + ": " + dlerror());
+  }
+  using Connect = c10d::C10dCommunicator* (*)(const c10d::ConnectOptions*, std::string*);
+  auto fn = reinterpret_cast<Connect>(dlsym(handle, c10d::kC10dConnectSymbol));
+  if (fn == nullptr) throw Error(lib.string() + " has no " + c10d::kC10dConnectSymbol);
+  std::string error;
+  std::unique_ptr<c10d::C10dCommunicator> comm(fn(&o, &error));
+  if (!comm) throw CommError(error);
+  return comm;  // the library stays loaded for the process's life
 }
 
 int follow_rank0(c10d::C10dCommunicator& comm) {
@@ -58,7 +81,7 @@ int run_distributed(const c10d::DistSettings& s, const ResolvedGraph& graph,
     interrupt = true;
   };
   try {
-    auto comm = c10d::C10dCommunicator::connect(o);
+    auto comm = connect(o);
     if (rank != 0) return follow_rank0(*comm);
     std::string error;
     const int rc = run_here(*comm, error);

@@ -9,9 +9,12 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <unistd.h>
 
+#include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <map>
 #include <mutex>
+#include <thread>
 
 #include "heartbeat.hpp"
 #include "rendezvous.hpp"
@@ -86,7 +89,7 @@ class Impl final : public C10dCommunicator {
   Bytes recv(int src, std::uint32_t tag, std::size_t max_bytes) override;
   void set_current_activity(const std::string& a) override { heartbeat_->set_activity(a); }
   void abort(const std::string& why) noexcept override { heartbeat_->abort(why); }
-  void finish() override { heartbeat_->finish(); }
+  void finish() override;
   void wait_finished(int r) override;
   std::string failure() const override { return heartbeat_->failure(); }
 
@@ -95,6 +98,8 @@ class Impl final : public C10dCommunicator {
   void run(const c10::intrusive_ptr<::c10d::Work>& work, const std::string& op);
   std::mutex& pair_mutex(std::map<std::pair<int, std::uint32_t>, std::mutex>& m, int peer,
                          std::uint32_t tag);
+  void complete_sends();
+  void throw_send_error();
 
   DistSettings s_;
   c10::intrusive_ptr<::c10d::Store> store_;
@@ -102,6 +107,20 @@ class Impl final : public C10dCommunicator {
   std::unique_ptr<Heartbeat> heartbeat_;
   std::mutex maps_mu_;
   std::map<std::pair<int, std::uint32_t>, std::mutex> send_mu_, recv_mu_;
+  // Posted sends (a Gloo send completes only when the receiver has posted its recv): a thread
+  // waits for each in turn, so that send() returns at once; the first error is kept.
+  struct PendingSend {
+    c10::intrusive_ptr<::c10d::Work> work;
+    at::Tensor bytes;  // kept alive until sent
+    int dst = 0;
+  };
+  std::mutex send_q_mu_;
+  std::condition_variable send_q_cv_;
+  std::deque<PendingSend> send_q_;
+  std::size_t sends_in_flight_ = 0;
+  bool closing_ = false;
+  std::string send_error_;
+  std::thread send_thread_;
 };
 
 Impl::Impl(const ConnectOptions& o, c10::intrusive_ptr<::c10d::Store> store,
@@ -122,11 +141,56 @@ Impl::Impl(const ConnectOptions& o, c10::intrusive_ptr<::c10d::Store> store,
   client.connect_timeout_s = std::max(1.0, s_.heartbeat_timeout_s);
   heartbeat_ = std::make_unique<Heartbeat>(detail::open_store(client, false), s_,
                                            std::move(peers), o.on_lost, o.exit_grace_s);
+  send_thread_ = std::thread([this] { complete_sends(); });
 }
 
 Impl::~Impl() {
+  {
+    std::lock_guard<std::mutex> lock(send_q_mu_);
+    closing_ = true;
+  }
+  send_q_cv_.notify_all();
+  send_thread_.join();
   heartbeat_.reset();
   pg_.reset();
+}
+
+void Impl::complete_sends() {
+  std::unique_lock<std::mutex> lock(send_q_mu_);
+  for (;;) {
+    send_q_cv_.wait(lock, [this] { return closing_ || !send_q_.empty(); });
+    if (send_q_.empty()) return;
+    PendingSend p = std::move(send_q_.front());
+    send_q_.pop_front();
+    lock.unlock();
+    std::string error;
+    try {
+      p.work->wait(ms(s_.op_timeout_s));
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      error = "send to rank " + std::to_string(p.dst) + " failed: " +
+              (failure().empty() ? what.substr(0, what.find('\n')) : failure());
+    }
+    lock.lock();
+    if (send_error_.empty()) send_error_ = error;
+    --sends_in_flight_;
+    send_q_cv_.notify_all();
+  }
+}
+
+void Impl::throw_send_error() {
+  std::lock_guard<std::mutex> lock(send_q_mu_);
+  if (!send_error_.empty()) throw CommError(send_error_);
+}
+
+// Every posted send completed (or failed), then the heartbeat's clean departure.
+void Impl::finish() {
+  {
+    std::unique_lock<std::mutex> lock(send_q_mu_);
+    send_q_cv_.wait(lock, [this] { return sends_in_flight_ == 0; });
+  }
+  throw_send_error();
+  heartbeat_->finish();
 }
 
 void Impl::check_peer(int r, const char* op) const {
@@ -216,25 +280,32 @@ std::mutex& Impl::pair_mutex(std::map<std::pair<int, std::uint32_t>, std::mutex>
   return m[{peer, tag}];  // std::map never moves its elements
 }
 
-// A message is its length on slot 2*tag, then its bytes on slot 2*tag+1: both posted under one
-// lock per (peer, tag), so concurrent senders never interleave their halves.
+// A message is its length on slot 2*tag, then its bytes (copied) on slot 2*tag+1: both posted
+// under one lock per (peer, tag), so concurrent senders never interleave their halves. Returns
+// once posted; complete_sends() waits for the transfers.
 void Impl::send(std::span<const std::uint8_t> bytes, int dst, std::uint32_t tag) {
   check_peer(dst, "send");
   if (tag > kMaxTag) throw CommError("send: tag " + std::to_string(tag) + " above kMaxTag");
   if (bytes.size() > kMaxMessage) throw CommError("send: more than 2 GiB in one message");
+  throw_send_error();
+  std::vector<at::Tensor> len{at::tensor({static_cast<std::int64_t>(bytes.size())}, at::kLong)};
+  std::vector<at::Tensor> data{at::empty({static_cast<std::int64_t>(bytes.size())}, at::kByte)};
+  if (!bytes.empty()) std::memcpy(data[0].data_ptr(), bytes.data(), bytes.size());
   std::lock_guard<std::mutex> lock(pair_mutex(send_mu_, dst, tag));
-  std::vector<at::Tensor> len{
-      at::tensor({static_cast<std::int64_t>(bytes.size())}, at::kLong)};
-  auto w1 = pg_->send(len, dst, static_cast<int>(2 * tag));
-  c10::intrusive_ptr<::c10d::Work> w2;
-  std::vector<at::Tensor> data;
-  if (!bytes.empty()) {
-    data.push_back(at::from_blob(const_cast<std::uint8_t*>(bytes.data()),
-                                    {static_cast<std::int64_t>(bytes.size())}, at::kByte));
-    w2 = pg_->send(data, dst, static_cast<int>(2 * tag + 1));
+  std::vector<PendingSend> posted;
+  try {
+    posted.push_back({pg_->send(len, dst, static_cast<int>(2 * tag)), len[0], dst});
+    if (!bytes.empty()) {
+      posted.push_back({pg_->send(data, dst, static_cast<int>(2 * tag + 1)), data[0], dst});
+    }
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    throw CommError("send to rank " + std::to_string(dst) + ": " + what.substr(0, what.find('\n')));
   }
-  run(w1, "send to rank " + std::to_string(dst));
-  if (w2) run(w2, "send to rank " + std::to_string(dst));
+  std::lock_guard<std::mutex> q(send_q_mu_);
+  for (auto& p : posted) send_q_.push_back(std::move(p));
+  sends_in_flight_ += posted.size();
+  send_q_cv_.notify_all();
 }
 
 Bytes Impl::recv(int src, std::uint32_t tag, std::size_t max_bytes) {
@@ -279,3 +350,13 @@ std::unique_ptr<C10dCommunicator> C10dCommunicator::connect(const ConnectOptions
 }
 
 }  // namespace cmpflow::c10d
+
+extern "C" __attribute__((visibility("default"))) cmpflow::c10d::C10dCommunicator*
+cmpflow_c10d_connect(const cmpflow::c10d::ConnectOptions* options, std::string* error) {
+  try {
+    return cmpflow::c10d::C10dCommunicator::connect(*options).release();
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return nullptr;
+  }
+}

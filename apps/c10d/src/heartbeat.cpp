@@ -71,6 +71,13 @@ void Heartbeat::throw_if_failed() const {
   if (!f.empty()) throw CommError(f);
 }
 
+std::string Heartbeat::store_failure(const std::exception& e) const {
+  const std::string what = std::string(e.what()).substr(0, std::string(e.what()).find('\n'));
+  return s_.rank == 0 ? "the rendezvous store failed: " + what
+                      : "lost " + peer_name(0, peers_[0]) + ", which hosts the rendezvous store (" +
+                            what + ")";
+}
+
 void Heartbeat::run() {
   std::unique_lock<std::mutex> lock(mu_);
   while (!stopping_) {
@@ -79,10 +86,7 @@ void Heartbeat::run() {
       beat();
       watch();
     } catch (const std::exception& e) {
-      const std::string what = std::string(e.what()).substr(0, std::string(e.what()).find('\n'));
-      fail(s_.rank == 0 ? "the rendezvous store failed: " + what
-                        : "lost " + peer_name(0, peers_[0]) +
-                              ", which hosts the rendezvous store: " + what);
+      fail(store_failure(e));
     }
     lock.lock();
     if (!failure_.empty()) break;  // nothing more to watch; the process is ending
@@ -124,7 +128,7 @@ void Heartbeat::watch() {
       const std::string doing = activity_of(v);
       fail("lost " + peer_name(r, peers_[r]) + ": no heartbeat for " + seconds(silent) +
            " s (the limit is " + seconds(s_.heartbeat_timeout_s) + " s" +
-           (doing.empty() ? "" : "; it was running " + doing) + ")");
+           (doing.empty() ? "" : "; last activity: " + doing) + ")");
       return;
     }
   }
@@ -186,7 +190,14 @@ void Heartbeat::wait_finished(int rank) {
   const std::string k = key("done", rank);
   for (;;) {
     throw_if_failed();
-    if (store_->check({k})) return;
+    bool done = false;
+    try {
+      done = store_->check({k});
+    } catch (const std::exception& e) {
+      fail(store_failure(e));
+      throw_if_failed();
+    }
+    if (done) return;
     std::unique_lock<std::mutex> lock(mu_);
     cv_.wait_for(lock, std::chrono::milliseconds(50), [this] { return !failure_.empty(); });
   }

@@ -42,6 +42,7 @@ class Heartbeat {
   void fail(const std::string& message);
   void stop();
   void throw_if_failed() const;
+  std::string store_failure(const std::exception& e) const;
 
   c10::intrusive_ptr<::c10d::Store> store_;
   DistSettings s_;

@@ -57,8 +57,9 @@ class Communicator {
   // reproducible run to run), but it may differ from a serial sum by rounding.
   virtual void all_reduce_sum(std::span<float> data) = 0;
 
-  // Point-to-point: blocks until the message has been handed to the transport (the caller may
-  // then reuse `bytes`); it does not wait for the receiver to call recv. `dst` != rank().
+  // Point-to-point: copies `bytes` and returns without waiting for the receiver (the transfer
+  // completes when `dst` calls the matching recv). A send that fails later (the peer gone, the
+  // op timeout) makes the next send or finish() throw. `dst` != rank().
   virtual void send(std::span<const std::uint8_t> bytes, int dst, std::uint32_t tag) = 0;
   // Point-to-point: blocks until the next message from `src` with `tag` has arrived and returns
   // it. A message longer than `max_bytes` is refused (CommError) before anything is allocated.
@@ -70,8 +71,9 @@ class Communicator {
   // This rank failed: tells every other rank to stop now with `why` (they exit 1 naming this
   // rank), instead of waiting for the heartbeat to run out. Does not throw.
   virtual void abort(const std::string& why) noexcept = 0;
-  // This rank is done and leaves cleanly: its heartbeat stops without it being taken for lost.
-  // Blocks on rank 0 (the store's host) until every rank has finished, been lost or aborted.
+  // This rank is done and leaves cleanly: waits for its sends to complete, then its heartbeat
+  // stops without it being taken for lost. Blocks on rank 0 (the store's host) until every rank
+  // has finished; throws CommError when the run fails first.
   // No call but describe/rank/size after it.
   virtual void finish() = 0;
 };

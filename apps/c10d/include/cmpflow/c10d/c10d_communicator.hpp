@@ -45,4 +45,12 @@ class C10dCommunicator : public Communicator {
   virtual std::string failure() const = 0;
 };
 
+// The name of the entry below.
+inline constexpr const char* kC10dConnectSymbol = "cmpflow_c10d_connect";
+
 }  // namespace cmpflow::c10d
+
+// The library's entry for programs that load it with dlopen (the CLI does, so that a
+// one-process run never loads libtorch): connect(*options), or null with *error set.
+extern "C" cmpflow::c10d::C10dCommunicator* cmpflow_c10d_connect(
+    const cmpflow::c10d::ConnectOptions* options, std::string* error);

@@ -1,0 +1,21 @@
+# Runs over many processes on loopback (apps/c10d, docs/distributed.md): the Communicator's
+# byte readers (in-process), and ranks started by `cmpflow launch` or by hand on ports free at run
+# time (dist_cases.sh). Every case takes a few seconds; the heartbeat cases use a 3 s limit.
+cmpflow_add_test(dist_bytes_test SOURCES bytes_test.cpp LIBS cmpflow_framework cmpflow_dist_settings
+                 LABELS dist)
+cmpflow_add_test(dist_activity_test SOURCES activity_test.cpp LIBS cmpflow_framework LABELS dist)
+if(NOT CMPFLOW_WITH_C10D)
+  return()
+endif()
+add_executable(dist_peer dist_peer.cpp)
+target_link_libraries(dist_peer PRIVATE cmpflow_c10d)
+set_target_properties(dist_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+cmpflow_warnings(dist_peer)
+set(cases collectives_2 collectives_3 run_local run_2 launch_usage rank_too_big world_zero
+    rank_not_a_number rank_without_world unreachable duplicate_rank graph_mismatch
+    plugin_mismatch token_missing token_different killed_rank killed_rank0 rank_fails)
+foreach(c ${cases})
+  add_test(NAME dist_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dist_cases.sh ${c})
+  set_tests_properties(dist_${c} PROPERTIES TIMEOUT 60 LABELS dist ENVIRONMENT
+    "CMPFLOW=$<TARGET_FILE:cmpflow>;PEER=$<TARGET_FILE:dist_peer>;SRC=${CMAKE_SOURCE_DIR};TEST_PLUGINS=${CMAKE_BINARY_DIR}/tests/plugins/good")
+endforeach()

@@ -1,0 +1,172 @@
+#!/usr/bin/env bash
+# The c10d cases of tests/dist (one CTest test per case: bash dist_cases.sh CASE). Ranks talk over
+# loopback on ports free at run time. Every failure case must end within a few seconds; the
+# elapsed time is printed and checked. Environment from CTest: CMPFLOW, PEER (dist_peer), SRC,
+# TEST_PLUGINS (a directory with one more plugin).
+set -uo pipefail
+case_name=$1
+GRAPH=$SRC/graphs/examples/numbers.yaml
+work=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$work"' EXIT
+cd "$work"
+unset RANK WORLD_SIZE LOCAL_RANK MASTER_ADDR MASTER_PORT SLURM_PROCID SLURM_NTASKS \
+  OMPI_COMM_WORLD_RANK OMPI_COMM_WORLD_SIZE CMPFLOW_DIST_TOKEN GLOO_SOCKET_IFNAME
+export CMPFLOW_CACHE_DIR=$work/cache
+
+fail() { echo "FAIL ($case_name): $*"; exit 1; }
+now() { date +%s.%N; }
+free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
+# expect_in FILE TEXT: the fixed string TEXT is in FILE.
+expect_in() { grep -qF -- "$2" "$1" || { echo "--- $1:"; cat "$1"; fail "'$2' not in $1"; }; }
+# within START SECONDS: the time since START is below SECONDS.
+within() {
+  local t; t=$(python3 -c "print(round($(now) - $1, 2))")
+  echo "$case_name: $t s"
+  python3 -c "import sys; sys.exit(0 if $t < $2 else 1)" || fail "took $t s (limit $2 s)"
+}
+# expect_rc WANT GOT
+expect_rc() { [ "$2" -eq "$1" ] || { cat out.txt 2>/dev/null; fail "exit code $2, expected $1"; }; }
+
+# run_ranks N ENV-OF-RANK-0 ENV-OF-RANK-1 ...: starts `cmpflow run GRAPH` per rank by hand (so
+# each rank can differ), each writing rank<r>.txt; waits for all; returns the number that failed.
+run_ranks() {
+  local n=$1; shift
+  local port; port=$(free_port)
+  local pids=() r=0
+  for spec in "$@"; do
+    # shellcheck disable=SC2086
+    env RANK=$r WORLD_SIZE=$n MASTER_ADDR=127.0.0.1 MASTER_PORT=$port \
+      CMPFLOW_DIST_CONNECT_TIMEOUT=${CONNECT_TIMEOUT:-20} $spec >"rank$r.txt" 2>&1 &
+    pids+=($!)
+    r=$((r + 1))
+  done
+  local failed=0
+  for p in "${pids[@]}"; do wait "$p" || failed=$((failed + 1)); done
+  return $failed
+}
+
+case $case_name in
+collectives_2|collectives_3)
+  n=${case_name#collectives_}
+  t0=$(now)
+  "$CMPFLOW" launch -n "$n" -- "$PEER" collectives >out.txt 2>&1; expect_rc 0 $?
+  for r in $(seq 0 $((n - 1))); do expect_in out.txt "rank $r: collectives ok"; done
+  within "$t0" 20 ;;
+run_local)
+  "$CMPFLOW" run "$GRAPH" --no-cache --quiet >out.txt 2>err.txt; expect_rc 0 $?
+  expect_in out.txt "summary                examples.Summary             ran"
+  expect_in out.txt "run directory: runs/numbers/"
+  if grep -q rank err.txt; then cat err.txt; fail "a one-process run talks of ranks"; fi ;;
+run_2)
+  "$CMPFLOW" launch -n 2 -- run "$GRAPH" --no-cache --quiet >out.txt 2>&1; expect_rc 0 $?
+  expect_in out.txt "rank 1 (host"
+  expect_in out.txt "joined; rank 0 runs the whole graph"
+  expect_in out.txt "rank 1: rank 0 finished the graph"
+  [ "$(grep -c '^graph numbers' out.txt)" -eq 1 ] || fail "the graph did not run exactly once"
+  [ "$(ls runs/numbers | wc -l)" -eq 1 ] || fail "not exactly one run directory" ;;
+launch_usage)
+  "$CMPFLOW" launch -n 0 -- run "$GRAPH" >out.txt 2>&1; expect_rc 2 $?
+  expect_in out.txt "-n expects a number of ranks in [1, 256], got '0'"
+  "$CMPFLOW" launch -n 2 >out.txt 2>&1; expect_rc 2 $?
+  expect_in out.txt "needs -n N and a command after --"
+  "$CMPFLOW" launch -n 2 -- /no/such/program >out.txt 2>&1; expect_rc 1 $?
+  expect_in out.txt "rank 1: cannot start /no/such/program"
+  expect_in out.txt "rank 0 (pid"
+  expect_in out.txt "exited with code 127" ;;
+rank_too_big|world_zero|rank_not_a_number|rank_without_world)
+  case $case_name in
+    rank_too_big) vars=(RANK=2 WORLD_SIZE=2); msg="RANK=2 is not below WORLD_SIZE=2: ranks are 0 to 1" ;;
+    world_zero) vars=(RANK=0 WORLD_SIZE=0); msg="WORLD_SIZE='0': expected an integer in [1, 65536]" ;;
+    rank_not_a_number) vars=(SLURM_PROCID=x SLURM_NTASKS=2); msg="SLURM_PROCID='x': expected an integer" ;;
+    rank_without_world) vars=(OMPI_COMM_WORLD_RANK=1); msg="OMPI_COMM_WORLD_SIZE is not set but OMPI_COMM_WORLD_RANK is" ;;
+  esac
+  t0=$(now)
+  env "${vars[@]}" MASTER_ADDR=127.0.0.1 "$CMPFLOW" run "$GRAPH" >out.txt 2>&1; expect_rc 2 $?
+  expect_in out.txt "$msg"
+  "$CMPFLOW" run "$GRAPH" --rank 3 --world-size 2 --master-addr 127.0.0.1 >out.txt 2>&1
+  expect_rc 2 $?
+  expect_in out.txt "--rank=3 is not below --world-size=2"
+  within "$t0" 10 ;;
+unreachable)
+  port=$(free_port)
+  t0=$(now)
+  RANK=1 WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=$port "$CMPFLOW" run "$GRAPH" \
+    --dist-connect-timeout 2 >out.txt 2>&1; expect_rc 1 $?
+  expect_in out.txt "error: rank 1 of 2: cannot reach the rendezvous at 127.0.0.1:$port (MASTER_ADDR:MASTER_PORT) within 2"
+  within "$t0" 8
+  t0=$(now)
+  RANK=1 WORLD_SIZE=2 MASTER_ADDR=no-such-host.invalid CMPFLOW_DIST_CONNECT_TIMEOUT=2 \
+    "$CMPFLOW" run "$GRAPH" >out.txt 2>&1; expect_rc 1 $?
+  expect_in out.txt "cannot reach the rendezvous at no-such-host.invalid:29500"
+  within "$t0" 8 ;;
+duplicate_rank)
+  t0=$(now)
+  run_ranks 3 "$CMPFLOW run $GRAPH" "$CMPFLOW run $GRAPH" "$CMPFLOW run $GRAPH --rank 1 --world-size 3"
+  [ $? -eq 3 ] || fail "not every rank failed"
+  cat rank*.txt > out.txt
+  expect_in out.txt "rank 1 is claimed by two processes"
+  expect_in rank0.txt "stopped the run: rank 1 is claimed by two processes"
+  within "$t0" 10 ;;
+graph_mismatch)
+  t0=$(now)
+  run_ranks 2 "$CMPFLOW run $GRAPH --set count=10" "$CMPFLOW run $GRAPH --set count=20"
+  [ $? -eq 2 ] || fail "not both ranks failed"
+  expect_in rank0.txt "rank 1 (host"
+  expect_in rank0.txt "runs a different graph (hash "
+  expect_in rank1.txt "rank 0 (host"
+  expect_in rank1.txt "every rank must run the same graph file with the same --set"
+  within "$t0" 10 ;;
+plugin_mismatch)
+  t0=$(now)
+  run_ranks 2 "$CMPFLOW run $GRAPH" "$CMPFLOW --plugin-path $TEST_PLUGINS run $GRAPH"
+  [ $? -eq 2 ] || fail "not both ranks failed"
+  expect_in rank0.txt "loaded different plugins ("
+  expect_in rank0.txt "install the same cmpflow build on every machine"
+  within "$t0" 10 ;;
+token_missing|token_different)
+  odd=no-token; [ "$case_name" = token_different ] && odd=other-token
+  t0=$(now)
+  CMPFLOW_DIST_TOKEN=secret DIST_PEER_ODD_RANK=1 DIST_PEER_ODD=$odd \
+    "$CMPFLOW" launch -n 2 -- "$PEER" collectives >out.txt 2>&1; expect_rc 1 $?
+  if [ $odd = no-token ]; then
+    expect_in out.txt "rank 0: error: CMPFLOW_DIST_TOKEN is set on this rank but not on rank 1 (host"
+    expect_in out.txt "rank 1: error: CMPFLOW_DIST_TOKEN is set on rank 0 (host"
+    expect_in out.txt "but not on this rank: set the same token on every rank (or on none)"
+  else
+    expect_in out.txt "gave a different CMPFLOW_DIST_TOKEN from this rank's"
+  fi
+  # the token itself is never printed
+  if grep -q secret out.txt; then fail "the token appears in the output"; fi
+  within "$t0" 10 ;;
+killed_rank|killed_rank0)
+  victim=2; [ $case_name = killed_rank0 ] && victim=0
+  CMPFLOW_DIST_HEARTBEAT_TIMEOUT=3 "$CMPFLOW" launch -n 3 -- "$PEER" idle >out.txt 2>&1 &
+  launcher=$!
+  for _ in $(seq 100); do grep -q "rank $victim ready" out.txt && break; sleep 0.1; done
+  pid=$(sed -n "s/^rank $victim ready pid //p" out.txt)
+  [ -n "$pid" ] || { cat out.txt; fail "rank $victim did not start"; }
+  sleep 1.5  # one heartbeat carries the victim's activity
+  t0=$(now)
+  kill -9 "$pid"
+  wait $launcher; expect_rc 1 $?
+  within "$t0" 10
+  expect_in out.txt "rank $victim (pid $pid) was killed by signal 9"
+  if [ $victim = 2 ]; then
+    for r in 0 1; do expect_in out.txt "rank $r: lost: lost rank 2 (host"; done
+    expect_in out.txt "no heartbeat for"
+    expect_in out.txt "last activity: waiting for rank 0 (idle scenario)"
+  else
+    for r in 1 2; do expect_in out.txt "rank $r: lost: lost rank 0 (host"; done
+    expect_in out.txt "which hosts the rendezvous store"
+  fi ;;
+rank_fails)
+  t0=$(now)
+  "$CMPFLOW" launch -n 3 -- "$PEER" fail >out.txt 2>&1; expect_rc 1 $?
+  for r in 0 2; do
+    expect_in out.txt "rank $r: error: rank 1 stopped the run: rank 1 (host"
+  done
+  expect_in out.txt "failed: the fail scenario's failure"
+  within "$t0" 8 ;;
+*) fail "unknown case" ;;
+esac
+echo "ok: $case_name"
