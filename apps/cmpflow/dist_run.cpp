@@ -74,7 +74,7 @@ int run_distributed(const c10d::DistSettings& s, const ResolvedGraph& graph,
   o.settings = s;
   o.identity = identity(graph, registry);
   const int rank = s.rank;
-  auto told = std::make_shared<std::atomic<bool>>(false);  // on_lost printed the failure
+  auto told = std::make_shared<std::atomic<bool> >(false);  // on_lost printed the failure
   o.on_lost = [&interrupt, rank, told](const std::string& m) {
     std::cerr << "error: rank " << rank << ": " << m << "\n";
     *told = true;
@@ -93,7 +93,8 @@ int run_distributed(const c10d::DistSettings& s, const ResolvedGraph& graph,
     comm->finish();
     return 0;
   } catch (const Error& e) {
-    if (!*told) std::cerr << "error: rank " << rank << " of " << s.world_size << ": " << e.what() << "\n";
+    if (!*told)
+      std::cerr << "error: rank " << rank << " of " << s.world_size << ": " << e.what() << "\n";
     return 1;
   }
 }

@@ -1,8 +1,11 @@
 // cmpflow launch -n N -- COMMAND...: N ranks on this machine, like torchrun
 // --standalone --no-python. Each child gets RANK, WORLD_SIZE, LOCAL_RANK, LOCAL_WORLD_SIZE,
 // MASTER_ADDR=127.0.0.1 and a MASTER_PORT free at start. COMMAND is a cmpflow command (run,
-// check, ...: this cmpflow runs it) or any program. SIGINT/SIGTERM are forwarded to every rank.
-// Exit 0 when every rank exits 0, else 1 (each failed rank named); 128+signal when interrupted.
+// check, ..., or an option such as --plugin-path before one: this cmpflow runs it) or any
+// program. A rank that fails does not stop the others: they stop themselves through the
+// heartbeat or the abort it leaves (docs/distributed.md). SIGINT/SIGTERM are forwarded to every
+// rank. Exit 0 when every rank exits 0, else 1 (each failed rank named); 128+signal when
+// interrupted.
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -54,7 +57,9 @@ int free_port() {
   return ntohs(a.sin_port);
 }
 
+// A cmpflow command, or cmpflow's common options before one (--plugin-path DIR run ...).
 bool is_cmpflow_command(const std::string& s) {
+  if (s.rfind("-", 0) == 0) return true;
   for (const char* c : {"run", "check", "inspect", "dot", "schema", "cache", "new"}) {
     if (s == c) return true;
   }
@@ -134,9 +139,11 @@ int launch(const std::vector<std::string>& args) {
     }
     if ((args[i] == "-n" || args[i] == "--nproc") && i + 1 < args.size()) {
       const std::string& v = args[++i];
-      n = v.find_first_not_of("0123456789") == std::string::npos && v.size() < 5 ? std::stoi(v) : -1;
+      n = v.find_first_not_of("0123456789") == std::string::npos && v.size() < 5 ? std::stoi(v)
+                                                                                 : -1;
       if (n < 1 || n > kMaxRanks) {
-        std::cerr << "cmpflow launch: -n expects a number of ranks in [1, 256], got '" << v << "'\n";
+        std::cerr << "cmpflow launch: -n expects a number of ranks in [1, 256], got '" << v
+                  << "'\n";
         return 2;
       }
     } else {

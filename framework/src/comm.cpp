@@ -23,8 +23,8 @@ Bytes LocalCommunicator::recv(int src, std::uint32_t, std::size_t) {
 void BytesReader::need(std::size_t n, const char* field) const {
   if (bytes_.size() - pos_ < n) {
     throw CommError(what_ + ": truncated at byte " + std::to_string(pos_) + " of " +
-                    std::to_string(bytes_.size()) + " reading " + field + " (" +
-                    std::to_string(n) + " bytes needed)");
+                    std::to_string(bytes_.size()) + " reading " + field + " (" + std::to_string(n) +
+                    " bytes needed)");
   }
 }
 

@@ -89,9 +89,14 @@ TEST(DistSettings, NothingSetIsOneProcess) {
 }
 
 TEST(DistSettings, PrecedenceFlagsTorchSlurmOpenMpi) {
-  const Env all = {{"RANK", "1"},         {"WORLD_SIZE", "4"},       {"SLURM_PROCID", "2"},
-                   {"SLURM_NTASKS", "5"}, {"OMPI_COMM_WORLD_RANK", "3"},
-                   {"OMPI_COMM_WORLD_SIZE", "6"}, {"MASTER_ADDR", "node-a"}, {"MASTER_PORT", "1234"}};
+  const Env all = {{"RANK", "1"},
+                   {"WORLD_SIZE", "4"},
+                   {"SLURM_PROCID", "2"},
+                   {"SLURM_NTASKS", "5"},
+                   {"OMPI_COMM_WORLD_RANK", "3"},
+                   {"OMPI_COMM_WORLD_SIZE", "6"},
+                   {"MASTER_ADDR", "node-a"},
+                   {"MASTER_PORT", "1234"}};
   auto s = settings(all);
   EXPECT_EQ(s.rank, 1);
   EXPECT_EQ(s.world_size, 4);
@@ -118,32 +123,50 @@ TEST(DistSettings, PrecedenceFlagsTorchSlurmOpenMpi) {
 }
 
 TEST(DistSettings, BadSettingsSayWhatAndWhere) {
-  EXPECT_THAT(error_of([] { settings({{"RANK", "2"}, {"WORLD_SIZE", "2"}}); }),
-              HasSubstr("RANK=2 is not below WORLD_SIZE=2: ranks are 0 to 1"));
-  EXPECT_THAT(error_of([] { settings({{"RANK", "0"}, {"WORLD_SIZE", "0"}}); }),
-              HasSubstr("WORLD_SIZE='0': expected an integer in [1, 65536]"));
-  EXPECT_THAT(error_of([] { settings({{"RANK", "one"}, {"WORLD_SIZE", "2"}}); }),
-              HasSubstr("RANK='one': expected an integer"));
-  EXPECT_THAT(error_of([] { settings({{"RANK", "1"}}); }),
-              HasSubstr("WORLD_SIZE is not set but RANK is"));
-  EXPECT_THAT(error_of([] { settings({{"SLURM_NTASKS", "2"}}); }),
-              HasSubstr("SLURM_PROCID is not set but SLURM_NTASKS is"));
-  EXPECT_THAT(error_of([] { settings({{"RANK", "1"}, {"WORLD_SIZE", "2"}}); }),
-              HasSubstr("MASTER_ADDR is not set (nor --master-addr)"));
   EXPECT_THAT(error_of([] {
-                settings({{"RANK", "1"}, {"WORLD_SIZE", "2"}, {"MASTER_ADDR", "h"},
-                          {"MASTER_PORT", "70000"}});
+                settings({{"RANK", "2"}, {"WORLD_SIZE", "2"}});
               }),
-              HasSubstr("MASTER_PORT='70000': expected an integer in [1, 65535]"));
-  EXPECT_THAT(error_of([] { settings({}, {{"rank", "1"}, {"world-size", "2x"}}); }),
+              HasSubstr("RANK=2 is not below WORLD_SIZE=2: ranks are 0 to 1"));
+  EXPECT_THAT(error_of([] {
+                settings({{"RANK", "0"}, {"WORLD_SIZE", "0"}});
+              }),
+              HasSubstr("WORLD_SIZE='0': expected an integer in [1, 65536]"));
+  EXPECT_THAT(error_of([] {
+                settings({{"RANK", "one"}, {"WORLD_SIZE", "2"}});
+              }),
+              HasSubstr("RANK='one': expected an integer"));
+  EXPECT_THAT(error_of([] {
+                settings({{"RANK", "1"}});
+              }),
+              HasSubstr("WORLD_SIZE is not set but RANK is"));
+  EXPECT_THAT(error_of([] {
+                settings({{"SLURM_NTASKS", "2"}});
+              }),
+              HasSubstr("SLURM_PROCID is not set but SLURM_NTASKS is"));
+  EXPECT_THAT(error_of([] {
+                settings({{"RANK", "1"}, {"WORLD_SIZE", "2"}});
+              }),
+              HasSubstr("MASTER_ADDR is not set (nor --master-addr)"));
+  EXPECT_THAT(
+      error_of([] {
+        settings(
+            {{"RANK", "1"}, {"WORLD_SIZE", "2"}, {"MASTER_ADDR", "h"}, {"MASTER_PORT", "70000"}});
+      }),
+      HasSubstr("MASTER_PORT='70000': expected an integer in [1, 65535]"));
+  EXPECT_THAT(error_of([] {
+                settings({}, {{"rank", "1"}, {"world-size", "2x"}});
+              }),
               HasSubstr("--world-size='2x'"));
-  EXPECT_THAT(error_of([] { settings({}, {{"dist-heartbeat-timeout", "1"}}); }),
+  EXPECT_THAT(error_of([] {
+                settings({}, {{"dist-heartbeat-timeout", "1"}});
+              }),
               HasSubstr("--dist-heartbeat-timeout='1': expected a number of seconds in [3"));
 }
 
 TEST(DistSettings, TimeoutsAndToken) {
-  const auto s = settings({{"CMPFLOW_DIST_TOKEN", "secret"}, {"CMPFLOW_DIST_CONNECT_TIMEOUT", "2.5"}},
-                          {{"dist-heartbeat-timeout", "4"}});
+  const auto s =
+      settings({{"CMPFLOW_DIST_TOKEN", "secret"}, {"CMPFLOW_DIST_CONNECT_TIMEOUT", "2.5"}},
+               {{"dist-heartbeat-timeout", "4"}});
   EXPECT_EQ(s.token, "secret");
   EXPECT_DOUBLE_EQ(s.connect_timeout_s, 2.5);
   EXPECT_DOUBLE_EQ(s.heartbeat_timeout_s, 4);

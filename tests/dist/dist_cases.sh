@@ -92,7 +92,7 @@ unreachable)
   t0=$(now)
   RANK=1 WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=$port "$CMPFLOW" run "$GRAPH" \
     --dist-connect-timeout 2 >out.txt 2>&1; expect_rc 1 $?
-  expect_in out.txt "error: rank 1 of 2: cannot reach the rendezvous at 127.0.0.1:$port (MASTER_ADDR:MASTER_PORT) within 2"
+  expect_in out.txt "error: rank 1 of 2: cannot reach the rendezvous at 127.0.0.1:$port (MASTER_ADDR:MASTER_PORT) within 2 s"
   within "$t0" 8
   t0=$(now)
   RANK=1 WORLD_SIZE=2 MASTER_ADDR=no-such-host.invalid CMPFLOW_DIST_CONNECT_TIMEOUT=2 \
@@ -107,6 +107,20 @@ duplicate_rank)
   expect_in out.txt "rank 1 is claimed by two processes"
   expect_in rank0.txt "stopped the run: rank 1 is claimed by two processes"
   within "$t0" 10 ;;
+duplicate_rank0)
+  port=$(free_port)
+  env RANK=0 WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=$port CMPFLOW_DIST_CONNECT_TIMEOUT=4 \
+    "$PEER" idle >first.txt 2>&1 &
+  for _ in $(seq 50); do python3 -c "import socket; socket.create_connection(('127.0.0.1', $port))" \
+    2>/dev/null && break; sleep 0.1; done
+  t0=$(now)
+  env RANK=0 WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=$port "$PEER" idle >out.txt 2>&1
+  expect_rc 1 $?
+  expect_in out.txt "rank 0 cannot host the rendezvous at 127.0.0.1:$port"
+  expect_in out.txt "do two processes have rank 0?"
+  within "$t0" 5
+  wait
+  expect_in first.txt "rank(s) 1 of 2 did not join within 4 s" ;;
 graph_mismatch)
   t0=$(now)
   run_ranks 2 "$CMPFLOW run $GRAPH --set count=10" "$CMPFLOW run $GRAPH --set count=20"
@@ -167,6 +181,35 @@ rank_fails)
   done
   expect_in out.txt "failed: the fail scenario's failure"
   within "$t0" 8 ;;
+run_rank_killed)
+  # rank 0 runs a node that waits until the run stops; rank 1 is killed: rank 0's heartbeat
+  # watcher stops the executor and rank 0 exits 1 naming rank 1.
+  printf 'cmpflow: 1\nname: stall\nnodes:\n  stall: {type: test.Stall}\n' > stall.yaml
+  port=$(free_port)
+  common=(MASTER_ADDR=127.0.0.1 MASTER_PORT=$port WORLD_SIZE=2 CMPFLOW_DIST_HEARTBEAT_TIMEOUT=3)
+  env "${common[@]}" RANK=0 "$CMPFLOW" --plugin-path "$TEST_PLUGINS" run stall.yaml --no-cache \
+    >rank0.txt 2>&1 &
+  r0=$!
+  env "${common[@]}" RANK=1 "$CMPFLOW" --plugin-path "$TEST_PLUGINS" run stall.yaml --no-cache \
+    >rank1.txt 2>&1 &
+  r1=$!
+  for _ in $(seq 100); do grep -q "joined" rank1.txt && break; sleep 0.1; done
+  sleep 1.5
+  t0=$(now)
+  kill -9 $r1
+  wait $r0; expect_rc 1 $?
+  within "$t0" 10
+  expect_in rank0.txt "error: rank 0: lost rank 1 (host"
+  expect_in rank0.txt "last activity: waiting for rank 0 to finish the graph" ;;
+run_rank0_fails)
+  # rank 0's graph fails: rank 1 exits 1 at once with rank 0's error.
+  printf 'cmpflow: 1\nname: fails\nnodes:\n  boom: {type: test.Fail, params: {message: kaput}}\n' > fails.yaml
+  t0=$(now)
+  "$CMPFLOW" launch -n 2 -- --plugin-path "$TEST_PLUGINS" run fails.yaml --no-cache >out.txt 2>&1
+  expect_rc 1 $?
+  expect_in out.txt "error: rank 1: rank 0 stopped the run: rank 0 (host"
+  expect_in out.txt "kaput"
+  within "$t0" 10 ;;
 *) fail "unknown case" ;;
 esac
 echo "ok: $case_name"

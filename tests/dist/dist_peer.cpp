@@ -56,8 +56,8 @@ void reduces(cmpflow::Communicator& c) {
   c.all_reduce_sum(x);
   const int n = c.size();
   for (std::size_t i = 0; i < x.size(); ++i) {
-    expect(x[i] == static_cast<float>(n * (n + 1) / 2) * (i % 7), "all_reduce_sum element " +
-                                                                   std::to_string(i));
+    expect(x[i] == static_cast<float>(n * (n + 1) / 2) * (i % 7),
+           "all_reduce_sum element " + std::to_string(i));
   }
 }
 

@@ -1,13 +1,13 @@
 // C10dCommunicator: the rendezvous, then ProcessGroupGloo's collectives and tagged messages.
 #include "cmpflow/c10d/c10d_communicator.hpp"
 
+#include <ATen/ATen.h>
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <sys/socket.h>
-#include <ATen/ATen.h>
+#include <unistd.h>
 #include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
-#include <unistd.h>
 
 #include <condition_variable>
 #include <cstring>
@@ -56,7 +56,8 @@ std::string local_address_towards(const std::string& host, int port) {
 // routes to MASTER_ADDR (the loopback address when MASTER_ADDR is loopback).
 std::shared_ptr<::gloo::transport::Device> gloo_device(const DistSettings& s) {
   try {
-    if (!s.interface.empty()) return ::c10d::ProcessGroupGloo::createDeviceForInterface(s.interface);
+    if (!s.interface.empty())
+      return ::c10d::ProcessGroupGloo::createDeviceForInterface(s.interface);
     const std::string local = local_address_towards(s.master_addr, s.master_port);
     if (!local.empty()) return ::c10d::ProcessGroupGloo::createDeviceForHostname(local);
     return ::c10d::ProcessGroupGloo::createDefaultDevice();
@@ -139,8 +140,8 @@ Impl::Impl(const ConnectOptions& o, c10::intrusive_ptr<::c10d::Store> store,
   // The heartbeat has its own connection: a blocked store call elsewhere never delays it.
   DistSettings client = s_;
   client.connect_timeout_s = std::max(1.0, s_.heartbeat_timeout_s);
-  heartbeat_ = std::make_unique<Heartbeat>(detail::open_store(client, false), s_,
-                                           std::move(peers), o.on_lost, o.exit_grace_s);
+  heartbeat_ = std::make_unique<Heartbeat>(detail::open_store(client, false), s_, std::move(peers),
+                                           o.on_lost, o.exit_grace_s);
   send_thread_ = std::thread([this] { complete_sends(); });
 }
 
@@ -168,8 +169,8 @@ void Impl::complete_sends() {
       p.work->wait(ms(s_.op_timeout_s));
     } catch (const std::exception& e) {
       const std::string what = e.what();
-      error = "send to rank " + std::to_string(p.dst) + " failed: " +
-              (failure().empty() ? what.substr(0, what.find('\n')) : failure());
+      error = "send to rank " + std::to_string(p.dst) +
+              " failed: " + (failure().empty() ? what.substr(0, what.find('\n')) : failure());
     }
     lock.lock();
     if (send_error_.empty()) send_error_ = error;
@@ -229,8 +230,8 @@ void Impl::broadcast(Bytes& bytes, int root) {
   }
   if (s_.rank != root) bytes.assign(n, 0);
   if (n == 0) return;
-  std::vector<at::Tensor> data{at::from_blob(bytes.data(), {static_cast<std::int64_t>(n)},
-                                                at::kByte)};
+  std::vector<at::Tensor> data{
+      at::from_blob(bytes.data(), {static_cast<std::int64_t>(n)}, at::kByte)};
   run(pg_->broadcast(data, {root, 0}), "broadcast");
 }
 
@@ -238,16 +239,15 @@ std::vector<Bytes> Impl::all_gather(const Bytes& mine) {
   const int n = s_.world_size;
   std::vector<std::vector<at::Tensor>> lens_out(1);
   for (int r = 0; r < n; ++r) lens_out[0].push_back(at::empty({1}, at::kLong));
-  std::vector<at::Tensor> lens_in{
-      at::tensor({static_cast<std::int64_t>(mine.size())}, at::kLong)};
+  std::vector<at::Tensor> lens_in{at::tensor({static_cast<std::int64_t>(mine.size())}, at::kLong)};
   run(pg_->allgather(lens_out, lens_in), "all_gather (lengths)");
   std::int64_t longest = 0;
   std::vector<std::uint64_t> lens(n);
   for (int r = 0; r < n; ++r) {
     const std::int64_t l = lens_out[0][r].item<std::int64_t>();
     if (l < 0 || static_cast<std::uint64_t>(l) > kMaxMessage) {
-      throw CommError("all_gather: rank " + std::to_string(r) + " announced " +
-                      std::to_string(l) + " bytes (0 to 2 GiB allowed)");
+      throw CommError("all_gather: rank " + std::to_string(r) + " announced " + std::to_string(l) +
+                      " bytes (0 to 2 GiB allowed)");
     }
     lens[r] = static_cast<std::uint64_t>(l);
     longest = std::max(longest, l);
@@ -269,8 +269,8 @@ std::vector<Bytes> Impl::all_gather(const Bytes& mine) {
 
 void Impl::all_reduce_sum(std::span<float> data) {
   if (data.empty()) return;
-  std::vector<at::Tensor> t{at::from_blob(data.data(), {static_cast<std::int64_t>(data.size())},
-                                             at::kFloat)};
+  std::vector<at::Tensor> t{
+      at::from_blob(data.data(), {static_cast<std::int64_t>(data.size())}, at::kFloat)};
   run(pg_->allreduce(t, {::c10d::ReduceOp::SUM}), "all_reduce_sum");
 }
 
@@ -323,8 +323,7 @@ Bytes Impl::recv(int src, std::uint32_t tag, std::size_t max_bytes) {
   Bytes out(static_cast<std::size_t>(n));
   if (n == 0) return out;
   std::vector<at::Tensor> data{at::from_blob(out.data(), {n}, at::kByte)};
-  run(pg_->recv(data, src, static_cast<int>(2 * tag + 1)),
-      "recv from rank " + std::to_string(src));
+  run(pg_->recv(data, src, static_cast<int>(2 * tag + 1)), "recv from rank " + std::to_string(src));
   return out;
 }
 

@@ -128,8 +128,8 @@ void read_rendezvous(const DistFlags& flags, const EnvLookup& env, DistSettings&
 
 const std::vector<std::string>& dist_flag_names() {
   static const std::vector<std::string> names = {
-      "rank", "world-size", "master-addr", "master-port", "local-rank",
-      "dist-interface", "dist-connect-timeout", "dist-heartbeat-timeout"};
+      "rank",       "world-size",     "master-addr",          "master-port",
+      "local-rank", "dist-interface", "dist-connect-timeout", "dist-heartbeat-timeout"};
   return names;
 }
 

@@ -18,8 +18,10 @@ std::chrono::milliseconds ms(double seconds) {
   return std::chrono::milliseconds(static_cast<long long>(seconds * 1000));
 }
 
-// "node 'x'" from a heartbeat value "counter\nactivity".
+// "node 'x'" from a heartbeat value "counter\nactivity" another rank wrote (bounded: a value
+// longer than this rank would write is not printed).
 std::string activity_of(const std::string& value) {
+  if (value.size() > kMaxActivity + 32) return "(an oversized heartbeat value)";
   const auto nl = value.find('\n');
   return nl == std::string::npos ? "" : value.substr(nl + 1);
 }

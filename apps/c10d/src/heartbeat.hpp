@@ -21,8 +21,8 @@ namespace cmpflow::c10d::detail {
 class Heartbeat {
  public:
   using OnFail = std::function<void(const std::string&)>;
-  Heartbeat(c10::intrusive_ptr<::c10d::Store> store, const DistSettings& s,
-            std::vector<Peer> peers, OnFail on_fail, double exit_grace_s);
+  Heartbeat(c10::intrusive_ptr<::c10d::Store> store, const DistSettings& s, std::vector<Peer> peers,
+            OnFail on_fail, double exit_grace_s);
   ~Heartbeat();
   Heartbeat(const Heartbeat&) = delete;
   Heartbeat& operator=(const Heartbeat&) = delete;

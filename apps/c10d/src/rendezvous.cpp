@@ -1,10 +1,11 @@
 // The rendezvous: the store, the rank claims, the hellos and their comparison.
 #include "rendezvous.hpp"
 
-#include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #include <unistd.h>
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
 #include <chrono>
+#include <cstdio>
 #include <functional>
 #include <random>
 #include <thread>
@@ -18,9 +19,17 @@ using Clock = std::chrono::steady_clock;
 constexpr const char* kMagic = "cmpflow-rendezvous-1";
 constexpr std::size_t kMaxField = 4096;
 constexpr std::uint32_t kMaxPlugins = 4096;
+constexpr std::size_t kMaxAbort = 8192;  // an abort message printed (a rank writes < 4100)
 
 std::chrono::milliseconds ms(double seconds) {
   return std::chrono::milliseconds(static_cast<long long>(seconds * 1000));
+}
+
+// "30", "2.5": seconds for messages.
+std::string secs(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", s);
+  return buf;
 }
 
 // c10d's messages end in a C++ stack trace: the first line is the cause.
@@ -71,8 +80,9 @@ Hello decode(const std::vector<std::uint8_t>& bytes, int from) {
   h.proof = r.string(kMaxField);
   h.graph_hash = r.string(kMaxField);
   const std::uint32_t n = r.u32();
-  if (n > kMaxPlugins) throw CommError("rank " + std::to_string(from) + " lists " +
-                                       std::to_string(n) + " plugins (at most 4096)");
+  if (n > kMaxPlugins)
+    throw CommError("rank " + std::to_string(from) + " lists " + std::to_string(n) +
+                    " plugins (at most 4096)");
   for (std::uint32_t i = 0; i < n; ++i) h.plugins.push_back(r.string(kMaxField));
   r.expect_end();
   return h;
@@ -116,13 +126,15 @@ void compare_token(const Hello& h, const Hello& mine, const DistSettings& s,
                     ": set the same token on every rank (or on none)");
   }
   if (h.has_token && h.proof != token_proof(s.token, nonce, static_cast<int>(h.rank))) {
-    throw CommError(who + " gave a different CMPFLOW_DIST_TOKEN from this rank's: set the same "
+    throw CommError(who +
+                    " gave a different CMPFLOW_DIST_TOKEN from this rank's: set the same "
                     "token on every rank");
   }
 }
 
 // The first plugin line that differs between two lists, for the message.
-std::string plugin_difference(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+std::string plugin_difference(const std::vector<std::string>& a,
+                              const std::vector<std::string>& b) {
   for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
     const std::string x = i < a.size() ? a[i] : "(none)", y = i < b.size() ? b[i] : "(none)";
     if (x != y) return "'" + x + "' there, '" + y + "' here";
@@ -145,7 +157,8 @@ void compare(const Hello& h, const Hello& mine, const DistSettings& s, const std
                     "--seed and arguments (compare `cmpflow check GRAPH --print`)");
   }
   if (h.plugins != mine.plugins) {
-    throw CommError(who + " loaded different plugins (" + plugin_difference(h.plugins, mine.plugins) +
+    throw CommError(who + " loaded different plugins (" +
+                    plugin_difference(h.plugins, mine.plugins) +
                     "): install the same cmpflow build on every machine");
   }
 }
@@ -159,7 +172,8 @@ std::string peer_name(int rank, const Peer& p) {
 
 std::string read_abort(::c10d::Store& store, int self) {
   if (!store.check({kAbortKey})) return "";
-  const std::string v = to_string(store.get(kAbortKey));
+  std::string v = to_string(store.get(kAbortKey));
+  if (v.size() > kMaxAbort) v = v.substr(0, kMaxAbort) + " [...]";
   const auto nl = v.find('\n');
   if (nl == std::string::npos) return "another rank aborted the run";
   if (v.substr(0, nl) == std::to_string(self)) return "";  // this rank's own
@@ -184,9 +198,11 @@ c10::intrusive_ptr<::c10d::Store> open_store(const DistSettings& s, bool host) {
                       " (is the port taken by another run, or do two processes have rank 0? Is "
                       "MASTER_ADDR an address of this machine?)");
     }
-    throw CommError("cannot reach the rendezvous at " + where + " (MASTER_ADDR:MASTER_PORT) "
-                    "within " + std::to_string(s.connect_timeout_s).substr(0, 5) +
-                    " s: " + first_line(e.what()) + " (rank 0 hosts it: is it running, is the "
+    throw CommError("cannot reach the rendezvous at " + where +
+                    " (MASTER_ADDR:MASTER_PORT) "
+                    "within " +
+                    secs(s.connect_timeout_s) + " s: " + first_line(e.what()) +
+                    " (rank 0 hosts it: is it running, is the "
                     "address right, does a firewall block the port?)");
   }
 }
@@ -201,9 +217,8 @@ std::vector<Peer> rendezvous(::c10d::Store& store, const DistSettings& s, const 
     std::random_device rd;
     store.set("cmpflow/nonce", to_bytes(std::to_string(rd()) + "-" + std::to_string(rd())));
   }
-  wait_keys(store, {"cmpflow/nonce"}, s, [&] {
-    return "rank 0 did not join within the connect timeout";
-  });
+  wait_keys(store, {"cmpflow/nonce"}, s,
+            [&] { return "rank 0 did not join within the connect timeout"; });
   const std::string nonce = to_string(store.get("cmpflow/nonce"));
   mine.has_token = s.token.has_value();
   mine.proof = token_proof(s.token, nonce, s.rank);
@@ -215,7 +230,7 @@ std::vector<Peer> rendezvous(::c10d::Store& store, const DistSettings& s, const 
   for (int r = 0; r < s.world_size; ++r) keys.push_back(key("hello", r));
   wait_keys(store, keys, s, [&] {
     return "rank(s) " + missing_ranks(store, s) + " of " + std::to_string(s.world_size) +
-           " did not join within " + std::to_string(s.connect_timeout_s).substr(0, 5) +
+           " did not join within " + secs(s.connect_timeout_s) +
            " s (started? the same MASTER_ADDR:MASTER_PORT and WORLD_SIZE?)";
   });
   std::vector<Peer> peers(s.world_size);

@@ -27,12 +27,12 @@ struct DistSettings {
   int rank = 0;
   int world_size = 1;
   int local_rank = 0;
-  std::string source;        // where rank and world size came from: "RANK/WORLD_SIZE", ...
+  std::string source;  // where rank and world size came from: "RANK/WORLD_SIZE", ...
   std::string master_addr;
   int master_port = 29500;
-  std::string interface;     // "" = the interface that routes to master_addr
-  double connect_timeout_s = 30;    // reaching the store and every rank joining
-  double op_timeout_s = 300;        // c10d's store default, set explicitly; also Gloo's ops
+  std::string interface;          // "" = the interface that routes to master_addr
+  double connect_timeout_s = 30;  // reaching the store and every rank joining
+  double op_timeout_s = 300;      // c10d's store default, set explicitly; also Gloo's ops
   double heartbeat_interval_s = 1;
   double heartbeat_timeout_s = 10;  // a rank silent this long is lost
   std::optional<std::string> token;
