@@ -227,6 +227,19 @@ void check_options_of_command(const Args& a) {
   }
 }
 
+const std::vector<std::string> kAllOptions = {
+    "--help", "--version", "--plugin-path", "--graph-path", "--set", "--seed", "--threads",
+    "--out", "--cache", "--trace", "--rerun", "--no-cache", "--explain", "--quiet", "--print",
+    "--older-than", "--max-size", "--keep-run", "--dry-run", "--rank", "--world-size",
+    "--master-addr", "--master-port", "--local-rank", "--dist-interface",
+    "--dist-connect-timeout", "--dist-heartbeat-timeout"};
+
+// --rank, --world-size, ...: the options of a run over many ranks (cmpflow/c10d/dist_settings.hpp).
+bool is_dist_flag(const std::string& s) {
+  const auto& names = cmpflow::c10d::dist_flag_names();
+  return s.rfind("--", 0) == 0 && std::find(names.begin(), names.end(), s.substr(2)) != names.end();
+}
+
 // `--opt value` and `--opt=value` both work; every option is checked against its command.
 Args parse(int argc, char** argv) {
   Args a;
@@ -284,22 +297,12 @@ Args parse(int argc, char** argv) {
       a.quiet = true;
     } else if (s == "--print") {
       a.print = true;
-    } else if (s.size() > 2 && s.rfind("--", 0) == 0 &&
-               std::find(cmpflow::c10d::dist_flag_names().begin(),
-                         cmpflow::c10d::dist_flag_names().end(),
-                         s.substr(2)) != cmpflow::c10d::dist_flag_names().end()) {
+    } else if (is_dist_flag(s)) {
       a.dist[s.substr(2)] = value(s);
     } else if (s == "--older-than" || s == "--max-size" || s == "--keep-run" || s == "--dry-run") {
       parse_cache_option(a, s, s == "--dry-run" ? std::string() : value(s));
     } else if (!s.empty() && s[0] == '-') {
-      usage_error(
-          "unknown option '" + s + "'" +
-          cmpflow::did_you_mean(
-              s, {"--help", "--version", "--plugin-path", "--graph-path", "--set", "--seed",
-                  "--threads", "--out", "--cache", "--trace", "--rerun", "--no-cache", "--explain",
-                  "--quiet", "--print", "--older-than", "--max-size", "--keep-run", "--dry-run",
-                  "--rank", "--world-size", "--master-addr", "--master-port", "--local-rank",
-                  "--dist-interface", "--dist-connect-timeout", "--dist-heartbeat-timeout"}));
+      usage_error("unknown option '" + s + "'" + cmpflow::did_you_mean(s, kAllOptions));
     } else if (a.command.empty()) {
       a.command = s;
     } else {
