@@ -95,12 +95,38 @@ std::string describe_status(int status) {
   return "ended with status " + std::to_string(status);
 }
 
+// After a rank failed, the others stop by themselves (heartbeat, abort) within seconds; one
+// still running this long after is hung: SIGTERM, then SIGKILL 5 s later.
+constexpr double kStragglerS = 120;
+
+void stop_stragglers(const std::vector<pid_t>& pids, const std::vector<bool>& running,
+                     double since_failure) {
+  static bool termed = false, killed = false;
+  const bool term = since_failure > kStragglerS && !termed;
+  const bool kill9 = since_failure > kStragglerS + 5 && !killed;
+  if (!term && !kill9) return;
+  termed = termed || term;
+  killed = killed || kill9;
+  for (std::size_t r = 0; r < pids.size(); ++r) {
+    if (!running[r]) continue;
+    std::cerr << "cmpflow launch: rank " << r << " still runs " << kStragglerS
+              << " s after a rank failed: " << (kill9 ? "SIGKILL" : "SIGTERM") << "\n";
+    kill(pids[r], kill9 ? SIGKILL : SIGTERM);
+  }
+}
+
 // Waits for every rank; forwards signals; returns how many failed.
 int wait_ranks(const std::vector<pid_t>& pids) {
   std::vector<bool> running(pids.size(), true);
   std::size_t left = pids.size();
   int failed = 0;
+  std::chrono::steady_clock::time_point first_failure;
   while (left > 0) {
+    if (failed > 0) {
+      stop_stragglers(pids, running, std::chrono::duration<double>(
+                                         std::chrono::steady_clock::now() - first_failure)
+                                         .count());
+    }
     if (const int sig = g_forward.exchange(0)) {
       g_forwarded = sig;
       for (std::size_t r = 0; r < pids.size(); ++r) {
@@ -118,7 +144,7 @@ int wait_ranks(const std::vector<pid_t>& pids) {
       running[r] = false;
       --left;
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        ++failed;
+        if (failed++ == 0) first_failure = std::chrono::steady_clock::now();
         std::cerr << "cmpflow launch: rank " << r << " (pid " << pid << ") "
                   << describe_status(status) << "\n";
       }

@@ -181,6 +181,13 @@ rank_fails)
   done
   expect_in out.txt "failed: the fail scenario's failure"
   within "$t0" 8 ;;
+oversized)
+  t0=$(now)
+  "$CMPFLOW" launch -n 2 -- "$PEER" oversized >out.txt 2>&1; expect_rc 1 $?
+  expect_in out.txt "rank 0: oversized refused"
+  expect_in out.txt "rank 1: error: rank 0 stopped the run: rank 0 (host"
+  expect_in out.txt "failed: refused an oversized message"
+  within "$t0" 8 ;;
 run_rank_killed)
   # rank 0 runs a node that waits until the run stops; rank 1 is killed: rank 0's heartbeat
   # watcher stops the executor and rank 0 exits 1 naming rank 1.

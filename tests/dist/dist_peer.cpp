@@ -5,6 +5,7 @@
 //   idle         rank 0 stays 60 s ("sleeping in the idle scenario"), the others wait for it:
 //                a rank killed meanwhile makes the others exit 1 naming it
 //   fail         rank 1 aborts just after the rendezvous: the others exit 1 naming it
+//   oversized    rank 1 sends 100 bytes where rank 0 allows 10: refused, rank 0 aborts
 // DIST_PEER_ODD_RANK=R with DIST_PEER_ODD=graph|plugins|no-token|other-token makes rank R differ.
 // Prints "rank R: SCENARIO ok" and exits 0, or "rank R: error: ..." and exits 1.
 #include <unistd.h>
@@ -23,6 +24,18 @@ using cmpflow::Bytes;
 
 void expect(bool ok, const std::string& what) {
   if (!ok) throw std::runtime_error("check failed: " + what);
+}
+
+template <class F>
+void expect_refused(F f, const std::string& text) {
+  try {
+    f();
+  } catch (const cmpflow::CommError& e) {
+    expect(std::string(e.what()).find(text) != std::string::npos,
+           "the error '" + std::string(e.what()) + "' says '" + text + "'");
+    return;
+  }
+  expect(false, "refused with '" + text + "'");
 }
 
 Bytes pattern(std::size_t n, int seed) {
@@ -76,13 +89,10 @@ void messages(cmpflow::Communicator& c) {
   expect(c.recv(prev, 5, 100) == pattern(20, prev), "the second message on tag 5");
   expect(c.recv(prev, 7, 1 << 20) == pattern(1 << 20, prev), "the 1 MB message on tag 7");
   sender.join();
-  bool refused = false;
-  try {
-    c.send(pattern(1, 0), c.rank(), 1);
-  } catch (const cmpflow::CommError&) {
-    refused = true;
-  }
-  expect(refused, "a send to oneself is refused");
+  expect_refused([&] { c.send(pattern(1, 0), c.rank(), 1); }, "is not another rank of");
+  expect_refused([&] { c.send(pattern(1, 0), next, cmpflow::Communicator::kMaxTag + 1); },
+                 "above kMaxTag");
+  expect_refused([&] { c.recv(c.size(), 1, 10); }, "is not another rank of");
 }
 
 cmpflow::c10d::Identity identity(int rank) {
@@ -117,6 +127,17 @@ int scenario(const std::string& name, cmpflow::c10d::C10dCommunicator& c) {
     } else {
       c.set_current_activity("waiting for rank 0 (idle scenario)");
       c.wait_finished(0);
+    }
+  } else if (name == "oversized") {  // a message longer than the receiver allows
+    if (c.rank() == 1) {
+      c.send(pattern(100, 1), 0, 11);
+      c.wait_finished(0);  // rank 0 aborts: this throws
+    } else {
+      expect_refused([&] { c.recv(1, 11, 10); },
+                     "recv from rank 1 (tag 11): a message of 100 bytes, at most 10 expected");
+      std::cout << "rank 0: oversized refused" << std::endl;
+      c.abort("refused an oversized message");
+      return 1;
     }
   } else if (name == "fail") {
     if (c.rank() == 1) {

@@ -132,7 +132,10 @@ Impl::Impl(const ConnectOptions& o, c10::intrusive_ptr<::c10d::Store> store,
   opts->threads = 2;
   auto prefixed = c10::make_intrusive<::c10d::PrefixStore>("gloo", store_);
   try {
+    // Gloo's own rendezvous waits on the store: bounded by the connect timeout, not the 300 s.
+    store_->setTimeout(ms(s_.connect_timeout_s));
     pg_ = c10::make_intrusive<::c10d::ProcessGroupGloo>(prefixed, s_.rank, s_.world_size, opts);
+    store_->setTimeout(ms(s_.op_timeout_s));
   } catch (const std::exception& e) {
     const std::string what = e.what();
     throw CommError("the Gloo process group did not connect: " + what.substr(0, what.find('\n')));
