@@ -401,6 +401,7 @@ int run_here(const Args& a, cmpflow::Registry& registry, const cmpflow::Resolved
   std::string command = "cmpflow run " + a.positional[0];
   for (const auto& s : a.sets) command += " --set " + s.key + "=" + s.value;
   opt.manifest_extra.emplace_back("command", command);
+  if (comm) opt.manifest_extra.emplace_back("world_size", std::to_string(comm->size()));
   check_output_paths(opt);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -63,7 +63,14 @@ run_2)
   expect_in out.txt "joined; rank 0 runs the whole graph"
   expect_in out.txt "rank 1: rank 0 finished the graph"
   [ "$(grep -c '^graph numbers' out.txt)" -eq 1 ] || fail "the graph did not run exactly once"
-  [ "$(ls runs/numbers | wc -l)" -eq 1 ] || fail "not exactly one run directory" ;;
+  [ "$(ls runs/numbers | wc -l)" -eq 1 ] || fail "not exactly one run directory"
+  # the same results as one process (the anchor for tick sharding): report and resolved graph
+  "$CMPFLOW" run "$GRAPH" --no-cache --quiet --out one >/dev/null 2>&1; expect_rc 0 $?
+  "$CMPFLOW" launch -n 2 -- run "$GRAPH" --no-cache --quiet --out two >/dev/null 2>&1; expect_rc 0 $?
+  for f in report/report.md graph.yaml; do
+    cmp one/$f two/$f || fail "$f differs between 1 and 2 ranks"
+  done
+  grep -q "^world_size: 2" two/manifest.yaml || fail "the manifest does not record the world size" ;;
 launch_usage)
   "$CMPFLOW" launch -n 0 -- run "$GRAPH" >out.txt 2>&1; expect_rc 2 $?
   expect_in out.txt "-n expects a number of ranks in [1, 256], got '0'"
@@ -181,6 +188,16 @@ rank_fails)
   done
   expect_in out.txt "failed: the fail scenario's failure"
   within "$t0" 8 ;;
+launch_sigterm)
+  "$CMPFLOW" launch -n 2 -- "$PEER" idle >out.txt 2>&1 &
+  launcher=$!
+  for _ in $(seq 100); do [ "$(grep -c ready out.txt)" -eq 2 ] && break; sleep 0.1; done
+  t0=$(now)
+  kill -TERM $launcher
+  wait $launcher; expect_rc 143 $?
+  within "$t0" 5
+  for r in 0 1; do expect_in out.txt "rank $r (pid"; done
+  expect_in out.txt "was killed by signal 15" ;;
 oversized)
   t0=$(now)
   "$CMPFLOW" launch -n 2 -- "$PEER" oversized >out.txt 2>&1; expect_rc 1 $?
