@@ -88,6 +88,9 @@ void Heartbeat::run() {
       beat();
       watch();
     } catch (const std::exception& e) {
+      lock.lock();
+      if (leaving_) break;  // this rank finished: rank 0 may close the store any moment now
+      lock.unlock();
       fail(store_failure(e));
     }
     lock.lock();
@@ -181,6 +184,10 @@ void Heartbeat::abort(const std::string& why) noexcept {
 
 void Heartbeat::finish() {
   throw_if_failed();
+  if (s_.rank != 0) {
+    std::lock_guard<std::mutex> lock(mu_);
+    leaving_ = true;
+  }
   store_->set(key("done", s_.rank), to_bytes("1"));
   if (s_.rank == 0) {
     for (int r = 1; r < s_.world_size; ++r) wait_finished(r);

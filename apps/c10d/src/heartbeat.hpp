@@ -54,6 +54,7 @@ class Heartbeat {
   std::condition_variable cv_;
   bool stopping_ = false;
   bool fail_started_ = false;
+  bool leaving_ = false;  // finish() called on a rank other than 0
   std::string activity_ = "joining";
   std::string failure_;
   std::uint64_t counter_ = 0;
