@@ -173,7 +173,11 @@ killed_rank|killed_rank0)
   within "$t0" 10
   expect_in out.txt "rank $victim (pid $pid) was killed by signal 9"
   if [ $victim = 2 ]; then
-    for r in 0 1; do expect_in out.txt "rank $r: lost: lost rank 2 (host"; done
+    # each of ranks 0 and 1 names rank 2: found itself, or told by the other
+    for r in 0 1; do
+      grep -qE "^rank $r: lost: (rank [01] stopped the run: )?lost rank 2 \(host" out.txt ||
+        { cat out.txt; fail "rank $r does not name rank 2"; }
+    done
     expect_in out.txt "no heartbeat for"
     expect_in out.txt "last activity: waiting for rank 0 (idle scenario)"
   else

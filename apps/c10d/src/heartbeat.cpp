@@ -131,9 +131,12 @@ void Heartbeat::watch() {
     const double silent = std::chrono::duration<double>(now - last_change_[r]).count();
     if (silent > s_.heartbeat_timeout_s) {
       const std::string doing = activity_of(v);
-      fail("lost " + peer_name(r, peers_[r]) + ": no heartbeat for " + seconds(silent) +
-           " s (the limit is " + seconds(s_.heartbeat_timeout_s) + " s" +
-           (doing.empty() ? "" : "; last activity: " + doing) + ")");
+      const std::string msg = "lost " + peer_name(r, peers_[r]) + ": no heartbeat for " +
+                              seconds(silent) + " s (the limit is " +
+                              seconds(s_.heartbeat_timeout_s) + " s" +
+                              (doing.empty() ? "" : "; last activity: " + doing) + ")";
+      publish_abort(msg, r);  // the other ranks report the lost rank too, not this one leaving
+      fail(msg);
       return;
     }
   }
@@ -164,21 +167,27 @@ void Heartbeat::fail(const std::string& message) {
 }
 
 void Heartbeat::abort(const std::string& why) noexcept {
+  publish_abort(peer_name(s_.rank, peers_[s_.rank]) + " failed: " + why.substr(0, 4 * kMaxActivity),
+                -1);
+}
+
+// Leaves `message` for the other ranks (the first abort stays). Rank 0 hosts the store: it keeps
+// it up until every other rank but `lost` has seen the abort (bounded by three heartbeats).
+void Heartbeat::publish_abort(const std::string& message, int lost) noexcept {
   try {
-    const std::string msg = std::to_string(s_.rank) + "\n" + peer_name(s_.rank, peers_[s_.rank]) +
-                            " failed: " + why.substr(0, 4 * kMaxActivity);
-    if (!store_->check({kAbortKey})) store_->set(kAbortKey, to_bytes(msg));
+    if (!store_->check({kAbortKey})) {
+      store_->set(kAbortKey, to_bytes(std::to_string(s_.rank) + "\n" + message));
+    }
     if (s_.rank != 0) return;
-    // Rank 0 hosts the store: keep it up until the others have seen the abort (bounded).
     const auto deadline = Clock::now() + ms(3 * s_.heartbeat_interval_s + 1);
     for (int r = 1; r < s_.world_size && Clock::now() < deadline; ++r) {
-      while (!store_->check({key("ack", r)}) && !store_->check({key("done", r)}) &&
+      while (r != lost && !store_->check({key("ack", r)}) && !store_->check({key("done", r)}) &&
              Clock::now() < deadline) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
     }
   } catch (const std::exception&) {
-    // The store is gone: the others will see this rank lost instead.
+    // The store is gone: the others will see rank 0 lost instead.
   }
 }
 

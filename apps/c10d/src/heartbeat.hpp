@@ -40,6 +40,7 @@ class Heartbeat {
   void beat();
   void watch();
   void fail(const std::string& message);
+  void publish_abort(const std::string& message, int lost) noexcept;
   void stop();
   void throw_if_failed() const;
   std::string store_failure(const std::exception& e) const;
