@@ -191,7 +191,7 @@ rank_fails)
     expect_in out.txt "rank $r: error: rank 1 stopped the run: rank 1 (host"
   done
   expect_in out.txt "failed: the fail scenario's failure"
-  within "$t0" 8 ;;
+  within "$t0" 12 ;;
 launch_sigterm)
   "$CMPFLOW" launch -n 2 -- "$PEER" idle >out.txt 2>&1 &
   launcher=$!

@@ -112,6 +112,7 @@ void Heartbeat::watch() {
   const std::string abort = read_abort(*store_, s_.rank);
   if (!abort.empty()) {
     store_->set(key("ack", s_.rank), to_bytes("1"));
+    keep_store_until_seen(abort_origin(*store_), -1);
     fail(abort);
     return;
   }
@@ -178,16 +179,22 @@ void Heartbeat::publish_abort(const std::string& message, int lost) noexcept {
     if (!store_->check({kAbortKey})) {
       store_->set(kAbortKey, to_bytes(std::to_string(s_.rank) + "\n" + message));
     }
-    if (s_.rank != 0) return;
-    const auto deadline = Clock::now() + ms(3 * s_.heartbeat_interval_s + 1);
-    for (int r = 1; r < s_.world_size && Clock::now() < deadline; ++r) {
-      while (r != lost && !store_->check({key("ack", r)}) && !store_->check({key("done", r)}) &&
-             Clock::now() < deadline) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-    }
+    keep_store_until_seen(lost, -1);
   } catch (const std::exception&) {
     // The store is gone: the others will see rank 0 lost instead.
+  }
+}
+
+// On rank 0 (the store's host): waits until every other rank but `skip_a` and `skip_b` has
+// acknowledged the abort or finished, at most three heartbeats. Elsewhere returns at once.
+void Heartbeat::keep_store_until_seen(int skip_a, int skip_b) {
+  if (s_.rank != 0) return;
+  const auto deadline = Clock::now() + ms(3 * s_.heartbeat_interval_s + 1);
+  for (int r = 1; r < s_.world_size && Clock::now() < deadline; ++r) {
+    while (r != skip_a && r != skip_b && !store_->check({key("ack", r)}) &&
+           !store_->check({key("done", r)}) && Clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   }
 }
 

@@ -41,6 +41,7 @@ class Heartbeat {
   void watch();
   void fail(const std::string& message);
   void publish_abort(const std::string& message, int lost) noexcept;
+  void keep_store_until_seen(int skip_a, int skip_b);
   void stop();
   void throw_if_failed() const;
   std::string store_failure(const std::exception& e) const;

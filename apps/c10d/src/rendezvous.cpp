@@ -180,6 +180,16 @@ std::string read_abort(::c10d::Store& store, int self) {
   return "rank " + v.substr(0, nl) + " stopped the run: " + v.substr(nl + 1);
 }
 
+int abort_origin(::c10d::Store& store) {
+  if (!store.check({kAbortKey})) return -1;
+  const std::string v = to_string(store.get(kAbortKey));
+  try {
+    return std::stoi(v.substr(0, v.find('\n')));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
 c10::intrusive_ptr<::c10d::Store> open_store(const DistSettings& s, bool host) {
   ::c10d::TCPStoreOptions o;
   o.port = static_cast<std::uint16_t>(s.master_port);

@@ -29,5 +29,7 @@ std::string peer_name(int rank, const Peer& p);
 
 // The abort message another rank left, or "" (never blocks: check before get).
 std::string read_abort(::c10d::Store& store, int self);
+// The rank that left the abort (-1 when none or unreadable).
+int abort_origin(::c10d::Store& store);
 
 }  // namespace cmpflow::c10d::detail
