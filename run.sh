@@ -18,12 +18,13 @@ JOBS=${CMPFLOW_JOBS:-$(nproc)}
 # Python peers of tests/benchmarks, for ratios taken in one run, and cmpflow.models. python3-h5py,
 # -numpy, -yaml: the Python package (python/) and its tests; python3-opencv: cmpflow.models' resize
 # of images of another size (INTER_AREA, as the C++); python3-matplotlib: its example
-# (python/examples/plot_samples.py).
+# (python/examples/plot_samples.py). libgloo-dev: the headers of c10d's Gloo backend (apps/c10d,
+# runs over many processes).
 PACKAGES=(
   cmake g++ make pkg-config git
   libeigen3-dev libopencv-dev libopencv-contrib-dev fonts-dejavu-core libyaml-cpp-dev
   libbullet-dev liburdfdom-dev
-  libtorch-dev
+  libtorch-dev libgloo-dev
   libopenblas0-pthread python3-torch python3-h5py python3-numpy python3-yaml python3-jsonschema
   python3-opencv python3-matplotlib
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
