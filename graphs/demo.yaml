@@ -7,7 +7,8 @@ doc: >-
   network trained briefly; trajectories generated for held-out scenes (their own sampler, so their
   own seed) and executed on the simulated Baxter: NN and CMP − LN execute their position-space
   trajectory, CMP runs its force-space sample in closed loop towards the localization network's
-  goal, and the planner's own demonstration is the reference. The report has the outcomes beside the paper's
+  goal, and the planner's own demonstration is the reference. Every execution grasps from what a
+  perception network trained on the same data sees in the image (the wrist's yaw, the neighbours). The report has the outcomes beside the paper's
   Table 2, the CLL of the test split, the trajectories over the scene images and the verdict bars.
 seed: 2024
 # time_law and reference as in datasets.yaml: the planner's constant-speed paths re-timed
@@ -51,12 +52,12 @@ nodes:
   scenes:
     type: scene.SampleScenes
     params: {objects: cubes, count: "${episodes}", image_size: "${image_size}"}
-  # What the robot perceived (the actor's only view of the objects: the target's yaw, the
-  # neighbours). For now the scene's ground truth, which a learned perception replaces
-  # (docs/baxter.md, "World and actor").
+  # What the robot perceives, from the image alone (the actor's only view of the objects: the
+  # target's yaw modulo its symmetry, the neighbours' footprints; docs/baxter.md, "World and
+  # actor"): the grasp perception trained below. Every execution grasps from it.
   perceive:
-    type: scene.GroundTruthPerception
-    inputs: {scene: scenes.scene, task: scenes.task}
+    type: learning.Perceive
+    inputs: {image: render.image, task: scenes.task, model: train_perception.model}
   render:
     type: scene.Render
     inputs: {scene: scenes.scene, task: scenes.task}
@@ -102,6 +103,13 @@ nodes:
     threads: "${model_threads}"
     inputs: {dataset: data.dataset, trunk: train_ln.model}
     params: {space: force, epochs: "${epochs}", patience: "${patience}"}
+  train_perception:  # the grasp perception: the LN's layers + the yaw and the neighbours' maps
+    type: learning.TrainPerception
+    inputs: {dataset: data.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${patience}"}
+  perception_error:  # what the perception sees of the test split, against the scenes' truth
+    type: learning.EvaluatePerception
+    inputs: {model: train_perception.model, dataset: data.dataset}
   train_ln:
     type: learning.TrainLN
     inputs: {dataset: data.dataset}
@@ -233,6 +241,7 @@ nodes:
     inputs:
       table_1: comparison.table
       table_2: cll.table
+      table_3: perception_error.table
       figure_1: trajectories.png
       figure_2: outcome_bars.png
       figure_3: cmp_gallery.png

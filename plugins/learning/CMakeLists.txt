@@ -23,4 +23,5 @@ target_link_libraries(cmpflow_learning_lib PUBLIC cmpflow_dataset ${TORCH_LIBRAR
 cmpflow_warnings(cmpflow_learning_lib)
 
 cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp src/export_node.cpp
+                   src/perception_eval.cpp
                    LIBS cmpflow_learning_lib cmpflow_report)

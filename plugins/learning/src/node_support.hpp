@@ -49,5 +49,6 @@ LocalizationSummary run_localization(Context& ctx, const LocalizationOptions& op
 
 void register_evaluation_nodes(Registrar& r);
 void register_export_nodes(Registrar& r);  // export_node.cpp
+void register_perception_evaluation(Registrar& r);  // perception_eval.cpp
 
 }  // namespace cmpflow::learning

@@ -471,6 +471,7 @@ CMPFLOW_PLUGIN("learning", "0.1.0", r) {
   r.add_node<TrainLN>();
   r.add_node<TrainPerception>();
   register_evaluation_nodes(r);
+  register_perception_evaluation(r);
   register_export_nodes(r);
   r.add_node<SampleWeights>();
   r.add_node<Localize>();
