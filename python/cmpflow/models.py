@@ -291,7 +291,43 @@ class LnNet(Model):
         return [float(x) for x in self.config["grasp_height"].split(",")]
 
 
-_KINDS = {"cmp": CmpNet, "nn": NnNet, "ln": LnNet}
+class PerceptionNet(LnNet):
+    """The grasp perception: the LN's layers with a 4-map head — objectness, the target's yaw as
+    (cos k*theta, sin k*theta) per pixel, the neighbours' logits — upsampled to the input size."""
+
+    def __init__(self, net, config):
+        super().__init__(net, config)
+        self.head = nn.Conv2d(net["channels"], 4, 1)
+
+    def locate(self, maps):
+        return self.sas(maps[:, 0:1]).squeeze(1)
+
+    @staticmethod
+    def yaw(maps):
+        b = maps.shape[0]
+        attention = torch.softmax(maps[:, 0:1].reshape(b, 1, -1), 2)
+        return (maps[:, 1:3].reshape(b, 2, -1) * attention).sum(2)
+
+    @torch.no_grad()
+    def readout(self, image, task):
+        """images x 4: the objectness soft-argmax pixel (u, v) in each image's own pixels and the
+        attended (cos k*theta, sin k*theta), as the C++ Predictor::perception_readout; the
+        target's yaw is atan2(sin, cos) / k, k its shape's symmetry order."""
+        a = image if isinstance(image, torch.Tensor) and image.is_floating_point() \
+            else np.asarray(image)
+        src_h, src_w = (a.shape[-3], a.shape[-2]) if isinstance(a, np.ndarray) else \
+            (self.height, self.width)
+        x = self.preprocess(image)
+        maps = self.forward(x, self.onehot(task, x.shape[0]))
+        loc = self.locate(maps).to(torch.float64)
+        w, h = self.width, self.height
+        u = 0.5 * (loc[:, 0] + 1.0) * (w - 1) if w > 1 else torch.zeros_like(loc[:, 0])
+        v = 0.5 * (loc[:, 1] + 1.0) * (h - 1) if h > 1 else torch.zeros_like(loc[:, 1])
+        pixels = torch.stack([(u + 0.5) * src_w / w - 0.5, (v + 0.5) * src_h / h - 0.5], 1)
+        return torch.cat([pixels, self.yaw(maps).to(torch.float64)], 1).numpy()
+
+
+_KINDS = {"cmp": CmpNet, "nn": NnNet, "ln": LnNet, "perception": PerceptionNet}
 
 
 def _files(path):
@@ -326,13 +362,14 @@ def _read_config(json_path):
                          "again with this cmpflow" % (json_path, meta.get("version"), VERSION))
     kind = meta.get("net", {}).get("kind")
     if kind not in _KINDS:
-        raise ModelError("%s has model kind %r; expected one of: cmp, nn, ln" % (json_path, kind))
+        raise ModelError("%s has model kind %r; expected one of: cmp, nn, ln, perception"
+                         % (json_path, kind))
     return meta
 
 
 def load(path):
     """The exported model at ``path`` (its folder, its model.json or its model.pt) as a
-    ``torch.nn.Module`` in eval mode (CmpNet, NnNet or LnNet). Raises ``cmpflow.ModelError``
+    ``torch.nn.Module`` in eval mode (CmpNet, NnNet, LnNet or PerceptionNet). Raises ``cmpflow.ModelError``
     naming the file for a missing, truncated or foreign export, another version, or tensors that
     are not the ones its config implies."""
     json_path, pt_path = _files(path)

@@ -5,7 +5,8 @@
 // IMAGES: N·H·W·3 uint8 RGB (resized by the Predictor when not the network's size); TASKS:
 // comma-separated classes;
 // NOISE: (N·SAMPLES) × latent float32 (cmp), or "mean"; OUT: float64 rows, sample()'s
-// (N·SAMPLES) × W weights (cmp, nn) or localize_pixels' N × 2 pixels (ln).
+// (N·SAMPLES) × W weights (cmp, nn), localize_pixels' N × 2 pixels (ln) or perception_readout's
+// N × 4 (perception).
 #include <cmpflow/error.hpp>
 #include <fstream>
 #include <iostream>
@@ -49,6 +50,8 @@ int main(int argc, char** argv) {
     Eigen::MatrixXd out;
     if (net.config.kind == "ln") {
       out = predictor->localize_pixels(images, tasks);
+    } else if (net.config.kind == "perception") {
+      out = predictor->perception_readout(images, tasks);
     } else if (std::string(argv[8]) == "mean" || net.config.kind == "nn") {
       out = predictor->sample(images, tasks, samples, true, 0);
     } else {

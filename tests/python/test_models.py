@@ -23,7 +23,7 @@ except ImportError:
     HAVE_TORCH = False
 
 GRAPH = os.path.join(HERE, "models.yaml")
-MODELS = ["cmp", "cmp_n01_nosas", "cmp_late", "cmp_16", "nn", "ln"]
+MODELS = ["cmp", "cmp_n01_nosas", "cmp_late", "cmp_16", "nn", "ln", "perception"]
 TOLERANCE = 1e-5
 SAMPLES = 3
 
@@ -145,6 +145,13 @@ class ModelsTest(unittest.TestCase):
         self.check("ln", m.localize(self.images, self.tasks),
                    self.cxx("ln", self.images, self.tasks, None))
         self.assertEqual(len(m.grasp_heights()), m.num_classes)
+
+    def test_perception_equal_cpp(self):
+        from cmpflow import models
+        m = models.load(self.exports["perception"])
+        self.assertIsInstance(m, models.PerceptionNet)
+        self.check("perception", m.readout(self.images, self.tasks),
+                   self.cxx("perception", self.images, self.tasks, None))
 
     def test_export_files(self):
         meta = read_json(os.path.join(self.exports["cmp"], "model.json"))

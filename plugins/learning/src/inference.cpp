@@ -270,6 +270,31 @@ std::vector<common::PerceivedObject> neighbours_of(const cv::Mat& probability,
 
 }  // namespace
 
+Eigen::MatrixXd Predictor::perception_readout(const std::vector<cv::Mat>& images,
+                                              const std::vector<int>& tasks) const {
+  check_tasks(images, tasks);
+  Network& net = impl_->net;
+  if (!net.perception) {
+    throw Error("a '" + net.config.kind + "' model does not perceive; use a perception model");
+  }
+  torch::NoGradGuard no_grad;
+  const auto maps =
+      net.perception->forward(image_tensor(images, net.config.width, net.config.height),
+                              one_hot(tasks, {}, net.config.num_classes));
+  const auto loc = net.perception->locate(maps).to(torch::kFloat64);
+  const auto yaw = PerceptionNetImpl::yaw(maps).to(torch::kFloat64);
+  Eigen::MatrixXd out(loc.size(0), 4);
+  for (std::int64_t i = 0; i < loc.size(0); ++i) {
+    out.row(i).head<2>() =
+        to_source_pixel(loc[i][0].item<double>(), loc[i][1].item<double>(), net.config.width,
+                        net.config.height, images[i].cols, images[i].rows)
+            .transpose();
+    out(i, 2) = yaw[i][0].item<double>();
+    out(i, 3) = yaw[i][1].item<double>();
+  }
+  return out;
+}
+
 common::Perception Predictor::perceive(const cv::Mat& image, const common::Camera& camera,
                                        int task) const {
   Network& net = impl_->net;

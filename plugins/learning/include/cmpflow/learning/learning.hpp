@@ -254,6 +254,11 @@ class Predictor {
   // "Grasp perception"). No target (its objectness nowhere above one half) is found = false with
   // the reason; confidence is the objectness peak.
   common::Perception perceive(const cv::Mat& image, const common::Camera& camera, int task) const;
+  // perception: the raw readout per (image, task), N × 4 — the objectness soft-argmax pixel (u, v)
+  // in the image's own pixels and the attended (cos kθ, sin kθ) — what Python's
+  // cmpflow.models.PerceptionNet.readout gives (tests/python/test_models.py).
+  Eigen::MatrixXd perception_readout(const std::vector<cv::Mat>& images,
+                                     const std::vector<int>& tasks) const;
 
   struct Impl;
 
