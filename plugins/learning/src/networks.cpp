@@ -172,13 +172,13 @@ torch::Tensor NnNetImpl::forward(const torch::Tensor& images, const torch::Tenso
   return out->forward(embedding->forward(images, onehot));
 }
 
-LnNetImpl::LnNetImpl(const NetConfig& c) : config(c) {
+LnNetImpl::LnNetImpl(const NetConfig& c, int maps) : config(c) {
   const int ch = c.channels;
   trunk = register_module("trunk", ConvTrunk(ch));
   conv1 =
       register_module("conv1", nn::Conv2d(nn::Conv2dOptions(ch + c.num_classes, ch, 3).padding(1)));
   conv2 = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(ch, ch, 3).padding(1)));
-  head = register_module("head", nn::Conv2d(nn::Conv2dOptions(ch, 1, 1)));
+  head = register_module("head", nn::Conv2d(nn::Conv2dOptions(ch, maps, 1)));
   sas = register_module("sas", SpatialSoftArgmax(1.0, true));
 }
 
@@ -194,26 +194,6 @@ torch::Tensor LnNetImpl::forward(const torch::Tensor& images, const torch::Tenso
 
 torch::Tensor LnNetImpl::locate(const torch::Tensor& logits) {
   return sas->forward(logits).squeeze(1);
-}
-
-PerceptionNetImpl::PerceptionNetImpl(const NetConfig& c) : config(c) {
-  const int ch = c.channels;
-  trunk = register_module("trunk", ConvTrunk(ch));
-  conv1 =
-      register_module("conv1", nn::Conv2d(nn::Conv2dOptions(ch + c.num_classes, ch, 3).padding(1)));
-  conv2 = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(ch, ch, 3).padding(1)));
-  head = register_module("head", nn::Conv2d(nn::Conv2dOptions(ch, 4, 1)));
-  sas = register_module("sas", SpatialSoftArgmax(1.0, true));
-}
-
-torch::Tensor PerceptionNetImpl::forward(const torch::Tensor& images, const torch::Tensor& onehot) {
-  auto f = torch::relu(task_conv(conv1, trunk->forward(images), onehot));
-  f = head->forward(torch::relu(conv2->forward(f)));
-  namespace F = torch::nn::functional;
-  return F::interpolate(f, F::InterpolateFuncOptions()
-                               .size(std::vector<std::int64_t>{images.size(2), images.size(3)})
-                               .mode(torch::kBilinear)
-                               .align_corners(false));
 }
 
 torch::Tensor PerceptionNetImpl::locate(const torch::Tensor& maps) {

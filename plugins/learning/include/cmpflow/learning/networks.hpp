@@ -129,8 +129,9 @@ TORCH_MODULE(NnNet);
 
 class LnNetImpl : public torch::nn::Module {
  public:
-  explicit LnNetImpl(const NetConfig& c);
-  // Objectness logits, B × 1 × H × W (the input's size).
+  // `maps`: the 1×1 head's output maps (1 for the LN; the perception's 4).
+  explicit LnNetImpl(const NetConfig& c, int maps = 1);
+  // Objectness logits, B × maps × H × W (the input's size).
   torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& onehot);
   torch::Tensor locate(const torch::Tensor& logits);  // B × 2, (x, y) in [-1, 1]
 
@@ -141,19 +142,14 @@ class LnNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(LnNet);
 
-class PerceptionNetImpl : public torch::nn::Module {
+// The LN with four maps (its layers, their initialisation order and forward are the LN's).
+class PerceptionNetImpl : public LnNetImpl {
  public:
-  explicit PerceptionNetImpl(const NetConfig& c);
-  // B × 4 × H × W (the input's size): objectness logits, cos kθ, sin kθ, neighbour logits.
-  torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& onehot);
+  explicit PerceptionNetImpl(const NetConfig& c) : LnNetImpl(c, 4) {}
+  // forward: B × 4 × H × W — objectness logits, cos kθ, sin kθ, neighbour logits.
   torch::Tensor locate(const torch::Tensor& maps);  // B × 2, (x, y) in [-1, 1] of the objectness
   // B × 2: the yaw maps' mean under softmax(objectness): (cos kθ, sin kθ) of the target's yaw θ.
   static torch::Tensor yaw(const torch::Tensor& maps);
-
-  NetConfig config;
-  ConvTrunk trunk{nullptr};
-  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, head{nullptr};
-  SpatialSoftArgmax sas{nullptr};
 };
 TORCH_MODULE(PerceptionNet);
 
