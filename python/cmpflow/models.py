@@ -276,16 +276,22 @@ class LnNet(Model):
         """images x 2 goal pixels (u, v) in each image's own pixel coordinates, as the C++
         Predictor::localize_pixels (to lift one to the table: the camera and config's
         grasp_height)."""
+        x = self.preprocess(image)
+        loc = self.locate(self.forward(x, self.onehot(task, x.shape[0])))
+        return self.source_pixels(loc, image).numpy()
+
+    def source_pixels(self, loc, image):
+        """The soft-argmax's (x, y) in [-1, 1] -> pixels (u, v) of the image it was resized from
+        (the C++ to_source_pixel), float64."""
         a = image if isinstance(image, torch.Tensor) and image.is_floating_point() \
             else np.asarray(image)
         src_h, src_w = (a.shape[-3], a.shape[-2]) if isinstance(a, np.ndarray) else \
             (self.height, self.width)
-        x = self.preprocess(image)
-        loc = self.locate(self.forward(x, self.onehot(task, x.shape[0]))).to(torch.float64)
+        loc = loc.to(torch.float64)
         w, h = self.width, self.height
         u = 0.5 * (loc[:, 0] + 1.0) * (w - 1) if w > 1 else torch.zeros_like(loc[:, 0])
         v = 0.5 * (loc[:, 1] + 1.0) * (h - 1) if h > 1 else torch.zeros_like(loc[:, 1])
-        return torch.stack([(u + 0.5) * src_w / w - 0.5, (v + 0.5) * src_h / h - 0.5], 1).numpy()
+        return torch.stack([(u + 0.5) * src_w / w - 0.5, (v + 0.5) * src_h / h - 0.5], 1)
 
     def grasp_heights(self):
         return [float(x) for x in self.config["grasp_height"].split(",")]
@@ -313,17 +319,9 @@ class PerceptionNet(LnNet):
         """images x 4: the objectness soft-argmax pixel (u, v) in each image's own pixels and the
         attended (cos k*theta, sin k*theta), as the C++ Predictor::perception_readout; the
         target's yaw is atan2(sin, cos) / k, k its shape's symmetry order."""
-        a = image if isinstance(image, torch.Tensor) and image.is_floating_point() \
-            else np.asarray(image)
-        src_h, src_w = (a.shape[-3], a.shape[-2]) if isinstance(a, np.ndarray) else \
-            (self.height, self.width)
         x = self.preprocess(image)
         maps = self.forward(x, self.onehot(task, x.shape[0]))
-        loc = self.locate(maps).to(torch.float64)
-        w, h = self.width, self.height
-        u = 0.5 * (loc[:, 0] + 1.0) * (w - 1) if w > 1 else torch.zeros_like(loc[:, 0])
-        v = 0.5 * (loc[:, 1] + 1.0) * (h - 1) if h > 1 else torch.zeros_like(loc[:, 1])
-        pixels = torch.stack([(u + 0.5) * src_w / w - 0.5, (v + 0.5) * src_h / h - 0.5], 1)
+        pixels = self.source_pixels(self.locate(maps), image)
         return torch.cat([pixels, self.yaw(maps).to(torch.float64)], 1).numpy()
 
 

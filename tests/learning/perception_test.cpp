@@ -89,9 +89,9 @@ double yaw_error_deg(double a, double b, double period) {
 }
 
 TEST(PerceptionLabels, TheYawIsLabelledModuloTheShapesSymmetry) {
-  EXPECT_EQ(yaw_order(Shape::kBox, {0.05, 0.05, 0.05}), 4);
-  EXPECT_EQ(yaw_order(Shape::kBox, {0.05, 0.08, 0.05}), 2);
-  EXPECT_EQ(yaw_order(Shape::kCylinder, {0.06, 0.06, 0.1}), 0);
+  EXPECT_EQ(cmpflow::common::yaw_symmetry(Shape::kBox, {0.05, 0.05, 0.05}), 4);
+  EXPECT_EQ(cmpflow::common::yaw_symmetry(Shape::kBox, {0.05, 0.08, 0.05}), 2);
+  EXPECT_EQ(cmpflow::common::yaw_symmetry(Shape::kCylinder, {0.06, 0.06, 0.1}), 0);
   auto label_of = [](double yaw, const Eigen::Vector3d& size) {
     cmpflow::common::DatasetSplit split;
     split.name = "one";

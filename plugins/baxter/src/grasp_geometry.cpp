@@ -14,8 +14,8 @@ namespace {
 // How often a grasp yaw closing across `object` repeats: every 180 degrees for a box (its narrow
 // side), every 90 for equal sides, and 0 for a round solid (any yaw closes across it).
 double grasp_period(const common::PerceivedObject& object) {
-  if (object.shape != common::Shape::kBox) return 0.0;
-  return std::abs(object.size.x() - object.size.y()) < 1e-6 ? 0.5 * M_PI : M_PI;
+  const int k = common::yaw_symmetry(object.shape, object.size);
+  return k == 0 ? 0.0 : 2.0 * M_PI / k;
 }
 
 // A link's pose in the model's root frame with the movable joints at `q` (by joint name; absent

@@ -220,13 +220,20 @@ Eigen::MatrixX2d Predictor::localize_pixels(const std::vector<cv::Mat>& images,
   return px;
 }
 
+namespace {
+// A pixel of `image` (which may be a resized copy of the camera's) lifted to the plane z.
+Eigen::Vector3d lift(const Eigen::Vector2d& px, const cv::Mat& image, const common::Camera& camera,
+                     double z) {
+  const Eigen::Vector2d cam_px((px.x() + 0.5) * camera.width / image.cols - 0.5,
+                               (px.y() + 0.5) * camera.height / image.rows - 0.5);
+  return camera.unproject(cam_px, z);
+}
+}  // namespace
+
 Eigen::Vector3d Predictor::localize(const cv::Mat& image, const common::Camera& camera,
                                     int task) const {
   const Eigen::Vector2d px = localize_pixels({image}, {task}).row(0).transpose();
-  // The image may be a resized copy of the camera's: scale the pixel to the camera's size.
-  const Eigen::Vector2d cam_px((px.x() + 0.5) * camera.width / image.cols - 0.5,
-                               (px.y() + 0.5) * camera.height / image.rows - 0.5);
-  return camera.unproject(cam_px, impl_->heights.at(task));
+  return lift(px, image, camera, impl_->heights.at(task));
 }
 
 namespace {
@@ -326,12 +333,10 @@ common::Perception Predictor::perceive(const cv::Mat& image, const common::Camer
   const Eigen::Vector2d px =
       to_source_pixel(loc[0][0].item<double>(), loc[0][1].item<double>(), net.config.width,
                       net.config.height, image.cols, image.rows);
-  const Eigen::Vector2d cam_px((px.x() + 0.5) * camera.width / image.cols - 0.5,
-                               (px.y() + 0.5) * camera.height / image.rows - 0.5);
-  p.grasp_point = camera.unproject(cam_px, impl_->heights.at(task));
+  p.grasp_point = lift(px, image, camera, impl_->heights.at(task));
   if (impl_->shapes[task]) {
     p.target = *impl_->shapes[task];
-    const int k = yaw_order(p.target.shape, p.target.size);
+    const int k = common::yaw_symmetry(p.target.shape, p.target.size);
     p.target.yaw = k > 0 ? std::atan2(yaw[0][1].item<double>(), yaw[0][0].item<double>()) / k : 0.0;
     // The solid's centre under the grasp point (common::grasp_point's rule, inverted).
     const double h = p.target.size.z();

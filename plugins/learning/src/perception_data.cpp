@@ -10,11 +10,6 @@
 
 namespace cmpflow::learning {
 
-int yaw_order(common::Shape shape, const Eigen::Vector3d& size) {
-  if (shape != common::Shape::kBox) return 0;
-  return std::abs(size.x() - size.y()) < 1e-6 ? 4 : 2;
-}
-
 std::string shape_entry(common::Shape shape, const Eigen::Vector3d& size) {
   std::ostringstream s;
   s.precision(17);
@@ -97,7 +92,7 @@ void add_perception_labels(const common::DatasetSplit& split, Examples& e) {
       throw Error("split '" + split.name + "', demonstration " + std::to_string(i) +
                   ": its scene has no object of its task's class " + std::to_string(e.tasks[i]));
     }
-    const int k = yaw_order(target->shape, target->size);
+    const int k = common::yaw_symmetry(target->shape, target->size);
     e.yaw_order[i] = k;
     e.yaw_labels(i, 0) = static_cast<float>(std::cos(k * target->yaw));
     e.yaw_labels(i, 1) = static_cast<float>(std::sin(k * target->yaw));

@@ -47,7 +47,7 @@ Seen judge(const common::Perception& p, const common::Scene& scene, int task) {
   const common::SceneObject* target = scene.find_class(task);
   if (!target) return r;
   r.goal_error = (p.grasp_point - common::grasp_point(*target)).norm();
-  const int k = yaw_order(target->shape, target->size);
+  const int k = common::yaw_symmetry(target->shape, target->size);
   if (k > 0) {
     const double period = 2.0 * M_PI / k;
     r.yaw_error = std::abs(std::remainder(p.target.yaw - target->yaw, period)) * 180.0 / M_PI;

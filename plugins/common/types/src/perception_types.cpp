@@ -20,6 +20,11 @@ bool Perception::operator==(const Perception& o) const {
          neighbours == o.neighbours;
 }
 
+int yaw_symmetry(Shape shape, const Eigen::Vector3d& size) {
+  if (shape != Shape::kBox) return 0;
+  return std::abs(size.x() - size.y()) < 1e-6 ? 4 : 2;
+}
+
 namespace {
 
 PerceivedObject perceived(const SceneObject& o) {

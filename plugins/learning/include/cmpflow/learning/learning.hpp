@@ -54,8 +54,8 @@ struct Examples {
   // space, and the dataset's basis attributes as basis_kernels, basis_width, basis_dims, ...
   std::map<std::string, std::string> basis;
   // Perception labels (space "perception"), from the scenes: per example the target's yaw
-  // symmetry order k (4: a box of equal sides, 2: another box, 0: a round solid, whose yaw means
-  // nothing) and (cos kθ, sin kθ) of its yaw θ; the other objects' silhouettes (N·height·width,
+  // symmetry order k (common::yaw_symmetry: 4 a box of equal sides, 2 another box, 0 a round
+  // solid, whose yaw means nothing) and (cos kθ, sin kθ) of its yaw θ; the other objects' silhouettes (N·height·width,
   // 255 inside), their footprint and top face projected through the camera.
   std::vector<int> yaw_order;
   Eigen::MatrixXf yaw_labels;  // N × 2
@@ -77,10 +77,6 @@ Examples load_examples(const common::Dataset& dataset, const std::string& split,
 // The same from a split in memory (tests, benchmarks).
 Examples make_examples(const common::DatasetSplit& split, const common::Camera& camera,
                        int num_classes, int width, const std::string& space);
-
-// The yaw symmetry order k of a solid, as the perception labels its yaw θ by (cos kθ, sin kθ): 4
-// for a box of equal sides, 2 for another box, 0 for a round one (any yaw is the same).
-int yaw_order(common::Shape shape, const Eigen::Vector3d& size);
 
 // The trajectory metric of a weight space, from the basis entries of Examples::basis
 // (basis_kernels, basis_width, basis_dims, space): the W x W block-diagonal upper triangular R

@@ -37,6 +37,11 @@ struct Perception {
   bool operator==(const Perception& o) const;
 };
 
+// The yaw symmetry order k of a solid standing upright: its yaw θ and θ + 360°/k are the same pose
+// — 4 for a box of equal sides, 2 for another box, 0 for a round solid (any yaw is the same). The
+// perception labels a yaw modulo it; the grasp's yaws repeat with it.
+int yaw_symmetry(Shape shape, const Eigen::Vector3d& size);
+
 // A perfect perception: the scene's true poses, as a flawless estimator would report them (for
 // probes and as the upper bound a learned perception is measured against). Throws cmpflow::Error
 // when the scene has no object of `target_class`.
