@@ -1,4 +1,5 @@
-// cmpflow run on many ranks: connect, run on rank 0, finish or abort together.
+// cmpflow run on many ranks: connect, run this rank's share of the graph, finish or abort
+// together.
 #include "dist_run.hpp"
 
 #include <iostream>
@@ -54,17 +55,6 @@ std::unique_ptr<c10d::C10dCommunicator> connect(const c10d::ConnectOptions& o) {
   return comm;  // the library stays loaded for the process's life
 }
 
-int follow_rank0(c10d::C10dCommunicator& comm) {
-  std::cerr << "cmpflow: " << comm.describe()
-            << " joined; rank 0 runs the whole graph (tick sharding and node placement are "
-               "not implemented yet: docs/distributed.md)\n";
-  comm.set_current_activity("waiting for rank 0 to finish the graph");
-  comm.wait_finished(0);
-  comm.finish();
-  std::cerr << "cmpflow: rank " << comm.rank() << ": rank 0 finished the graph\n";
-  return 0;
-}
-
 }  // namespace
 
 int run_distributed(const c10d::DistSettings& s, const ResolvedGraph& graph,
@@ -82,7 +72,7 @@ int run_distributed(const c10d::DistSettings& s, const ResolvedGraph& graph,
   };
   try {
     auto comm = connect(o);
-    if (rank != 0) return follow_rank0(*comm);
+    if (rank != 0) std::cerr << "cmpflow: " << comm->describe() << " joined\n";
     std::string error;
     const int rc = run_here(*comm, error);
     if (!comm->failure().empty()) return 1;

@@ -407,6 +407,8 @@ int run_here(const Args& a, cmpflow::Registry& registry, const cmpflow::Resolved
              cmpflow::Communicator* comm, std::string& error) {
   cmpflow::RunOptions opt;
   if (comm) opt.on_activity = [comm](const std::string& what) { comm->set_current_activity(what); };
+  opt.comm = comm;
+  const int rank = comm ? comm->rank() : 0;
   opt.threads = a.threads;
   opt.run_dir = a.out;
   opt.use_cache = !a.no_cache;
@@ -428,6 +430,23 @@ int run_here(const Args& a, cmpflow::Registry& registry, const cmpflow::Resolved
   const cmpflow::RunResult r = cmpflow::run_graph(g, registry, opt);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  if (rank != 0) {  // rank 0 reports the run; the others say what they did
+    int ran = 0;
+    std::int64_t ticks = 0;
+    for (const auto& n : r.nodes) {
+      if (n.status != cmpflow::NodeReport::kRan) continue;
+      if (n.rank == rank) ++ran;
+      if (n.rank == -1 && n.ticks > 0) ticks += (n.ticks + comm->size() - 1 - rank) / comm->size();
+    }
+    std::cerr << "cmpflow: rank " << rank << ": " << (r.ok ? "done" : "failed") << ", ran " << ran
+              << " node(s) and " << ticks << " shared tick(s)\n";
+    if (!r.ok) {
+      std::cerr << "error: rank " << rank << ": " << r.error << "\n";
+      error = r.error;
+      return kFailed;
+    }
+    return kOk;
+  }
 
   std::cout << "graph " << g.name << " (" << g.nodes.size() << " nodes, seed " << g.seed << ")\n";
   for (const auto& n : r.nodes) {

@@ -47,9 +47,19 @@ void OutArchive::write_string(const std::string& s) {
   write_bytes(s.data(), s.size());
 }
 
+OutArchive::OutArchive(std::ostream& out) : out_(out), record_only_(true) {}
+
 void OutArchive::attach_file(const fs::path& source, const std::string& name) {
   if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
     throw Error("attached file name '" + name + "' must be a plain file name");
+  }
+  attached_.emplace_back(name, source);
+  if (record_only_) {
+    std::error_code ec;
+    if (!fs::is_regular_file(source, ec)) {
+      throw Error("attached file " + source.string() + " does not exist");
+    }
+    return;
   }
   fs::create_directories(files_dir_);
   const fs::path target = files_dir_ / name;
@@ -63,10 +73,13 @@ void OutArchive::attach_file(const fs::path& source, const std::string& name) {
 InArchive::InArchive(std::istream& in, fs::path files_dir, std::string what)
     : in_(in), files_dir_(std::move(files_dir)), what_(std::move(what)) {}
 
+InArchive::InArchive(std::istream& in, std::map<std::string, fs::path> files, std::string what)
+    : in_(in), files_(std::move(files)), mapped_(true), what_(std::move(what)) {}
+
 void InArchive::read_bytes(void* data, std::size_t size) {
   in_.read(static_cast<char*>(data), static_cast<std::streamsize>(size));
   if (static_cast<std::size_t>(in_.gcount()) != size) {
-    throw Error("cache entry " + what_ + " is truncated (wanted " + std::to_string(size) +
+    throw Error(subject() + " is truncated (wanted " + std::to_string(size) +
                 " more bytes)");
   }
 }
@@ -89,13 +102,18 @@ void InArchive::check_size(std::uint64_t n, std::size_t element) const {
     if (end != std::streampos(-1) && end >= pos) left = static_cast<std::uint64_t>(end - pos);
   }
   if (element != 0 && n > left / element) {
-    throw Error("cache entry " + what_ + " is corrupt (a length of " + std::to_string(n) +
+    throw Error(subject() + " is corrupt (a length of " + std::to_string(n) +
                 " elements of " + std::to_string(element) + " bytes, with " +
                 std::to_string(left) + " bytes left)");
   }
 }
 
 fs::path InArchive::file(const std::string& name) const {
+  if (mapped_) {
+    const auto it = files_.find(name);
+    if (it == files_.end()) throw Error(what_ + " lacks its attached file " + name);
+    return it->second;
+  }
   const fs::path p = files_dir_ / name;
   if (!fs::exists(p)) throw Error("cache entry " + what_ + " lacks its attached file " + name);
   return p;

@@ -449,7 +449,7 @@ void clean_stale_temps(const fs::path& cache_dir) {
 
 namespace cmpflow {
 
-std::vector<std::string> cache_keys(const ResolvedGraph& g, int threads) {
+std::vector<std::string> cache_keys(const ResolvedGraph& g, int threads, int ranks) {
   std::vector<std::string> keys(g.nodes.size());
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
     const ResolvedNode& n = g.nodes[i];
@@ -464,6 +464,7 @@ std::vector<std::string> cache_keys(const ResolvedGraph& g, int threads) {
     for (const auto& [k, v] : n.params.all()) h.field(k).field(to_string(v));
     h.field(std::to_string(n.seed));
     if (c.threads_matter()) h.field("threads").field(std::to_string(n.threads_in(threads)));
+    if (ranks > 1 && c.runs_data_parallel(n.params)) h.field("ranks").field(std::to_string(ranks));
     if (const auto& fingerprint = c.fingerprint_fn()) {
       std::string extra;
       try {

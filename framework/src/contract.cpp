@@ -168,6 +168,18 @@ Contract& Contract::depends_on_threads() {
   threads_matter_ = true;
   return *this;
 }
+Contract& Contract::data_parallel(std::function<bool(const Params&)> when) {
+  data_parallel_ = true;
+  data_parallel_when_ = std::move(when);
+  return *this;
+}
+Contract& Contract::cost(double seconds) {
+  if (!(seconds >= 0) || seconds > 1e9) {
+    throw Error(type_ + ": cost(" + std::to_string(seconds) + "): expected seconds in [0, 1e9]");
+  }
+  cost_ = seconds;
+  return *this;
+}
 Contract& Contract::version(int v) {
   version_ = v;
   return *this;

@@ -89,6 +89,8 @@ void NodeContext::log(const std::string& message) {
 
 bool NodeContext::stop_requested() const { return run_.stop_requested(); }
 
+Communicator& NodeContext::communicator() const { return run_.communicator_for(index_); }
+
 const Params& NodeContext::params_() const { return run_.graph().nodes[index_].params; }
 const std::string& NodeContext::node_id_() const { return run_.graph().nodes[index_].id; }
 

@@ -29,6 +29,7 @@ class NodeContext : public Context {
   void progress(double done, double total, const std::string& message) override;
   void log(const std::string& message) override;
   bool stop_requested() const override;
+  Communicator& communicator() const override;
 
  protected:
   const Params& params_() const override;

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "cache.hpp"
+#include "cmpflow/comm.hpp"
 #include "node_context.hpp"
 
 namespace cmpflow::detail {
@@ -18,6 +19,11 @@ Scheduler::Scheduler(const ResolvedGraph& graph, const Registry& registry,
   threads_ = opt_.threads > 0 ? opt_.threads
                               : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   budget_.emplace(threads_);
+  if (opt_.comm != nullptr && opt_.comm->size() > 1) {
+    comm_ = opt_.comm;
+    rank_ = comm_->rank();
+    size_ = comm_->size();
+  }
 }
 
 // Each node's run state, and one array of output slots for all of them (one allocation per
@@ -73,6 +79,7 @@ void Scheduler::post(std::size_t i, TaskKind kind, std::int64_t tick) {
 
 // A node's first task (kSingle or kOpen): posted now, or when its threads fit in the budget.
 void Scheduler::launch(std::size_t i, TaskKind kind) {
+  if (everywhere(i) && !take_turn(i)) return;  // started by end_turn when its turn comes
   if (!g_.nodes[i].uses_threads()) {
     post(i, kind);
     return;
@@ -156,6 +163,7 @@ void Scheduler::fail_locked(std::size_t i, const std::string& message, bool canc
   reports_[i].status = cancelled ? NodeReport::kCancelled : NodeReport::kFailed;
   if (!cancelled && error_.empty()) error_ = where(i) + " failed: " + message;
   stop_ = true;
+  if (everywhere(i)) end_turn(i);  // nothing more starts: the turn only moves on
   release_cores(i);
   cv_.notify_all();
 }
@@ -169,7 +177,7 @@ void Scheduler::fail(std::size_t i, const std::string& message, bool cancelled) 
 // started by node_done's countdown instead.
 void Scheduler::advance(std::size_t i) {
   NodeState& s = st_[i];
-  if (!s.per_tick || stop_requested()) return;
+  if (!s.per_tick || stop_requested() || remote(i)) return;
   const ResolvedNode& n = g_.nodes[i];
   if (s.phase == NodeState::kWaiting) {
     if (!s.run) return;
@@ -185,6 +193,10 @@ void Scheduler::advance(std::size_t i) {
   const bool reentrant = n.contract().is_reentrant();
   while (s.next < s.ticks && (reentrant || s.running == 0)) {
     const std::int64_t t = s.next;
+    if (!mine(i, t)) {  // another rank runs it
+      ++s.next;
+      continue;
+    }
     for (const ResolvedInput* in : s.stream_fed) {
       if (!st_[in->producer].tick_ready[static_cast<std::size_t>(t)]) return;
     }
@@ -208,9 +220,9 @@ void Scheduler::node_done(std::size_t i) {
     NodeState& sc = st_[c];
     if (sc.per_tick) {
       streams = true;
-    } else if (sc.run && sc.pending.fetch_sub(1) == 1 && !stop_requested()) {
+    } else if (sc.run && !remote(c) && sc.pending.fetch_sub(1) == 1 && !stop_requested()) {
       sc.phase = NodeState::kBusy;
-      if (may_keep_next && !next_here && !g_.nodes[c].uses_threads()) {
+      if (may_keep_next && !next_here && !g_.nodes[c].uses_threads() && !everywhere(c)) {
         next_here = c;  // this thread runs it next (run_task)
       } else {
         launch(c, kSingle);
@@ -240,6 +252,11 @@ void Scheduler::do_restore(std::size_t i) {
       }
       s.tick_ready.assign(static_cast<std::size_t>(std::max<std::int64_t>(ticks, 0)), 1);
       s.opened = true;
+    }
+    if (distributed()) {  // to the ranks that need it, before its consumers here may start
+      if (s.per_tick) publish_ticks(i);
+      for (std::int64_t t = 0; s.per_tick && t < ticks; ++t) publish_tick(i, t);
+      publish_done(i);
     }
     s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     reports_[i].status = NodeReport::kRestored;
@@ -328,6 +345,10 @@ void Scheduler::do_open(std::size_t i) {
     reports_[i].ticks = s.ticks;
     s.phase = NodeState::kOpen;
     s.opened = true;
+    if (distributed()) {
+      if (!dist_->shared(i)) publish_ticks(i);
+      dist_opened(i);
+    }
     for (std::size_t c : n.consumers) advance(c);  // they may open now that ticks are known
     advance(i);
   } catch (const Cancelled&) {
@@ -345,6 +366,7 @@ void Scheduler::do_tick(std::size_t i, std::int64_t t) {
     NodeContext ctx(*this, i, t);
     s.node->process(ctx);
     check_outputs(i, t);
+    if (distributed()) publish_tick(i, t);
   } catch (const Cancelled&) {
     std::lock_guard<std::mutex> l(m_);
     --s.running;
@@ -405,7 +427,7 @@ void Scheduler::store_in_cache(std::size_t i) {
 void Scheduler::finish_node(std::size_t i) {
   NodeState& s = st_[i];
   s.node.reset();
-  if (!keys_[i].empty() && opt_.use_cache && !opt_.cache_dir.empty() && !stop_) {
+  if (!keys_[i].empty() && use_cache() && !stop_) {
     // An entry that cannot be written (a full disk, a serializer that throws) fails the node:
     // a warning would scroll by, and every later run would silently compute it again.
     try {
@@ -416,8 +438,18 @@ void Scheduler::finish_node(std::size_t i) {
     }
   }
   if (!s.per_tick) s.ticks = -1;
+  if (distributed()) {  // what other ranks need of it, and (not on rank 0) its files
+    try {
+      if (dist_->owner[i] >= 0) publish_done(i);  // a data-parallel node's are everywhere
+      if (!dist_->everywhere(i)) ship_artifacts(i);
+    } catch (const std::exception& e) {
+      fail(i, std::string("sending its outputs: ") + e.what(), false);
+      return;
+    }
+  }
   reports_[i].status = NodeReport::kRan;
   reports_[i].seconds = s.seconds;
+  if (everywhere(i)) end_turn(i);
   release_cores(i);  // before its consumers are told: the nodes waiting longest go first
   node_done(i);
 }
@@ -431,7 +463,7 @@ void Scheduler::start() {
   std::lock_guard<std::mutex> l(m_);
   for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
     NodeState& s = st_[i];
-    if (s.phase != NodeState::kWaiting) continue;
+    if (s.phase != NodeState::kWaiting || remote(i)) continue;
     if (s.restore) {
       s.phase = NodeState::kBusy;
       post(i, kRestore);
@@ -454,7 +486,8 @@ void Scheduler::wait() {
       interrupted_ = true;  // nodes may have seen the flag and stopped before this loop did
       stop_ = true;
     }
-    if (active_ == 0) break;
+    // Over many ranks a node may wait for another rank's messages with no task running here.
+    if (active_ == 0 && (!distributed() || stop_ || done_count_ == g_.nodes.size())) break;
     cv_.wait_for(l, std::chrono::milliseconds(50));
   }
   if (opt_.interrupt && opt_.interrupt->load()) interrupted_ = true;
@@ -503,6 +536,7 @@ RunResult Scheduler::execute() {
   made_on_ = made_on(environment_);
   try {
     plan();
+    if (comm_ != nullptr) dist_setup();
   } catch (const std::exception& e) {
     RunResult result;
     result.nodes = reports_;
@@ -510,14 +544,17 @@ RunResult Scheduler::execute() {
     return result;
   }
   if (!opt_.trace_file.empty()) trace_.emplace(t0);
-  if (opt_.write_run_dir) {
+  if (opt_.write_run_dir && rank_ == 0) {
     run_dir_.emplace(g_, reg_, opt_, threads_, environment_);
     run_dir_->begin();
     run_dir_path_ = run_dir_->path();
   } else {
-    run_dir_path_ = fs::temp_directory_path() / ("cmpflow-" + std::to_string(getpid()));
+    // Another rank's scratch: what its nodes write before it goes to rank 0, removed at the end.
+    run_dir_path_ = fs::temp_directory_path() /
+                    ((rank_ != 0 ? "cmpflow-rank" + std::to_string(rank_) + "-" : "cmpflow-") +
+                     std::to_string(getpid()));
   }
-  if (!opt_.cache_dir.empty() && opt_.use_cache) cache::clean_stale_temps(opt_.cache_dir);
+  if (use_cache()) cache::clean_stale_temps(opt_.cache_dir);
   for (const auto& e : environment_) {
     for (const auto& f : e.facts) {
       if (!f.warning.empty()) log("run", "warning: " + e.plugin + ": " + f.warning);
@@ -530,18 +567,35 @@ RunResult Scheduler::execute() {
     error_ = e.what();  // e.g. the threads could not start: nothing ran
   }
   if (pool_) {
+    if (distributed()) dist_start();
     start();
     wait();
+    if (distributed()) dist_finish();
   }
   for (auto& t : own_threads_) t.join();
   pool_.reset();
 
   RunResult result = collect();
+  if (use_cache()) {  // each node's time, for placing it in a run over many ranks
+    std::map<std::string, double> seconds;
+    for (const auto& r : result.nodes) {
+      if (r.status == NodeReport::kRan) seconds[r.id] = r.seconds;
+    }
+    try {
+      record_costs(opt_.cache_dir, g_.name, seconds);
+    } catch (const std::exception& e) {
+      log("run", std::string("warning: the nodes' times were not recorded: ") + e.what());
+    }
+  }
+  if (rank_ != 0) {
+    std::error_code ec;
+    fs::remove_all(run_dir_path_, ec);
+  }
   if (run_dir_) {
     result.run_dir = run_dir_->path();
     run_dir_->finish(result);
   }
-  if (trace_) trace_->write(opt_.trace_file);
+  if (trace_ && rank_ == 0) trace_->write(opt_.trace_file);
   if (opt_.progress) opt_.progress->finish();
   return result;
 }

@@ -14,12 +14,14 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "cache.hpp"
 #include "core_budget.hpp"
+#include "dist_plan.hpp"
 #include "machine.hpp"
 #include "cmpflow/executor.hpp"
 #include "cmpflow/node.hpp"
@@ -111,6 +113,48 @@ class Scheduler {
   void store_in_cache(std::size_t i);
   void check_outputs(std::size_t i, std::int64_t tick) const;
   std::string where(std::size_t i) const;
+  // ---- a run over many ranks (scheduler_dist.cpp; docs/distributed.md) ----
+  struct Item {  // one value or packet received, before it is stored in its slot
+    std::uint32_t out = 0;
+    Value value;
+  };
+  struct Received {  // a tick's packets that came before the node opened here
+    std::int64_t tick = 0;
+    std::vector<Item> items;
+  };
+  bool distributed() const { return dist_.has_value(); }
+  // This rank does not run node i: its owner does (it arrives when this rank needs it).
+  bool remote(std::size_t i) const { return distributed() && !dist_->runs_on(i, rank_); }
+  bool mine(std::size_t i, std::int64_t tick) const {
+    return !distributed() || dist_->tick_owner(i, tick) == rank_;
+  }
+  void dist_setup();   // after plan(): rank 0 places the nodes and broadcasts; others read it
+  void dist_start();   // remote nodes this rank does not need are done; receivers start
+  void dist_finish();  // tells every rank this one is done, waits for theirs
+  void dist_opened(std::size_t i);  // under m_: counts remote ticks, applies early packets
+  void publish_ticks(std::size_t i);
+  void publish_tick(std::size_t i, std::int64_t tick);
+  void publish_done(std::size_t i);
+  void ship_artifacts(std::size_t i);
+  void send_items(int dst, BytesWriter& header, const std::vector<std::pair<std::uint32_t,
+                  const Value*>>& items, std::size_t node);
+  std::vector<Item> read_items(BytesReader& r, int src, std::size_t node, bool stream,
+                               std::int64_t tick);
+  void receive_from(int src);
+  void apply_ticks(std::size_t i, std::int64_t n);
+  void apply_tick(std::size_t i, std::int64_t tick, std::vector<Item> items);
+  void apply_done(std::size_t i, int src, double seconds, std::int64_t ticks,
+                  std::vector<Item> items);
+  void receive_file(int src, const std::filesystem::path& target, std::uint64_t size);
+  bool use_cache() const;
+  // A data-parallel node of this run over many ranks (it runs on every rank, in turn).
+  bool everywhere(std::size_t i) const { return distributed() && dist_->everywhere(i); }
+  bool take_turn(std::size_t i);  // may data-parallel node i start now? else it waits its turn
+  void end_turn(std::size_t i);   // it finished or failed: the next one may start
+ public:
+  Communicator& communicator_for(std::size_t i);
+ private:
+
   OutputSlot& slot(std::size_t node, std::size_t out) {
     return outputs_[st_[node].first_output + out];
   }
@@ -145,6 +189,29 @@ class Scheduler {
   std::optional<CoreBudget> budget_;
   std::mutex own_threads_m_;
   std::vector<std::thread> own_threads_;
+
+  Communicator* comm_ = nullptr;
+  int rank_ = 0, size_ = 1;
+  std::optional<DistPlan> dist_;
+  std::optional<Needs> needs_;
+  std::vector<std::vector<Received>> early_;  // by node: ticks received before it opened here
+  std::vector<std::thread> receivers_;
+  std::unique_ptr<std::mutex[]> send_m_;  // by destination: a message and its file chunks
+  std::mutex sent_m_;
+  std::vector<std::set<std::string>> sent_to_0_;  // by node: files rank 0 got with a value
+  // Held by a receiver while it applies a message. A run that failed closes it and leaves its
+  // receivers blocked in recv (the process exits soon after): once closed, they touch nothing.
+  struct Gate {
+    std::timed_mutex m;
+    bool closed = false;
+  };
+  std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
+  std::atomic<int> ended_{0};  // ranks that said they are done
+  std::unique_ptr<Communicator> local_comm_;  // size 1: for every node of a one-process run
+  std::vector<std::size_t> turns_;  // the data-parallel nodes that run, in graph order
+  std::size_t turn_ = 0;            // turns_[turn_] may run now
+  std::vector<char> parked_;        // by node: ready, waiting for its turn
+  std::mutex turn_m_;
 };
 
 }  // namespace cmpflow::detail

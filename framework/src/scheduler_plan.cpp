@@ -8,8 +8,8 @@
 namespace cmpflow::detail {
 
 void Scheduler::plan() {
-  const bool lookup = !opt_.cache_dir.empty() && opt_.use_cache;
-  keys_ = lookup ? cache_keys(g_, threads_) : std::vector<std::string>(g_.nodes.size());
+  const bool lookup = use_cache();  // rank 0 alone in a run over many ranks
+  keys_ = lookup ? cache_keys(g_, threads_, size_) : std::vector<std::string>(g_.nodes.size());
   reports_.resize(g_.nodes.size());
   std::vector<char> is_output(g_.nodes.size(), 0);
   for (const auto& o : g_.outputs) is_output[o.node] = 1;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "cmpflow/comm.hpp"
 #include "cmpflow/graph.hpp"
 
 namespace cmpflow::testkit {
@@ -86,6 +87,7 @@ class TestContext : public Context {
     Outputs* out;
     std::int64_t ticks = -1;
     bool in_open = false;
+    Communicator* comm = nullptr;
   };
   TestContext(Shared& s, std::int64_t tick) : s_(s), tick_(tick) {}
 
@@ -147,6 +149,7 @@ class TestContext : public Context {
   void progress(double, double, const std::string&) override {}
   void log(const std::string& message) override { s_.out->logs_.push_back(message); }
   bool stop_requested() const override { return false; }
+  Communicator& communicator() const override { return *s_.comm; }
 
  protected:
   const Params& params_() const override { return s_.params; }
@@ -224,6 +227,10 @@ NodeRun& NodeRun::threads(int n) {
   threads_ = n;
   return *this;
 }
+NodeRun& NodeRun::communicator(Communicator& comm) {
+  comm_ = &comm;
+  return *this;
+}
 NodeRun& NodeRun::artifacts_dir(fs::path dir) {
   artifacts_ = std::move(dir);
   return *this;
@@ -254,6 +261,8 @@ Outputs NodeRun::run_raw() {
   Outputs out;
   TestContext::Shared s{&registry_, type_, id_, Params(&contract(), std::move(values)), &values_,
                         &streams_, node_seed(graph_seed_, id_), threads_, artifacts_, &out};
+  LocalCommunicator local;
+  s.comm = comm_ != nullptr ? comm_ : &local;
   const bool per_tick = contract().has_stream_input() || contract().has_stream_output();
   std::unique_ptr<Node> node = type_->factory();
   if (!per_tick) {

@@ -58,19 +58,92 @@ run_local)
   expect_in out.txt "run directory: runs/numbers/"
   if grep -q rank err.txt; then cat err.txt; fail "a one-process run talks of ranks"; fi ;;
 run_2)
-  "$CMPFLOW" launch -n 2 -- run "$GRAPH" --no-cache --quiet >out.txt 2>&1; expect_rc 0 $?
+  "$CMPFLOW" launch -n 2 -- run "$GRAPH" --no-cache --quiet --explain >out.txt 2>&1; expect_rc 0 $?
   expect_in out.txt "rank 1 (host"
-  expect_in out.txt "joined; rank 0 runs the whole graph"
-  expect_in out.txt "rank 1: rank 0 finished the graph"
-  [ "$(grep -c '^graph numbers' out.txt)" -eq 1 ] || fail "the graph did not run exactly once"
+  expect_in out.txt "cmpflow: rank 1: done, ran 0 node(s) and 1000 shared tick(s)"
+  expect_in out.txt "ticks shared by 2 ranks (tick t on rank t mod 2)"
+  [ "$(grep -c '^graph numbers' out.txt)" -eq 1 ] || fail "rank 0 did not report the graph once"
   [ "$(ls runs/numbers | wc -l)" -eq 1 ] || fail "not exactly one run directory"
-  # the same results as one process (the anchor for tick sharding): report and resolved graph
+  # the same results as one process: every file of the run directory
   "$CMPFLOW" run "$GRAPH" --no-cache --quiet --out one >/dev/null 2>&1; expect_rc 0 $?
   "$CMPFLOW" launch -n 2 -- run "$GRAPH" --no-cache --quiet --out two >/dev/null 2>&1; expect_rc 0 $?
-  for f in report/report.md graph.yaml; do
-    cmp one/$f two/$f || fail "$f differs between 1 and 2 ranks"
-  done
+  "$SRC/tools/same-outputs.sh" one two "numbers on 2 ranks" || fail "1 and 2 ranks differ"
   grep -q "^world_size: 2" two/manifest.yaml || fail "the manifest does not record the world size" ;;
+shard_tiny_e2e)
+  # the whole pipeline at toy size on 1, 2 and 3 ranks, each from an empty cache: every file of
+  # the run directories byte-identical; then 2 ranks again on 2's cache restore everything.
+  tiny=$SRC/graphs/tiny-e2e.yaml
+  "$CMPFLOW" run "$tiny" --threads 1 --cache c1 --out one --quiet >out1.txt 2>&1; expect_rc 0 $?
+  for n in 2 3; do
+    "$CMPFLOW" launch -n $n -- run "$tiny" --threads 1 --cache c$n --out r$n --quiet --explain \
+      >out$n.txt 2>&1; expect_rc 0 $?
+    expect_in out$n.txt "ticks shared by $n ranks"
+    "$SRC/tools/same-outputs.sh" one r$n "tiny-e2e on $n ranks" || fail "1 and $n ranks differ"
+    [ -z "$(ls c$n/tmp 2>/dev/null)" ] || fail "the cache of $n ranks kept temporaries"
+  done
+  [ "$(ls r3/../ | grep -c '^r3$')" -eq 1 ] || fail "no run directory"
+  "$CMPFLOW" launch -n 2 -- run "$tiny" --threads 1 --cache c2 --out again --quiet \
+    >again.txt 2>&1; expect_rc 0 $?
+  # what runs again (the uncacheable nodes) is what runs again in one process
+  "$CMPFLOW" run "$tiny" --threads 1 --cache c1 --out again1 --quiet >again1.txt 2>&1
+  expect_rc 0 $?
+  ran() { grep -E "^  [a-z0-9_]+ +[a-zA-Z.]+ +ran " "$1" | awk '{print $1}'; }
+  [ -n "$(ran again1.txt)" ] && [ "$(ran again1.txt)" = "$(ran again.txt)" ] ||
+    fail "2 ranks ran other nodes than one process from the cache: $(ran again.txt | xargs)"
+  "$SRC/tools/same-outputs.sh" --subset one again "tiny-e2e restored on 2 ranks" ||
+    fail "the restored run differs" ;;
+place_2)
+  # four nodes with a declared cost of 5 s, each writing a file it emits and an artifact: two run
+  # on rank 1; their files reach rank 0's run directory and cache; the results equal one
+  # process's; a rerun restores them all.
+  {
+    printf 'cmpflow: 1\nname: placed\nnodes:\n'
+    for k in 1 2 3 4; do
+      printf '  make%s: {type: test.MakeFile, params: {text: "file %s"}}\n' $k $k
+      printf '  read%s: {type: test.ReadFile, inputs: {file: make%s.file}}\n' $k $k
+    done
+    printf 'outputs: {a: read1.text, b: read2.text, c: read3.text, d: read4.text}\n'
+  } > placed.yaml
+  P=(--plugin-path "$TEST_PLUGINS")
+  "$CMPFLOW" "${P[@]}" run placed.yaml --cache c1 --out one --quiet >out1.txt 2>&1; expect_rc 0 $?
+  "$CMPFLOW" launch -n 2 -- "${P[@]}" run placed.yaml --cache c2 --out two --quiet --explain \
+    >out.txt 2>&1; expect_rc 0 $?
+  [ "$(grep -c 'test.MakeFile .*on rank 1 (estimated 5 s)' out.txt)" -eq 2 ] ||
+    { cat out.txt; fail "not two of the four costly nodes on rank 1"; }
+  expect_in out.txt "cmpflow: rank 1: done, ran 2 node(s)"
+  "$SRC/tools/same-outputs.sh" one two "placed on 2 ranks" || fail "1 and 2 ranks differ"
+  for k in 1 2 3 4; do
+    [ -f two/make$k/extra.txt ] || fail "make$k's artifact is not in rank 0's run directory"
+  done
+  "$CMPFLOW" launch -n 2 -- "${P[@]}" run placed.yaml --cache c2 --out three --quiet \
+    >again.txt 2>&1; expect_rc 0 $?
+  [ "$(grep -c 'test.ReadFile .*restored' again.txt)" -eq 4 ] &&
+    [ "$(grep -cE '^  [a-z0-9_]+ +[a-zA-Z.]+ +ran ' again.txt)" -eq 0 ] ||
+    { cat again.txt; fail "the rerun did not restore the four results"; } ;;
+shard_rank_killed)
+  # rank 1 is killed while it runs its share of a stream's ticks: rank 0 exits 1 naming it, the
+  # cache holds no partial entry, and a rerun on 2 ranks restores what had finished.
+  printf 'cmpflow: 1\nname: slow\nnodes:\n  make: {type: test.MakeFile}\n  ticks: {type: test.SlowSource, params: {count: 400, ms: 50}}\n  sum: {type: test.Sum, inputs: {x: ticks.out}}\noutputs: {s: sum.sum, f: make.file}\n' > slow.yaml
+  port=$(free_port)
+  common=(MASTER_ADDR=127.0.0.1 MASTER_PORT=$port WORLD_SIZE=2 CMPFLOW_DIST_HEARTBEAT_TIMEOUT=3)
+  for r in 0 1; do
+    env "${common[@]}" RANK=$r "$CMPFLOW" --plugin-path "$TEST_PLUGINS" run slow.yaml \
+      --cache cache --quiet >rank$r.txt 2>&1 &
+    eval "r$r=$!"
+  done
+  for _ in $(seq 100); do grep -q "joined" rank1.txt && break; sleep 0.1; done
+  sleep 2
+  t0=$(now)
+  kill -9 "$r1"
+  wait "$r0"; expect_rc 1 $?
+  within "$t0" 10
+  expect_in rank0.txt "lost rank 1 (host"
+  expect_in rank0.txt "last activity: node 'ticks' (test.SlowSource, tick"
+  [ -z "$(ls cache/tmp 2>/dev/null)" ] || fail "the cache kept a partial entry: $(ls cache/tmp)"
+  sed -i 's/ms: 50/ms: 1/' slow.yaml  # quicker ticks for the rerun (new keys for them only)
+  "$CMPFLOW" launch -n 2 -- --plugin-path "$TEST_PLUGINS" run slow.yaml --cache cache --quiet \
+    >again.txt 2>&1; expect_rc 0 $?
+  expect_in again.txt "make                   test.MakeFile                restored" ;;
 launch_usage)
   "$CMPFLOW" launch -n 0 -- run "$GRAPH" >out.txt 2>&1; expect_rc 2 $?
   expect_in out.txt "-n expects a number of ranks in [1, 256], got '0'"
@@ -228,7 +301,7 @@ run_rank_killed)
   wait $r0; expect_rc 1 $?
   within "$t0" 10
   expect_in rank0.txt "error: rank 0: lost rank 1 (host"
-  expect_in rank0.txt "last activity: waiting for rank 0 to finish the graph" ;;
+  expect_in rank0.txt "last activity: waiting for the other ranks" ;;
 run_rank0_fails)
   # rank 0's graph fails: rank 1 exits 1 at once with rank 0's error.
   printf 'cmpflow: 1\nname: fails\nnodes:\n  boom: {type: test.Fail, params: {message: kaput}}\n' > fails.yaml

@@ -124,8 +124,10 @@ TEST_F(CacheAdminTest, DuGivesTheTotalAndEachNodeType) {
   ASSERT_TRUE(run(chain(2)).ok);  // a second Const and Add; Source and Sum are shared
   std::uint64_t bytes = 0;
   for (const auto& f : fs::recursive_directory_iterator(cache_)) {
-    if (f.is_regular_file()) bytes += f.file_size();
+    // times/: the nodes' recorded times (for placing them over ranks), not entries
+    if (f.is_regular_file() && f.path().parent_path().filename() != "times") bytes += f.file_size();
   }
+  EXPECT_TRUE(fs::exists(cache_ / "times"));
   const CacheListing l = list_cache(cache_);
   EXPECT_EQ(l.entries.size(), 6u);
   EXPECT_EQ(l.bytes(), bytes);

@@ -4,10 +4,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <thread>
 
+#include <cmpflow/archive.hpp>
 #include <cmpflow/hash.hpp>
 #include <cmpflow/plugin.hpp>
 
@@ -412,6 +414,67 @@ class CoreTicks : public cmpflow::Node {
   std::int64_t start_ = 0;
 };
 
+// A value that is a file (as a dataset or a model is): its serializer attaches the file.
+struct TestFile {
+  std::string path;
+};
+
+// Writes `text` into <artifacts>/value.txt (carried by its output) and <artifacts>/extra.txt
+// (an artifact only); declares a cost, so that a run over many ranks places it.
+class MakeFile : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.MakeFile", "Writes a file and emits it (declared cost: 5 s)")
+        .output("file", "TestFile", Port::kValue, "the file")
+        .param_string("text", "hello", "its content")
+        .cost(5);
+  }
+  void process(Context& ctx) override {
+    record(ctx);
+    const auto dir = ctx.artifacts_dir();
+    std::ofstream(dir / "value.txt") << ctx.params().get_string("text");
+    std::ofstream(dir / "extra.txt") << "extra " << ctx.params().get_string("text");
+    ctx.out<TestFile>("file", TestFile{(dir / "value.txt").string()});
+  }
+};
+
+class ReadFile : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.ReadFile", "Emits a TestFile's content")
+        .input("file", "TestFile", Port::kValue, "the file")
+        .output("text", "String", Port::kValue, "its content");
+  }
+  void process(Context& ctx) override {
+    std::ifstream in(ctx.in<TestFile>("file").path);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ctx.out<std::string>("text", text);
+  }
+};
+
+// A stream source whose ticks each take `ms` of sleep (reentrant: a run over many ranks shares
+// them), emitting the tick index.
+class SlowSource : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.SlowSource", "Emits 0..count-1, each tick after `ms` milliseconds")
+        .output("out", "Int", Port::kStream, "the tick index")
+        .param_int("count", 10, 0, 1000000, "ticks")
+        .param_float("ms", 10.0, 0.0, 100000.0, "each tick's sleep")
+        .reentrant();
+  }
+  void open(Context& ctx) override { ctx.set_ticks(ctx.params().get_int("count")); }
+  void process(Context& ctx) override {
+    const auto end = std::chrono::steady_clock::now() +
+                     std::chrono::duration<double, std::milli>(ctx.params().get_float("ms"));
+    while (std::chrono::steady_clock::now() < end && !ctx.stop_requested()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ctx.throw_if_stopped();
+    ctx.out<std::int64_t>("out", ctx.tick());
+  }
+};
+
 CMPFLOW_PLUGIN("test", "1.0.0", r) {
   // What a plugin's libraries run on, for the manifest; CMPFLOW_TEST_ENV_WARNING makes it warn.
   r.add_environment([] {
@@ -442,4 +505,11 @@ CMPFLOW_PLUGIN("test", "1.0.0", r) {
   r.add_node<Cores>();
   r.add_node<CoreTicks>();
   r.add_type<Blob>("Blob", "a test type without a serializer");
+  r.add_type<TestFile>(
+      "TestFile", "a file (the test plugin's)",
+      [](const TestFile& f, cmpflow::OutArchive& a) { a.attach_file(f.path, "value.txt"); },
+      [](cmpflow::InArchive& a) { return TestFile{a.file("value.txt").string()}; });
+  r.add_node<MakeFile>();
+  r.add_node<ReadFile>();
+  r.add_node<SlowSource>();
 }

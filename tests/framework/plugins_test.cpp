@@ -47,7 +47,7 @@ TEST(Plugins, GoodPluginRegistersItsTypes) {
 TEST(Plugins, OtherAbiIsRefused) {
   const auto e = load_error({dir("bad_abi")});
   EXPECT_THAT(e, HasSubstr("refusing plugin"));
-  EXPECT_THAT(e, HasSubstr("libcmpflow_bad_abi.so: built against framework ABI 2.0, expected 1.1"));
+  EXPECT_THAT(e, HasSubstr("libcmpflow_bad_abi.so: built against framework ABI 2.0, expected 1.2"));
 }
 
 TEST(Plugins, AnotherStandardLibraryIsRefusedWithTheReason) {

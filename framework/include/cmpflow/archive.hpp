@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -15,6 +16,9 @@ namespace cmpflow {
 class OutArchive {
  public:
   OutArchive(std::ostream& out, std::filesystem::path files_dir);
+  // An archive for shipping a value to another rank (docs/distributed.md): attached files are
+  // recorded (attached()), not copied; the sender sends their bytes after the archive's.
+  explicit OutArchive(std::ostream& out);
 
   void write_bytes(const void* data, std::size_t size);
   template <class T>
@@ -32,15 +36,24 @@ class OutArchive {
   // Copies (or hard-links) `source` into the entry under `name`; returns nothing to keep:
   // InArchive::file(name) gives the restored path.
   void attach_file(const std::filesystem::path& source, const std::string& name);
+  // The files attached so far (name, source), in order.
+  const std::vector<std::pair<std::string, std::filesystem::path>>& attached() const {
+    return attached_;
+  }
 
  private:
   std::ostream& out_;
   std::filesystem::path files_dir_;
+  bool record_only_ = false;
+  std::vector<std::pair<std::string, std::filesystem::path>> attached_;
 };
 
 class InArchive {
  public:
   InArchive(std::istream& in, std::filesystem::path files_dir, std::string what);
+  // A value received from another rank: attached names map to where their bytes were written.
+  InArchive(std::istream& in, std::map<std::string, std::filesystem::path> files,
+            std::string what);
 
   void read_bytes(void* data, std::size_t size);  // throws Error on a truncated archive
   template <class T>
@@ -67,8 +80,11 @@ class InArchive {
   void check_size(std::uint64_t n, std::size_t element) const;
 
  private:
+  std::string subject() const { return mapped_ ? what_ : "cache entry " + what_; }
   std::istream& in_;
   std::filesystem::path files_dir_;
+  std::map<std::string, std::filesystem::path> files_;  // when given: the only names there are
+  bool mapped_ = false;
   std::string what_;
 };
 

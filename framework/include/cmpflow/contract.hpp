@@ -225,6 +225,17 @@ class Contract {
   // reductions split by thread: the count enters the node's cache key, so a run with other
   // --threads recomputes it instead of restoring another count's result.
   Contract& depends_on_threads();
+  // A node without streams that trains one result on every rank at once (data-parallel): in a
+  // run over many ranks every rank runs it, each on its share of the work, and ctx.communicator()
+  // joins them (all-reduce of gradients, say); rank 0's outputs are the node's. Data-parallel
+  // nodes run one at a time, in graph order, on every rank (their collectives pair up). Its
+  // cache key records the number of ranks when above 1 (the sums' order depends on it).
+  // `when` (optional) decides per node from its params (e.g. a `data_parallel` switch), so that
+  // graphs that do not ask for it keep their results and keys.
+  Contract& data_parallel(std::function<bool(const Params&)> when = {});
+  // A typical wall time in seconds (e.g. a training's): a run over many ranks places the node
+  // by it until the cache has recorded the node's own time (docs/distributed.md). 0: cheap.
+  Contract& cost(double seconds);
   // Bump when the node's behaviour changes: invalidates cached outputs.
   Contract& version(int v);
   // What else the outputs depend on, beyond the params, the inputs, the seed and the plugin's
@@ -245,6 +256,10 @@ class Contract {
   bool is_cacheable() const { return cacheable_; }
   bool threads_matter() const { return threads_matter_; }
   int node_version() const { return version_; }
+  double declared_cost() const { return cost_; }
+  bool runs_data_parallel(const Params& params) const {
+    return data_parallel_ && (!data_parallel_when_ || data_parallel_when_(params));
+  }
   const Fingerprint& fingerprint_fn() const { return fingerprint_; }
 
   const Port* find_input(const std::string& name) const;
@@ -271,6 +286,9 @@ class Contract {
   std::vector<Param> params_;
   bool reentrant_ = false, own_thread_ = false, cacheable_ = true, threads_matter_ = false;
   int version_ = 1;
+  double cost_ = 0;
+  bool data_parallel_ = false;
+  std::function<bool(const Params&)> data_parallel_when_;
   Fingerprint fingerprint_;
 };
 

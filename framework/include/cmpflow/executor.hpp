@@ -18,6 +18,8 @@
 
 namespace cmpflow {
 
+class Communicator;  // cmpflow/comm.hpp
+
 // Where progress and log lines go. The default draws bars on a terminal, plain lines otherwise.
 class ProgressSink {
  public:
@@ -56,6 +58,11 @@ struct RunOptions {
   // over many ranks gives it to Communicator::set_current_activity, so that a lost rank is
   // reported with what it was running.
   std::function<void(const std::string& activity)> on_activity;
+  // A run over many ranks (docs/distributed.md): every rank calls run_graph with the same graph
+  // and --threads and its own communicator. Rank 0 owns the cache and the run directory; the
+  // others run what the plan gives them in a scratch directory and send rank 0 what it keeps.
+  // Null (or a communicator of size 1): one process.
+  Communicator* comm = nullptr;
 };
 
 struct NodeReport {
@@ -65,6 +72,8 @@ struct NodeReport {
   std::string key;     // cache key ("" when not cacheable)
   double seconds = 0;  // wall time in open + process + close (or restore)
   std::int64_t ticks = -1;
+  // Where it ran: a rank, or -1 when its ticks were shared by every rank (a run over many ranks).
+  int rank = 0;
 };
 const char* to_string(NodeReport::Status s);
 
@@ -92,6 +101,7 @@ RunResult run_graph(const ResolvedGraph& graph, const Registry& registry, const 
 // an uncacheable producer upstream).
 // `threads` is the run's: a node whose contract says depends_on_threads() has the count it sees
 // in its key (min of its `threads:` and the run's), so runs that give it the same count share it.
-std::vector<std::string> cache_keys(const ResolvedGraph& graph, int threads = 1);
+// `ranks` is the run's world size: a data-parallel node's key records it when above 1.
+std::vector<std::string> cache_keys(const ResolvedGraph& graph, int threads = 1, int ranks = 1);
 
 }  // namespace cmpflow

@@ -25,6 +25,7 @@
 namespace cmpflow {
 
 class Registry;
+class Communicator;  // cmpflow/comm.hpp
 
 // Resolved, validated params of one node.
 class Params {
@@ -115,6 +116,12 @@ class Context {
   virtual const std::string& node_id_() const = 0;
   virtual const TypeInfo& output_type(const std::string& port) const = 0;
   virtual const TypeInfo& type(const std::string& name) const = 0;
+
+ public:
+  // The ranks of the run, for a data-parallel node (Contract::data_parallel): every rank runs
+  // the node at once and may call the collectives (all_reduce_sum, broadcast, barrier) from the
+  // node's thread. One rank of size 1 in a one-process run, and for every other node.
+  virtual Communicator& communicator() const = 0;
 };
 
 class Node {

@@ -20,7 +20,7 @@ namespace cmpflow {
 
 // Framework ABI: a plugin built against another major, or a newer minor, is refused.
 inline constexpr std::uint32_t kAbiMajor = 1;
-inline constexpr std::uint32_t kAbiMinor = 1;  // 1: Registrar::add_environment
+inline constexpr std::uint32_t kAbiMinor = 2;  // 1: Registrar::add_environment; 2: Context::communicator
 
 #define CMPFLOW_STR2(x) #x
 #define CMPFLOW_STR(x) CMPFLOW_STR2(x)

@@ -115,6 +115,9 @@ class NodeRun {
   // The graph seed the node's seed derives from (as in a graph: node seed = f(graph seed, id)).
   NodeRun& graph_seed(std::uint64_t seed);
   NodeRun& threads(int n);
+  // What ctx.communicator() gives (default: one rank): e.g. one rank of an in-process group, to
+  // run a data-parallel node on several threads as on several ranks. Not owned.
+  NodeRun& communicator(Communicator& comm);
   // Where the node writes its artifacts (default: a fresh temporary directory).
   NodeRun& artifacts_dir(std::filesystem::path dir);
 
@@ -146,6 +149,7 @@ class NodeRun {
   std::map<std::string, std::vector<Value>> streams_;
   std::uint64_t graph_seed_ = 1;
   int threads_ = 1;
+  Communicator* comm_ = nullptr;
   std::filesystem::path artifacts_;
   std::int64_t failed_tick_ = -1;
 };

@@ -1,0 +1,613 @@
+// The scheduler over many ranks (scheduler.hpp; docs/distributed.md "What runs where"): the
+// plan's broadcast, what each rank sends when a task of its own finishes, and the receivers
+// that put what other ranks sent into this rank's slots as if it had run here.
+//
+// Every rank runs the same Scheduler on the same graph. A node this rank does not run is
+// "remote": when this rank needs something of it, it stays waiting until its owner's messages
+// arrive (its tick count, its packets, its values and "done"), then it completes here like a
+// node that ran here (consumers count down, advance); otherwise it is done from the start. One
+// channel per pair of ranks (tag kTag) carries every message in the order it was sent: a
+// header read through BytesReader (every count, index and name checked), then the bytes of
+// each file it names, in chunks.
+#include <unistd.h>
+
+#include <algorithm>
+#include <bit>
+#include <fstream>
+#include <sstream>
+
+#include "cmpflow/archive.hpp"
+#include "cmpflow/atomic_file.hpp"
+#include "cmpflow/comm.hpp"
+#include "scheduler.hpp"
+#include "yaml_out.hpp"
+
+namespace cmpflow::detail {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::uint32_t kTag = 1;
+constexpr std::size_t kMaxHeader = (std::size_t{1} << 31) - 1;
+constexpr std::uint64_t kChunk = std::uint64_t{64} << 20;  // file bytes per message
+constexpr std::size_t kMaxName = 4096;
+
+enum Kind : std::uint32_t { kTicks = 1, kTick = 2, kDone = 3, kFile = 4, kEnd = 5 };
+
+// A serialized value and the files its serializer attached.
+struct Packed {
+  std::uint32_t out = 0;
+  std::string type, payload;
+  struct File {
+    std::string name, rel;  // rel: its path in the run directory ("" when outside it)
+    fs::path source;
+    std::uint64_t size = 0;
+  };
+  std::vector<File> files;
+};
+
+// `p` relative to `root` when inside it, else "".
+std::string inside(const fs::path& p, const fs::path& root) {
+  std::error_code ec;
+  const fs::path a = fs::weakly_canonical(p, ec);
+  const fs::path b = fs::weakly_canonical(root, ec);
+  const fs::path rel = a.lexically_relative(b);
+  const std::string s = rel.generic_string();
+  if (ec || s.empty() || s == "." || s.rfind("..", 0) == 0) return "";
+  return s;
+}
+
+// A relative path another rank named: plain components only (no "..", ".", absolute, hidden).
+bool safe_relative(const std::string& s) {
+  if (s.empty() || s.size() > kMaxName || s.front() == '/') return false;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const std::size_t end = std::min(s.find('/', start), s.size());
+    const std::string part = s.substr(start, end - start);
+    if (part.empty() || part.front() == '.' || part.find('\0') != std::string::npos) return false;
+    start = end + 1;
+  }
+  return true;
+}
+
+}  // namespace
+
+Communicator& Scheduler::communicator_for(std::size_t i) {
+  if (everywhere(i)) return *comm_;
+  if (!local_comm_) {
+    std::lock_guard<std::mutex> l(turn_m_);
+    if (!local_comm_) local_comm_ = std::make_unique<LocalCommunicator>();
+  }
+  return *local_comm_;
+}
+
+bool Scheduler::take_turn(std::size_t i) {
+  std::lock_guard<std::mutex> l(turn_m_);
+  if (turn_ < turns_.size() && turns_[turn_] == i) return true;
+  parked_[i] = 1;
+  return false;
+}
+
+void Scheduler::end_turn(std::size_t i) {
+  std::size_t next = 0;
+  {
+    std::lock_guard<std::mutex> l(turn_m_);
+    if (turn_ >= turns_.size() || turns_[turn_] != i) return;
+    ++turn_;
+    if (turn_ >= turns_.size() || !parked_[turns_[turn_]]) return;
+    next = turns_[turn_];
+    parked_[next] = 0;
+  }
+  if (!stop_requested()) launch(next, kSingle);
+}
+
+bool Scheduler::use_cache() const {
+  return opt_.use_cache && !opt_.cache_dir.empty() && rank_ == 0;
+}
+
+// ---- the plan ----
+
+void Scheduler::dist_setup() {
+  const std::size_t n = g_.nodes.size();
+  DistPlan p;
+  if (rank_ == 0) {
+    p.size = size_;
+    p.threads = threads_;
+    std::vector<char> is_output(n, 0);
+    for (const auto& o : g_.outputs) is_output[o.node] = 1;
+    const auto history = opt_.cache_dir.empty() ? std::map<std::string, double>()
+                                                : read_costs(opt_.cache_dir, g_.name);
+    for (std::size_t i = 0; i < n; ++i) {
+      const NodeState& s = st_[i];
+      p.state.push_back(s.phase == NodeState::kSkipped ? DistPlan::kSkip
+                        : s.restore                    ? DistPlan::kRestore
+                                                       : DistPlan::kRun);
+      p.keep.push_back(s.run && ((use_cache() && !keys_[i].empty()) || is_output[i]) ? 1 : 0);
+      const auto h = history.find(g_.nodes[i].id);
+      p.cost.push_back(h != history.end() ? h->second : g_.nodes[i].contract().declared_cost());
+    }
+    place_nodes(g_, reg_, p);
+    Bytes bytes = p.encode();
+    comm_->broadcast(bytes, 0);
+  } else {
+    Bytes bytes;
+    comm_->broadcast(bytes, 0);
+    p = DistPlan::decode(bytes, n);
+    if (p.size != size_) throw CommError("rank 0 runs in a world of another size");
+    if (p.threads != threads_) {
+      throw Error("this rank runs with --threads " + std::to_string(threads_) + " and rank 0 with " +
+                  std::to_string(p.threads) +
+                  ": every rank must run with the same --threads (results may depend on it)");
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      st_[i].run = p.state[i] == DistPlan::kRun;
+      st_[i].restore = p.state[i] == DistPlan::kRestore;
+      if (p.state[i] == DistPlan::kSkip) {
+        st_[i].phase = NodeState::kSkipped;
+        reports_[i].status = NodeReport::kSkipped;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.state[i] != DistPlan::kRun) continue;
+    reports_[i].rank = p.owner[i];
+    std::string& reason = reports_[i].reason;
+    const std::string where =
+        p.everywhere(i) ? "data-parallel on all " + std::to_string(size_) +
+                              " ranks (the key records the number of ranks)"
+        : p.shared(i) ? "ticks shared by " + std::to_string(size_) + " ranks (tick t on rank t mod " +
+                          std::to_string(size_) + ")"
+                    : "on rank " + std::to_string(p.owner[i]);
+    reason += (reason.empty() ? "" : "; ") + where;
+    if (p.owner[i] >= 0 && p.cost[i] > 0) reason += " (estimated " + format_g(p.cost[i], 3) + " s)";
+  }
+  dist_.emplace(std::move(p));
+  parked_.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (dist_->everywhere(i) && dist_->state[i] == DistPlan::kRun) turns_.push_back(i);
+  }
+  needs_.emplace(g_, *dist_);
+  early_.resize(n);
+  sent_to_0_.resize(n);
+  send_m_ = std::make_unique<std::mutex[]>(static_cast<std::size_t>(size_));
+}
+
+// Whether this rank waits for remote node i (its values, ticks or, on rank 0, its report).
+void Scheduler::dist_start() {
+  for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+    if (!remote(i) || st_[i].phase == NodeState::kSkipped) continue;
+    const bool waits = rank_ == 0 || needs_->any_value(i, rank_) || needs_->ticks(i, rank_);
+    if (!waits) {
+      st_[i].phase = NodeState::kDone;
+      done_count_.fetch_add(1);
+    }
+  }
+  for (int src = 0; src < size_; ++src) {
+    if (src != rank_) receivers_.emplace_back([this, src] { receive_from(src); });
+  }
+}
+
+void Scheduler::dist_finish() {
+  const bool ok = error_.empty() && !stop_requested() && done_count_ == g_.nodes.size();
+  if (ok) {
+    if (opt_.on_activity) opt_.on_activity("waiting for the other ranks");
+    try {
+      for (int dst = 0; dst < size_; ++dst) {
+        if (dst == rank_) continue;
+        std::lock_guard<std::mutex> l(send_m_[static_cast<std::size_t>(dst)]);
+        const Bytes end = BytesWriter().u32(kEnd).take();
+        comm_->send(end, dst, kTag);
+      }
+      for (auto& t : receivers_) t.join();
+      receivers_.clear();
+      return;
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> l(m_);
+      if (error_.empty()) error_ = std::string("rank ") + std::to_string(rank_) + ": " + e.what();
+      stop_ = true;
+    }
+  }
+  // A receiver may be inside a message from a rank that died (then its recv fails later).
+  if (gate_->m.try_lock_for(std::chrono::seconds(2))) {
+    gate_->closed = true;
+    gate_->m.unlock();
+  }
+  for (auto& t : receivers_) t.detach();  // blocked in recv on a failed run: the process exits
+  receivers_.clear();
+}
+
+// Under m_, when stream node i opened here: the ticks other ranks run that this rank does not
+// need are counted as finished; packets that arrived before the open are stored.
+void Scheduler::dist_opened(std::size_t i) {
+  NodeState& s = st_[i];
+  if (dist_->shared(i)) {
+    for (std::int64_t t = 0; t < s.ticks; ++t) {
+      if (!mine(i, t) && !needs_->any_packet(i, t, rank_)) ++s.finished;
+    }
+  }
+  auto early = std::move(early_[i]);
+  early_[i].clear();
+  for (auto& r : early) apply_tick(i, r.tick, std::move(r.items));
+}
+
+// ---- sending ----
+
+namespace {
+
+struct Outgoing {
+  Bytes header;
+  std::vector<const Packed::File*> files;
+};
+
+}  // namespace
+
+void Scheduler::send_items(int dst, BytesWriter& header,
+                           const std::vector<std::pair<std::uint32_t, const Value*>>& items,
+                           std::size_t node) {
+  std::vector<Packed> packed;
+  for (const auto& [out, value] : items) {
+    Packed p;
+    p.out = out;
+    const TypeInfo* type = value->type();
+    if (type == nullptr || !type->serializable()) {
+      throw Error("output '" + g_.nodes[node].contract().outputs()[out].name +
+                  "' cannot be sent to rank " + std::to_string(dst) + ": its type has no serializer");
+    }
+    p.type = type->name;
+    std::ostringstream os;
+    OutArchive archive(os);
+    type->save(value->raw(), archive);
+    p.payload = os.str();
+    for (const auto& [name, source] : archive.attached()) {
+      std::error_code ec;
+      const auto size = fs::file_size(source, ec);
+      if (ec) throw Error("attached file " + source.string() + ": " + ec.message());
+      p.files.push_back({name, inside(source, run_dir_path_), source, size});
+    }
+    packed.push_back(std::move(p));
+  }
+  header.u64(packed.size());
+  for (const auto& p : packed) {
+    header.u32(p.out).string(p.type).string(p.payload).u64(p.files.size());
+    for (const auto& f : p.files) header.string(f.name).string(f.rel).u64(f.size);
+  }
+  std::lock_guard<std::mutex> l(send_m_[static_cast<std::size_t>(dst)]);
+  comm_->send(header.bytes(), dst, kTag);
+  for (const auto& p : packed) {
+    for (const auto& f : p.files) {
+      std::ifstream in(f.source, std::ios::binary);
+      std::vector<std::uint8_t> chunk;
+      for (std::uint64_t left = f.size; left > 0;) {
+        const std::uint64_t n = std::min(left, kChunk);
+        chunk.resize(n);
+        in.read(reinterpret_cast<char*>(chunk.data()), static_cast<std::streamsize>(n));
+        if (static_cast<std::uint64_t>(in.gcount()) != n) {
+          throw Error("attached file " + f.source.string() + " changed while it was sent");
+        }
+        comm_->send(chunk, dst, kTag);
+        left -= n;
+      }
+      if (dst == 0) {
+        std::lock_guard<std::mutex> sl(sent_m_);
+        std::error_code ec;
+        sent_to_0_[node].insert(fs::weakly_canonical(f.source, ec).string());
+      }
+    }
+  }
+}
+
+void Scheduler::publish_ticks(std::size_t i) {
+  for (int dst = 0; dst < size_; ++dst) {
+    if (dst == rank_ || !needs_->ticks(i, dst)) continue;
+    const Bytes m = BytesWriter()
+                        .u32(kTicks)
+                        .u32(static_cast<std::uint32_t>(i))
+                        .u64(static_cast<std::uint64_t>(st_[i].ticks))
+                        .take();
+    std::lock_guard<std::mutex> l(send_m_[static_cast<std::size_t>(dst)]);
+    comm_->send(m, dst, kTag);
+  }
+}
+
+void Scheduler::publish_tick(std::size_t i, std::int64_t t) {
+  const auto& outs = g_.nodes[i].contract().outputs();
+  for (int dst = 0; dst < size_; ++dst) {
+    if (dst == rank_) continue;
+    std::vector<std::pair<std::uint32_t, const Value*>> items;
+    for (std::size_t k = 0; k < outs.size(); ++k) {
+      if (outs[k].kind == Port::kStream && needs_->packet(i, k, t, dst)) {
+        items.emplace_back(static_cast<std::uint32_t>(k),
+                           &slot(i, k).packets[static_cast<std::size_t>(t)]);
+      }
+    }
+    if (items.empty()) continue;
+    BytesWriter w;
+    w.u32(kTick).u32(static_cast<std::uint32_t>(i)).u64(static_cast<std::uint64_t>(t));
+    send_items(dst, w, items, i);
+  }
+}
+
+void Scheduler::publish_done(std::size_t i) {
+  const auto& outs = g_.nodes[i].contract().outputs();
+  for (int dst = 0; dst < size_; ++dst) {
+    if (dst == rank_) continue;
+    if (dst != 0 && !needs_->any_value(i, dst) && !needs_->ticks(i, dst)) continue;
+    std::vector<std::pair<std::uint32_t, const Value*>> items;
+    for (std::size_t k = 0; k < outs.size(); ++k) {
+      if (outs[k].kind == Port::kValue && needs_->value(i, k, dst)) {
+        items.emplace_back(static_cast<std::uint32_t>(k), &slot(i, k).value);
+      }
+    }
+    BytesWriter w;
+    w.u32(kDone).u32(static_cast<std::uint32_t>(i));
+    w.u64(std::bit_cast<std::uint64_t>(st_[i].seconds));
+    w.u64(static_cast<std::uint64_t>(st_[i].per_tick ? st_[i].ticks : -1));
+    send_items(dst, w, items, i);
+  }
+}
+
+// The files node i wrote here (its artifacts directory), to rank 0's run directory: those a
+// value did not carry there already.
+void Scheduler::ship_artifacts(std::size_t i) {
+  const fs::path dir = run_dir_path_ / g_.nodes[i].id;
+  std::error_code ec;
+  if (rank_ == 0 || !fs::is_directory(dir, ec)) return;
+  std::vector<fs::path> files;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    if (it->is_regular_file(ec) && !is_atomic_temp(it->path())) files.push_back(it->path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    {
+      std::lock_guard<std::mutex> sl(sent_m_);
+      if (sent_to_0_[i].count(fs::weakly_canonical(f, ec).string())) continue;
+    }
+    const std::string rel = f.lexically_relative(dir).generic_string();
+    if (!safe_relative(rel)) continue;  // e.g. a hidden file: not an artifact
+    const auto size = fs::file_size(f, ec);
+    if (ec) continue;
+    std::vector<std::uint8_t> bytes(size);
+    std::ifstream in(f, std::ios::binary);
+    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+    if (static_cast<std::uint64_t>(in.gcount()) != size) {
+      throw Error("artifact " + f.string() + " changed while it was sent");
+    }
+    const Bytes header = BytesWriter()
+                             .u32(kFile)
+                             .u32(static_cast<std::uint32_t>(i))
+                             .string(rel)
+                             .u64(size)
+                             .take();
+    std::lock_guard<std::mutex> l(send_m_[0]);
+    comm_->send(header, 0, kTag);
+    for (std::uint64_t off = 0; off < size; off += kChunk) {
+      const std::uint64_t n = std::min(kChunk, size - off);
+      comm_->send(std::span<const std::uint8_t>(bytes.data() + off, n), 0, kTag);
+    }
+  }
+}
+
+// ---- receiving ----
+
+void Scheduler::receive_file(int src, const fs::path& target, std::uint64_t size) {
+  fs::create_directories(target.parent_path());
+  write_atomic(target, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    for (std::uint64_t left = size; left > 0;) {
+      const std::uint64_t n = std::min(left, kChunk);
+      const Bytes chunk = comm_->recv(src, kTag, n);
+      if (chunk.size() != n) {
+        throw CommError("rank " + std::to_string(src) + " sent " + std::to_string(chunk.size()) +
+                        " bytes of " + target.string() + " where " + std::to_string(n) +
+                        " were announced");
+      }
+      out.write(reinterpret_cast<const char*>(chunk.data()), static_cast<std::streamsize>(n));
+      left -= n;
+    }
+    out.flush();
+    if (!out) throw Error("cannot write " + target.string() + " (received from another rank)");
+  });
+}
+
+std::vector<Scheduler::Item> Scheduler::read_items(BytesReader& r, int src, std::size_t node,
+                                                   bool stream, std::int64_t tick) {
+  const ResolvedNode& n = g_.nodes[node];
+  const auto& outs = n.contract().outputs();
+  const std::uint64_t count = r.u64();
+  if (count > outs.size()) throw CommError("more values than node '" + n.id + "' has outputs");
+  struct Pending {
+    std::uint32_t out;
+    const TypeInfo* type;
+    std::string payload;
+    std::map<std::string, fs::path> files;
+    std::vector<std::pair<fs::path, std::uint64_t>> receive;
+  };
+  std::vector<Pending> pending;
+  for (std::uint64_t j = 0; j < count; ++j) {
+    Pending p;
+    p.out = r.u32();
+    if (p.out >= outs.size() || (outs[p.out].kind == Port::kStream) != stream) {
+      throw CommError("output " + std::to_string(p.out) + " of node '" + n.id +
+                      "' is not a " + (stream ? "stream" : "value") + " output");
+    }
+    const std::string type = r.string(kMaxName);
+    p.type = reg_.find_type(type);
+    if (p.type == nullptr || !p.type->serializable() ||
+        (outs[p.out].type != "Any" && outs[p.out].type != type)) {
+      throw CommError("a value of type '" + type + "' for output '" + outs[p.out].name +
+                      "' of node '" + n.id + "' (" + outs[p.out].type + ")");
+    }
+    p.payload = r.string(kMaxHeader);
+    const std::uint64_t files = r.u64();
+    if (files > 4096) throw CommError("too many attached files");
+    for (std::uint64_t f = 0; f < files; ++f) {
+      const std::string name = r.string(kMaxName), rel = r.string(kMaxName);
+      const std::uint64_t size = r.u64();
+      if (name.empty() || name.find('/') != std::string::npos || name.front() == '.' ||
+          (!rel.empty() && !safe_relative(rel)) || p.files.count(name)) {
+        throw CommError("attached file '" + name + "' (" + rel + ") of node '" + n.id + "'");
+      }
+      const fs::path target =
+          !rel.empty() ? run_dir_path_ / rel
+                       : run_dir_path_ / ".received" / n.id /
+                             (std::to_string(src) + "-" + std::to_string(p.out) + "-" +
+                              std::to_string(tick)) /
+                             name;
+      p.files[name] = target;
+      p.receive.emplace_back(target, size);
+    }
+    pending.push_back(std::move(p));
+  }
+  r.expect_end();
+  std::vector<Item> items;
+  for (auto& p : pending) {
+    for (const auto& [target, size] : p.receive) {
+      receive_file(src, target, size);
+      std::lock_guard<std::mutex> sl(sent_m_);
+      std::error_code ec;
+      sent_to_0_[node].insert(fs::weakly_canonical(target, ec).string());  // not shipped back
+    }
+    std::istringstream in(p.payload);
+    InArchive archive(in, p.files,
+                      "the value of '" + n.id + "." + outs[p.out].name + "' rank " +
+                          std::to_string(src) + " sent");
+    std::shared_ptr<const void> object = p.type->load(archive);
+    if (!object) throw CommError("node '" + n.id + "': its serializer read no value");
+    items.push_back({p.out, Value::from_shared(std::move(object), *p.type)});
+  }
+  return items;
+}
+
+void Scheduler::apply_ticks(std::size_t i, std::int64_t n) {
+  std::lock_guard<std::mutex> l(m_);
+  NodeState& s = st_[i];
+  if (!remote(i) || !s.per_tick || s.opened || n < 0 || n > (std::int64_t{1} << 40)) {
+    throw CommError("an unexpected tick count for node '" + g_.nodes[i].id + "'");
+  }
+  s.ticks = n;
+  const auto& outs = g_.nodes[i].contract().outputs();
+  for (std::size_t k = 0; k < outs.size(); ++k) {
+    if (outs[k].kind == Port::kStream) slot(i, k).packets.resize(static_cast<std::size_t>(n));
+  }
+  s.tick_ready.assign(static_cast<std::size_t>(n), 0);
+  reports_[i].ticks = n;
+  s.opened = true;
+  for (std::size_t c : g_.nodes[i].consumers) advance(c);
+}
+
+// Under m_ (from a receiver or dist_opened).
+void Scheduler::apply_tick(std::size_t i, std::int64_t t, std::vector<Item> items) {
+  NodeState& s = st_[i];
+  if (!s.opened) {
+    if (remote(i)) throw CommError("packets of node '" + g_.nodes[i].id + "' before its ticks");
+    early_[i].push_back({t, std::move(items)});
+    return;
+  }
+  if (t < 0 || t >= s.ticks || s.tick_ready[static_cast<std::size_t>(t)] || mine(i, t)) {
+    throw CommError("an unexpected tick " + std::to_string(t) + " of node '" + g_.nodes[i].id + "'");
+  }
+  for (auto& item : items) {
+    Value& packet = slot(i, item.out).packets[static_cast<std::size_t>(t)];
+    if (!packet.empty()) throw CommError("a packet received twice");
+    packet = std::move(item.value);
+  }
+  s.tick_ready[static_cast<std::size_t>(t)] = 1;
+  if (!remote(i)) ++s.finished;  // a tick another rank ran for this rank's shared node
+  for (std::size_t c : g_.nodes[i].consumers) advance(c);
+  advance(i);
+}
+
+void Scheduler::apply_done(std::size_t i, int src, double seconds, std::int64_t ticks,
+                           std::vector<Item> items) {
+  NodeState& s = st_[i];
+  if (!remote(i) || s.phase != NodeState::kWaiting || dist_->owner[i] != src) {
+    throw CommError("an unexpected 'done' of node '" + g_.nodes[i].id + "'");
+  }
+  for (auto& item : items) slot(i, item.out).value = std::move(item.value);
+  s.seconds = seconds;
+  if (s.per_tick) s.ticks = ticks;
+  if (st_[i].restore) {
+    reports_[i].status = NodeReport::kRestored;
+  } else {
+    if (use_cache() && !keys_[i].empty() && !stop_) {
+      try {
+        store_in_cache(i);
+      } catch (const std::exception& e) {
+        fail(i, std::string("its outputs cannot be cached: ") + e.what(), false);
+        return;
+      }
+    }
+    reports_[i].status = NodeReport::kRan;
+  }
+  reports_[i].seconds = seconds;
+  reports_[i].ticks = s.per_tick ? ticks : -1;
+  node_done(i);
+}
+
+void Scheduler::receive_from(int src) {
+  const std::string from = "the message rank " + std::to_string(src) + " sent";
+  try {
+    for (;;) {
+      const Bytes m = comm_->recv(src, kTag, kMaxHeader);
+      std::lock_guard<std::timed_mutex> gate(gate_->m);
+      if (gate_->closed) return;
+      BytesReader r(m, from);
+      const std::uint32_t kind = r.u32();
+      if (kind == kEnd) {
+        r.expect_end();
+        ended_.fetch_add(1);
+        return;
+      }
+      const std::uint32_t i = r.u32();
+      if (i >= g_.nodes.size()) throw CommError(from + " names node " + std::to_string(i));
+      switch (kind) {
+        case kTicks: {
+          const auto n = static_cast<std::int64_t>(r.u64());
+          r.expect_end();
+          apply_ticks(i, n);
+          break;
+        }
+        case kTick: {
+          const auto t = static_cast<std::int64_t>(r.u64());
+          auto items = read_items(r, src, i, true, t);
+          std::lock_guard<std::mutex> l(m_);
+          apply_tick(i, t, std::move(items));
+          break;
+        }
+        case kDone: {
+          const double seconds = std::bit_cast<double>(r.u64());
+          const auto ticks = static_cast<std::int64_t>(r.u64());
+          apply_done(i, src, seconds, ticks, read_items(r, src, i, false, -1));
+          break;
+        }
+        case kFile: {
+          const std::string rel = r.string(kMaxName);
+          const std::uint64_t size = r.u64();
+          r.expect_end();
+          if (!safe_relative(rel) || rank_ != 0) {
+            throw CommError(from + " names the artifact '" + rel + "'");
+          }
+          receive_file(src, run_dir_path_ / g_.nodes[i].id / rel, size);
+          break;
+        }
+        default:
+          throw CommError(from + " is of an unknown kind " + std::to_string(kind));
+      }
+      std::lock_guard<std::mutex> l(m_);
+      cv_.notify_all();
+    }
+  } catch (const std::exception& e) {
+    std::lock_guard<std::timed_mutex> gate(gate_->m);
+    if (gate_->closed) return;
+    std::lock_guard<std::mutex> l(m_);
+    if (error_.empty()) {
+      error_ = "rank " + std::to_string(rank_) + ", receiving from rank " + std::to_string(src) +
+               ": " + e.what();
+    }
+    stop_ = true;
+    cv_.notify_all();
+  }
+}
+
+}  // namespace cmpflow::detail
