@@ -73,8 +73,13 @@ void OutArchive::attach_file(const fs::path& source, const std::string& name) {
 InArchive::InArchive(std::istream& in, fs::path files_dir, std::string what)
     : in_(in), files_dir_(std::move(files_dir)), what_(std::move(what)) {}
 
-InArchive::InArchive(std::istream& in, std::map<std::string, fs::path> files, std::string what)
-    : in_(in), files_(std::move(files)), mapped_(true), what_(std::move(what)) {}
+InArchive InArchive::with_files(std::istream& in, std::map<std::string, fs::path> files,
+                                std::string what) {
+  InArchive a(in, fs::path(), std::move(what));
+  a.files_ = std::move(files);
+  a.mapped_ = true;
+  return a;
+}
 
 void InArchive::read_bytes(void* data, std::size_t size) {
   in_.read(static_cast<char*>(data), static_cast<std::streamsize>(size));

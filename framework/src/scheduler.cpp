@@ -543,7 +543,13 @@ RunResult Scheduler::execute() {
     result.error = e.what();
     return result;
   }
-  if (!opt_.trace_file.empty()) trace_.emplace(t0);
+  if (!opt_.trace_file.empty()) {
+    trace_.emplace(t0);
+    if (distributed()) {
+      trace_->set_origin(origin_);
+      trace_->set_ranks(size_);
+    }
+  }
   if (opt_.write_run_dir && rank_ == 0) {
     run_dir_.emplace(g_, reg_, opt_, threads_, environment_);
     run_dir_->begin();

@@ -207,6 +207,7 @@ class Scheduler {
   };
   std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
   std::atomic<int> ended_{0};  // ranks that said they are done
+  Clock::time_point origin_;  // when this rank left the plan's broadcast (the traces' origin)
   std::unique_ptr<Communicator> local_comm_;  // size 1: for every node of a one-process run
   std::vector<std::size_t> turns_;  // the data-parallel nodes that run, in graph order
   std::size_t turn_ = 0;            // turns_[turn_] may run now

@@ -32,7 +32,7 @@ constexpr std::size_t kMaxHeader = (std::size_t{1} << 31) - 1;
 constexpr std::uint64_t kChunk = std::uint64_t{64} << 20;  // file bytes per message
 constexpr std::size_t kMaxName = 4096;
 
-enum Kind : std::uint32_t { kTicks = 1, kTick = 2, kDone = 3, kFile = 4, kEnd = 5 };
+enum Kind : std::uint32_t { kTicks = 1, kTick = 2, kDone = 3, kFile = 4, kEnd = 5, kTrace = 6 };
 
 // A serialized value and the files its serializer attached.
 struct Packed {
@@ -129,9 +129,11 @@ void Scheduler::dist_setup() {
     place_nodes(g_, reg_, p);
     Bytes bytes = p.encode();
     comm_->broadcast(bytes, 0);
+    origin_ = Clock::now();  // every rank leaves the broadcast at about the same time
   } else {
     Bytes bytes;
     comm_->broadcast(bytes, 0);
+    origin_ = Clock::now();
     p = DistPlan::decode(bytes, n);
     if (p.size != size_) throw CommError("rank 0 runs in a world of another size");
     if (p.threads != threads_) {
@@ -192,6 +194,13 @@ void Scheduler::dist_finish() {
   if (ok) {
     if (opt_.on_activity) opt_.on_activity("waiting for the other ranks");
     try {
+      if (trace_ && rank_ != 0) {  // this rank's track of the merged trace
+        Bytes m = BytesWriter().u32(kTrace).take();
+        const Bytes events = trace_->encode();
+        m.insert(m.end(), events.begin(), events.end());
+        std::lock_guard<std::mutex> l(send_m_[0]);
+        comm_->send(m, 0, kTag);
+      }
       for (int dst = 0; dst < size_; ++dst) {
         if (dst == rank_) continue;
         std::lock_guard<std::mutex> l(send_m_[static_cast<std::size_t>(dst)]);
@@ -469,7 +478,7 @@ std::vector<Scheduler::Item> Scheduler::read_items(BytesReader& r, int src, std:
       sent_to_0_[node].insert(fs::weakly_canonical(target, ec).string());  // not shipped back
     }
     std::istringstream in(p.payload);
-    InArchive archive(in, p.files,
+    InArchive archive = InArchive::with_files(in, p.files,
                       "the value of '" + n.id + "." + outs[p.out].name + "' rank " +
                           std::to_string(src) + " sent");
     std::shared_ptr<const void> object = p.type->load(archive);
@@ -558,6 +567,11 @@ void Scheduler::receive_from(int src) {
         r.expect_end();
         ended_.fetch_add(1);
         return;
+      }
+      if (kind == kTrace) {
+        if (rank_ != 0) throw CommError(from + " is a trace, which only rank 0 gathers");
+        if (trace_) trace_->add(src, std::span<const std::uint8_t>(m).subspan(4));
+        continue;
       }
       const std::uint32_t i = r.u32();
       if (i >= g_.nodes.size()) throw CommError(from + " names node " + std::to_string(i));

@@ -123,7 +123,7 @@ place_2)
 shard_rank_killed)
   # rank 1 is killed while it runs its share of a stream's ticks: rank 0 exits 1 naming it, the
   # cache holds no partial entry, and a rerun on 2 ranks restores what had finished.
-  printf 'cmpflow: 1\nname: slow\nnodes:\n  make: {type: test.MakeFile}\n  ticks: {type: test.SlowSource, params: {count: 400, ms: 50}}\n  sum: {type: test.Sum, inputs: {x: ticks.out}}\noutputs: {s: sum.sum, f: make.file}\n' > slow.yaml
+  printf 'cmpflow: 1\nname: slow\nnodes:\n  make: {type: test.MakeFile}\n  ticks: {type: test.SlowSource, params: {count: 600, ms: 50}}\n  sum: {type: test.Sum, inputs: {x: ticks.out}}\noutputs: {s: sum.sum, f: make.file}\n' > slow.yaml
   port=$(free_port)
   common=(MASTER_ADDR=127.0.0.1 MASTER_PORT=$port WORLD_SIZE=2 CMPFLOW_DIST_HEARTBEAT_TIMEOUT=3)
   for r in 0 1; do
@@ -132,7 +132,7 @@ shard_rank_killed)
     eval "r$r=$!"
   done
   for _ in $(seq 100); do grep -q "joined" rank1.txt && break; sleep 0.1; done
-  sleep 2
+  sleep 3  # into its ticks (600 of 50 ms: 15 s on each rank)
   t0=$(now)
   kill -9 "$r1"
   wait "$r0"; expect_rc 1 $?

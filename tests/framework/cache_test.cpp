@@ -235,7 +235,7 @@ TEST(CachedValues, ABoolByteOtherThanZeroOrOneIsRefused) {
   Registry registry;
   const auto load = [&](char byte) {
     std::istringstream in(std::string(1, byte));
-    InArchive a(in, std::filesystem::path(), "test");
+    InArchive a(in, {}, "test");
     return *static_cast<const bool*>(registry.type("Bool").load(a).get());
   };
   EXPECT_TRUE(load(1));

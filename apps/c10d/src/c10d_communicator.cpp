@@ -100,6 +100,12 @@ class Impl final : public C10dCommunicator {
   std::mutex& pair_mutex(std::map<std::pair<int, std::uint32_t>, std::mutex>& m, int peer,
                          std::uint32_t tag);
   void complete_sends();
+  static std::string sent_key(int src, int dst, std::uint32_t tag);
+  void wait_announced(int src, std::uint32_t tag);
+  struct Announced {
+    std::uint64_t sent = 0, received = 0;
+  };
+  std::map<std::pair<int, std::uint32_t>, Announced> announced_;  // by (src, tag), its lock held
   void throw_send_error();
 
   DistSettings s_;
@@ -305,16 +311,64 @@ void Impl::send(std::span<const std::uint8_t> bytes, int dst, std::uint32_t tag)
     const std::string what = e.what();
     throw CommError("send to rank " + std::to_string(dst) + ": " + what.substr(0, what.find('\n')));
   }
-  std::lock_guard<std::mutex> q(send_q_mu_);
-  for (auto& p : posted) send_q_.push_back(std::move(p));
-  sends_in_flight_ += posted.size();
-  send_q_cv_.notify_all();
+  {
+    std::lock_guard<std::mutex> q(send_q_mu_);
+    for (auto& p : posted) send_q_.push_back(std::move(p));
+    sends_in_flight_ += posted.size();
+    send_q_cv_.notify_all();
+  }
+  try {  // the announcement recv waits for (under the same lock: counted in send order)
+    store_->add(sent_key(s_.rank, dst, tag), 1);
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    throw CommError("send to rank " + std::to_string(dst) + ": the store: " +
+                    what.substr(0, what.find('\n')));
+  }
+}
+
+std::string Impl::sent_key(int src, int dst, std::uint32_t tag) {
+  return "cmpflow/sent/" + std::to_string(src) + "/" + std::to_string(dst) + "/" +
+         std::to_string(tag);
+}
+
+// Until the sender has announced a message that this rank has not received yet: however long
+// (a placed node may run for an hour), polling the store from every millisecond up to every
+// 50 ms while nothing comes, and throwing as soon as the run has failed (a lost rank, an abort).
+// Only then is the Gloo recv posted, which then completes at once: a Gloo op would time out
+// after the 300 s operation timeout.
+void Impl::wait_announced(int src, std::uint32_t tag) {
+  Announced* found = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(maps_mu_);
+    found = &announced_[{src, tag}];  // std::map never moves its elements
+  }
+  Announced& a = *found;  // used under the (src, tag) recv lock
+  auto delay = std::chrono::milliseconds(1);
+  while (a.sent <= a.received) {
+    std::int64_t sent = 0;
+    try {
+      sent = store_->add(sent_key(src, s_.rank, tag), 0);
+    } catch (const std::exception& e) {
+      const std::string what = failure().empty() ? std::string(e.what()) : failure();
+      throw CommError("recv from rank " + std::to_string(src) + ": " +
+                      what.substr(0, what.find('\n')));
+    }
+    a.sent = static_cast<std::uint64_t>(std::max<std::int64_t>(sent, 0));
+    if (a.sent > a.received) break;
+    if (!failure().empty()) {
+      throw CommError("recv from rank " + std::to_string(src) + ": the run failed: " + failure());
+    }
+    std::this_thread::sleep_for(delay);
+    delay = std::min(delay * 2, std::chrono::milliseconds(50));
+  }
+  ++a.received;
 }
 
 Bytes Impl::recv(int src, std::uint32_t tag, std::size_t max_bytes) {
   check_peer(src, "recv");
   if (tag > kMaxTag) throw CommError("recv: tag " + std::to_string(tag) + " above kMaxTag");
   std::lock_guard<std::mutex> lock(pair_mutex(recv_mu_, src, tag));
+  wait_announced(src, tag);
   std::vector<at::Tensor> len{at::empty({1}, at::kLong)};
   run(pg_->recv(len, src, static_cast<int>(2 * tag)), "recv from rank " + std::to_string(src));
   const std::int64_t n = len[0].item<std::int64_t>();

@@ -52,8 +52,8 @@ class InArchive {
  public:
   InArchive(std::istream& in, std::filesystem::path files_dir, std::string what);
   // A value received from another rank: attached names map to where their bytes were written.
-  InArchive(std::istream& in, std::map<std::string, std::filesystem::path> files,
-            std::string what);
+  static InArchive with_files(std::istream& in, std::map<std::string, std::filesystem::path> files,
+                              std::string what);
 
   void read_bytes(void* data, std::size_t size);  // throws Error on a truncated archive
   template <class T>

@@ -62,7 +62,9 @@ class Communicator {
   // op timeout) makes the next send or finish() throw. `dst` != rank().
   virtual void send(std::span<const std::uint8_t> bytes, int dst, std::uint32_t tag) = 0;
   // Point-to-point: blocks until the next message from `src` with `tag` has arrived and returns
-  // it. A message longer than `max_bytes` is refused (CommError) before anything is allocated.
+  // it — however long that takes (no operation timeout: a message may be the output of an
+  // hour-long node); throws CommError once the run has failed (a lost rank, an abort). A message
+  // longer than `max_bytes` is refused (CommError) before anything is allocated.
   virtual Bytes recv(int src, std::uint32_t tag, std::size_t max_bytes) = 0;
 
   // What this rank is doing now ("node 'train' (learning.TrainCMP)"), for the message the other
