@@ -119,6 +119,7 @@ class Scheduler {
     Value value;
   };
   struct Received {  // a tick's packets that came before the node opened here
+    int src = 0;
     std::int64_t tick = 0;
     std::vector<Item> items;
   };
@@ -140,9 +141,10 @@ class Scheduler {
                   const Value*>>& items, std::size_t node);
   std::vector<Item> read_items(BytesReader& r, int src, std::size_t node, bool stream,
                                std::int64_t tick);
-  void receive_from(int src);
+  struct Gate;
+  void receive_from(int src, Gate& gate, Communicator& comm);
   void apply_ticks(std::size_t i, std::int64_t n);
-  void apply_tick(std::size_t i, std::int64_t tick, std::vector<Item> items);
+  void apply_tick(std::size_t i, std::int64_t tick, std::vector<Item> items, int src);
   void apply_done(std::size_t i, int src, double seconds, std::int64_t ticks,
                   std::vector<Item> items);
   void receive_file(int src, const std::filesystem::path& target, std::uint64_t size);

@@ -185,7 +185,10 @@ void Scheduler::dist_start() {
     }
   }
   for (int src = 0; src < size_; ++src) {
-    if (src != rank_) receivers_.emplace_back([this, src] { receive_from(src); });
+    // The thread keeps the gate and the communicator: after a failed run it may outlive this.
+    if (src != rank_) {
+      receivers_.emplace_back([this, src, gate = gate_, comm = comm_] { receive_from(src, *gate, *comm); });
+    }
   }
 }
 
@@ -236,7 +239,7 @@ void Scheduler::dist_opened(std::size_t i) {
   }
   auto early = std::move(early_[i]);
   early_[i].clear();
-  for (auto& r : early) apply_tick(i, r.tick, std::move(r.items));
+  for (auto& r : early) apply_tick(i, r.tick, std::move(r.items), r.src);
 }
 
 // ---- sending ----
@@ -506,15 +509,20 @@ void Scheduler::apply_ticks(std::size_t i, std::int64_t n) {
 }
 
 // Under m_ (from a receiver or dist_opened).
-void Scheduler::apply_tick(std::size_t i, std::int64_t t, std::vector<Item> items) {
+void Scheduler::apply_tick(std::size_t i, std::int64_t t, std::vector<Item> items, int src) {
   NodeState& s = st_[i];
+  const auto unexpected = [&](const std::string& why) {
+    return CommError("rank " + std::to_string(src) + " sent an unexpected tick " + std::to_string(t) +
+                     " of node '" + g_.nodes[i].id + "' (" + why + ")");
+  };
   if (!s.opened) {
     if (remote(i)) throw CommError("packets of node '" + g_.nodes[i].id + "' before its ticks");
-    early_[i].push_back({t, std::move(items)});
+    if (t < 0 || mine(i, t)) throw unexpected("this rank's own");
+    early_[i].push_back({src, t, std::move(items)});
     return;
   }
   if (t < 0 || t >= s.ticks || s.tick_ready[static_cast<std::size_t>(t)] || mine(i, t)) {
-    throw CommError("an unexpected tick " + std::to_string(t) + " of node '" + g_.nodes[i].id + "'");
+    throw unexpected("it has " + std::to_string(s.ticks) + " ticks");
   }
   for (auto& item : items) {
     Value& packet = slot(i, item.out).packets[static_cast<std::size_t>(t)];
@@ -554,13 +562,13 @@ void Scheduler::apply_done(std::size_t i, int src, double seconds, std::int64_t 
   node_done(i);
 }
 
-void Scheduler::receive_from(int src) {
+void Scheduler::receive_from(int src, Gate& gate, Communicator& comm) {
   const std::string from = "the message rank " + std::to_string(src) + " sent";
   try {
     for (;;) {
-      const Bytes m = comm_->recv(src, kTag, kMaxHeader);
-      std::lock_guard<std::timed_mutex> gate(gate_->m);
-      if (gate_->closed) return;
+      const Bytes m = comm.recv(src, kTag, kMaxHeader);
+      std::lock_guard<std::timed_mutex> held(gate.m);
+      if (gate.closed) return;  // the run is over: `this` may be gone
       BytesReader r(m, from);
       const std::uint32_t kind = r.u32();
       if (kind == kEnd) {
@@ -570,7 +578,8 @@ void Scheduler::receive_from(int src) {
       }
       if (kind == kTrace) {
         if (rank_ != 0) throw CommError(from + " is a trace, which only rank 0 gathers");
-        if (trace_) trace_->add(src, std::span<const std::uint8_t>(m).subspan(4));
+        Trace checked(Clock::now());  // read (and checked) even when this run traces nothing
+        (trace_ ? *trace_ : checked).add(src, std::span<const std::uint8_t>(m).subspan(4));
         continue;
       }
       const std::uint32_t i = r.u32();
@@ -586,7 +595,7 @@ void Scheduler::receive_from(int src) {
           const auto t = static_cast<std::int64_t>(r.u64());
           auto items = read_items(r, src, i, true, t);
           std::lock_guard<std::mutex> l(m_);
-          apply_tick(i, t, std::move(items));
+          apply_tick(i, t, std::move(items), src);
           break;
         }
         case kDone: {
@@ -612,8 +621,8 @@ void Scheduler::receive_from(int src) {
       cv_.notify_all();
     }
   } catch (const std::exception& e) {
-    std::lock_guard<std::timed_mutex> gate(gate_->m);
-    if (gate_->closed) return;
+    std::lock_guard<std::timed_mutex> held(gate.m);
+    if (gate.closed) return;
     std::lock_guard<std::mutex> l(m_);
     if (error_.empty()) {
       error_ = "rank " + std::to_string(rank_) + ", receiving from rank " + std::to_string(src) +

@@ -128,6 +128,14 @@ class Impl final : public C10dCommunicator {
   bool closing_ = false;
   std::string send_error_;
   std::thread send_thread_;
+  // Announcements of posted sends, made by their own thread (a store round trip each would
+  // cost every send one): counts per key since the last store call, coalesced.
+  void announce_loop();
+  std::mutex announce_mu_;
+  std::condition_variable announce_cv_;
+  std::map<std::string, std::int64_t> to_announce_;
+  bool announce_closing_ = false;
+  std::thread announce_thread_;
 };
 
 Impl::Impl(const ConnectOptions& o, c10::intrusive_ptr<::c10d::Store> store,
@@ -152,6 +160,7 @@ Impl::Impl(const ConnectOptions& o, c10::intrusive_ptr<::c10d::Store> store,
   heartbeat_ = std::make_unique<Heartbeat>(detail::open_store(client, false), s_, std::move(peers),
                                            o.on_lost, o.exit_grace_s);
   send_thread_ = std::thread([this] { complete_sends(); });
+  announce_thread_ = std::thread([this] { announce_loop(); });
 }
 
 Impl::~Impl() {
@@ -161,6 +170,12 @@ Impl::~Impl() {
   }
   send_q_cv_.notify_all();
   send_thread_.join();
+  {
+    std::lock_guard<std::mutex> lock(announce_mu_);
+    announce_closing_ = true;
+  }
+  announce_cv_.notify_all();
+  announce_thread_.join();
   heartbeat_.reset();
   pg_.reset();
 }
@@ -317,12 +332,35 @@ void Impl::send(std::span<const std::uint8_t> bytes, int dst, std::uint32_t tag)
     sends_in_flight_ += posted.size();
     send_q_cv_.notify_all();
   }
-  try {  // the announcement recv waits for (under the same lock: counted in send order)
-    store_->add(sent_key(s_.rank, dst, tag), 1);
-  } catch (const std::exception& e) {
-    const std::string what = e.what();
-    throw CommError("send to rank " + std::to_string(dst) + ": the store: " +
-                    what.substr(0, what.find('\n')));
+  {  // the announcement recv waits for, made by announce_loop
+    std::lock_guard<std::mutex> lock(announce_mu_);
+    ++to_announce_[sent_key(s_.rank, dst, tag)];
+  }
+  announce_cv_.notify_all();
+}
+
+void Impl::announce_loop() {
+  std::unique_lock<std::mutex> lock(announce_mu_);
+  for (;;) {
+    announce_cv_.wait(lock, [this] { return announce_closing_ || !to_announce_.empty(); });
+    if (to_announce_.empty()) return;
+    std::map<std::string, std::int64_t> batch;
+    batch.swap(to_announce_);
+    lock.unlock();
+    std::string error;
+    for (const auto& [key, n] : batch) {
+      try {
+        store_->add(key, n);
+      } catch (const std::exception& e) {
+        const std::string what = e.what();
+        error = "announcing a message in the store: " + what.substr(0, what.find('\n'));
+      }
+    }
+    if (!error.empty()) {  // the sends it announced cannot complete: the next send says why
+      std::lock_guard<std::mutex> q(send_q_mu_);
+      if (send_error_.empty()) send_error_ = error;
+    }
+    lock.lock();
   }
 }
 

@@ -19,7 +19,8 @@ import json, sys
 ev = [e for e in json.load(open(sys.argv[1]))["traceEvents"] if e.get("ph") == "X"]
 t0 = min(e["ts"] for e in ev)
 stages = ("_scenes", "_render", "_plan", "_fit_position", "_fit_force")
-end = max(e["ts"] + e["dur"] for e in ev if e["name"].split(" #")[0].endswith(stages))
+end = max(e["ts"] + e["dur"] for e in ev
+          if e["cat"] == "tick" and e["name"].split(" #")[0].endswith(stages))
 print(f"{(end - t0) / 1e6:.2f}")
 PY
 }
