@@ -1,5 +1,5 @@
 # The command line: cmpflow run | check | inspect | dot | schema | cache | new | export | launch.
-add_executable(cmpflow main.cpp cache_command.cpp export_command.cpp scaffold.cpp dist_run.cpp
+add_executable(cmpflow main.cpp cli.cpp run_command.cpp cache_command.cpp export_command.cpp scaffold.cpp dist_run.cpp
                        launch.cpp)
 target_link_libraries(cmpflow PRIVATE cmpflow_framework cmpflow_dist_settings ${CMAKE_DL_LIBS})
 if(CMPFLOW_WITH_C10D)
