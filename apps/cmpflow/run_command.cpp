@@ -44,6 +44,25 @@ void check_output_paths(const cmpflow::RunOptions& opt) {
   }
 }
 
+// The progress of a rank other than 0: each line names the rank (the ranks share a terminal).
+class RankProgress final : public cmpflow::ProgressSink {
+ public:
+  RankProgress(cmpflow::ProgressSink& to, int rank)
+      : to_(to), prefix_("rank " + std::to_string(rank) + ": ") {}
+  void progress(const std::string& node, double done, double total,
+                const std::string& message) override {
+    to_.progress(prefix_ + node, done, total, message);
+  }
+  void log(const std::string& node, const std::string& message) override {
+    to_.log(prefix_ + node, message);
+  }
+  void finish() override { to_.finish(); }
+
+ private:
+  cmpflow::ProgressSink& to_;
+  std::string prefix_;
+};
+
 // Runs the graph in this process; `comm` (a run over many ranks) hears what is running.
 int run_here(const Args& a, cmpflow::Registry& registry, const cmpflow::ResolvedGraph& g,
              cmpflow::Communicator* comm, std::string& error) {
@@ -61,7 +80,8 @@ int run_here(const Args& a, cmpflow::Registry& registry, const cmpflow::Resolved
   opt.interrupt_signal = &g_signal;
   const bool tty = isatty(STDERR_FILENO) != 0 && std::getenv("CI") == nullptr;
   auto progress = a.quiet ? cmpflow::make_silent_progress() : cmpflow::make_console_progress(std::cerr, tty);
-  opt.progress = progress.get();
+  RankProgress ranked(*progress, rank);  // "[rank 1: render] 40/100 ..." beside rank 0's lines
+  opt.progress = rank != 0 ? static_cast<cmpflow::ProgressSink*>(&ranked) : progress.get();
   std::string command = "cmpflow run " + a.positional[0];
   for (const auto& s : a.sets) command += " --set " + s.key + "=" + s.value;
   opt.manifest_extra.emplace_back("command", command);

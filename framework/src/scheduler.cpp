@@ -383,9 +383,14 @@ void Scheduler::do_tick(std::size_t i, std::int64_t t) {
   ++s.finished;
   s.tick_ready[static_cast<std::size_t>(t)] = 1;
   const double elapsed = std::chrono::duration<double>(Clock::now() - s.started).count();
-  if (s.ticks >= 20 && (s.finished == s.ticks || elapsed - s.last_progress_s > 0.5)) {
+  // This rank's own ticks (all of them in one process; t mod size == rank when shared).
+  const std::int64_t own = distributed() && dist_->shared(i)
+                               ? (s.ticks + size_ - 1 - rank_) / size_
+                               : s.ticks;
+  ++s.own_finished;
+  if (own >= 20 && (s.own_finished == own || elapsed - s.last_progress_s > 0.5)) {
     s.last_progress_s = elapsed;
-    progress(i, static_cast<double>(s.finished), static_cast<double>(s.ticks), "ticks");
+    progress(i, static_cast<double>(s.own_finished), static_cast<double>(own), "ticks");
   }
   for (std::size_t c : n.consumers) advance(c);
   advance(i);

@@ -52,6 +52,7 @@ struct NodeState {
   std::unique_ptr<Node> node;
   std::int64_t ticks = -1;
   std::int64_t next = 0, running = 0, finished = 0;
+  std::int64_t own_finished = 0;  // ticks this rank ran (progress)
   std::vector<char> tick_ready;
   std::vector<const ResolvedInput*> stream_fed;
   bool opened = false;  // ticks known and packet slots allocated (consumers may open)
