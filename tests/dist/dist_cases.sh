@@ -69,6 +69,24 @@ run_2)
   "$CMPFLOW" launch -n 2 -- run "$GRAPH" --no-cache --quiet --out two >/dev/null 2>&1; expect_rc 0 $?
   "$SRC/tools/same-outputs.sh" one two "numbers on 2 ranks" || fail "1 and 2 ranks differ"
   grep -q "^world_size: 2" two/manifest.yaml || fail "the manifest does not record the world size" ;;
+trace_2)
+  # --trace on 2 ranks: one Chrome trace on rank 0 with a process track per rank, rank 1's
+  # share of the shared ticks on its own track, and rank 1's progress lines naming it.
+  "$CMPFLOW" launch -n 2 -- run "$GRAPH" --no-cache --out two --trace t.json >out.txt 2>&1
+  expect_rc 0 $?
+  expect_in out.txt "[rank 1: range] 500/500 (100%) ticks"
+  python3 - t.json <<'PY' || fail "the merged trace"
+import json, sys
+ev = json.load(open(sys.argv[1]))["traceEvents"]
+names = {e["pid"]: e["args"]["name"] for e in ev if e.get("ph") == "M"}
+assert names == {1: "rank 0", 2: "rank 1"}, names
+for pid in (1, 2):
+    ticks = [e for e in ev if e.get("ph") == "X" and e["pid"] == pid and e["name"].startswith("range #")]
+    assert len(ticks) == 500, (pid, len(ticks))
+    assert all(int(e["name"].split("#")[1]) % 2 == pid - 1 for e in ticks), pid
+print("merged trace: 2 process tracks, 500 ticks each")
+PY
+  ;;
 shard_tiny_e2e)
   # the whole pipeline at toy size on 1, 2 and 3 ranks, each from an empty cache: every file of
   # the run directories byte-identical; then 2 ranks again on 2's cache restore everything.
