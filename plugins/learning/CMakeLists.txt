@@ -1,13 +1,14 @@
 # plugins/learning: context encoder with spatial soft-argmax, CMP (conditional VAE), NN baseline,
 # localization network (libtorch). cmpflow_learning_lib is the plain library (tested and
-# benchmarked on its own); the learning plugin adds the nodes. Torch is included by seven .cpp
-# files only (networks, context_inputs, training, objectives, evaluation, inference, model_export): each takes
-# ~25 s to compile.
+# benchmarked on its own); the learning plugin adds the nodes. Torch is included by eight .cpp
+# files only (networks, context_inputs, training, objectives, data_parallel, evaluation, inference,
+# model_export): each takes ~25 s to compile.
 add_library(cmpflow_learning_lib STATIC
   src/context_inputs.cpp
   src/networks.cpp
   src/training.cpp
   src/objectives.cpp
+  src/data_parallel.cpp
   src/evaluation.cpp
   src/inference.cpp
   src/model_export.cpp

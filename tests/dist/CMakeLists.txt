@@ -21,3 +21,11 @@ foreach(c ${cases})
   set_tests_properties(dist_${c} PROPERTIES TIMEOUT 60 LABELS dist ENVIRONMENT
     "CMPFLOW=$<TARGET_FILE:cmpflow>;PEER=$<TARGET_FILE:dist_peer>;SRC=${CMAKE_SOURCE_DIR};TEST_PLUGINS=${CMAKE_BINARY_DIR}/tests/plugins/good")
 endforeach()
+# Data-parallel training (learning.Train*'s data_parallel) on 1 and 2 ranks: dp_cases.sh.
+if(TARGET cmpflow_learning_lib)
+  foreach(c train_1_vs_2)
+    add_test(NAME dist_dp_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dp_cases.sh ${c})
+    set_tests_properties(dist_dp_${c} PROPERTIES TIMEOUT 120 LABELS dist ENVIRONMENT
+      "CMPFLOW=$<TARGET_FILE:cmpflow>;SRC=${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()

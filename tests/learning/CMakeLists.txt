@@ -5,6 +5,8 @@ if(TARGET cmpflow_learning_lib)
                    LABELS learning)
   cmpflow_add_test(learning_training_test SOURCES training_test.cpp LIBS cmpflow_learning_lib
                    LABELS learning)
+  cmpflow_add_test(learning_data_parallel_test SOURCES data_parallel_test.cpp
+                   LIBS cmpflow_learning_lib LABELS learning)
   cmpflow_add_test(learning_perception_test SOURCES perception_test.cpp LIBS cmpflow_learning_lib
                    LABELS learning)
   cmpflow_add_test(learning_environment_test SOURCES environment_test.cpp

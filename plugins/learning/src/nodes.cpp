@@ -68,6 +68,17 @@ Contract& training_params(Contract& c) {
       .depends_on_threads();
 }
 
+// TrainCMP, TrainNN, TrainLN: one model trained over every rank of a run (docs/learning.md,
+// "Data-parallel training"); off, the node runs on one rank as any other.
+template <class O>
+Contract& data_parallel_param(Contract& c) {
+  return c
+      .param("data_parallel", field(&O::train, &TrainOptions::data_parallel),
+             "in a run over several ranks, train on all of them: each computes a shard of every "
+             "batch, the gradients are summed (the same batch and learning rate as one process)")
+      .data_parallel([](const Params& p) { return p.get_bool("data_parallel"); });
+}
+
 // What the two weight models (TrainCMP, TrainNN) share: the weight space and the context
 // network's options.
 Contract& context_params(Contract& c) {
@@ -109,6 +120,7 @@ void run_training(Context& ctx, const NetConfig& net, TrainOptions o, int image_
   o.threads = ctx.threads();
   o.seed = ctx.seed();
   if (ctx.has_input("trunk")) o.trunk_from = ctx.in<Model>("trunk").path;
+  if (o.data_parallel) o.comm = &ctx.communicator();
   ctx.log("training " + net.kind + " on " + d.summary() + ", " + std::to_string(o.threads) +
           " threads");
   TrainReport r = learning::train(net, train, val, o, ctx.artifacts_dir(), callbacks(ctx));
@@ -148,7 +160,7 @@ class TrainCMP : public Node {
                "weight of the GSNN term of Sohn et al. 2015's hybrid objective (w "
                "reconstructed from a prior sample too); 0: the ELBO alone")
         .version(1);
-    return training_params<O>(context_params(c));
+    return data_parallel_param<O>(training_params<O>(context_params(c)));
   }
 
   void process(Context& ctx) override { run_weight_training(ctx, "cmp"); }
@@ -163,7 +175,8 @@ class TrainNN : public Node {
     c.input("dataset", "Dataset", Port::kValue, "demonstrations with images and fitted weights")
         .output("model", "Model", Port::kValue, "the best checkpoint (kind nn)")
         .version(1);
-    return training_params<WeightTrainingOptions>(context_params(c));
+    return data_parallel_param<WeightTrainingOptions>(
+        training_params<WeightTrainingOptions>(context_params(c)));
   }
 
   void process(Context& ctx) override { run_weight_training(ctx, "nn"); }
@@ -183,7 +196,7 @@ class TrainLN : public Node {
                "([-1, 1] units; at 1 the box's BCE outweighs a 3-px error, "
                "docs/learning.md)")
         .version(2);
-    return training_params<LnTrainingOptions>(c);
+    return data_parallel_param<LnTrainingOptions>(training_params<LnTrainingOptions>(c));
   }
 
   void process(Context& ctx) override {

@@ -96,25 +96,39 @@ class CmpObjective : public Objective {
     const auto w = w_train_.index_select(0, b.idx);
     const auto h = train_.cmp_embedding(b.input, b.onehot);
     const auto q = n_.cmp->posterior(h, w);
-    const auto eps = torch::randn(q.mean.sizes(), gen_, q.mean.options());
+    const auto eps = b.global_rows ? sample_normal(b, q.mean.size(1), o_.seed, kPosteriorNoise)
+                                   : torch::randn(q.mean.sizes(), gen_, q.mean.options());
     const auto z = q.mean + (0.5 * q.logvar).exp() * eps;
     const auto dec = n_.cmp->decode(h, z);
-    track_decoder_sigma(w, dec);
+    BatchLoss out;
+    if (b.global_rows) {
+      out.stats = (w - dec).pow(2).sum(0).detach();  // the σ is set from the whole batch's
+    } else {
+      track_decoder_sigma(w, dec);
+    }
     // In the loss the decoder σ is one fixed train_sigma for every dimension (docs/learning.md,
     // "Posterior collapse"); the tracked maximum-likelihood σ is the likelihoods'.
     const auto logvar = torch::full_like(dec, 2.0 * std::log(o_.train_sigma));
     const auto nll = -gaussian_log_density(w, dec, logvar);
     torch::Tensor kl = gaussian_kl(q, n_.cmp->prior(h));
     const double beta = o_.kl_warmup > 0 ? std::min(1.0, b.progress / o_.kl_warmup) : 1.0;
-    torch::Tensor loss = (nll + beta * kl).mean() / weight_dim_;
+    torch::Tensor loss = batch_mean(nll + beta * kl, b) / weight_dim_;
     if (o_.gsnn_weight > 0) {
       const Gaussian p = n_.cmp->prior(h);
-      const auto eps_p = torch::randn(p.mean.sizes(), gen_, p.mean.options());
+      const auto eps_p = b.global_rows ? sample_normal(b, p.mean.size(1), o_.seed, kPriorNoise)
+                                       : torch::randn(p.mean.sizes(), gen_, p.mean.options());
       const auto dec_p = n_.cmp->decode(h, p.mean + (0.5 * p.logvar).exp() * eps_p);
       const auto nll_p = -gaussian_log_density(w, dec_p, logvar);
-      loss = (1.0 - o_.gsnn_weight) * loss + o_.gsnn_weight * nll_p.mean() / weight_dim_;
+      loss = (1.0 - o_.gsnn_weight) * loss + o_.gsnn_weight * batch_mean(nll_p, b) / weight_dim_;
     }
-    return {loss, kl.mean() / weight_dim_};
+    out.loss = loss;
+    out.kl = batch_mean(kl, b) / weight_dim_;
+    return out;
+  }
+
+  std::int64_t stats_size() const override { return w_train_.size(1); }
+  void reduced(const torch::Tensor& stats, std::int64_t rows) override {
+    set_decoder_sigma((stats / static_cast<double>(rows)).clamp_min(1e-6));
   }
 
   double validate(const Examples& val) override {
@@ -127,7 +141,10 @@ class CmpObjective : public Objective {
   // The maximum-likelihood decoder σ per dimension: the running average of the batch RMS
   // residual (log σ), kept in the network for validation, the CLL and inference.
   void track_decoder_sigma(const torch::Tensor& w, const torch::Tensor& dec) {
-    const auto sq = (w - dec).pow(2).mean(0).detach().clamp_min(1e-6);
+    set_decoder_sigma((w - dec).pow(2).mean(0).detach().clamp_min(1e-6));
+  }
+  // sq: the batch's mean squared residual per dimension.
+  void set_decoder_sigma(const torch::Tensor& sq) {
     torch::NoGradGuard g;
     const auto log_sigma = 0.5 * sq.log();
     if (first_step_) {
@@ -144,7 +161,9 @@ class CmpObjective : public Objective {
   torch::Tensor w_train_;
   const TrainOptions& o_;
   int weight_dim_;
-  at::Generator gen_;  // the reparameterisation noise
+  at::Generator gen_;  // the reparameterisation noise (one process)
+  // Data-parallel: the streams of sample_normal.
+  static constexpr std::uint64_t kPosteriorNoise = 1, kPriorNoise = 2;
   bool first_step_ = true;
 };
 
@@ -164,7 +183,7 @@ class NnObjective : public Objective {
 
   BatchLoss loss(const Batch& b) override {
     const auto w = w_train_.index_select(0, b.idx);
-    return {(train_.nn_weights(b.input, b.onehot) - w).pow(2).mean(), {}};
+    return {batch_mean((train_.nn_weights(b.input, b.onehot) - w).pow(2), b), {}, {}};
   }
 
   double validate(const Examples& val) override {
@@ -204,13 +223,18 @@ class LnObjective : public Objective {
     const auto logits = n_.ln->forward(b.input, b.onehot);
     const auto target = masks_.index_select(0, b.idx);
     namespace F = torch::nn::functional;
-    torch::Tensor loss = F::binary_cross_entropy_with_logits(
-        logits, target, F::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(pos_weight_));
+    auto bce = F::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(pos_weight_);
+    torch::Tensor loss = b.global_rows
+                             ? batch_mean(F::binary_cross_entropy_with_logits(
+                                              logits, target, bce.reduction(torch::kNone)),
+                                          b)
+                             : F::binary_cross_entropy_with_logits(logits, target, bce);
     if (coord_weight_ > 0) {
       const auto loc = n_.ln->locate(logits);
-      loss = loss + coord_weight_ * (loc - centres_.index_select(0, b.idx)).pow(2).sum(1).mean();
+      loss = loss +
+             coord_weight_ * batch_mean((loc - centres_.index_select(0, b.idx)).pow(2).sum(1), b);
     }
-    return {loss, {}};
+    return {loss, {}, {}};
   }
 
   double validate(const Examples& val) override {
@@ -235,7 +259,7 @@ class PerceptionObjective : public Objective {
   torch::Tensor input(const torch::Tensor& idx) override { return image_batch(train_, idx); }
 
   BatchLoss loss(const Batch& b) override {
-    return {loss_of(n_.perception->forward(b.input, b.onehot), labels_, b.idx), {}};
+    return {loss_of(n_.perception->forward(b.input, b.onehot), labels_, b.idx), {}, {}};
   }
 
   double validate(const Examples& val) override {

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "cmpflow/learning/environment.hpp"
+#include "data_parallel.hpp"
 #include "training_internal.hpp"
 
 namespace cmpflow::learning {
@@ -136,6 +137,7 @@ class TrainingLoop {
         shuffle_rng_(o.seed) {
     fs::create_directories(out_dir);
     std::iota(order_.begin(), order_.end(), 0);
+    if (o.data_parallel) reducer_.emplace(n.module().parameters(), *o.comm);
   }
 
   // setup_seconds: the time the objective took to make (counted as training time).
@@ -145,6 +147,7 @@ class TrainingLoop {
     report_.trunk_cached = objective_.trunk_cached();
     if (report_.trunk_cached) log("the frozen trunk's features: computed once per split");
     train_seconds_ = setup_seconds;
+    if (reducer_) announce_data_parallel();
     // The measured work starts here (the data are ready): the progress line's pace starts too.
     if (cb_.progress) cb_.progress(0, o_.epochs, "epoch 1/" + std::to_string(o_.epochs));
     for (int epoch = 1; epoch <= o_.epochs; ++epoch) {
@@ -153,7 +156,7 @@ class TrainingLoop {
       train_seconds_ += seconds_since(t_epoch);
       trained_examples_ += sums.seen;
       const auto t_val = Clock::now();
-      const double score = objective_.validate(val_);
+      const double score = validate();
       report_.phases.validation += seconds_since(t_val);
       EpochRecord r;
       r.epoch = epoch;
@@ -194,12 +197,12 @@ class TrainingLoop {
     const auto perm = torch::tensor(order_, torch::kInt64);
     EpochSums sums;
     for (std::int64_t step = 0; step < steps_per_epoch_; ++step) {
-      if (cb_.stop && cb_.stop()) {
-        finish_curves();
-        log("stopped at epoch " + std::to_string(epoch) + "; the best checkpoint (epoch " +
-            std::to_string(report_.best_epoch) + ") is kept at " + ckpt_.string());
-        throw Cancelled();
+      if (reducer_) {
+        data_parallel_step(epoch, step, perm, sums);
+        if (o_.max_steps > 0 && report_.steps >= o_.max_steps) break;
+        continue;
       }
+      if (cb_.stop && cb_.stop()) cancel(epoch);
       const auto t_data = Clock::now();
       const auto b0 = step * o_.batch, b1 = std::min(train_.size(), b0 + o_.batch);
       Batch b;
@@ -213,13 +216,7 @@ class TrainingLoop {
       const double lv = l.loss.item<double>();
       const auto t_zero = Clock::now();
       report_.phases.forward += seconds_between(t_forward, t_zero);
-      if (!std::isfinite(lv)) {
-        finish_curves();
-        throw Error("training " + net_.kind + ": the loss became " + std::to_string(lv) +
-                    " at epoch " + std::to_string(epoch) + ", step " + std::to_string(step + 1) +
-                    " of " + std::to_string(steps_per_epoch_) + "; lower lr (now " +
-                    std::to_string(o_.lr) + ") or check the data");
-      }
+      if (!std::isfinite(lv)) bad_loss(lv, epoch, step);
       optimizer_.zero_grad();
       const auto t_backward = Clock::now();
       l.loss.backward();
@@ -236,6 +233,94 @@ class TrainingLoop {
       if (o_.max_steps > 0 && report_.steps >= o_.max_steps) break;
     }
     return sums;
+  }
+
+  // Data-parallel: one optimiser step on the global batch `step` of `perm`, this rank computing
+  // its shard. The gradients, the objective's statistics, the batch's loss and KL and whether any
+  // rank was asked to stop travel in one all-reduce, so that every rank takes the same step (or
+  // stops at the same one).
+  void data_parallel_step(int epoch, std::int64_t step, const torch::Tensor& perm,
+                          EpochSums& sums) {
+    const bool stop = cb_.stop && cb_.stop();
+    const auto t_data = Clock::now();
+    const auto b0 = step * o_.batch, b1 = std::min(train_.size(), b0 + o_.batch);
+    const auto [s0, s1] = shard_of(b1 - b0, o_.comm->rank(), o_.comm->size());
+    const bool empty = s1 == s0;  // a last batch smaller than the world
+    Batch b;
+    b.idx = perm.slice(0, b0 + s0, b0 + s1);
+    b.global_rows = b1 - b0;
+    b.epoch = epoch;
+    b.progress = (epoch - 1) + double(step) / steps_per_epoch_;
+    if (!empty) {
+      b.input = objective_.input(b.idx);
+      b.onehot = one_hot(train_.tasks, b.idx, net_.num_classes);
+    }
+    const auto t_forward = Clock::now();
+    report_.phases.data += seconds_between(t_data, t_forward);
+    const std::int64_t n_stats = objective_.stats_size();
+    auto extra = torch::zeros({n_stats + 3}, torch::kFloat32);  // stats, loss, kl, stop
+    BatchLoss l;
+    if (!empty) {
+      l = objective_.loss(b);
+      if (n_stats) extra.narrow(0, 0, n_stats).copy_(l.stats);
+      extra[n_stats] = l.loss.item<float>();
+      if (l.kl.defined()) extra[n_stats + 1] = l.kl.item<float>();
+    }
+    extra[n_stats + 2] = stop ? 1.f : 0.f;
+    const auto t_zero = Clock::now();
+    report_.phases.forward += seconds_between(t_forward, t_zero);
+    optimizer_.zero_grad();
+    const auto t_backward = Clock::now();
+    if (!empty) l.loss.backward();
+    const auto t_reduce = Clock::now();
+    report_.phases.backward += seconds_between(t_backward, t_reduce);
+    const auto summed = reducer_->sum(extra);
+    const auto t_step = Clock::now();
+    report_.phases.all_reduce += seconds_between(t_reduce, t_step);
+    const auto s = summed.accessor<float, 1>();
+    if (s[n_stats + 2] > 0) cancel(epoch);
+    const double lv = s[n_stats];
+    if (!std::isfinite(lv)) bad_loss(lv, epoch, step);
+    if (n_stats) objective_.reduced(summed.narrow(0, 0, n_stats), b.global_rows);
+    optimizer_.step();
+    report_.phases.optimizer += seconds_between(t_zero, t_backward) + seconds_since(t_step);
+    const auto bs = b1 - b0;
+    report_.step_losses.push_back(lv);
+    sums.loss += lv * bs;
+    if (kind_ == Kind::kCmp) sums.kl += s[n_stats + 1] * bs;
+    sums.seen += bs;
+    ++report_.steps;
+  }
+
+  // The validation score; data-parallel, rank 0's, with its buffers, on every rank.
+  double validate() {
+    if (!reducer_) return objective_.validate(val_);
+    const double score = o_.comm->rank() == 0 ? objective_.validate(val_) : 0.0;
+    return share_from_rank0(score, n_.module(), *o_.comm);
+  }
+
+  void announce_data_parallel() {
+    const std::int64_t floats = reducer_->floats(objective_.stats_size() + 3);
+    report_.world_size = o_.comm->size();
+    report_.all_reduce_floats = floats;
+    log("data-parallel: " + o_.comm->describe() + ", a shard of each batch of " +
+        std::to_string(o_.batch) + "; " + std::to_string(floats) + " floats (" +
+        fmt(floats * 4.0 / 1024, 1) + " KiB) all-reduced per step in one buffer");
+  }
+
+  [[noreturn]] void cancel(int epoch) {
+    finish_curves();
+    log("stopped at epoch " + std::to_string(epoch) + "; the best checkpoint (epoch " +
+        std::to_string(report_.best_epoch) + ") is kept at " + ckpt_.string());
+    throw Cancelled();
+  }
+
+  [[noreturn]] void bad_loss(double lv, int epoch, std::int64_t step) {
+    finish_curves();
+    throw Error("training " + net_.kind + ": the loss became " + std::to_string(lv) + " at epoch " +
+                std::to_string(epoch) + ", step " + std::to_string(step + 1) + " of " +
+                std::to_string(steps_per_epoch_) + "; lower lr (now " + std::to_string(o_.lr) +
+                ") or check the data");
   }
 
   // Saves the checkpoint when `score` is the best so far.
@@ -291,6 +376,17 @@ class TrainingLoop {
 
   TrainReport finish() {
     report_.seconds = seconds_since(t_start_) + report_.phases.setup;
+    if (reducer_ && report_.steps > 0) {
+      const TrainPhases& p = report_.phases;
+      const double steps = p.data + p.forward + p.backward + p.all_reduce + p.optimizer;
+      log("data-parallel: the all-reduce took " +
+          fmt(100 * p.all_reduce / std::max(steps, 1e-12), 1) + " % of the steps' time (" +
+          fmt(1e3 * p.all_reduce / report_.steps, 2) + " ms of " +
+          fmt(1e3 * steps / report_.steps, 2) + " ms per step over " +
+          std::to_string(report_.steps) + " steps, waiting for the other ranks included)");
+      log("data-parallel: the model is the same on all " + std::to_string(o_.comm->size()) +
+          " ranks (digest " + same_model_everywhere(n_.module(), *o_.comm) + ")");
+    }
     report_.examples = trained_examples_;
     report_.examples_per_second = train_seconds_ > 0 ? trained_examples_ / train_seconds_ : 0;
     std::map<std::string, std::string> config;
@@ -325,7 +421,8 @@ class TrainingLoop {
   int last_drop_ = 0;  // epoch of the last learning-rate drop
   const std::int64_t steps_per_epoch_;
   std::vector<std::int64_t> order_;
-  std::mt19937_64 shuffle_rng_;  // the minibatch order
+  std::mt19937_64 shuffle_rng_;               // the minibatch order
+  std::optional<GradientAllReduce> reducer_;  // data-parallel only
   Clock::time_point t_start_;
   double train_seconds_ = 0;
   std::int64_t trained_examples_ = 0;
@@ -355,6 +452,9 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
   if (kind == Kind::kCmp && !(o.train_sigma > 0 && std::isfinite(o.train_sigma))) {
     throw Error("train_sigma must be a positive number, got " + std::to_string(o.train_sigma));
   }
+  if (o.data_parallel && o.comm == nullptr) {
+    throw Error("data-parallel training needs a communicator (TrainOptions::comm)");
+  }
   set_compute_threads(o.threads);
   at::globalContext().setDeterministicAlgorithms(true, false);
   Network n = make_network(net, o.seed);
@@ -371,12 +471,14 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
 std::string phases_summary(const TrainReport& r) {
   const TrainPhases& p = r.phases;
   const std::pair<const char*, double> parts[] = {
-      {"setup", p.setup},          {"data", p.data},           {"forward", p.forward},
-      {"backward", p.backward},    {"optimizer", p.optimizer}, {"validation", p.validation},
-      {"checkpoint", p.checkpoint}};
+      {"setup", p.setup},           {"data", p.data},
+      {"forward", p.forward},       {"backward", p.backward},
+      {"optimizer", p.optimizer},   {"validation", p.validation},
+      {"checkpoint", p.checkpoint}, {"all-reduce", p.all_reduce}};
   const double total = r.seconds > 0 ? r.seconds : 1;
   std::string s = fmt(r.seconds, 1) + " s:";
   for (const auto& [name, seconds] : parts) {
+    if (r.world_size == 0 && name == std::string("all-reduce")) continue;
     s += std::string(s.back() == ':' ? " " : ", ") + name + " " + fmt(100 * seconds / total, 0) +
          " %";
   }

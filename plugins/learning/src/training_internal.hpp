@@ -49,12 +49,29 @@ inline const char* score_entry(Kind kind) {
 struct Batch {
   torch::Tensor idx, input, onehot;
   double progress = 0;  // epochs done, fractional: epoch - 1 + step / steps per epoch
+  // Data-parallel: idx is this rank's shard of a global batch of `global_rows` rows, and noise
+  // is drawn per sample (sample_normal). 0: one process, idx is the whole batch.
+  std::int64_t global_rows = 0;
+  int epoch = 0;  // data-parallel: 1-based, seeds the per-sample noise
 };
 
 struct BatchLoss {
   torch::Tensor loss;  // what is minimised
   torch::Tensor kl;    // cmp: the KL per dimension; undefined for the others
+  // Data-parallel: sums over the shard that the objective needs over the whole batch (1-D float;
+  // cmp: the squared residual per dimension, for the decoder σ), all-reduced with the gradients
+  // and handed to Objective::reduced. Undefined when there are none.
+  torch::Tensor stats;
 };
+
+// The mean of `x` (rows first) over the whole batch: x.mean() in one process; data-parallel, this
+// shard's sum over the global batch's element count, so that the ranks' losses (and gradients)
+// sum to the whole batch's mean.
+torch::Tensor batch_mean(const torch::Tensor& x, const Batch& b);
+// Data-parallel: a rows × cols standard normal whose row i comes from a generator seeded by
+// (seed, stream, b.epoch, the sample's index b.idx[i]), so that it does not depend on the shard.
+torch::Tensor sample_normal(const Batch& b, std::int64_t cols, std::uint64_t seed,
+                            std::uint64_t stream);
 
 class Objective {
  public:
@@ -64,6 +81,14 @@ class Objective {
   virtual torch::Tensor input(const torch::Tensor& idx) = 0;
   virtual BatchLoss loss(const Batch& b) = 0;
   virtual bool trunk_cached() const { return false; }
+  // Data-parallel: the length of BatchLoss::stats (the same on every rank, an empty shard too).
+  virtual std::int64_t stats_size() const { return 0; }
+  // Data-parallel: BatchLoss::stats summed over the ranks, for a global batch of `rows` rows
+  // (called before the optimiser's step).
+  virtual void reduced(const torch::Tensor& stats, std::int64_t rows) {
+    (void)stats;
+    (void)rows;
+  }
   // cmp, nn: the validation CLL per dimension (higher is better); ln: the goal error in pixels;
   // perception: the loss on the validation split.
   virtual double validate(const Examples& val) = 0;

@@ -8,9 +8,13 @@
 // first steps' losses of two builds, compare_losses.py).
 //   train_steps KIND [--size 96] [--threads 1] [--train 1024] [--val 128] [--epochs 1]
 //               [--steps 0] [--trunk] [--no-cache-trunk] [--seed 7] [--profile FILE]
+//               [--data-parallel]
 //   KIND: cmp (CMP, spatial soft-argmax), cmp-nosas (CMP - SAS), nn, ln. --trunk: as Table 2's
 //   cmp and nn models, a frozen trunk from an LN (trained for one step here). --profile: torch's
 //   profiler over the training, as a Chrome trace (summarised per op by profile_ops.py).
+//   --data-parallel: TrainOptions::data_parallel over the ranks torch.distributed's environment
+//   names (`cmpflow launch -n 2 -- train_steps ...`; one process without it); every rank prints
+//   its line, with its rank and the all-reduce's time (dp_train.sh).
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <unistd.h>
 #include <cmpflow/learning/learning.hpp>
@@ -18,9 +22,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
+
+#ifdef CMPFLOW_TRAIN_STEPS_C10D
+#include <cmpflow/c10d/c10d_communicator.hpp>
+#endif
+#include <cmpflow/comm.hpp>
 
 #include "synthetic.hpp"
 
@@ -32,14 +42,15 @@ using namespace cmpflow::learning;
 struct Args {
   std::string kind;
   int size = 96, threads = 1, train = 1024, val = 128, epochs = 1, steps = 0;
-  bool trunk = false, cache_trunk = true;
+  bool trunk = false, cache_trunk = true, data_parallel = false;
   std::uint64_t seed = 7;
   std::string profile;
 };
 
 int usage() {
   std::cerr << "usage: train_steps cmp|cmp-nosas|nn|ln [--size N] [--threads N] [--train N] "
-               "[--val N] [--epochs N] [--steps N] [--trunk] [--no-cache-trunk] [--seed N]\n";
+               "[--val N] [--epochs N] [--steps N] [--trunk] [--no-cache-trunk] [--seed N] "
+               "[--data-parallel]\n";
   return 2;
 }
 
@@ -51,6 +62,8 @@ bool parse(int argc, char** argv, Args& a) {
     const std::string k = argv[i];
     if (k == "--trunk") {
       a.trunk = true;
+    } else if (k == "--data-parallel") {
+      a.data_parallel = true;
     } else if (k == "--no-cache-trunk") {
       a.cache_trunk = false;
     } else if (k == "--profile" && i + 1 < argc) {
@@ -88,23 +101,46 @@ NetConfig config(const std::string& kind) {
   return net;
 }
 
-std::string json(const Args& a, const TrainReport& r) {
+std::string json(const Args& a, const TrainReport& r, int rank) {
   const TrainPhases& p = r.phases;
-  const double steps = p.setup + p.data + p.forward + p.backward + p.optimizer;
+  const double steps = p.setup + p.data + p.forward + p.backward + p.all_reduce + p.optimizer;
   const double demos = static_cast<double>(r.examples);
   std::ostringstream s;
   s.precision(9);
   s << "{\"side\": \"cmpflow\", \"kind\": \"" << a.kind << "\", \"size\": " << a.size
     << ", \"threads\": " << a.threads << ", \"trunk\": " << (a.trunk ? "true" : "false")
-    << ", \"demos_per_s\": " << demos / std::max(1e-9, steps)
+    << ", \"world_size\": " << r.world_size << ", \"rank\": " << rank << ", \"steps\": " << r.steps
+    << ", \"examples\": " << r.examples << ", \"demos_per_s\": " << demos / std::max(1e-9, steps)
     << ", \"training_demos_per_s\": " << r.examples_per_second << ", \"seconds\": " << r.seconds
     << ", \"phases\": {\"setup\": " << p.setup << ", \"data\": " << p.data
     << ", \"forward\": " << p.forward << ", \"backward\": " << p.backward
     << ", \"optimizer\": " << p.optimizer << ", \"validation\": " << p.validation
-    << ", \"checkpoint\": " << p.checkpoint << "}, \"losses\": [";
+    << ", \"checkpoint\": " << p.checkpoint << ", \"all_reduce\": " << p.all_reduce
+    << "}, \"losses\": [";
   for (std::size_t i = 0; i < r.step_losses.size(); ++i) s << (i ? ", " : "") << r.step_losses[i];
   s << "]}";
   return s.str();
+}
+
+// --data-parallel: the ranks of the environment (c10d), or one.
+std::unique_ptr<cmpflow::Communicator> communicator(const Args& a, int argc, char** argv) {
+#ifdef CMPFLOW_TRAIN_STEPS_C10D
+  namespace c10d = cmpflow::c10d;
+  c10d::ConnectOptions o;
+  o.settings = c10d::dist_settings({}, [](const char* n) { return std::getenv(n); });
+  if (a.data_parallel && o.settings.distributed) {
+    std::string command;
+    for (int i = 1; i < argc; ++i) command += std::string(argv[i]) + " ";
+    o.identity.graph_hash = "train_steps " + command;
+    o.on_lost = [](const std::string& m) { std::cerr << "train_steps: " << m << std::endl; };
+    return c10d::C10dCommunicator::connect(o);
+  }
+#else
+  (void)a;
+  (void)argc;
+  (void)argv;
+#endif
+  return std::make_unique<cmpflow::LocalCommunicator>();
 }
 
 }  // namespace
@@ -112,8 +148,6 @@ std::string json(const Args& a, const TrainReport& r) {
 int main(int argc, char** argv) {
   Args a;
   if (!parse(argc, argv, a)) return usage();
-  const fs::path dir =
-      fs::temp_directory_path() / ("cmpflow_train_steps_" + std::to_string(getpid()));
   const Examples train_set = bench::synthetic(a.train, a.seed, a.size);
   const Examples val_set = bench::synthetic(a.val, a.seed + 1, a.size);
   TrainOptions o;
@@ -123,6 +157,9 @@ int main(int argc, char** argv) {
   o.seed = a.seed;
   o.cache_trunk = a.cache_trunk;
   try {
+    const auto comm = communicator(a, argc, argv);
+    const fs::path dir =
+        fs::temp_directory_path() / ("cmpflow_train_steps_" + std::to_string(getpid()));
     if (a.trunk) {
       TrainOptions ln = o;
       ln.epochs = 1;
@@ -132,15 +169,17 @@ int main(int argc, char** argv) {
     }
     std::optional<torch::autograd::profiler::RecordProfile> profiling;
     if (!a.profile.empty()) profiling.emplace(a.profile);
+    o.data_parallel = a.data_parallel;
+    o.comm = comm.get();
     const TrainReport r =
         cmpflow::learning::train(config(a.kind), train_set, val_set, o, dir / "net");
     profiling.reset();  // writes the trace
-    std::cout << json(a, r) << std::endl;
+    std::cout << json(a, r, comm->rank()) << std::endl;
+    fs::remove_all(dir);
+    comm->finish();
   } catch (const std::exception& e) {
     std::cerr << "train_steps: " << e.what() << "\n";
-    fs::remove_all(dir);
     return 1;
   }
-  fs::remove_all(dir);
   return 0;
 }

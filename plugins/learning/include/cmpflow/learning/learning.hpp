@@ -33,6 +33,10 @@
 #include "cmpflow/types/model.hpp"
 #include "cmpflow/types/perception.hpp"
 
+namespace cmpflow {
+class Communicator;  // cmpflow/comm.hpp
+}
+
 namespace cmpflow::learning {
 
 // The checkpoint layout written by this build; another version is refused on load.
@@ -55,8 +59,9 @@ struct Examples {
   std::map<std::string, std::string> basis;
   // Perception labels (space "perception"), from the scenes: per example the target's yaw
   // symmetry order k (common::yaw_symmetry: 4 a box of equal sides, 2 another box, 0 a round
-  // solid, whose yaw means nothing) and (cos kθ, sin kθ) of its yaw θ; the other objects' silhouettes (N·height·width,
-  // 255 inside), their footprint and top face projected through the camera.
+  // solid, whose yaw means nothing) and (cos kθ, sin kθ) of its yaw θ; the other objects'
+  // silhouettes (N·height·width, 255 inside), their footprint and top face projected through the
+  // camera.
   std::vector<int> yaw_order;
   Eigen::MatrixXf yaw_labels;  // N × 2
   std::vector<std::uint8_t> neighbour_masks;
@@ -145,6 +150,13 @@ struct TrainOptions {
   int threads = 1;
   std::uint64_t seed = 0;
   std::int64_t max_steps = 0;  // > 0: stop after that many steps (benchmarks)
+  // Data-parallel training over the ranks of `comm` (docs/learning.md, "Data-parallel
+  // training"): every rank runs train() with the same data and options; each computes on its
+  // contiguous shard of every global batch, the gradients are summed by one all-reduce per step,
+  // per-sample noise is drawn from the sample's index, rank 0 validates and broadcasts. Runs at a
+  // world size of 1 too (then without collectives). False: the one-process loop, unchanged.
+  bool data_parallel = false;
+  Communicator* comm = nullptr;  // required with data_parallel; not owned
 };
 
 struct TrainCallbacks {
@@ -170,6 +182,7 @@ struct TrainPhases {
   double optimizer = 0;   // zero_grad + the optimiser's step
   double validation = 0;  // the score on the validation split, each epoch
   double checkpoint = 0;  // saving the best model, the curves
+  double all_reduce = 0;  // data-parallel: the gradients' all-reduce (waiting for peers included)
 };
 
 struct TrainReport {
@@ -184,8 +197,11 @@ struct TrainReport {
   double seconds = 0;
   double examples_per_second = 0;
   TrainPhases phases;
+  int world_size = 0;                  // data-parallel: the ranks trained on; 0: not data-parallel
+  std::int64_t all_reduce_floats = 0;  // data-parallel: the floats all-reduced per step
 };
-// "12.3 s: data 2 %, forward 31 %, backward 52 %, optimizer 6 %, validation 8 %, checkpoint 1 %".
+// "12.3 s: data 2 %, forward 31 %, backward 52 %, optimizer 6 %, validation 8 %, checkpoint 1 %"
+// (data-parallel: ", all-reduce 3 %" too).
 std::string phases_summary(const TrainReport& report);
 
 // Trains a network of `net.kind` on `train`, validates on `val` every epoch, keeps the best
