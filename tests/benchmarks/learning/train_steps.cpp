@@ -110,7 +110,8 @@ std::string json(const Args& a, const TrainReport& r, int rank) {
   s << "{\"side\": \"cmpflow\", \"kind\": \"" << a.kind << "\", \"size\": " << a.size
     << ", \"threads\": " << a.threads << ", \"trunk\": " << (a.trunk ? "true" : "false")
     << ", \"world_size\": " << r.world_size << ", \"rank\": " << rank << ", \"steps\": " << r.steps
-    << ", \"examples\": " << r.examples << ", \"demos_per_s\": " << demos / std::max(1e-9, steps)
+    << ", \"examples\": " << r.examples << ", \"all_reduce_floats\": " << r.all_reduce_floats
+    << ", \"demos_per_s\": " << demos / std::max(1e-9, steps)
     << ", \"training_demos_per_s\": " << r.examples_per_second << ", \"seconds\": " << r.seconds
     << ", \"phases\": {\"setup\": " << p.setup << ", \"data\": " << p.data
     << ", \"forward\": " << p.forward << ", \"backward\": " << p.backward
