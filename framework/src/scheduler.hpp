@@ -138,8 +138,13 @@ class Scheduler {
   void publish_tick(std::size_t i, std::int64_t tick);
   void publish_done(std::size_t i);
   void ship_artifacts(std::size_t i);
+  // `batch`: a tick's packets without files may wait in the outbox (flush_loop sends it).
   void send_items(int dst, BytesWriter& header, const std::vector<std::pair<std::uint32_t,
-                  const Value*>>& items, std::size_t node);
+                  const Value*>>& items, std::size_t node, bool batch);
+  void flush_locked(int dst);
+  void flush_all();
+  void flush_loop();
+  void stop_flusher();
   std::vector<Item> read_items(BytesReader& r, int src, std::size_t node, bool stream,
                                std::int64_t tick);
   struct Gate;
@@ -200,6 +205,15 @@ class Scheduler {
   std::vector<std::vector<Received>> early_;  // by node: ticks received before it opened here
   std::vector<std::thread> receivers_;
   std::unique_ptr<std::mutex[]> send_m_;  // by destination: a message and its file chunks
+  struct Outbox {  // by destination, under its send_m_: tick messages not sent yet
+    Bytes bytes;   // each: u64 length, then the message
+    std::uint64_t count = 0;
+  };
+  std::unique_ptr<Outbox[]> outbox_;
+  std::thread flusher_;
+  std::mutex flusher_m_;
+  std::condition_variable flusher_cv_;
+  bool flusher_stop_ = false;
   std::mutex sent_m_;
   std::vector<std::set<std::string>> sent_to_0_;  // by node: files rank 0 got with a value
   // Held by a receiver while it applies a message. A run that failed closes it and leaves its

@@ -32,7 +32,12 @@ constexpr std::size_t kMaxHeader = (std::size_t{1} << 31) - 1;
 constexpr std::uint64_t kChunk = std::uint64_t{64} << 20;  // file bytes per message
 constexpr std::size_t kMaxName = 4096;
 
-enum Kind : std::uint32_t { kTicks = 1, kTick = 2, kDone = 3, kFile = 4, kEnd = 5, kTrace = 6 };
+enum Kind : std::uint32_t {
+  kTicks = 1, kTick = 2, kDone = 3, kFile = 4, kEnd = 5, kTrace = 6,
+  kBatch = 7,  // several tick messages without files, in the order sent
+};
+constexpr std::size_t kBatchBytes = std::size_t{1} << 20;  // sent at once beyond this
+constexpr auto kBatchDelay = std::chrono::milliseconds(5);   // else at most this late
 
 // A serialized value and the files its serializer attached.
 struct Packed {
@@ -172,6 +177,7 @@ void Scheduler::dist_setup() {
   early_.resize(n);
   sent_to_0_.resize(n);
   send_m_ = std::make_unique<std::mutex[]>(static_cast<std::size_t>(size_));
+  outbox_ = std::make_unique<Outbox[]>(static_cast<std::size_t>(size_));
 }
 
 // Whether this rank waits for remote node i (its values, ticks or, on rank 0, its report).
@@ -184,6 +190,7 @@ void Scheduler::dist_start() {
       done_count_.fetch_add(1);
     }
   }
+  flusher_ = std::thread([this] { flush_loop(); });
   for (int src = 0; src < size_; ++src) {
     // The thread keeps the gate and the communicator: after a failed run it may outlive this.
     if (src != rank_) {
@@ -193,10 +200,12 @@ void Scheduler::dist_start() {
 }
 
 void Scheduler::dist_finish() {
+  stop_flusher();
   const bool ok = error_.empty() && !stop_requested() && done_count_ == g_.nodes.size();
   if (ok) {
     if (opt_.on_activity) opt_.on_activity("waiting for the other ranks");
     try {
+      flush_all();
       if (trace_ && rank_ != 0) {  // this rank's track of the merged trace
         Bytes m = BytesWriter().u32(kTrace).take();
         const Bytes events = trace_->encode();
@@ -255,7 +264,7 @@ struct Outgoing {
 
 void Scheduler::send_items(int dst, BytesWriter& header,
                            const std::vector<std::pair<std::uint32_t, const Value*>>& items,
-                           std::size_t node) {
+                           std::size_t node, bool batch) {
   std::vector<Packed> packed;
   for (const auto& [out, value] : items) {
     Packed p;
@@ -283,7 +292,21 @@ void Scheduler::send_items(int dst, BytesWriter& header,
     header.u32(p.out).string(p.type).string(p.payload).u64(p.files.size());
     for (const auto& f : p.files) header.string(f.name).string(f.rel).u64(f.size);
   }
+  bool files = false;
+  for (const auto& p : packed) files = files || !p.files.empty();
   std::lock_guard<std::mutex> l(send_m_[static_cast<std::size_t>(dst)]);
+  if (batch && !files) {  // a tick's packets: many to a message (a message costs syscalls)
+    Outbox& box = outbox_[static_cast<std::size_t>(dst)];
+    const Bytes& h = header.bytes();
+    BytesWriter len;
+    len.u64(h.size());
+    box.bytes.insert(box.bytes.end(), len.bytes().begin(), len.bytes().end());
+    box.bytes.insert(box.bytes.end(), h.begin(), h.end());
+    ++box.count;
+    if (box.bytes.size() >= kBatchBytes) flush_locked(dst);
+    return;
+  }
+  flush_locked(dst);
   comm_->send(header.bytes(), dst, kTag);
   for (const auto& p : packed) {
     for (const auto& f : p.files) {
@@ -308,6 +331,52 @@ void Scheduler::send_items(int dst, BytesWriter& header,
   }
 }
 
+// Under send_m_[dst]: the batched messages go out before anything sent after them.
+void Scheduler::flush_locked(int dst) {
+  Outbox& box = outbox_[static_cast<std::size_t>(dst)];
+  if (box.count == 0) return;
+  Bytes m = BytesWriter().u32(kBatch).u64(box.count).take();
+  m.insert(m.end(), box.bytes.begin(), box.bytes.end());
+  box.bytes.clear();
+  box.count = 0;
+  comm_->send(m, dst, kTag);
+}
+
+void Scheduler::flush_all() {
+  for (int dst = 0; dst < size_; ++dst) {
+    if (dst == rank_) continue;
+    std::lock_guard<std::mutex> l(send_m_[static_cast<std::size_t>(dst)]);
+    flush_locked(dst);
+  }
+}
+
+// Sends what waited in the outboxes at most kBatchDelay late, until dist_finish stops it.
+void Scheduler::flush_loop() {
+  std::unique_lock<std::mutex> l(flusher_m_);
+  while (!flusher_stop_) {
+    flusher_cv_.wait_for(l, kBatchDelay, [this] { return flusher_stop_; });
+    l.unlock();
+    try {
+      flush_all();
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lm(m_);
+      if (error_.empty()) error_ = std::string("rank ") + std::to_string(rank_) + ": " + e.what();
+      stop_ = true;
+      cv_.notify_all();
+    }
+    l.lock();
+  }
+}
+
+void Scheduler::stop_flusher() {
+  {
+    std::lock_guard<std::mutex> l(flusher_m_);
+    flusher_stop_ = true;
+  }
+  flusher_cv_.notify_all();
+  if (flusher_.joinable()) flusher_.join();
+}
+
 void Scheduler::publish_ticks(std::size_t i) {
   for (int dst = 0; dst < size_; ++dst) {
     if (dst == rank_ || !needs_->ticks(i, dst)) continue;
@@ -317,6 +386,7 @@ void Scheduler::publish_ticks(std::size_t i) {
                         .u64(static_cast<std::uint64_t>(st_[i].ticks))
                         .take();
     std::lock_guard<std::mutex> l(send_m_[static_cast<std::size_t>(dst)]);
+    flush_locked(dst);
     comm_->send(m, dst, kTag);
   }
 }
@@ -335,7 +405,7 @@ void Scheduler::publish_tick(std::size_t i, std::int64_t t) {
     if (items.empty()) continue;
     BytesWriter w;
     w.u32(kTick).u32(static_cast<std::uint32_t>(i)).u64(static_cast<std::uint64_t>(t));
-    send_items(dst, w, items, i);
+    send_items(dst, w, items, i, true);
   }
 }
 
@@ -354,7 +424,7 @@ void Scheduler::publish_done(std::size_t i) {
     w.u32(kDone).u32(static_cast<std::uint32_t>(i));
     w.u64(std::bit_cast<std::uint64_t>(st_[i].seconds));
     w.u64(static_cast<std::uint64_t>(st_[i].per_tick ? st_[i].ticks : -1));
-    send_items(dst, w, items, i);
+    send_items(dst, w, items, i, false);
   }
 }
 
@@ -392,6 +462,7 @@ void Scheduler::ship_artifacts(std::size_t i) {
                              .u64(size)
                              .take();
     std::lock_guard<std::mutex> l(send_m_[0]);
+    flush_locked(0);
     comm_->send(header, 0, kTag);
     for (std::uint64_t off = 0; off < size; off += kChunk) {
       const std::uint64_t n = std::min(kChunk, size - off);
@@ -575,6 +646,27 @@ void Scheduler::receive_from(int src, Gate& gate, Communicator& comm) {
         r.expect_end();
         ended_.fetch_add(1);
         return;
+      }
+      if (kind == kBatch) {  // tick messages, each as if it came alone
+        const std::uint64_t n = r.u64();
+        if (n > m.size()) throw CommError(from + " is a batch of a bad count");
+        for (std::uint64_t k = 0; k < n; ++k) {
+          const std::string one = r.string(kMaxHeader);
+          BytesReader sub(std::span<const std::uint8_t>(
+                              reinterpret_cast<const std::uint8_t*>(one.data()), one.size()),
+                          from);
+          if (sub.u32() != kTick) throw CommError(from + " batches a message that is not a tick's");
+          const std::uint32_t i = sub.u32();
+          if (i >= g_.nodes.size()) throw CommError(from + " names node " + std::to_string(i));
+          const auto t = static_cast<std::int64_t>(sub.u64());
+          auto items = read_items(sub, src, i, true, t);
+          std::lock_guard<std::mutex> l(m_);
+          apply_tick(i, t, std::move(items), src);
+        }
+        r.expect_end();
+        std::lock_guard<std::mutex> l(m_);
+        cv_.notify_all();
+        continue;
       }
       if (kind == kTrace) {
         if (rank_ != 0) throw CommError(from + " is a trace, which only rank 0 gathers");

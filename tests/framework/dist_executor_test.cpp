@@ -83,11 +83,28 @@ Bytes tick(std::uint32_t node, std::uint64_t t, std::uint32_t out = 0, const std
 
 Bytes end() { return BytesWriter().u32(5).take(); }
 
+// Several messages in one (kind 7), as a rank batches its ticks' packets.
+Bytes batch(const std::vector<Bytes>& messages) {
+  BytesWriter w;
+  w.u32(7).u64(messages.size());
+  for (const auto& m : messages) w.string(std::string(m.begin(), m.end()));
+  return w.take();
+}
+
 RunResult run_with(FakeRank1& comm) {
   RunOptions o;
   o.threads = 1;
   o.comm = &comm;
   return session().run(graph(kGraph), o);
+}
+
+TEST(DistExecutor, BatchedPacketsArriveInTheirTicks) {
+  FakeRank1 comm;
+  comm.inbox = {batch({tick(0, 3), tick(0, 1)}), end()};
+  const RunResult r = run_with(comm);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.outputs.at("sum").value.get<std::int64_t>(), 6);
+  EXPECT_EQ(r.outputs.at("order").value.get<std::string>(), "0 1 2 3 ");
 }
 
 TEST(DistExecutor, PacketsFromTheOtherRankArriveInTheirTicks) {
@@ -131,6 +148,9 @@ TEST(DistExecutor, MalformedMessagesFailTheRunWithWhatWasWrong) {
   expect_refused({BytesWriter().u32(4).u32(0).string("../../etc/x").u64(1).take()},
                  "names the artifact '../../etc/x'");
   expect_refused({BytesWriter().u32(6).u64(1).take()}, "the trace rank 1 sent");  // trace: truncated
+  expect_refused({batch({tick(0, 1), end()})}, "batches a message that is not a tick's");
+  expect_refused({batch({tick(0, 1)}), batch({tick(0, 1)})}, "an unexpected tick 1");
+  expect_refused({BytesWriter().u32(7).u64(1000000).take()}, "a batch of a bad count");
   expect_refused({}, "rank 1 is gone");  // the peer lost before its ticks came
 }
 
