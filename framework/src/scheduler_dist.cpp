@@ -228,12 +228,14 @@ void Scheduler::dist_finish() {
       stop_ = true;
     }
   }
-  // A receiver may be inside a message from a rank that died (then its recv fails later).
+  // The run failed: no receiver applies anything more, every waiting recv throws, and every
+  // receiver is joined before the scheduler goes (none may outlive it or the communicator).
   if (gate_->m.try_lock_for(std::chrono::seconds(2))) {
     gate_->closed = true;
     gate_->m.unlock();
   }
-  for (auto& t : receivers_) t.detach();  // blocked in recv on a failed run: the process exits
+  comm_->cancel_receives();
+  for (auto& t : receivers_) t.join();
   receivers_.clear();
 }
 

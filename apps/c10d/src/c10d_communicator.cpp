@@ -100,6 +100,8 @@ class Impl final : public C10dCommunicator {
   std::mutex& pair_mutex(std::map<std::pair<int, std::uint32_t>, std::mutex>& m, int peer,
                          std::uint32_t tag);
   void complete_sends();
+  void cancel_receives() noexcept override { cancelled_ = true; }
+  std::atomic<bool> cancelled_{false};
   static std::string sent_key(int src, int dst, std::uint32_t tag);
   void wait_announced(int src, std::uint32_t tag);
   struct Announced {
@@ -383,6 +385,9 @@ void Impl::wait_announced(int src, std::uint32_t tag) {
   Announced& a = *found;  // used under the (src, tag) recv lock
   auto delay = std::chrono::milliseconds(1);
   while (a.sent <= a.received) {
+    if (cancelled_) {
+      throw CommError("recv from rank " + std::to_string(src) + ": cancelled (the run stopped)");
+    }
     std::int64_t sent = 0;
     try {
       sent = store_->add(sent_key(src, s_.rank, tag), 0);

@@ -67,6 +67,10 @@ class Communicator {
   // longer than `max_bytes` is refused (CommError) before anything is allocated.
   virtual Bytes recv(int src, std::uint32_t tag, std::size_t max_bytes) = 0;
 
+  // Makes every recv of this process that is waiting (and every later one) throw CommError:
+  // a run that stopped joins its receiving threads. An implementation whose recv can wait
+  // must override it. May be called from any thread.
+  virtual void cancel_receives() noexcept {}
   // What this rank is doing now ("node 'train' (learning.TrainCMP)"), for the message the other
   // ranks print when this rank is lost. Cheap; may be called from any thread.
   virtual void set_current_activity(const std::string& activity) = 0;
