@@ -11,16 +11,8 @@ GRAPH=$SRC/graphs/tests/dp-train.yaml
 # The tolerance: max |a - b| over a tensor, relative to max |a| of that tensor (the measured
 # figures are in docs/learning.md).
 REL_TOL=${REL_TOL:-1e-3}
-work=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$work"' EXIT
-cd "$work"
-unset RANK WORLD_SIZE LOCAL_RANK MASTER_ADDR MASTER_PORT SLURM_PROCID SLURM_NTASKS \
-  OMPI_COMM_WORLD_RANK OMPI_COMM_WORLD_SIZE CMPFLOW_DIST_TOKEN GLOO_SOCKET_IFNAME
-export CMPFLOW_CACHE_DIR=$work/cache
-
-fail() { echo "FAIL ($case_name): $*"; exit 1; }
-expect_in() { grep -qF -- "$2" "$1" || { echo "--- $1:"; cat "$1"; fail "'$2' not in $1"; }; }
-expect_rc() { [ "$2" -eq "$1" ] || { cat "$3" 2>/dev/null; fail "exit code $2, expected $1"; }; }
+# shellcheck source=case_env.sh
+source "$(dirname "$0")/case_env.sh"
 models="dp_cmp dp_nn dp_ln"
 
 case $case_name in
