@@ -149,6 +149,8 @@ class Scheduler {
                                std::int64_t tick);
   struct Gate;
   void receive_from(int src, Gate& gate, Communicator& comm);
+  void receive_one(int src, std::uint32_t kind, BytesReader& r, const std::string& from);
+  void receive_batch(int src, BytesReader& r, std::size_t bytes, const std::string& from);
   void apply_ticks(std::size_t i, std::int64_t n);
   void apply_tick(std::size_t i, std::int64_t tick, std::vector<Item> items, int src);
   void apply_done(std::size_t i, int src, double seconds, std::int64_t ticks,

@@ -177,6 +177,60 @@ void Scheduler::apply_done(std::size_t i, int src, double seconds, std::int64_t 
   node_done(i);
 }
 
+// One message (not a batch, not the end) from `src`, whose kind was read.
+void Scheduler::receive_one(int src, std::uint32_t kind, BytesReader& r, const std::string& from) {
+  const std::uint32_t i = r.u32();
+  if (i >= g_.nodes.size()) throw CommError(from + " names node " + std::to_string(i));
+  switch (kind) {
+    case kTicks: {
+      const auto n = static_cast<std::int64_t>(r.u64());
+      r.expect_end();
+      apply_ticks(i, n);
+      break;
+    }
+    case kTick: {
+      const auto t = static_cast<std::int64_t>(r.u64());
+      auto items = read_items(r, src, i, true, t);
+      std::lock_guard<std::mutex> l(m_);
+      apply_tick(i, t, std::move(items), src);
+      break;
+    }
+    case kDone: {
+      const double seconds = std::bit_cast<double>(r.u64());
+      const auto ticks = static_cast<std::int64_t>(r.u64());
+      apply_done(i, src, seconds, ticks, read_items(r, src, i, false, -1));
+      break;
+    }
+    case kFile: {
+      const std::string rel = r.string(kMaxName);
+      const std::uint64_t size = r.u64();
+      r.expect_end();
+      if (!safe_relative(rel) || rank_ != 0) {
+        throw CommError(from + " names the artifact '" + rel + "'");
+      }
+      receive_file(src, run_dir_path_ / g_.nodes[i].id / rel, size);
+      break;
+    }
+    default:
+      throw CommError(from + " is of an unknown kind " + std::to_string(kind));
+  }
+}
+
+// A batch: tick messages, each as if it came alone.
+void Scheduler::receive_batch(int src, BytesReader& r, std::size_t bytes, const std::string& from) {
+  const std::uint64_t n = r.u64();
+  if (n > bytes) throw CommError(from + " is a batch of a bad count");
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const std::string one = r.string(kMaxHeader);
+    BytesReader sub(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(one.data()),
+                                                  one.size()),
+                    from);
+    if (sub.u32() != kTick) throw CommError(from + " batches a message that is not a tick's");
+    receive_one(src, kTick, sub, from);
+  }
+  r.expect_end();
+}
+
 void Scheduler::receive_from(int src, Gate& gate, Communicator& comm) {
   const std::string from = "the message rank " + std::to_string(src) + " sent";
   try {
@@ -191,67 +245,16 @@ void Scheduler::receive_from(int src, Gate& gate, Communicator& comm) {
         ended_.fetch_add(1);
         return;
       }
-      if (kind == kBatch) {  // tick messages, each as if it came alone
-        const std::uint64_t n = r.u64();
-        if (n > m.size()) throw CommError(from + " is a batch of a bad count");
-        for (std::uint64_t k = 0; k < n; ++k) {
-          const std::string one = r.string(kMaxHeader);
-          BytesReader sub(std::span<const std::uint8_t>(
-                              reinterpret_cast<const std::uint8_t*>(one.data()), one.size()),
-                          from);
-          if (sub.u32() != kTick) throw CommError(from + " batches a message that is not a tick's");
-          const std::uint32_t i = sub.u32();
-          if (i >= g_.nodes.size()) throw CommError(from + " names node " + std::to_string(i));
-          const auto t = static_cast<std::int64_t>(sub.u64());
-          auto items = read_items(sub, src, i, true, t);
-          std::lock_guard<std::mutex> l(m_);
-          apply_tick(i, t, std::move(items), src);
-        }
-        r.expect_end();
-        std::lock_guard<std::mutex> l(m_);
-        cv_.notify_all();
-        continue;
-      }
       if (kind == kTrace) {
         if (rank_ != 0) throw CommError(from + " is a trace, which only rank 0 gathers");
         Trace checked(Clock::now());  // read (and checked) even when this run traces nothing
         (trace_ ? *trace_ : checked).add(src, std::span<const std::uint8_t>(m).subspan(4));
         continue;
       }
-      const std::uint32_t i = r.u32();
-      if (i >= g_.nodes.size()) throw CommError(from + " names node " + std::to_string(i));
-      switch (kind) {
-        case kTicks: {
-          const auto n = static_cast<std::int64_t>(r.u64());
-          r.expect_end();
-          apply_ticks(i, n);
-          break;
-        }
-        case kTick: {
-          const auto t = static_cast<std::int64_t>(r.u64());
-          auto items = read_items(r, src, i, true, t);
-          std::lock_guard<std::mutex> l(m_);
-          apply_tick(i, t, std::move(items), src);
-          break;
-        }
-        case kDone: {
-          const double seconds = std::bit_cast<double>(r.u64());
-          const auto ticks = static_cast<std::int64_t>(r.u64());
-          apply_done(i, src, seconds, ticks, read_items(r, src, i, false, -1));
-          break;
-        }
-        case kFile: {
-          const std::string rel = r.string(kMaxName);
-          const std::uint64_t size = r.u64();
-          r.expect_end();
-          if (!safe_relative(rel) || rank_ != 0) {
-            throw CommError(from + " names the artifact '" + rel + "'");
-          }
-          receive_file(src, run_dir_path_ / g_.nodes[i].id / rel, size);
-          break;
-        }
-        default:
-          throw CommError(from + " is of an unknown kind " + std::to_string(kind));
+      if (kind == kBatch) {
+        receive_batch(src, r, m.size(), from);
+      } else {
+        receive_one(src, kind, r, from);
       }
       std::lock_guard<std::mutex> l(m_);
       cv_.notify_all();
