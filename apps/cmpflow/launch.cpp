@@ -16,6 +16,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <thread>
@@ -66,7 +67,16 @@ bool is_cmpflow_command(const std::string& s) {
   return false;
 }
 
+// This program's own file, so that ranks show as "cmpflow" in ps and top ("exe" through the
+// /proc link itself).
+std::string own_executable() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("/proc/self/exe") : p.string();
+}
+
 pid_t start_rank(int rank, int n, int port, const std::vector<std::string>& command) {
+  const std::string self = own_executable();
   const pid_t pid = fork();
   if (pid != 0) return pid;
   setenv("RANK", std::to_string(rank).c_str(), 1);
@@ -76,7 +86,7 @@ pid_t start_rank(int rank, int n, int port, const std::vector<std::string>& comm
   setenv("MASTER_ADDR", "127.0.0.1", 1);
   setenv("MASTER_PORT", std::to_string(port).c_str(), 1);
   std::vector<std::string> args = command;
-  if (is_cmpflow_command(command[0])) args.insert(args.begin(), "/proc/self/exe");
+  if (is_cmpflow_command(command[0])) args.insert(args.begin(), self);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -22,7 +22,7 @@ enum Kind : std::uint32_t {
   kBatch = 7,  // several tick messages without files, in the order sent
 };
 constexpr std::size_t kBatchBytes = std::size_t{1} << 20;  // sent at once beyond this
-constexpr auto kBatchDelay = std::chrono::milliseconds(5);   // else at most this late
+constexpr auto kBatchDelay = std::chrono::milliseconds(50);   // else at most this late
 
 // A relative path another rank named: plain components only (no "..", ".", absolute, hidden).
 inline bool safe_relative(const std::string& s) {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cmpflow/error.hpp"
+#include "thread_name.hpp"
 
 namespace cmpflow::detail {
 
@@ -20,7 +21,10 @@ Pool::Pool(int threads, Handler handler) : handler_(std::move(handler)) {
   workers_count_ = n;
   for (std::size_t i = 0; i <= n; ++i) queues_.push_back(std::make_unique<Queue>());
   try {
-    for (std::size_t i = 0; i < n; ++i) workers_.emplace_back([this, i] { loop(i); });
+    for (std::size_t i = 0; i < n; ++i) workers_.emplace_back([this, i] {
+      detail::name_this_thread("cmpflow-work" + std::to_string(i));
+      loop(i);
+    });
   } catch (const std::exception& e) {
     stop_workers();
     throw Error("cannot start " + std::to_string(n) + " worker threads (" + e.what() +

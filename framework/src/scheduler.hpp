@@ -96,6 +96,8 @@ class Scheduler {
   void start();
   void wait();
   RunResult collect();
+  void begin_run(Clock::time_point t0);
+  void end_run(RunResult& result);
   void post(std::size_t i, TaskKind kind, std::int64_t tick = -1);
   void launch(std::size_t i, TaskKind kind);  // a node's first task, through the core budget
   void start_admitted(const std::vector<std::size_t>& nodes);
@@ -216,16 +218,17 @@ class Scheduler {
   std::mutex flusher_m_;
   std::condition_variable flusher_cv_;
   bool flusher_stop_ = false;
-  std::mutex sent_m_;
-  std::vector<std::set<std::string>> sent_to_0_;  // by node: files rank 0 got with a value
-  // Held by a receiver while it applies a message. A run that failed closes it and leaves its
-  // receivers blocked in recv (the process exits soon after): once closed, they touch nothing.
+  std::mutex known_m_;
+  // By node: files rank 0 has already (sent with one of its values, or received from rank 0
+  // with one), which ship_artifacts does not send again.
+  std::vector<std::set<std::string>> known_to_0_;
+  // Held by a receiver while it applies a message. A run that failed closes it, then cancels the
+  // receives and joins the receivers: one that wakes with a message after that touches nothing.
   struct Gate {
     std::timed_mutex m;
     bool closed = false;
   };
   std::shared_ptr<Gate> gate_ = std::make_shared<Gate>();
-  std::atomic<int> ended_{0};  // ranks that said they are done
   Clock::time_point origin_;  // when this rank left the plan's broadcast (the traces' origin)
   std::unique_ptr<Communicator> local_comm_;  // size 1: for every node of a one-process run
   std::vector<std::size_t> turns_;  // the data-parallel nodes that run, in graph order

@@ -20,6 +20,7 @@
 #include "cmpflow/atomic_file.hpp"
 #include "cmpflow/comm.hpp"
 #include "dist_wire.hpp"
+#include "thread_name.hpp"
 #include "scheduler.hpp"
 #include "yaml_out.hpp"
 
@@ -153,7 +154,7 @@ void Scheduler::dist_setup() {
   }
   needs_.emplace(g_, *dist_);
   early_.resize(n);
-  sent_to_0_.resize(n);
+  known_to_0_.resize(n);
   send_m_ = std::make_unique<std::mutex[]>(static_cast<std::size_t>(size_));
   outbox_ = std::make_unique<Outbox[]>(static_cast<std::size_t>(size_));
 }
@@ -168,11 +169,16 @@ void Scheduler::dist_start() {
       done_count_.fetch_add(1);
     }
   }
-  flusher_ = std::thread([this] { flush_loop(); });
+  flusher_ = std::thread([this] {
+    detail::name_this_thread("cmpflow-flush");
+    flush_loop();
+  });
   for (int src = 0; src < size_; ++src) {
-    // The thread keeps the gate and the communicator: after a failed run it may outlive this.
     if (src != rank_) {
-      receivers_.emplace_back([this, src, gate = gate_, comm = comm_] { receive_from(src, *gate, *comm); });
+      receivers_.emplace_back([this, src, gate = gate_, comm = comm_] {
+        detail::name_this_thread("cmpflow-recv" + std::to_string(src));
+        receive_from(src, *gate, *comm);
+      });
     }
   }
 }
@@ -294,9 +300,9 @@ void Scheduler::send_items(int dst, BytesWriter& header,
         left -= n;
       }
       if (dst == 0) {
-        std::lock_guard<std::mutex> sl(sent_m_);
+        std::lock_guard<std::mutex> sl(known_m_);
         std::error_code ec;
-        sent_to_0_[node].insert(fs::weakly_canonical(f.source, ec).string());
+        known_to_0_[node].insert(fs::weakly_canonical(f.source, ec).string());
       }
     }
   }
@@ -413,8 +419,8 @@ void Scheduler::ship_artifacts(std::size_t i) {
   std::sort(files.begin(), files.end());
   for (const auto& f : files) {
     {
-      std::lock_guard<std::mutex> sl(sent_m_);
-      if (sent_to_0_[i].count(fs::weakly_canonical(f, ec).string())) continue;
+      std::lock_guard<std::mutex> sl(known_m_);
+      if (known_to_0_[i].count(fs::weakly_canonical(f, ec).string())) continue;
     }
     const std::string rel = f.lexically_relative(dir).generic_string();
     if (!safe_relative(rel)) continue;  // e.g. a hidden file: not an artifact

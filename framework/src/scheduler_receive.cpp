@@ -91,9 +91,9 @@ std::vector<Scheduler::Item> Scheduler::read_items(BytesReader& r, int src, std:
   for (auto& p : pending) {
     for (const auto& [target, size] : p.receive) {
       receive_file(src, target, size);
-      std::lock_guard<std::mutex> sl(sent_m_);
+      std::lock_guard<std::mutex> sl(known_m_);
       std::error_code ec;
-      sent_to_0_[node].insert(fs::weakly_canonical(target, ec).string());  // not shipped back
+      known_to_0_[node].insert(fs::weakly_canonical(target, ec).string());  // not shipped back
     }
     std::istringstream in(p.payload);
     InArchive archive = InArchive::with_files(in, p.files,
@@ -237,12 +237,11 @@ void Scheduler::receive_from(int src, Gate& gate, Communicator& comm) {
     for (;;) {
       const Bytes m = comm.recv(src, kTag, kMaxHeader);
       std::lock_guard<std::timed_mutex> held(gate.m);
-      if (gate.closed) return;  // the run is over: `this` may be gone
+      if (gate.closed) return;  // the run failed: apply nothing more
       BytesReader r(m, from);
       const std::uint32_t kind = r.u32();
       if (kind == kEnd) {
         r.expect_end();
-        ended_.fetch_add(1);
         return;
       }
       if (kind == kTrace) {

@@ -3,8 +3,13 @@
 // only when their threads fit (core_budget.hpp).
 #include <cmpflow/describe.hpp>
 
+#include <pthread.h>
+
+#include <set>
+
 #include "core_budget.hpp"
 #include "helpers.hpp"
+#include "pool.hpp"
 
 namespace cmpflow::test {
 namespace {
@@ -313,6 +318,32 @@ TEST(CoreBudget, AFailedNodesCoresGoToTheNextInLine) {
   EXPECT_EQ(budget.request(7, 64), std::vector<std::size_t>{7});  // clamped to the budget
   EXPECT_EQ(budget.free(), 0);
 }
+
+#if defined(__linux__)
+TEST(Pool, ItsWorkersAreNamedForTopAndDebuggers) {
+  std::mutex m;
+  std::condition_variable cv;
+  std::set<std::string> names;
+  int ran = 0;
+  {
+    detail::Pool pool(2, [&](const detail::Task&) {
+      char name[16] = {};
+      pthread_getname_np(pthread_self(), name, sizeof name);
+      std::lock_guard<std::mutex> l(m);
+      names.insert(name);
+      ++ran;
+      cv.notify_all();
+    });
+    for (int i = 0; i < 64; ++i) pool.post({});
+    std::unique_lock<std::mutex> l(m);
+    cv.wait(l, [&] { return ran == 64; });
+  }
+  ASSERT_FALSE(names.empty());
+  for (const auto& n : names) {
+    EXPECT_TRUE(n == "cmpflow-work0" || n == "cmpflow-work1") << n;
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace cmpflow::test

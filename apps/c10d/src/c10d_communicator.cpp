@@ -161,8 +161,14 @@ Impl::Impl(const ConnectOptions& o, c10::intrusive_ptr<::c10d::Store> store,
   client.connect_timeout_s = std::max(1.0, s_.heartbeat_timeout_s);
   heartbeat_ = std::make_unique<Heartbeat>(detail::open_store(client, false), s_, std::move(peers),
                                            o.on_lost, o.exit_grace_s);
-  send_thread_ = std::thread([this] { complete_sends(); });
-  announce_thread_ = std::thread([this] { announce_loop(); });
+  send_thread_ = std::thread([this] {
+    detail::name_this_thread("c10d-sends");
+    complete_sends();
+  });
+  announce_thread_ = std::thread([this] {
+    detail::name_this_thread("c10d-announce");
+    announce_loop();
+  });
 }
 
 Impl::~Impl() {

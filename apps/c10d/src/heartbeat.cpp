@@ -44,7 +44,10 @@ Heartbeat::Heartbeat(c10::intrusive_ptr<::c10d::Store> store, const DistSettings
       last_value_(s.world_size),
       last_change_(s.world_size, Clock::now()),
       finished_(s.world_size, false) {
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    name_this_thread("c10d-heartbeat");
+    run();
+  });
 }
 
 Heartbeat::~Heartbeat() { stop(); }

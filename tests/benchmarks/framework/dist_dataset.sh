@@ -7,12 +7,13 @@
 # the merged trace), then the medians and the ratios; checks that the three datasets are
 # byte-identical.
 #   tests/benchmarks/framework/dist_dataset.sh BUILD_DIR [ROUNDS=3]
+# With KEEP_WORK=DIR the runs (outputs, traces, logs) are kept in DIR for a look afterwards.
 set -euo pipefail
 build=${1:?build dir}; rounds=${2:-3}
 src=$(cd "$(dirname "$0")/../../.." && pwd)
 cmpflow=$build/bin/cmpflow
 graph=$src/graphs/benchmarks/dataset-5000.yaml
-work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+work=${KEEP_WORK:-$(mktemp -d)}; mkdir -p "$work"; [ -n "${KEEP_WORK:-}" ] || trap 'rm -rf "$work"' EXIT
 span() {  # the synthesis stages' span in seconds, from a trace
   python3 - "$1" <<'PY'
 import json, sys
