@@ -71,6 +71,10 @@ H5::DSetCreatPropList plain_dcpl();
 // Creates the group `name` (an absolute path in the file), without timestamps.
 void make_group(H5::H5File& file, const std::string& name);
 
+// Deflate level of compressed arrays: the images' sensor noise leaves little to gain from a higher
+// level (1.61 : 1 at level 1, 1.63 at level 4, which compresses at half the speed).
+constexpr int kDeflateLevel = 1;
+
 // Writes an array of shape `dims` (row-major `data`); `compress`: deflated, one row per chunk.
 template <class T>
 H5::DataSet write_array(H5::Group& g, const std::string& name, const std::vector<hsize_t>& dims,
@@ -83,7 +87,7 @@ H5::DataSet write_array(H5::Group& g, const std::string& name, const std::vector
     std::vector<hsize_t> chunk = dims;
     chunk[0] = 1;  // one image per chunk: a reader can load any demonstration alone
     dcpl.setChunk(static_cast<int>(chunk.size()), chunk.data());
-    dcpl.setDeflate(4);
+    dcpl.setDeflate(kDeflateLevel);
   }
   H5::DataSet ds = g.createDataSet(name, pred<T>(), space, dcpl);
   if (total > 0) ds.write(data, pred<T>());
