@@ -3,12 +3,12 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <ctime>
 #include <thread>
 
 #include "cmpflow/atomic_file.hpp"
 #include "cmpflow/hash.hpp"
+#include "git_revision.hpp"
 #include "machine.hpp"
 #include "yaml_out.hpp"
 
@@ -27,18 +27,7 @@ std::string utc_stamp() {
 }
 
 std::string git_revision(const std::vector<fs::path>& files) {
-  if (files.empty()) return "";
-  fs::path dir = files.front().parent_path();
-  if (dir.empty()) dir = ".";
-  const std::string cmd = "git -C '" + dir.string() + "' rev-parse HEAD 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return "";
-  char buf[64] = {0};
-  std::string out;
-  if (std::fgets(buf, sizeof buf, p) != nullptr) out = buf;
-  pclose(p);
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
+  return files.empty() ? "" : git_revision_of(files.front().parent_path());
 }
 
 // Whether this run's thread count caps a node's `threads:` (graph.yaml then notes it).

@@ -21,7 +21,7 @@ cmpflow_add_test(framework_tests
   SOURCES validation_test.cpp overlays_test.cpp plugins_test.cpp executor_test.cpp cache_test.cpp
           cli_test.cpp options_test.cpp atomic_file_test.cpp include_test.cpp
           yaml_out_test.cpp hardening_test.cpp cache_admin_test.cpp threads_test.cpp hash_test.cpp
-          graph_path_test.cpp dist_executor_test.cpp
+          graph_path_test.cpp dist_executor_test.cpp git_revision_test.cpp
   LIBS cmpflow_framework ${CMPFLOW_YAML_TARGET}
   TIMEOUT 600)  # ~3 min idle; its CLI tests start cmpflow often and slow down most under load
 # yaml_out_test reads the framework's internal YAML writer, threads_test its core budget,

@@ -50,6 +50,14 @@ for m in "ABC":
     print(f"median {names[m]:20s} whole {med[m][0]:7.2f} s  synthesis {med[m][1]:7.2f} s")
 print(f"2 ranks against 1 x 1: synthesis {med['A'][1] / med['C'][1]:.2f}x, whole {med['A'][0] / med['C'][0]:.2f}x")
 print(f"2 ranks against 1 x 2: synthesis {med['B'][1] / med['C'][1]:.2f}x, whole {med['B'][0] / med['C'][0]:.2f}x")
+# Paired by round (A, B and C of one round share the machine's mood): each round's ratios, and
+# their median, which a drift between rounds does not bias the way medians per mode can.
+by_round = [{r[0]: float(r[2]) for r in rows[i:i + 3]} for i in range(0, len(rows) - 2, 3)]
+pa = [r["A"] / r["C"] for r in by_round]
+pb = [r["B"] / r["C"] for r in by_round]
+print("per round, synthesis: C against A " + " ".join(f"{x:.2f}x" for x in pa) +
+      f" (median {st.median(pa):.2f}x); C against B " + " ".join(f"{x:.2f}x" for x in pb) +
+      f" (median {st.median(pb):.2f}x)")
 PY
 ref=$(find "$work/A-1" -name '*.h5' | head -1)
 for d in "$work"/[ABC]-*/; do
