@@ -4,7 +4,7 @@
 #include <string>
 
 #include "cmpflow/error.hpp"
-#include "thread_name.hpp"
+#include "cmpflow/thread_name.hpp"
 
 namespace cmpflow::detail {
 
@@ -22,7 +22,7 @@ Pool::Pool(int threads, Handler handler) : handler_(std::move(handler)) {
   for (std::size_t i = 0; i <= n; ++i) queues_.push_back(std::make_unique<Queue>());
   try {
     for (std::size_t i = 0; i < n; ++i) workers_.emplace_back([this, i] {
-      detail::name_this_thread("cmpflow-work" + std::to_string(i));
+      name_this_thread("cmpflow-work" + std::to_string(i));
       loop(i);
     });
   } catch (const std::exception& e) {

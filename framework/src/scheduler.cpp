@@ -4,8 +4,8 @@
 
 #include "cache.hpp"
 #include "cmpflow/comm.hpp"
+#include "cmpflow/thread_name.hpp"
 #include "node_context.hpp"
-#include "thread_name.hpp"
 
 namespace cmpflow::detail {
 namespace fs = std::filesystem;
@@ -69,7 +69,7 @@ void Scheduler::post(std::size_t i, TaskKind kind, std::int64_t tick) {
   if (g_.nodes[i].contract().needs_own_thread()) {
     std::lock_guard<std::mutex> l(own_threads_m_);
     own_threads_.emplace_back([this, task] {
-      detail::name_this_thread("cmpflow-own");
+      name_this_thread("cmpflow-own");
       run_task(task);
     });
   } else {

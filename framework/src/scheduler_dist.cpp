@@ -19,8 +19,8 @@
 #include "cmpflow/archive.hpp"
 #include "cmpflow/atomic_file.hpp"
 #include "cmpflow/comm.hpp"
+#include "cmpflow/thread_name.hpp"
 #include "dist_wire.hpp"
-#include "thread_name.hpp"
 #include "scheduler.hpp"
 #include "yaml_out.hpp"
 
@@ -170,13 +170,13 @@ void Scheduler::dist_start() {
     }
   }
   flusher_ = std::thread([this] {
-    detail::name_this_thread("cmpflow-flush");
+    name_this_thread("cmpflow-flush");
     flush_loop();
   });
   for (int src = 0; src < size_; ++src) {
     if (src != rank_) {
       receivers_.emplace_back([this, src, gate = gate_, comm = comm_] {
-        detail::name_this_thread("cmpflow-recv" + std::to_string(src));
+        name_this_thread("cmpflow-recv" + std::to_string(src));
         receive_from(src, *gate, *comm);
       });
     }

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <thread>
 
+#include "cmpflow/thread_name.hpp"
 #include "heartbeat.hpp"
 #include "rendezvous.hpp"
 
@@ -162,11 +163,11 @@ Impl::Impl(const ConnectOptions& o, c10::intrusive_ptr<::c10d::Store> store,
   heartbeat_ = std::make_unique<Heartbeat>(detail::open_store(client, false), s_, std::move(peers),
                                            o.on_lost, o.exit_grace_s);
   send_thread_ = std::thread([this] {
-    detail::name_this_thread("c10d-sends");
+    name_this_thread("c10d-sends");
     complete_sends();
   });
   announce_thread_ = std::thread([this] {
-    detail::name_this_thread("c10d-announce");
+    name_this_thread("c10d-announce");
     announce_loop();
   });
 }

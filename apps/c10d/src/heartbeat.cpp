@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "cmpflow/comm.hpp"
+#include "cmpflow/thread_name.hpp"
 
 namespace cmpflow::c10d::detail {
 namespace {

@@ -6,10 +6,6 @@
 #include <string>
 #include <vector>
 
-#if defined(__linux__)
-#include <pthread.h>
-#endif
-
 #include "cmpflow/comm.hpp"
 
 namespace cmpflow::c10d::detail {
@@ -35,14 +31,5 @@ std::string peer_name(int rank, const Peer& p);
 std::string read_abort(::c10d::Store& store, int self);
 // The rank that left the abort (-1 when none or unreadable).
 int abort_origin(::c10d::Store& store);
-
-// Names the calling thread for `top -H`, `ps -L` and debuggers (at most 15 characters).
-inline void name_this_thread(const char* name) noexcept {
-#if defined(__linux__)
-  pthread_setname_np(pthread_self(), name);
-#else
-  (void)name;
-#endif
-}
 
 }  // namespace cmpflow::c10d::detail

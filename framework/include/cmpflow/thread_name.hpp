@@ -1,5 +1,7 @@
 // Names the calling thread as `top -H`, `ps -L` and debuggers show it (at most 15 characters;
-// longer names are cut). A no-op where the platform has no thread names.
+// longer names are cut). A no-op where the platform has no thread names. The executor names its
+// threads `cmpflow-work<i>`, `cmpflow-own`, `cmpflow-flush`, `cmpflow-recv<rank>`; a plugin that
+// starts threads of its own may name them the same way.
 #pragma once
 
 #include <string>
@@ -8,7 +10,7 @@
 #include <pthread.h>
 #endif
 
-namespace cmpflow::detail {
+namespace cmpflow {
 
 inline void name_this_thread(std::string name) noexcept {
 #if defined(__linux__)
@@ -19,4 +21,4 @@ inline void name_this_thread(std::string name) noexcept {
 #endif
 }
 
-}  // namespace cmpflow::detail
+}  // namespace cmpflow
