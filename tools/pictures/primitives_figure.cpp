@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
   cmpflow::common::TextPainter text;
   const std::vector<std::pair<std::string, cv::Scalar>> legend = {
       {"demonstration", black},
-      {"position space: Phi^T w (K = 15)", blue},
+      {"position space: Φᵀw (K = 15)", blue},
       {"force space: DMP rollout", green},
       {"DMP kicked 10 cm at s = 0.5", red},
       {"position replay kicked the same way", orange}};
