@@ -14,6 +14,7 @@ thread_local const void* current_pool = nullptr;
 thread_local std::size_t current_worker = 0;
 // Tasks this worker posted while running its current task (it keeps the first for itself).
 thread_local int posted_during_task = 0;
+constexpr std::size_t kStealBatch = 64;
 }  // namespace
 
 Pool::Pool(int threads, Handler handler) : handler_(std::move(handler)) {
@@ -79,14 +80,28 @@ bool Pool::take(std::size_t self, Task& task) {
       return true;
     }
   }
+  // A thief takes the oldest task and up to half of the rest (at most kStealBatch) into its own
+  // queue: a fan-out's thousand ready nodes then cost it one visit to the producer's lock per
+  // batch, not one per task.
+  std::vector<Task> batch;
   for (std::size_t k = 1; k <= queues_.size(); ++k) {
     Queue& other = *queues_[(self + k) % queues_.size()];
-    std::lock_guard<std::mutex> l(other.m);
-    if (!other.tasks.empty()) {
+    {
+      std::lock_guard<std::mutex> l(other.m);
+      if (other.tasks.empty()) continue;
       task = other.tasks.front();
       other.tasks.pop_front();
-      return true;
+      const std::size_t more = std::min(other.tasks.size() / 2, kStealBatch);
+      batch.assign(other.tasks.begin(), other.tasks.begin() + static_cast<std::ptrdiff_t>(more));
+      other.tasks.erase(other.tasks.begin(), other.tasks.begin() + static_cast<std::ptrdiff_t>(more));
     }
+    if (!batch.empty()) {
+      Queue& own = *queues_[self];
+      std::lock_guard<std::mutex> l(own.m);
+      // Oldest at the front, as in the queue they came from: the owner takes from the back.
+      own.tasks.insert(own.tasks.begin(), batch.begin(), batch.end());
+    }
+    return true;
   }
   return false;
 }

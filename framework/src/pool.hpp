@@ -1,7 +1,7 @@
 // The executor's thread pool (internal). Each worker owns a queue: a task posted from a worker
 // goes to that worker's queue and is taken back by it, newest first (a chain of nodes runs on
-// one warm thread); idle workers steal the oldest task of another queue (a fan-out spreads over
-// all of them). Tasks are three integers, so posting allocates nothing; one handler runs them.
+// one warm thread); idle workers steal the oldest task of another queue and up to half of the rest
+// (a fan-out spreads over all of them, a batch per visit). Tasks are three integers, so posting allocates nothing; one handler runs them.
 // Sleeping workers are woken only when there is work they could take.
 #pragma once
 
