@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <string>
 
+#include "plain_path.hpp"
+
 namespace cmpflow::detail::wire {
 
 constexpr std::uint32_t kTag = 1;
@@ -24,18 +26,6 @@ enum Kind : std::uint32_t {
 constexpr std::size_t kBatchBytes = std::size_t{1} << 20;  // sent at once beyond this
 constexpr auto kBatchDelay = std::chrono::milliseconds(50);   // else at most this late
 
-// A relative path another rank named: plain components only (no "..", ".", absolute, hidden).
-inline bool safe_relative(const std::string& s) {
-  if (s.empty() || s.size() > kMaxName || s.front() == '/') return false;
-  std::size_t start = 0;
-  while (start <= s.size()) {
-    const std::size_t end = std::min(s.find('/', start), s.size());
-    const std::string part = s.substr(start, end - start);
-    if (part.empty() || part.front() == '.' || part.find('\0') != std::string::npos) return false;
-    start = end + 1;
-  }
-  return true;
-}
-
-
+// A relative path another rank names is checked by detail::safe_relative (plain_path.hpp), whose
+// default length limit is kMaxName.
 }  // namespace cmpflow::detail::wire

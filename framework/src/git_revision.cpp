@@ -5,6 +5,8 @@
 #include <optional>
 #include <system_error>
 
+#include "plain_path.hpp"
+
 namespace cmpflow::detail {
 namespace fs = std::filesystem;
 
@@ -41,21 +43,9 @@ bool is_commit(const std::string& s) {
   return true;
 }
 
-// A ref name git could have written: "refs/..." of plain components (no "..", no leading dot).
-bool safe_ref(const std::string& r) {
-  if (r.rfind("refs/", 0) != 0 || r.size() > 1024) return false;
-  std::size_t start = 0;
-  while (start <= r.size()) {
-    const std::size_t end = std::min(r.find('/', start), r.size());
-    const std::string part = r.substr(start, end - start);
-    if (part.empty() || part.front() == '.') return false;
-    for (char c : part) {
-      if (static_cast<unsigned char>(c) < 0x20 || c == '\\') return false;
-    }
-    start = end + 1;
-  }
-  return true;
-}
+// A ref name git could have written: "refs/" and plain components (no "..", no absolute path):
+// it names a file inside the repository.
+bool safe_ref(const std::string& r) { return r.rfind("refs/", 0) == 0 && safe_relative(r, 1024); }
 
 struct Repo {
   fs::path git_dir;     // HEAD lives here (a worktree's own directory)

@@ -523,10 +523,9 @@ class LoadDataset : public Node {
 }  // namespace cmpflow::scene
 
 CMPFLOW_PLUGIN("scene", "0.1.0", registrar) {
-  // The executor's workers are the parallelism (a render's ticks run side by side within
-  // --threads); OpenCV's own pool (TBB's, process-wide) would add a thread per core behind the
-  // core budget's back: on two cores, two ranks or two workers that each split a render over it
-  // preempted each other ~10,000 times a run. Its results do not depend on the thread count.
+  // A render computes on its tick's one thread: the executor's workers are the parallelism, and
+  // OpenCV's own pool (process-wide) would run beside them outside --threads (docs/framework.md,
+  // "The core budget"). The pixels do not depend on it.
   cv::setNumThreads(1);
   registrar.add_node<cmpflow::scene::SampleScenes>();
   registrar.add_node<cmpflow::scene::Render>();

@@ -71,8 +71,8 @@ H5::DSetCreatPropList plain_dcpl();
 // Creates the group `name` (an absolute path in the file), without timestamps.
 void make_group(H5::H5File& file, const std::string& name);
 
-// Deflate level of compressed arrays: the images' sensor noise leaves little to gain from a higher
-// level (1.61 : 1 at level 1, 1.63 at level 4, which compresses at half the speed).
+// Deflate level of compressed arrays (images and masks): the fastest, since the images' sensor
+// noise leaves a higher level almost nothing to gain (docs/benchmarks.md).
 constexpr int kDeflateLevel = 1;
 
 // Writes an array of shape `dims` (row-major `data`); `compress`: deflated, one row per chunk.
