@@ -44,7 +44,7 @@ std::uint32_t BytesReader::u32() {
   return x;
 }
 
-std::string BytesReader::string(std::size_t max_len) {
+std::span<const std::uint8_t> BytesReader::view(std::size_t max_len) {
   const std::size_t at = pos_;
   const std::uint64_t n = u64();
   if (n > max_len) {
@@ -52,9 +52,14 @@ std::string BytesReader::string(std::size_t max_len) {
                     std::to_string(at) + " (at most " + std::to_string(max_len) + " allowed)");
   }
   need(n, "a string");
-  std::string s(reinterpret_cast<const char*>(bytes_.data() + pos_), n);
+  const auto s = bytes_.subspan(pos_, n);
   pos_ += n;
   return s;
+}
+
+std::string BytesReader::string(std::size_t max_len) {
+  const auto s = view(max_len);
+  return {reinterpret_cast<const char*>(s.data()), s.size()};
 }
 
 void BytesReader::expect_end() const {

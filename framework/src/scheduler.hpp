@@ -210,7 +210,8 @@ class Scheduler {
   std::vector<std::thread> receivers_;
   std::unique_ptr<std::mutex[]> send_m_;  // by destination: a message and its file chunks
   struct Outbox {  // by destination, under its send_m_: tick messages not sent yet
-    Bytes bytes;   // each: u64 length, then the message
+    Bytes bytes;   // the batch being built: kBatch, its count (patched when sent), then each
+                   // message as a u64 length and its bytes
     std::uint64_t count = 0;
   };
   std::unique_ptr<Outbox[]> outbox_;

@@ -14,8 +14,9 @@
 #include <algorithm>
 #include <bit>
 #include <fstream>
-#include <sstream>
+#include <ostream>
 
+#include "byte_streams.hpp"
 #include "cmpflow/archive.hpp"
 #include "cmpflow/atomic_file.hpp"
 #include "cmpflow/comm.hpp"
@@ -31,17 +32,28 @@ using namespace wire;  // NOLINT(google-build-using-namespace): the wire format'
 
 namespace {
 
-// A serialized value and the files its serializer attached.
-struct Packed {
-  std::uint32_t out = 0;
-  std::string type, payload;
-  struct File {
-    std::string name, rel;  // rel: its path in the run directory ("" when outside it)
-    fs::path source;
-    std::uint64_t size = 0;
-  };
-  std::vector<File> files;
+// A file a value's serializer attached, sent after the message that names it.
+struct SentFile {
+  std::string name, rel;  // rel: its path in the run directory ("" when outside it)
+  fs::path source;
+  std::uint64_t size = 0;
 };
+
+// Integers as BytesWriter writes them (little-endian), appended to or patched in a message
+// being built in place.
+void put_u64(Bytes& b, std::uint64_t x) {
+  for (int i = 0; i < 8; ++i) b.push_back(static_cast<std::uint8_t>(x >> (8 * i)));
+}
+void put_u32(Bytes& b, std::uint32_t x) {
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(x >> (8 * i)));
+}
+void put_string(Bytes& b, const std::string& s) {
+  put_u64(b, s.size());
+  b.insert(b.end(), s.begin(), s.end());
+}
+void patch_u64(Bytes& b, std::size_t at, std::uint64_t x) {
+  for (int i = 0; i < 8; ++i) b[at + i] = static_cast<std::uint8_t>(x >> (8 * i));
+}
 
 // `p` relative to `root` when inside it, else "".
 std::string inside(const fs::path& p, const fs::path& root) {
@@ -52,6 +64,44 @@ std::string inside(const fs::path& p, const fs::path& root) {
   const std::string s = rel.generic_string();
   if (ec || s.empty() || s == "." || s.rfind("..", 0) == 0) return "";
   return s;
+}
+
+// Appends to `msg` the number of items, then each: its output's index, its type's name, its
+// serializer's bytes (written straight into `msg`: no copy of an image on the way) and the
+// names and sizes of the files the serializer attached. Returns those files.
+std::vector<SentFile> pack_items(Bytes& msg,
+                                 const std::vector<std::pair<std::uint32_t, const Value*>>& items,
+                                 const ResolvedNode& node, int dst, const fs::path& run_dir) {
+  std::vector<SentFile> files;
+  put_u64(msg, items.size());
+  for (const auto& [out, value] : items) {
+    const TypeInfo* type = value->type();
+    if (type == nullptr || !type->serializable()) {
+      throw Error("output '" + node.contract().outputs()[out].name + "' cannot be sent to rank " +
+                  std::to_string(dst) + ": its type has no serializer");
+    }
+    put_u32(msg, out);
+    put_string(msg, type->name);
+    const std::size_t length_at = msg.size();
+    put_u64(msg, 0);
+    AppendBuf buf(msg);
+    std::ostream os(&buf);
+    OutArchive archive(os);
+    type->save(value->raw(), archive);
+    patch_u64(msg, length_at, msg.size() - length_at - 8);
+    put_u64(msg, archive.attached().size());
+    for (const auto& [name, source] : archive.attached()) {
+      std::error_code ec;
+      const auto size = fs::file_size(source, ec);
+      if (ec) throw Error("attached file " + source.string() + ": " + ec.message());
+      SentFile f{name, inside(source, run_dir), source, size};
+      put_string(msg, f.name);
+      put_string(msg, f.rel);
+      put_u64(msg, f.size);
+      files.push_back(std::move(f));
+    }
+  }
+  return files;
 }
 
 }  // namespace
@@ -242,68 +292,57 @@ void Scheduler::dist_opened(std::size_t i) {
 void Scheduler::send_items(int dst, BytesWriter& header,
                            const std::vector<std::pair<std::uint32_t, const Value*>>& items,
                            std::size_t node, bool batch) {
-  std::vector<Packed> packed;
-  for (const auto& [out, value] : items) {
-    Packed p;
-    p.out = out;
-    const TypeInfo* type = value->type();
-    if (type == nullptr || !type->serializable()) {
-      throw Error("output '" + g_.nodes[node].contract().outputs()[out].name +
-                  "' cannot be sent to rank " + std::to_string(dst) + ": its type has no serializer");
-    }
-    p.type = type->name;
-    std::ostringstream os;
-    OutArchive archive(os);
-    type->save(value->raw(), archive);
-    p.payload = os.str();
-    for (const auto& [name, source] : archive.attached()) {
-      std::error_code ec;
-      const auto size = fs::file_size(source, ec);
-      if (ec) throw Error("attached file " + source.string() + ": " + ec.message());
-      p.files.push_back({name, inside(source, run_dir_path_), source, size});
-    }
-    packed.push_back(std::move(p));
-  }
-  header.u64(packed.size());
-  for (const auto& p : packed) {
-    header.u32(p.out).string(p.type).string(p.payload).u64(p.files.size());
-    for (const auto& f : p.files) header.string(f.name).string(f.rel).u64(f.size);
-  }
-  bool files = false;
-  for (const auto& p : packed) files = files || !p.files.empty();
+  const ResolvedNode& n = g_.nodes[node];
+  std::vector<SentFile> files;
+  Bytes alone;  // the message when it goes on its own
   std::lock_guard<std::mutex> l(send_m_[static_cast<std::size_t>(dst)]);
-  if (batch && !files) {  // a tick's packets: many to a message (a message costs syscalls)
+  if (batch) {  // a tick's packets: many to a message (a message costs syscalls)
     Outbox& box = outbox_[static_cast<std::size_t>(dst)];
-    const Bytes& h = header.bytes();
-    BytesWriter len;
-    len.u64(h.size());
-    box.bytes.insert(box.bytes.end(), len.bytes().begin(), len.bytes().end());
-    box.bytes.insert(box.bytes.end(), h.begin(), h.end());
-    ++box.count;
-    if (box.bytes.size() >= kBatchBytes) flush_locked(dst);
-    return;
+    if (box.bytes.empty()) {
+      put_u32(box.bytes, kBatch);
+      put_u64(box.bytes, 0);  // the count, patched when sent
+    }
+    const std::size_t mark = box.bytes.size();
+    put_u64(box.bytes, 0);  // this message's length, patched below
+    box.bytes.insert(box.bytes.end(), header.bytes().begin(), header.bytes().end());
+    try {
+      files = pack_items(box.bytes, items, n, dst, run_dir_path_);
+    } catch (...) {
+      box.bytes.resize(mark);
+      throw;
+    }
+    if (files.empty()) {
+      patch_u64(box.bytes, mark, box.bytes.size() - mark - 8);
+      ++box.count;
+      if (box.bytes.size() >= kBatchBytes) flush_locked(dst);
+      return;
+    }
+    // Files follow their message: it goes alone, after the batch that waited.
+    alone.assign(box.bytes.begin() + static_cast<std::ptrdiff_t>(mark + 8), box.bytes.end());
+    box.bytes.resize(mark);
+  } else {
+    alone = header.take();
+    files = pack_items(alone, items, n, dst, run_dir_path_);
   }
   flush_locked(dst);
-  comm_->send(header.bytes(), dst, kTag);
-  for (const auto& p : packed) {
-    for (const auto& f : p.files) {
-      std::ifstream in(f.source, std::ios::binary);
-      std::vector<std::uint8_t> chunk;
-      for (std::uint64_t left = f.size; left > 0;) {
-        const std::uint64_t n = std::min(left, kChunk);
-        chunk.resize(n);
-        in.read(reinterpret_cast<char*>(chunk.data()), static_cast<std::streamsize>(n));
-        if (static_cast<std::uint64_t>(in.gcount()) != n) {
-          throw Error("attached file " + f.source.string() + " changed while it was sent");
-        }
-        comm_->send(chunk, dst, kTag);
-        left -= n;
+  comm_->send(alone, dst, kTag);
+  for (const auto& f : files) {
+    std::ifstream in(f.source, std::ios::binary);
+    std::vector<std::uint8_t> chunk;
+    for (std::uint64_t left = f.size; left > 0;) {
+      const std::uint64_t k = std::min(left, kChunk);
+      chunk.resize(k);
+      in.read(reinterpret_cast<char*>(chunk.data()), static_cast<std::streamsize>(k));
+      if (static_cast<std::uint64_t>(in.gcount()) != k) {
+        throw Error("attached file " + f.source.string() + " changed while it was sent");
       }
-      if (dst == 0) {
-        std::lock_guard<std::mutex> sl(known_m_);
-        std::error_code ec;
-        known_to_0_[node].insert(fs::weakly_canonical(f.source, ec).string());
-      }
+      comm_->send(chunk, dst, kTag);
+      left -= k;
+    }
+    if (dst == 0) {
+      std::lock_guard<std::mutex> sl(known_m_);
+      std::error_code ec;
+      known_to_0_[node].insert(fs::weakly_canonical(f.source, ec).string());
     }
   }
 }
@@ -312,11 +351,10 @@ void Scheduler::send_items(int dst, BytesWriter& header,
 void Scheduler::flush_locked(int dst) {
   Outbox& box = outbox_[static_cast<std::size_t>(dst)];
   if (box.count == 0) return;
-  Bytes m = BytesWriter().u32(kBatch).u64(box.count).take();
-  m.insert(m.end(), box.bytes.begin(), box.bytes.end());
-  box.bytes.clear();
+  patch_u64(box.bytes, 4, box.count);
+  comm_->send(box.bytes, dst, kTag);
+  box.bytes.clear();  // its capacity kept for the next batch
   box.count = 0;
-  comm_->send(m, dst, kTag);
 }
 
 void Scheduler::flush_all() {

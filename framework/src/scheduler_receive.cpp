@@ -5,8 +5,9 @@
 // usual). A malformed message fails the run, naming the rank and what was wrong.
 #include <bit>
 #include <fstream>
-#include <sstream>
+#include <istream>
 
+#include "byte_streams.hpp"
 #include "cmpflow/archive.hpp"
 #include "cmpflow/atomic_file.hpp"
 #include "cmpflow/comm.hpp"
@@ -46,7 +47,7 @@ std::vector<Scheduler::Item> Scheduler::read_items(BytesReader& r, int src, std:
   struct Pending {
     std::uint32_t out;
     const TypeInfo* type;
-    std::string payload;
+    std::span<const std::uint8_t> payload;  // in the message being read
     std::map<std::string, fs::path> files;
     std::vector<std::pair<fs::path, std::uint64_t>> receive;
   };
@@ -65,7 +66,7 @@ std::vector<Scheduler::Item> Scheduler::read_items(BytesReader& r, int src, std:
       throw CommError("a value of type '" + type + "' for output '" + outs[p.out].name +
                       "' of node '" + n.id + "' (" + outs[p.out].type + ")");
     }
-    p.payload = r.string(kMaxHeader);
+    p.payload = r.view(kMaxHeader);
     const std::uint64_t files = r.u64();
     if (files > 4096) throw CommError("too many attached files");
     for (std::uint64_t f = 0; f < files; ++f) {
@@ -95,7 +96,8 @@ std::vector<Scheduler::Item> Scheduler::read_items(BytesReader& r, int src, std:
       std::error_code ec;
       known_to_0_[node].insert(fs::weakly_canonical(target, ec).string());  // not shipped back
     }
-    std::istringstream in(p.payload);
+    SpanBuf buf(p.payload);
+    std::istream in(&buf);
     InArchive archive = InArchive::with_files(in, p.files,
                       "the value of '" + n.id + "." + outs[p.out].name + "' rank " +
                           std::to_string(src) + " sent");
@@ -221,10 +223,7 @@ void Scheduler::receive_batch(int src, BytesReader& r, std::size_t bytes, const 
   const std::uint64_t n = r.u64();
   if (n > bytes) throw CommError(from + " is a batch of a bad count");
   for (std::uint64_t k = 0; k < n; ++k) {
-    const std::string one = r.string(kMaxHeader);
-    BytesReader sub(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(one.data()),
-                                                  one.size()),
-                    from);
+    BytesReader sub(r.view(kMaxHeader), from);
     if (sub.u32() != kTick) throw CommError(from + " batches a message that is not a tick's");
     receive_one(src, kTick, sub, from);
   }

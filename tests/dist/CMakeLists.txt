@@ -3,6 +3,7 @@
 # time (dist_cases.sh). Every case takes a few seconds; the heartbeat cases use a 3 s limit.
 cmpflow_add_test(dist_bytes_test SOURCES bytes_test.cpp LIBS cmpflow_framework cmpflow_dist_settings
                  LABELS dist)
+target_include_directories(dist_bytes_test PRIVATE ${CMAKE_SOURCE_DIR}/framework/src)  # byte_streams
 cmpflow_add_test(dist_activity_test SOURCES activity_test.cpp LIBS cmpflow_framework LABELS dist)
 if(NOT CMPFLOW_WITH_C10D)
   return()
@@ -15,7 +16,7 @@ set(cases collectives_2 collectives_3 run_local run_2 launch_usage rank_too_big 
     rank_not_a_number rank_without_world unreachable duplicate_rank duplicate_rank0 graph_mismatch
     plugin_mismatch token_missing token_different killed_rank killed_rank0 rank_fails
     run_rank_killed run_rank0_fails oversized launch_sigterm shard_tiny_e2e place_2
-    shard_rank_killed trace_2)
+    shard_rank_killed trace_2 file_ticks_2)
 foreach(c ${cases})
   add_test(NAME dist_${c} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dist_cases.sh ${c})
   set_tests_properties(dist_${c} PROPERTIES TIMEOUT 60 LABELS dist ENVIRONMENT

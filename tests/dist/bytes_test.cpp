@@ -3,8 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <istream>
 #include <map>
+#include <ostream>
 
+#include "byte_streams.hpp"
+#include "cmpflow/archive.hpp"
 #include "cmpflow/c10d/dist_settings.hpp"
 #include "cmpflow/comm.hpp"
 
@@ -53,6 +57,59 @@ TEST(BytesReader, RefusesTruncatedOversizedAndTrailingBytes) {
   BytesReader r(extra, "m");
   r.u32();
   EXPECT_THAT(error_of([&] { r.expect_end(); }), HasSubstr("m: 4 unexpected bytes after byte 4"));
+}
+
+TEST(BytesReader, ViewsAStringWithoutCopyingIt) {
+  const auto b = BytesWriter().string("abc").u32(9).take();
+  BytesReader r(b, "m");
+  const auto v = r.view(3);
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_EQ(v.data(), b.data() + 8);  // into the message itself
+  EXPECT_EQ(r.u32(), 9u);
+  EXPECT_THAT(error_of([&] { BytesReader(b, "m").view(2); }),
+              HasSubstr("a string of 3 bytes at byte 0 (at most 2 allowed)"));
+}
+
+// A value's serializer writes straight into a message being built (AppendBuf) and reads straight
+// out of one received (SpanBuf), including the seeks InArchive::check_size makes.
+TEST(ByteStreams, AnArchiveWrittenIntoAMessageReadsBackInPlace) {
+  std::vector<std::uint8_t> msg{1, 2, 3};  // what the message held before stays
+  {
+    cmpflow::detail::AppendBuf buf(msg);
+    std::ostream os(&buf);
+    cmpflow::OutArchive a(os);
+    a.write<std::int32_t>(-7);
+    a.write_vector(std::vector<float>{0.5F, 1.5F, 2.5F});
+    a.write_string("rgb");
+    os.put('!');  // a single character goes through overflow()
+  }
+  ASSERT_EQ(msg.size(), 3u + 4u + 8u + 12u + 8u + 3u + 1u);
+  EXPECT_EQ(msg[0], 1);
+  EXPECT_EQ(msg.back(), '!');
+
+  const std::span<const std::uint8_t> payload(msg.data() + 3, msg.size() - 3);
+  cmpflow::detail::SpanBuf buf(payload);
+  std::istream in(&buf);
+  auto a = cmpflow::InArchive::with_files(in, {}, "the value rank 1 sent");
+  EXPECT_EQ(a.read<std::int32_t>(), -7);
+  EXPECT_EQ(a.read_vector<float>(), (std::vector<float>{0.5F, 1.5F, 2.5F}));
+  EXPECT_EQ(a.read_string(), "rgb");
+  EXPECT_THAT(error_of([&] { a.check_size(2, 1); }), HasSubstr("the value rank 1 sent"));
+  a.check_size(1, 1);  // the '!' is still there: check_size seeked back
+  EXPECT_EQ(a.read<char>(), '!');
+  EXPECT_THAT(error_of([&] { a.read<char>(); }), HasSubstr("the value rank 1 sent"));
+}
+
+TEST(ByteStreams, ASpanStreamSeeksOnlyWithinItsBytes) {
+  const std::vector<std::uint8_t> bytes{10, 20, 30};
+  cmpflow::detail::SpanBuf buf(bytes);
+  std::istream in(&buf);
+  in.seekg(0, std::ios::end);
+  EXPECT_EQ(in.tellg(), std::streampos(3));
+  in.seekg(1);
+  EXPECT_EQ(in.get(), 20);
+  in.seekg(4);
+  EXPECT_TRUE(in.fail());  // beyond the end: refused, not read
 }
 
 TEST(LocalCommunicator, IsOneRank) {

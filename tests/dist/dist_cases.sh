@@ -120,6 +120,26 @@ place_2)
   [ "$(grep -c 'test.ReadFile .*restored' again.txt)" -eq 4 ] &&
     [ "$(grep -cE '^  [a-z0-9_]+ +[a-zA-Z.]+ +ran ' again.txt)" -eq 0 ] ||
     { cat again.txt; fail "the rerun did not restore the four results"; } ;;
+file_ticks_2)
+  # a shared stream whose packets carry files, its ticks mixed with file-less ones in the same
+  # batches: on 2 ranks every tick's file reaches rank 0, in tick order, as in one process.
+  {
+    printf 'cmpflow: 1\nname: file_ticks\nnodes:\n'
+    printf '  files: {type: test.FileTicks, params: {count: 40}}\n'
+    printf '  join: {type: test.JoinFiles, inputs: {file: files.file}}\n'
+    printf '  ticks: {type: test.SlowSource, params: {count: 200, ms: 0}}\n'
+    printf '  sum: {type: test.Sum, inputs: {x: ticks.out}}\n'
+    printf 'outputs: {text: join.text, sum: sum.sum, order: sum.order}\n'
+  } > file_ticks.yaml
+  P=(--plugin-path "$TEST_PLUGINS")
+  "$CMPFLOW" "${P[@]}" run file_ticks.yaml --no-cache --out one --quiet >out1.txt 2>&1
+  expect_rc 0 $?
+  "$CMPFLOW" launch -n 2 -- "${P[@]}" run file_ticks.yaml --no-cache --out two --quiet \
+    >out.txt 2>&1; expect_rc 0 $?
+  expect_in out.txt "cmpflow: rank 1: done, ran 0 node(s) and 120 shared tick(s)"
+  "$SRC/tools/same-outputs.sh" one two "file ticks on 2 ranks" || fail "1 and 2 ranks differ"
+  [ "$(cat two/join/joined.txt)" = "$(for t in $(seq 0 39); do echo "tick $t of files"; done)" ] ||
+    fail "the joined text is not every tick's file in tick order" ;;
 shard_rank_killed)
   # rank 1 is killed while it runs its share of a stream's ticks: rank 0 exits 1 naming it, the
   # cache holds no partial entry, and a rerun on 2 ranks restores what had finished.

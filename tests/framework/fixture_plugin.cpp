@@ -452,6 +452,52 @@ class ReadFile : public cmpflow::Node {
   }
 };
 
+// A stream of files: tick t writes <artifacts>/tick<t>.txt ("tick <t> of <text>") and emits it
+// (reentrant: a run over many ranks shares the ticks, and their files travel with the packets).
+class FileTicks : public cmpflow::Node {
+ public:
+  struct Opts {
+    std::int64_t count = 10;
+    std::string text = "files";
+  };
+  static Contract contract() {
+    return Contract("test.FileTicks", "Emits one file per tick")
+        .output("file", "TestFile", Port::kStream, "the tick's file")
+        .param("count", &Opts::count, 0, 100000, "ticks")
+        .param("text", &Opts::text, "what each file says after its tick")
+        .reentrant();
+  }
+  void open(Context& ctx) override { ctx.set_ticks(ctx.options<Opts>().count); }
+  void process(Context& ctx) override {
+    const auto path = ctx.artifacts_dir() / ("tick" + std::to_string(ctx.tick()) + ".txt");
+    std::ofstream(path) << "tick " << ctx.tick() << " of " << ctx.options<Opts>().text;
+    ctx.out<TestFile>("file", TestFile{path.string()});
+  }
+};
+
+// The files of a stream, their contents joined in tick order (an aggregating node), also
+// written to <artifacts>/joined.txt.
+class JoinFiles : public cmpflow::Node {
+ public:
+  static Contract contract() {
+    return Contract("test.JoinFiles", "Joins the contents of a stream of files")
+        .input("file", "TestFile", Port::kStream, "the files")
+        .output("text", "String", Port::kValue, "their contents, one per line, in tick order");
+  }
+  void process(Context& ctx) override {
+    std::ifstream in(ctx.in<TestFile>("file").path);
+    text_ += std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text_ += "\n";
+  }
+  void close(Context& ctx) override {
+    std::ofstream(ctx.artifacts_dir() / "joined.txt") << text_;
+    ctx.out<std::string>("text", text_);
+  }
+
+ private:
+  std::string text_;
+};
+
 // A stream source whose ticks each take `ms` of sleep (reentrant: a run over many ranks shares
 // them), emitting the tick index.
 class SlowSource : public cmpflow::Node {
@@ -512,4 +558,6 @@ CMPFLOW_PLUGIN("test", "1.0.0", r) {
   r.add_node<MakeFile>();
   r.add_node<ReadFile>();
   r.add_node<SlowSource>();
+  r.add_node<FileTicks>();
+  r.add_node<JoinFiles>();
 }

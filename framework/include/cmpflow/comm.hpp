@@ -112,6 +112,8 @@ class BytesReader {
   std::uint32_t u32();
   // A length-prefixed string of at most `max_len` bytes.
   std::string string(std::size_t max_len);
+  // The same, as a view of the bytes being read (no copy; valid while they are).
+  std::span<const std::uint8_t> view(std::size_t max_len);
   bool at_end() const { return pos_ == bytes_.size(); }
   // Throws unless every byte was read (trailing garbage is an error too).
   void expect_end() const;
