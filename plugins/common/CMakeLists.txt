@@ -16,6 +16,7 @@ set(common_dir ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(cmpflow_types SHARED
   types/src/camera.cpp
+  types/src/crop.cpp
   types/src/scene_types.cpp
   types/src/motion_types.cpp
   types/src/model_types.cpp
@@ -27,7 +28,8 @@ target_include_directories(cmpflow_types PUBLIC $<BUILD_INTERFACE:${common_dir}/
                            $<INSTALL_INTERFACE:include>)
 # (Installed: the include directory is the framework's; cmpflowConfig.cmake adds OpenCV's.)
 target_include_directories(cmpflow_types SYSTEM PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
-target_link_libraries(cmpflow_types PUBLIC cmpflow_framework Eigen3::Eigen opencv_core)
+target_link_libraries(cmpflow_types PUBLIC cmpflow_framework Eigen3::Eigen opencv_core
+                      PRIVATE opencv_imgproc)  # crop.cpp: the top view's warp
 cmpflow_warnings(cmpflow_types)
 
 add_library(cmpflow_dataset SHARED dataset/src/dataset.cpp dataset/src/hdf5_io.cpp

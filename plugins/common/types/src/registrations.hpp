@@ -10,7 +10,7 @@
 
 namespace cmpflow::common {
 
-void register_scene_types(Registrar& r);     // Camera, Image, Scene, Task (scene_types.cpp)
+void register_scene_types(Registrar& r);     // Camera, Image, CropSet, Scene, Task (scene_types.cpp)
 void register_motion_types(Registrar& r);    // Trajectory, Weights, WeightDistribution, Goal
 void register_model_type(Registrar& r);      // Model (model_types.cpp)
 void register_outcome_type(Registrar& r);    // Outcome (outcome_types.cpp)

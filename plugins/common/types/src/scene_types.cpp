@@ -7,6 +7,7 @@
 
 #include "cmpflow/types/archive_eigen.hpp"
 #include "cmpflow/types/camera.hpp"
+#include "cmpflow/types/crop.hpp"
 #include "cmpflow/types/image.hpp"
 #include "cmpflow/types/scene.hpp"
 #include "cmpflow/types/task.hpp"
@@ -74,6 +75,7 @@ constexpr std::int32_t kCameraVersion = 2;  // 2: matrices in archive_eigen.hpp'
 constexpr std::int32_t kSceneVersion = 2;   // 2: archive_eigen.hpp
 constexpr std::int32_t kImageVersion = 3;   // 3: archive_eigen.hpp
 constexpr std::int32_t kTaskVersion = 1;
+constexpr std::int32_t kCropSetVersion = 1;
 
 void save_camera_body(const Camera& c, OutArchive& a) {
   a.write<std::int32_t>(c.width);
@@ -206,6 +208,45 @@ Task load_task(InArchive& a) {
   return t;
 }
 
+void save_crop_set(const CropSet& c, OutArchive& a) {
+  a.write(kCropSetVersion);
+  a.write<double>(c.spec.factor);
+  a.write<double>(c.spec.window);
+  a.write<std::uint64_t>(c.splits.size());
+  for (const CropSet::Split& s : c.splits) {
+    if (s.centres.size() != s.crops.size()) {
+      throw Error("CropSet split '" + s.name + "' holds " + std::to_string(s.crops.size()) +
+                  " crops and " + std::to_string(s.centres.size()) + " centres");
+    }
+    a.write_string(s.name);
+    a.write<std::uint64_t>(s.crops.size());
+    for (std::size_t i = 0; i < s.crops.size(); ++i) {
+      save_image(s.crops[i], a);
+      save_matrix(a, s.centres[i]);
+    }
+  }
+}
+CropSet load_crop_set(InArchive& a) {
+  check_version(a, kCropSetVersion, "CropSet");
+  CropSet c;
+  c.spec.factor = a.read<double>();
+  c.spec.window = a.read<double>();
+  const auto splits = a.read<std::uint64_t>();
+  a.check_size(splits, 8);
+  for (std::uint64_t k = 0; k < splits; ++k) {
+    CropSet::Split s;
+    s.name = a.read_string();
+    const auto n = a.read<std::uint64_t>();
+    a.check_size(n, 64);  // an image's header alone is larger
+    for (std::uint64_t i = 0; i < n; ++i) {
+      s.crops.push_back(load_image(a));
+      s.centres.push_back(load_matrix<Eigen::Vector3d>(a, "CropSet", "centre"));
+    }
+    c.splits.push_back(std::move(s));
+  }
+  return c;
+}
+
 }  // namespace
 
 void register_scene_types(Registrar& r) {
@@ -215,6 +256,10 @@ void register_scene_types(Registrar& r) {
                     load_image);
   r.add_type<Scene>("Scene", "table, objects (class, shape, size, pose, colour) and camera",
                     save_scene, load_scene);
+  r.add_type<CropSet>("CropSet",
+                      "crops of the scene camera at a higher resolution around each "
+                      "demonstration's target, per split (cmpflow/types/crop.hpp)",
+                      save_crop_set, load_crop_set);
   r.add_type<Task>("Task", "target object class and the number of classes (one-hot on demand)",
                    save_task, load_task);
 }
