@@ -16,5 +16,5 @@ cmpflow_add_data(objects DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/objects)
 cmpflow_warnings(cmpflow_scene_lib)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes.cpp)
-  cmpflow_add_plugin(scene SOURCES src/nodes.cpp LIBS cmpflow_scene_lib cmpflow_dataset)
+  cmpflow_add_plugin(scene SOURCES src/nodes.cpp src/crop_nodes.cpp LIBS cmpflow_scene_lib cmpflow_dataset)
 endif()

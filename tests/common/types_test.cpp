@@ -9,6 +9,7 @@
 #include <cmpflow/registry.hpp>
 #include <cmpflow/types/archive_eigen.hpp>
 #include <cmpflow/types/camera.hpp>
+#include <cmpflow/types/crop.hpp>
 #include <cmpflow/types/goal.hpp>
 #include <cmpflow/types/image.hpp>
 #include <cmpflow/types/outcome.hpp>
@@ -174,6 +175,45 @@ TEST(SceneTypes, RoundTrip) {
 
   Task t{3, 9, "4"};
   EXPECT_EQ(load<Task>("Task", save("Task", t)), t);
+}
+
+TEST(CropSet, RoundTripAndCorruptCounts) {
+  CropSet c;
+  c.spec = {6.0, 0.1};
+  Image crop;
+  crop.camera = Camera::look_at({0.3, 0.3, 0.6}, {0.65, 0.3, -0.155}, {1, 0, 0}, 60, 32, 24);
+  crop.rgb = cv::Mat(24, 32, CV_8UC3, cv::Scalar(10, 20, 30));
+  crop.rgb.at<cv::Vec3b>(3, 4) = cv::Vec3b(9, 8, 7);
+  Image empty;  // a crop of nothing perceived
+  c.splits = {{"train", {crop, empty}, {Eigen::Vector3d(0.7, 0.2, -0.1), Eigen::Vector3d(0.6, 0.3, -0.1)}},
+              {"val", {}, {}}};
+  const auto back = load<CropSet>("CropSet", save("CropSet", c));
+  EXPECT_EQ(back.spec.factor, 6.0);
+  EXPECT_EQ(back.spec.window, 0.1);
+  ASSERT_EQ(back.splits.size(), 2u);
+  const auto& train = back.split("train");
+  ASSERT_EQ(train.crops.size(), 2u);
+  EXPECT_EQ(cv::norm(train.crops[0].rgb, crop.rgb, cv::NORM_INF), 0.0);
+  EXPECT_EQ(train.crops[0].camera, crop.camera);
+  EXPECT_TRUE(train.crops[1].rgb.empty());
+  EXPECT_EQ(train.centres[1], Eigen::Vector3d(0.6, 0.3, -0.1));
+  EXPECT_TRUE(back.split("val").crops.empty());
+  EXPECT_THAT([&] {
+    try {
+      back.split("test");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }(), HasSubstr("no split 'test' (they hold: train, val)"));
+  // A count larger than the entry is refused before anything is allocated.
+  std::string bytes = save("CropSet", c);
+  const std::uint64_t huge = std::uint64_t{1} << 40;
+  std::memcpy(bytes.data() + 4 + 16, &huge, sizeof huge);  // the number of splits
+  EXPECT_THAT(load_error("CropSet", bytes), HasSubstr("CropSet"));
+  // Crops and centres that disagree are not saved.
+  c.splits[0].centres.pop_back();
+  EXPECT_THROW(save("CropSet", c), Error);
 }
 
 TEST(OutcomeAndReachMap, RoundTrip) {

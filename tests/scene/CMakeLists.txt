@@ -6,7 +6,7 @@ endif()
 foreach(t camera object_set random sampler planner)
   cmpflow_add_test(scene_${t}_test SOURCES ${t}_test.cpp LIBS cmpflow_scene_lib LABELS scene)
 endforeach()
-foreach(t renderer dataset)
+foreach(t renderer crop dataset)
   cmpflow_add_test(scene_${t}_test SOURCES ${t}_test.cpp LIBS cmpflow_scene_lib cmpflow_dataset
                    LABELS scene)
 endforeach()

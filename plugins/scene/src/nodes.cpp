@@ -25,6 +25,7 @@
 #include "cmpflow/scene/random.hpp"
 #include "cmpflow/scene/renderer.hpp"
 #include "cmpflow/scene/sampler.hpp"
+#include "crop_nodes.hpp"
 
 namespace cmpflow::scene {
 namespace {
@@ -533,4 +534,5 @@ CMPFLOW_PLUGIN("scene", "0.1.0", registrar) {
   registrar.add_node<cmpflow::scene::BuildDataset>();
   registrar.add_node<cmpflow::scene::LoadDataset>();
   registrar.add_node<cmpflow::scene::GroundTruthPerception>();
+  cmpflow::scene::register_crop_nodes(registrar);
 }

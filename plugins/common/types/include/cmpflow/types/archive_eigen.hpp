@@ -79,6 +79,8 @@ inline cv::Mat load_mat(InArchive& a, int expected_type, const char* type, const
   const auto rows = a.read<std::int32_t>();
   const auto cols = a.read<std::int32_t>();
   const auto mat_type = a.read<std::int32_t>();
+  // An empty cv::Mat has OpenCV's default type whatever it was meant to hold: any type will do.
+  if (rows == 0 && cols == 0) return cv::Mat(0, 0, expected_type);
   if (rows < 0 || cols < 0 || rows > kMaxArchivedPixels || cols > kMaxArchivedPixels ||
       mat_type != expected_type) {
     throw Error(std::string("cached ") + type + " is corrupt: " + what + " is " +

@@ -1,8 +1,8 @@
 // Crops: a window of the scene camera read at a higher resolution around a point of the table,
 // as a robot reads a region of interest of a high-resolution sensor, and the same pixels
 // resampled onto the table plane as a top view. The networks see the whole scene at 64–128 px,
-// where a 5 cm cube is 3–6 px wide and its yaw cannot be read; a crop at 8 times that
-// resolution shows it 20–40 px wide (docs/learning.md, "The yaw from a crop").
+// where a 5 cm cube is 3–6 px wide and its yaw cannot be read; a crop of the 128-px camera at 4
+// times its resolution shows it about 25 px wide (docs/learning.md, "The yaw from a crop").
 //
 // The camera of a crop is the scene camera scaled by `factor` and cut to the pixel box that
 // covers the square of side `window` (metres) centred on the point, in the horizontal plane
@@ -22,7 +22,7 @@
 namespace cmpflow::common {
 
 struct CropSpec {
-  double factor = 8.0;   // the crop's resolution, in multiples of the scene camera's (1..32)
+  double factor = 4.0;   // the crop's resolution, in multiples of the scene camera's (1..32)
   double window = 0.12;  // side of the square it covers on the table (m)
 };
 
