@@ -1,5 +1,5 @@
 # plugins/learning: context encoder with spatial soft-argmax, CMP (conditional VAE), NN baseline,
-# localization network (libtorch). cmpflow_learning_lib is the plain library (tested and
+# localization network, grasp perception, the yaw from a crop (libtorch). cmpflow_learning_lib is the plain library (tested and
 # benchmarked on its own); the learning plugin adds the nodes. Torch is included by eight .cpp
 # files only (networks, context_inputs, training, objectives, data_parallel, evaluation, inference,
 # model_export): each takes ~25 s to compile.
@@ -14,6 +14,7 @@ add_library(cmpflow_learning_lib STATIC
   src/model_export.cpp
   src/data.cpp
   src/perception_data.cpp
+  src/yaw_data.cpp
   src/environment.cpp)
 set_target_properties(cmpflow_learning_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cmpflow_learning_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -24,5 +25,5 @@ target_link_libraries(cmpflow_learning_lib PUBLIC cmpflow_dataset ${TORCH_LIBRAR
 cmpflow_warnings(cmpflow_learning_lib)
 
 cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp src/export_node.cpp
-                   src/perception_eval.cpp
+                   src/perception_eval.cpp src/yaw_nodes.cpp
                    LIBS cmpflow_learning_lib cmpflow_report)

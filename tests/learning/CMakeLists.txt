@@ -11,6 +11,8 @@ if(TARGET cmpflow_learning_lib)
                    LABELS learning)
   cmpflow_add_test(learning_environment_test SOURCES environment_test.cpp
                    LIBS cmpflow_learning_lib LABELS learning)
+  cmpflow_add_test(learning_yaw_test SOURCES yaw_test.cpp LIBS cmpflow_learning_lib
+                   LABELS learning)
   # The C++ numbers tests/python/test_models.py compares cmpflow.models with (not a test itself).
   add_executable(model_reference model_reference.cpp)
   target_link_libraries(model_reference PRIVATE cmpflow_learning_lib)
@@ -20,6 +22,9 @@ if(TARGET cmpflow_learning)
   cmpflow_add_test(learning_graph_test SOURCES graph_test.cpp
                    LIBS cmpflow_dataset cmpflow_report ${OpenCV_LIBS} LABELS learning)
   add_dependencies(learning_graph_test cmpflow_learning cmpflow_common_types)
+  cmpflow_add_test(learning_yaw_nodes_test SOURCES yaw_nodes_test.cpp
+                   LIBS cmpflow_dataset cmpflow_report ${OpenCV_LIBS} LABELS learning)
+  add_dependencies(learning_yaw_nodes_test cmpflow_learning cmpflow_common_types)
 endif()
 # apps/weight_variance: bad usage and a missing file are clear errors (its numbers are quoted in
 # docs/learning.md from a real dataset).

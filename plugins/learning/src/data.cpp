@@ -191,6 +191,7 @@ void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind
     std::ostringstream out;
     const char* score = kind == "ln"           ? "val_error_px"
                         : kind == "perception" ? "val_loss"
+                        : kind == "yaw"        ? "val_yaw_error_deg"
                                                : "val_cll_per_dim";
     out << "epoch,train_loss,train_kl," << score << ",seconds\n";
     out.precision(9);
@@ -242,6 +243,7 @@ void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind
       pw,
       kind == "ln"           ? "validation goal error (px)"
       : kind == "perception" ? "validation loss"
+      : kind == "yaw"        ? "validation yaw error median (deg)"
                              : "validation CLL per dim (w-space)",
       [](const EpochRecord& r) { return r.val_score; }, cv::Scalar(30, 140, 30));
   write_atomic(png, [&](const fs::path& tmp) {

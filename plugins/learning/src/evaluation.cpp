@@ -1,5 +1,6 @@
 // What a model scores on a split: the likelihoods of the weights (validation, the CLL of
-// Table 1) and the LN's goal pixels (validation, the localization error).
+// Table 1), the LN's goal pixels (validation, the localization error) and the yaw model's yaw
+// errors.
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <algorithm>
@@ -133,6 +134,33 @@ Eigen::MatrixX2d ln_pixels(Network& net, const Examples& data) {
   return px;
 }
 
+Eigen::MatrixX2d yaw_predictions(Network& net, const Examples& data) {
+  torch::NoGradGuard no_grad;
+  net.module().eval();
+  Eigen::MatrixX2d out(data.size(), 2);
+  for (std::int64_t b = 0; b < data.size(); b += kEvalBatch) {
+    const auto idx = range_index(b, std::min(data.size(), b + kEvalBatch));
+    const auto y =
+        net.yaw->forward(image_batch(data, idx), one_hot(data.tasks, idx, net.config.num_classes));
+    const auto a = y.accessor<float, 2>();
+    for (std::int64_t i = 0; i < y.size(0); ++i) out.row(b + i) << a[i][0], a[i][1];
+  }
+  net.module().train();
+  return out;
+}
+
+std::vector<double> yaw_errors(Network& net, const Examples& data) {
+  const Eigen::MatrixX2d pred = yaw_predictions(net, data);
+  std::vector<double> errors(data.size());
+  for (std::int64_t i = 0; i < data.size(); ++i) {
+    const int k = data.yaw_order.at(i);
+    // The label is (cos kθ, sin kθ): θ = its angle / k (any θ of the class θ + 360°/k).
+    const double yaw = k > 0 ? std::atan2(data.yaw_labels(i, 1), data.yaw_labels(i, 0)) / k : 0.0;
+    errors[i] = yaw_error_deg(pred(i, 0), pred(i, 1), yaw, k);
+  }
+  return errors;
+}
+
 double mean_pixel_error(const Eigen::MatrixX2d& px, const Examples& data) {
   double sum = 0;
   for (std::int64_t i = 0; i < data.size(); ++i)
@@ -201,6 +229,25 @@ LocalizationResult evaluate_localization(const common::Model& model, const Examp
     r.error_m.push_back((g - data.goals.row(i).transpose()).norm());
   }
   summarise_localization(r);
+  return r;
+}
+
+YawResult evaluate_yaw(const common::Model& model, const Examples& data) {
+  Network n = load_for(model, {Kind::kYaw}, nullptr);
+  if (data.width != n.config.width || data.height != n.config.height ||
+      data.num_classes != n.config.num_classes) {
+    throw Error("the yaw examples are " + std::to_string(data.width) + " px top views of " +
+                std::to_string(data.num_classes) + " classes; the model " + model.path.string() +
+                " reads " + std::to_string(n.config.width) + " px views of " +
+                std::to_string(n.config.num_classes) + " classes");
+  }
+  if (data.yaw_order.size() != static_cast<std::size_t>(data.size())) {
+    throw Error("the examples have no yaw labels (make them with make_yaw_examples)");
+  }
+  YawResult r;
+  r.error_deg = yaw_errors(n, data);
+  r.order = data.yaw_order;
+  r.tasks = data.tasks;
   return r;
 }
 

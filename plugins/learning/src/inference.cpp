@@ -20,32 +20,55 @@ struct Predictor::Impl {
   // perception: each class's shape and size (shape unset: a class the training split lacked)
   std::vector<std::optional<common::PerceivedObject>> shapes;
   double table_z = 0.0;
+  double crop_window = 0.0;  // yaw: the side of the crops' square (m)
 };
 
 namespace {
 
 // A perception checkpoint's class shapes and table height; throws Error naming the file.
-void parse_perception_meta(const std::map<std::string, std::string>& config,
-                           const std::string& where, int classes, Predictor::Impl& impl) {
-  const auto shapes = config.find("class_shapes");
-  const auto table = config.find("table_z");
-  if (shapes == config.end() || table == config.end()) {
-    throw Error("perception checkpoint " + where + " has no class shapes or table height");
+// A checkpoint's number entry `key`; throws Error naming the file when missing or malformed.
+double config_double(const std::map<std::string, std::string>& config, const std::string& key,
+                     const std::string& kind, const std::string& where) {
+  const auto it = config.find(key);
+  if (it == config.end()) throw Error(kind + " checkpoint " + where + " has no " + key);
+  try {
+    return std::stod(it->second);
+  } catch (const std::exception&) {
+    throw Error(kind + " checkpoint " + where + ": malformed " + key + " '" + it->second + "'");
   }
+}
+
+// A perception or yaw checkpoint's class shapes ("-" for a class its training split lacked).
+void parse_class_shapes(const std::map<std::string, std::string>& config, const std::string& kind,
+                        const std::string& where, int classes, Predictor::Impl& impl) {
+  const auto shapes = config.find("class_shapes");
+  if (shapes == config.end()) throw Error(kind + " checkpoint " + where + " has no class shapes");
   std::istringstream in(shapes->second);
   for (std::string item; std::getline(in, item, ';');) {
     impl.shapes.push_back(item == "-" ? std::nullopt
                                       : std::optional(parse_shape_entry(item, where)));
   }
   if (static_cast<int>(impl.shapes.size()) != classes) {
-    throw Error("perception checkpoint " + where + " has " + std::to_string(impl.shapes.size()) +
+    throw Error(kind + " checkpoint " + where + " has " + std::to_string(impl.shapes.size()) +
                 " class shapes for " + std::to_string(classes) + " classes");
   }
-  try {
-    impl.table_z = std::stod(table->second);
-  } catch (const std::exception&) {
-    throw Error("perception checkpoint " + where + ": malformed table height '" + table->second +
-                "'");
+}
+
+// A perception checkpoint's class shapes and table height; throws Error naming the file.
+void parse_perception_meta(const std::map<std::string, std::string>& config,
+                           const std::string& where, int classes, Predictor::Impl& impl) {
+  parse_class_shapes(config, "perception", where, classes, impl);
+  impl.table_z = config_double(config, "table_z", "perception", where);
+}
+
+// A yaw checkpoint's class shapes and the crops' window.
+void parse_yaw_meta(const std::map<std::string, std::string>& config, const std::string& where,
+                    int classes, Predictor::Impl& impl) {
+  parse_class_shapes(config, "yaw", where, classes, impl);
+  impl.crop_window = config_double(config, "window", "yaw", where);
+  if (!(impl.crop_window > 0)) {
+    throw Error("yaw checkpoint " + where + ": the window must be positive, not " +
+                config.at("window"));
   }
 }
 
@@ -84,6 +107,7 @@ std::shared_ptr<const Predictor> Predictor::load(const common::Model& model,
                 "' model (train it with learning.Train" +
                 (expected_kind == "ln"           ? std::string("LN")
                  : expected_kind == "perception" ? std::string("Perception")
+                 : expected_kind == "yaw"        ? std::string("Yaw")
                                                  : std::string("CMP or TrainNN")) +
                 ")");
   }
@@ -119,6 +143,7 @@ std::shared_ptr<const Predictor> Predictor::load(const common::Model& model,
   if (c.kind == "perception") {
     parse_perception_meta(file_config, model.path.string(), c.num_classes, *impl);
   }
+  if (c.kind == "yaw") parse_yaw_meta(file_config, model.path.string(), c.num_classes, *impl);
   impl->net.module().eval();
   return std::shared_ptr<const Predictor>(new Predictor(std::move(impl)));
 }
@@ -347,6 +372,43 @@ common::Perception Predictor::perceive(const cv::Mat& image, const common::Camer
   std::memcpy(neighbours.data, prob.data_ptr<float>(), sizeof(float) * prob.numel());
   p.neighbours = neighbours_of(neighbours, camera, impl_->table_z);
   return p;
+}
+
+Eigen::MatrixX2d Predictor::yaw_readout(const std::vector<cv::Mat>& views,
+                                        const std::vector<int>& tasks) const {
+  check_tasks(views, tasks);
+  Network& net = impl_->net;
+  if (!net.yaw) {
+    throw Error("a '" + net.config.kind + "' model does not read yaws from crops; use a yaw model");
+  }
+  torch::NoGradGuard no_grad;
+  const auto y = net.yaw
+                     ->forward(image_tensor(views, net.config.width, net.config.height),
+                               one_hot(tasks, {}, net.config.num_classes))
+                     .to(torch::kFloat64)
+                     .contiguous();
+  Eigen::MatrixX2d out(y.size(0), 2);
+  const auto a = y.accessor<double, 2>();
+  for (std::int64_t i = 0; i < y.size(0); ++i) out.row(i) << a[i][0], a[i][1];
+  return out;
+}
+
+common::Perception Predictor::refine_yaw(const common::Perception& p, const common::Image& crop,
+                                         int task) const {
+  if (!p.found || crop.rgb.empty()) return p;
+  const int k = common::yaw_symmetry(p.target.shape, p.target.size);
+  if (k == 0) return p;
+  const NetConfig& c = impl_->net.config;
+  if (task < 0 || task >= c.num_classes) {
+    throw Error("task class " + std::to_string(task) + " is outside the yaw model's " +
+                std::to_string(c.num_classes) + " classes");
+  }
+  const cv::Mat view = common::top_view(crop, p.grasp_point, impl_->crop_window, c.width);
+  const Eigen::MatrixX2d cs = yaw_readout({view}, {task});
+  common::Perception out = p;
+  out.target.yaw = std::atan2(cs(0, 1), cs(0, 0)) / k;
+  out.source += " + yaw from a crop (model " + impl_->model.path.filename().string() + ")";
+  return out;
 }
 
 }  // namespace cmpflow::learning

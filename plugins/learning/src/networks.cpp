@@ -207,11 +207,31 @@ torch::Tensor PerceptionNetImpl::yaw(const torch::Tensor& maps) {
   return (yaw_maps * attention).sum(2);
 }
 
+// --- the yaw from a crop ------------------------------------------------------------------------
+YawNetImpl::YawNetImpl(const NetConfig& c) : config(c) {
+  const int ch = c.channels;
+  conv1 = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(3, ch, 3).padding(1)));
+  conv2 = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(ch, 2 * ch, 3).padding(1)));
+  conv3 = register_module("conv3", nn::Conv2d(nn::Conv2dOptions(2 * ch, 2 * ch, 3).padding(1)));
+  const std::int64_t side = c.width / 8;  // three 2×2 pools (floor)
+  fc1 = register_module("fc1", nn::Linear(2 * ch * side * side + c.num_classes, c.hidden));
+  fc2 = register_module("fc2", nn::Linear(c.hidden, 2));
+}
+
+torch::Tensor YawNetImpl::forward(const torch::Tensor& views, const torch::Tensor& onehot) {
+  auto f = torch::max_pool2d(torch::relu(conv1->forward(views)), 2);
+  f = torch::max_pool2d(torch::relu(conv2->forward(f)), 2);
+  f = torch::max_pool2d(torch::relu(conv3->forward(f)), 2);
+  const auto h = torch::relu(fc1->forward(torch::cat({f.flatten(1), onehot}, 1)));
+  return fc2->forward(h);
+}
+
 // --- Network, checkpoints -----------------------------------------------------------------------
 torch::nn::Module& Network::module() {
   if (cmp) return *cmp;
   if (nn) return *nn;
   if (perception) return *perception;
+  if (yaw) return *yaw;
   return *ln;
 }
 
@@ -229,9 +249,15 @@ Network make_network(const NetConfig& config, std::uint64_t seed) {
     n.ln = LnNet(config);
   } else if (config.kind == "perception") {
     n.perception = PerceptionNet(config);
+  } else if (config.kind == "yaw") {
+    if (config.width < 8 || config.height != config.width) {
+      throw Error("a yaw network reads square top views of at least 8 px, not " +
+                  std::to_string(config.width) + "x" + std::to_string(config.height));
+    }
+    n.yaw = YawNet(config);
   } else {
     throw Error("unknown model kind '" + config.kind +
-                "'; expected one of: cmp, nn, ln, perception");
+                "'; expected one of: cmp, nn, ln, perception, yaw");
   }
   return n;
 }

@@ -47,8 +47,13 @@ struct LocalizationOptions {
 CllSummary run_cll(Context& ctx, const CllOptions& options);
 LocalizationSummary run_localization(Context& ctx, const LocalizationOptions& options);
 
+struct TrainCallbacks;  // learning.hpp
+// A training's progress, log and stop request, through the node's context.
+TrainCallbacks training_callbacks(Context& ctx);
+
 void register_evaluation_nodes(Registrar& r);
-void register_export_nodes(Registrar& r);  // export_node.cpp
+void register_export_nodes(Registrar& r);           // export_node.cpp
 void register_perception_evaluation(Registrar& r);  // perception_eval.cpp
+void register_yaw_nodes(Registrar& r);              // yaw_nodes.cpp
 
 }  // namespace cmpflow::learning

@@ -15,6 +15,15 @@
 #include "node_support.hpp"
 
 namespace cmpflow::learning {
+
+TrainCallbacks training_callbacks(Context& ctx) {
+  TrainCallbacks cb;
+  cb.progress = [&ctx](double d, double t, const std::string& m) { ctx.progress(d, t, m); };
+  cb.log = [&ctx](const std::string& m) { ctx.log(m); };
+  cb.stop = [&ctx] { return ctx.stop_requested(); };
+  return cb;
+}
+
 namespace {
 
 using common::Dataset;
@@ -103,14 +112,6 @@ Contract& context_params(Contract& c) {
              "concatenated to the image features before the MLP (late, the paper's)");
 }
 
-TrainCallbacks callbacks(Context& ctx) {
-  TrainCallbacks cb;
-  cb.progress = [&ctx](double d, double t, const std::string& m) { ctx.progress(d, t, m); };
-  cb.log = [&ctx](const std::string& m) { ctx.log(m); };
-  cb.stop = [&ctx] { return ctx.stop_requested(); };
-  return cb;
-}
-
 // Trains `net` on the dataset input's train split (space: the weights', "" for ln).
 void run_training(Context& ctx, const NetConfig& net, TrainOptions o, int image_size,
                   const std::string& val_split, const std::string& space) {
@@ -123,7 +124,7 @@ void run_training(Context& ctx, const NetConfig& net, TrainOptions o, int image_
   if (o.data_parallel) o.comm = &ctx.communicator();
   ctx.log("training " + net.kind + " on " + d.summary() + ", " + std::to_string(o.threads) +
           " threads");
-  TrainReport r = learning::train(net, train, val, o, ctx.artifacts_dir(), callbacks(ctx));
+  TrainReport r = learning::train(net, train, val, o, ctx.artifacts_dir(), training_callbacks(ctx));
   ctx.log("best epoch " + std::to_string(r.best_epoch) + " of " + std::to_string(r.curve.size()) +
           ", " + std::to_string(r.examples_per_second) + " demonstrations/s; " + r.model.summary());
   ctx.log("time: " + phases_summary(r));
@@ -485,6 +486,7 @@ CMPFLOW_PLUGIN("learning", "0.1.0", r) {
   r.add_node<TrainPerception>();
   register_evaluation_nodes(r);
   register_perception_evaluation(r);
+  register_yaw_nodes(r);
   register_export_nodes(r);
   r.add_node<SampleWeights>();
   r.add_node<Localize>();

@@ -1,6 +1,6 @@
 // The objectives: what each kind of model is trained to minimise (CMP: the negative ELBO with
 // the GSNN term; NN: the MSE; LN: the box mask's BCE and the soft-argmax error), and how each is
-// validated.
+// validated; Yaw: the squared error of (cos kθ, sin kθ).
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <algorithm>
@@ -18,7 +18,8 @@ Kind kind_of(const std::string& kind) {
   if (kind == "nn") return Kind::kNn;
   if (kind == "ln") return Kind::kLn;
   if (kind == "perception") return Kind::kPerception;
-  throw Error("unknown model kind '" + kind + "'; expected one of: cmp, nn, ln, perception");
+  if (kind == "yaw") return Kind::kYaw;
+  throw Error("unknown model kind '" + kind + "'; expected one of: cmp, nn, ln, perception, yaw");
 }
 
 const char* name(Kind kind) {
@@ -29,6 +30,8 @@ const char* name(Kind kind) {
       return "nn";
     case Kind::kPerception:
       return "perception";
+    case Kind::kYaw:
+      return "yaw";
     case Kind::kLn:
       break;
   }
@@ -330,6 +333,37 @@ class PerceptionObjective : public Objective {
   std::optional<Labels> val_labels_;
 };
 
+// Yaw: the squared distance of the predicted (cos kθ, sin kθ) to the label, averaged over the
+// batch's rows whose target has a yaw (k > 0; a round target's rows weigh nothing); validated by
+// the median yaw error in degrees.
+class YawObjective : public Objective {
+ public:
+  YawObjective(Network& n, const Examples& train)
+      : n_(n), train_(train), labels_(weights_tensor(train.yaw_labels)), has_(has_yaw(train)) {}
+
+  torch::Tensor input(const torch::Tensor& idx) override { return image_batch(train_, idx); }
+
+  BatchLoss loss(const Batch& b) override {
+    const auto err =
+        (n_.yaw->forward(b.input, b.onehot) - labels_.index_select(0, b.idx)).pow(2).sum(1);
+    const auto has = has_.index_select(0, b.idx);
+    return {(err * has).sum() / has.sum().clamp_min(1.0), {}, {}};
+  }
+
+  double validate(const Examples& val) override { return median_finite(yaw_errors(n_, val)); }
+
+ private:
+  static torch::Tensor has_yaw(const Examples& e) {
+    std::vector<float> has(e.yaw_order.size());
+    for (std::size_t i = 0; i < has.size(); ++i) has[i] = e.yaw_order[i] > 0 ? 1.f : 0.f;
+    return torch::tensor(has, torch::kFloat32);
+  }
+
+  Network& n_;
+  const Examples& train_;
+  torch::Tensor labels_, has_;
+};
+
 }  // namespace
 
 std::unique_ptr<Objective> make_objective(Kind kind, Network& n, const Examples& train,
@@ -343,6 +377,8 @@ std::unique_ptr<Objective> make_objective(Kind kind, Network& n, const Examples&
                                            o, weight_dim);
     case Kind::kPerception:
       return std::make_unique<PerceptionObjective>(n, train, o);
+    case Kind::kYaw:
+      return std::make_unique<YawObjective>(n, train);
     case Kind::kLn:
       break;
   }

@@ -92,16 +92,50 @@ std::string grasp_heights(const Examples& train, int num_classes) {
 // Perception: what the Predictor needs beyond the network — each class's shape and size (the
 // object catalogue the perceived target is described with; "-" for a class the split lacks) and
 // the table's top, where the neighbours' silhouettes are lifted to.
-void add_perception_meta(const Examples& train, std::map<std::string, std::string>& meta) {
+std::string class_shapes(const Examples& train) {
   std::string shapes;
   for (std::size_t k = 0; k < train.class_shapes.size(); ++k) {
     shapes += (k ? ";" : "") + (train.class_shapes[k].empty() ? "-" : train.class_shapes[k]);
   }
-  meta["class_shapes"] = shapes;
-  std::ostringstream z;
-  z.precision(17);
-  z << train.table_z;
-  meta["table_z"] = z.str();
+  return shapes;
+}
+std::string exact(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+void add_perception_meta(const Examples& train, std::map<std::string, std::string>& meta) {
+  meta["class_shapes"] = class_shapes(train);
+  meta["table_z"] = exact(train.table_z);
+}
+// Yaw: the class shapes (k per class at inference) and the crops' geometry the top views were
+// made with (view_size = the network's width).
+void add_yaw_meta(const Examples& train, std::map<std::string, std::string>& meta) {
+  meta["class_shapes"] = class_shapes(train);
+  meta["view_size"] = std::to_string(train.width);
+  meta["window"] = exact(train.crop.window);
+  meta["factor"] = exact(train.crop.factor);
+}
+
+// Yaw: both splits hold yaw labels, the validation split some target with a yaw (its score is
+// the median error over those), and they were cut with the same crops.
+void check_yaw_examples(const Examples& train, const Examples& val, const TrainOptions& o) {
+  for (const auto* e : {&train, &val}) {
+    if (e->yaw_order.size() != static_cast<std::size_t>(e->size())) {
+      throw Error(std::string("the ") + (e == &train ? "train" : "validation") +
+                  " split has no yaw labels (make it with make_yaw_examples)");
+    }
+  }
+  if (std::none_of(val.yaw_order.begin(), val.yaw_order.end(), [](int k) { return k > 0; })) {
+    throw Error("the validation split has no target with a yaw (all round): nothing to score");
+  }
+  if (train.width != train.height) throw Error("the yaw's top views must be square");
+  if (train.crop.window != val.crop.window) {
+    throw Error("the train and validation crops cover different windows (" +
+                exact(train.crop.window) + " and " + exact(val.crop.window) + " m)");
+  }
+  if (o.data_parallel) throw Error("data-parallel training is not available for yaw models");
 }
 
 double seconds_since(Clock::time_point t) {
@@ -343,15 +377,19 @@ class TrainingLoop {
   void announce(const EpochRecord& r) {
     const int epoch = r.epoch;
     const int patience_left = o_.patience - (epoch - report_.best_epoch);
-    const bool ln = kind_ == Kind::kLn;
+    const bool ln = kind_ == Kind::kLn, yaw = kind_ == Kind::kYaw;
     const std::string score_name = ln                           ? "val err "
+                                   : yaw                        ? "val yaw err "
                                    : kind_ == Kind::kPerception ? "val loss "
                                                                 : "val CLL ";
     const std::string msg =
         "epoch " + std::to_string(epoch) + "/" + std::to_string(o_.epochs) + " loss " +
         fmt(r.train_loss) + (kind_ == Kind::kCmp ? " kl " + fmt(r.train_kl) : std::string()) + " " +
-        score_name + fmt(r.val_score) + (ln ? " px" : "") + " best " + fmt(report_.best_score) +
-        "@" + std::to_string(report_.best_epoch) +
+        score_name + fmt(r.val_score) +
+        (ln    ? " px"
+         : yaw ? " deg"
+               : "") +
+        " best " + fmt(report_.best_score) + "@" + std::to_string(report_.best_epoch) +
         (epoch < o_.epochs && patience_left < o_.epochs - epoch
              ? ", early stop after " + std::to_string(patience_left) + " more without a better one"
              : std::string());
@@ -449,6 +487,7 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
       train.yaw_order.size() != static_cast<std::size_t>(train.size())) {
     throw Error("the train split has no perception labels (load it with space \"perception\")");
   }
+  if (kind == Kind::kYaw) check_yaw_examples(train, val, o);
   if (kind == Kind::kCmp && !(o.train_sigma > 0 && std::isfinite(o.train_sigma))) {
     throw Error("train_sigma must be a positive number, got " + std::to_string(o.train_sigma));
   }
@@ -460,8 +499,11 @@ TrainReport train(NetConfig net, const Examples& train, const Examples& val, con
   Network n = make_network(net, o.seed);
   if (!o.trunk_from.empty()) share_trunk(n, kind, net, o.trunk_from, o.freeze_trunk);
   std::map<std::string, std::string> meta = train.basis;
-  if (!learns_weights(kind)) meta["grasp_height"] = grasp_heights(train, net.num_classes);
+  if (kind == Kind::kLn || kind == Kind::kPerception) {
+    meta["grasp_height"] = grasp_heights(train, net.num_classes);
+  }
   if (kind == Kind::kPerception) add_perception_meta(train, meta);
+  if (kind == Kind::kYaw) add_yaw_meta(train, meta);
   const auto t_setup = Clock::now();
   const auto objective = make_objective(kind, n, train, o, net.weight_dim);
   return TrainingLoop(kind, net, n, *objective, train, val, o, out_dir, cb, std::move(meta))

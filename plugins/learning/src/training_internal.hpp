@@ -30,16 +30,23 @@ torch::Tensor goal_coordinates(const Examples& data);
 Eigen::MatrixX2d ln_pixels(Network& net, const Examples& data);
 double mean_pixel_error(const Eigen::MatrixX2d& px, const Examples& data);
 
+// Yaw: (cos kθ, sin kθ) of every example's top view; the yaw errors in degrees modulo the
+// symmetry (NaN where k = 0), against the labels.
+Eigen::MatrixX2d yaw_predictions(Network& net, const Examples& data);
+std::vector<double> yaw_errors(Network& net, const Examples& data);
+
 // The kinds of model, as NetConfig::kind names them.
-enum class Kind { kCmp, kNn, kLn, kPerception };
+enum class Kind { kCmp, kNn, kLn, kPerception, kYaw };
 Kind kind_of(const std::string& kind);  // throws cmpflow::Error on an unknown name
 const char* name(Kind kind);
-// cmp and nn learn weights (their validation score, a CLL, is higher-better); ln and perception
-// learn maps of the image (their score, an error or a loss, is lower-better).
+// cmp and nn learn weights (their validation score, a CLL, is higher-better); ln, perception and
+// yaw learn what an image shows (their score, an error or a loss, is lower-better).
 inline bool learns_weights(Kind kind) { return kind == Kind::kCmp || kind == Kind::kNn; }
 // The checkpoint entry of the validation score.
 inline const char* score_entry(Kind kind) {
-  return learns_weights(kind) ? "val_cll_per_dim" : kind == Kind::kLn ? "val_error_px" : "val_loss";
+  if (learns_weights(kind)) return "val_cll_per_dim";
+  if (kind == Kind::kLn) return "val_error_px";
+  return kind == Kind::kYaw ? "val_yaw_error_deg" : "val_loss";
 }
 
 // ---- objectives: what each kind of model is trained to minimise, and how it is validated ----
@@ -90,7 +97,7 @@ class Objective {
     (void)rows;
   }
   // cmp, nn: the validation CLL per dimension (higher is better); ln: the goal error in pixels;
-  // perception: the loss on the validation split.
+  // perception: the loss on the validation split; yaw: the median yaw error in degrees.
   virtual double validate(const Examples& val) = 0;
 };
 

@@ -13,6 +13,9 @@
 //   perception  the grasp perception: the LN's layers with three more maps — the target's yaw
 //        (modulo its shape's symmetry) read under the target's soft-argmax, and the neighbours'
 //        silhouettes, lifted to the table plane — what the actor grasps from (a Perception).
+//   yaw  the yaw from a crop: a small CNN reading (cos kθ, sin kθ) of the target's yaw from the
+//        top view of a high-resolution crop around the localised target (docs/learning.md, "The
+//        yaw from a crop"); it refines a perception's yaw.
 // Weights are normalised per dimension with the train split's mean and std (kept in the
 // checkpoint); every likelihood reported here is in the ORIGINAL w-space (the log-Jacobian of the
 // normalisation is added), so CMP and NN numbers compare.
@@ -30,6 +33,8 @@
 
 #include "cmpflow/dataset/dataset.hpp"
 #include "cmpflow/types/camera.hpp"
+#include "cmpflow/types/crop.hpp"
+#include "cmpflow/types/image.hpp"
 #include "cmpflow/types/model.hpp"
 #include "cmpflow/types/perception.hpp"
 
@@ -69,6 +74,8 @@ struct Examples {
   // Per class: its shape and size as "box 0.05 0.05 0.05" (the robot's object catalogue; empty
   // for a class no scene of the split holds).
   std::vector<std::string> class_shapes;
+  // Yaw examples (make_yaw_examples): the crops' geometry; the images are their top views.
+  common::CropSpec crop;
 
   std::int64_t size() const { return static_cast<std::int64_t>(tasks.size()); }
 };
@@ -83,6 +90,22 @@ Examples load_examples(const common::Dataset& dataset, const std::string& split,
 Examples make_examples(const common::DatasetSplit& split, const common::Camera& camera,
                        int num_classes, int width, const std::string& space);
 
+// Yaw examples (kind "yaw") of a split: per demonstration i the top view (view_size² px) of the
+// crop crops.crops[i] around crops.centres[i], its task, and the perception's yaw labels of its
+// target (yaw_order, yaw_labels) and the class shapes from split.scenes. Throws cmpflow::Error
+// naming the split and the demonstration when the crops and the demonstrations differ in number,
+// a scene is missing or has no object of its task's class, or a crop is empty.
+Examples make_yaw_examples(const common::DatasetSplit& split, const common::CropSet& crops,
+                           int num_classes, int view_size);
+// The same from a dataset file: its split `split` and the crops' split of that name.
+Examples load_yaw_examples(const common::Dataset& dataset, const common::CropSet& crops,
+                           const std::string& split, int view_size);
+// The yaw error in degrees modulo the symmetry 360°/k between the yaw whose (cos kθ, sin kθ) is
+// (c, s) and the true yaw θ (0 .. 180/k); NaN for k = 0 (a round solid has no yaw).
+double yaw_error_deg(double c, double s, double yaw, int k);
+// The median (the element at n / 2 once sorted) of the finite entries; NaN when there are none.
+double median_finite(std::vector<double> v);
+
 // The trajectory metric of a weight space, from the basis entries of Examples::basis
 // (basis_kernels, basis_width, basis_dims, space): the W x W block-diagonal upper triangular R
 // with R^T R = the Gram matrix of the (gated, in force space) normalised RBFs over the phase, so
@@ -93,9 +116,9 @@ Eigen::MatrixXd trajectory_metric(const std::map<std::string, std::string>& basi
 
 // The network's shape: what a checkpoint must agree with.
 struct NetConfig {
-  std::string kind = "cmp";     // cmp | nn | ln | perception
-  int width = 64, height = 64;  // input image size
-  int channels = 32;            // feature maps of every convolution
+  std::string kind = "cmp";     // cmp | nn | ln | perception | yaw
+  int width = 64, height = 64;  // input image size (yaw: the top view's side)
+  int channels = 32;  // feature maps of every convolution (yaw: the first's; then 2 × channels)
   bool spatial_softmax = true;  // false: flattened last feature map (ablation "- SAS")
   // Where the task enters the context network: "early", also tiled as feature maps into the
   // convolutions after the trunk (as in the LN), so that the feature points can be the target's;
@@ -169,8 +192,10 @@ struct EpochRecord {
   int epoch = 0;
   double train_loss = 0;  // per weight dimension (cmp: negative ELBO; nn: MSE; ln: BCE + coord)
   double train_kl = 0;    // cmp: KL per dimension
-  double val_score = 0;   // cmp, nn: CLL per dimension in w-space; ln: goal error in pixels
-  double seconds = 0;     // wall time of the epoch
+  // cmp, nn: CLL per dimension in w-space; ln: goal error in pixels; perception: loss; yaw:
+  // median yaw error in degrees
+  double val_score = 0;
+  double seconds = 0;  // wall time of the epoch
 };
 
 // Where a training's time went, in seconds (wall time of the thread that trains).
@@ -223,6 +248,15 @@ struct CllResult {
 CllResult evaluate_cll(const common::Model& model, const Examples& data, int samples,
                        std::uint64_t seed, int threads = 1);
 
+// The yaw error of a yaw model on yaw examples (make_yaw_examples), per example in the data's
+// order: degrees modulo the symmetry, NaN where the target is round (k = 0).
+struct YawResult {
+  std::vector<double> error_deg;
+  std::vector<int> order;  // k per example
+  std::vector<int> tasks;
+};
+YawResult evaluate_yaw(const common::Model& model, const Examples& data);
+
 // Localization error of an ln model on `data`: per demonstration, in metres and pixels.
 struct LocalizationResult {
   std::vector<double> error_m, error_px;  // per example, in the data's order
@@ -271,6 +305,15 @@ class Predictor {
   // cmpflow.models.PerceptionNet.readout gives (tests/python/test_models.py).
   Eigen::MatrixXd perception_readout(const std::vector<cv::Mat>& images,
                                      const std::vector<int>& tasks) const;
+  // yaw: (cos kθ, sin kθ) per (top view, task), N × 2; views CV_8UC3 RGB (resized to the
+  // model's view size when they differ).
+  Eigen::MatrixX2d yaw_readout(const std::vector<cv::Mat>& views,
+                               const std::vector<int>& tasks) const;
+  // yaw: `p` with the target's yaw read from `crop` (its top view around p.grasp_point, of the
+  // window the model was trained on), and the source saying so; `p` unchanged when it found no
+  // target, the crop is empty or the target is round (k = 0).
+  common::Perception refine_yaw(const common::Perception& p, const common::Image& crop,
+                                int task) const;
 
   struct Impl;
 

@@ -12,6 +12,8 @@
 //         ──► 1×1 conv: objectness logits, upsampled to the input size; goal = soft-argmax.
 //   perception: the LN's layers, the 1×1 conv giving 4 maps: objectness, the target's yaw as
 //         (cos kθ, sin kθ) per pixel (read out under softmax(objectness)), neighbours' logits.
+//   yaw:  top view v ──► 3 × (conv 3×3, ReLU, max-pool 2×2) ──► flatten ⊕ one-hot t ──► FC hidden,
+//         ReLU ──► FC 2: (cos kθ, sin kθ) of the target's yaw θ.
 #pragma once
 
 #include <torch/torch.h>
@@ -153,6 +155,21 @@ class PerceptionNetImpl : public LnNetImpl {
 };
 TORCH_MODULE(PerceptionNet);
 
+// The yaw from a crop's top view (S × S, S = config.width): convolutions of channels, 2 ×
+// channels and 2 × channels maps, each followed by a ReLU and a 2×2 max-pool, the flattened
+// S/8 × S/8 maps with the one-hot task, then an MLP of one hidden layer.
+class YawNetImpl : public torch::nn::Module {
+ public:
+  explicit YawNetImpl(const NetConfig& c);
+  // views B × 3 × S × S, onehot B × K  ->  B × 2, (cos kθ, sin kθ) (not normalised).
+  torch::Tensor forward(const torch::Tensor& views, const torch::Tensor& onehot);
+
+  NetConfig config;
+  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr};
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr};
+};
+TORCH_MODULE(YawNet);
+
 // One network of any kind, as its holder.
 struct Network {
   NetConfig config;
@@ -160,6 +177,7 @@ struct Network {
   NnNet nn{nullptr};
   LnNet ln{nullptr};
   PerceptionNet perception{nullptr};
+  YawNet yaw{nullptr};
   torch::nn::Module& module();
 };
 // A network of `config`, its parameters initialised from `seed`. libtorch's layers draw their
