@@ -53,11 +53,21 @@ nodes:
     type: scene.SampleScenes
     params: {objects: cubes, count: "${episodes}", image_size: "${image_size}"}
   # What the robot perceives, from the image alone (the actor's only view of the objects: the
-  # target's yaw modulo its symmetry, the neighbours' footprints; docs/baxter.md, "World and
-  # actor"): the grasp perception trained below. Every execution grasps from it.
-  perceive:
+  # target's grasp point and yaw modulo its symmetry, the neighbours' footprints; docs/baxter.md,
+  # "World and actor"): the grasp perception trained below finds the target and the neighbours,
+  # then the camera is read at 8 times the image's resolution around the target (`look`), and the
+  # yaw network reads the target's yaw from that crop. Every execution grasps from it.
+  sense:
     type: learning.Perceive
     inputs: {image: render.image, task: scenes.task, model: train_perception.model}
+  look:
+    type: scene.RenderCrop
+    inputs: {scene: scenes.scene, perception: sense.perception}
+    params: {factor: 8}
+  perceive:
+    type: learning.RefineYaw
+    inputs: {perception: sense.perception, crop: look.crop, task: scenes.task,
+             model: train_yaw.model}
   render:
     type: scene.Render
     inputs: {scene: scenes.scene, task: scenes.task}
@@ -110,6 +120,18 @@ nodes:
   perception_error:  # what the perception sees of the test split, against the scenes' truth
     type: learning.EvaluatePerception
     inputs: {model: train_perception.model, dataset: data.dataset}
+  crops:  # each demonstration's target, the camera read at 8 times the image's resolution
+    type: scene.RenderCrops
+    inputs: {dataset: data.dataset}
+    params: {factor: 8, splits: "train,val,test"}
+  train_yaw:  # the target's yaw from the crops' top views
+    type: learning.TrainYaw
+    inputs: {dataset: data.dataset, crops: crops.crops}
+    params: {patience: "${patience}"}
+  yaw_error:  # what it sees of the test split's crops, against the scenes' truth
+    type: learning.EvaluateYaw
+    inputs: {dataset: data.dataset, crops: crops.crops, model: train_yaw.model}
+    params: {split: test}
   train_ln:
     type: learning.TrainLN
     inputs: {dataset: data.dataset}
@@ -242,6 +264,7 @@ nodes:
       table_1: comparison.table
       table_2: cll.table
       table_3: perception_error.table
+      table_4: yaw_error.table
       figure_1: trajectories.png
       figure_2: outcome_bars.png
       figure_3: cmp_gallery.png

@@ -22,11 +22,12 @@ seed: 2024
 # so that the fingers close across the target's sides; yaw_clearance: the clearance to neighbours
 # a yaw must keep to be chosen (m); descent_retries: how often a guarded descent comes down again;
 # objects, gap, margin: the object set, the least gap between objects and the planner's keep-out
-# margin (m). docs/baxter.md ("Grasp failures") and docs/results.md say how each was chosen.
+# margin (m); crop_window: the side of the square the yaw's crops cover (m). docs/baxter.md
+# ("Grasp failures") and docs/results.md say how each was chosen.
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
        ln_epochs: 40, net_image_size: 96, patience: 5, first_scene: 0, pregrasp_height: 0.08,
        align_yaw: true, yaw_clearance: 0.02, descent_retries: 3, objects: cubes, gap: 0.02,
-       margin: 0.03, model_threads: 1}
+       margin: 0.03, model_threads: 1, crop_window: 0.12}
 nodes:
   cubes_5000_scenes:
     params: {count: "${demos}", objects: "${objects}", gap: "${gap}", margin: "${margin}"}
@@ -57,12 +58,32 @@ nodes:
     params: {objects: "${objects}", count: "${episodes}", demos_per_scene: "${tries}",
              image_size: "${image_size}", first: "${first_scene}", gap: "${gap}",
              margin: "${margin}"}
-  # What the robot perceived (the actor's only view of the objects: the target's yaw, the
-  # neighbours). For now the scene's ground truth, which a learned perception replaces
-  # (docs/baxter.md, "World and actor").
-  perceive:
-    type: scene.GroundTruthPerception
-    inputs: {scene: scenes.scene, task: scenes.task}
+  # ---- the grasp perception, from the image alone: what the actor knows of the objects (the
+  # target's grasp point and yaw modulo its symmetry, the neighbours' footprints; docs/baxter.md,
+  # "World and actor"). Every row of Table 2 grasps from it; "- LN" removes only the LN's goal.
+  cubes_5000_perception:  # the LN's layers + the neighbours' silhouettes (and a coarse yaw)
+    type: learning.TrainPerception
+    inputs: {dataset: cubes_5000.dataset}
+    params: {epochs: "${ln_epochs}", patience: "${patience}", image_size: "${net_image_size}"}
+  cubes_5000_crops:  # each demonstration's target cropped at a higher resolution (world side)
+    type: scene.RenderCrops
+    inputs: {dataset: cubes_5000.dataset}
+    params: {window: "${crop_window}"}
+  cubes_5000_yaw:  # the target's yaw from the crops' top views
+    type: learning.TrainYaw
+    inputs: {dataset: cubes_5000.dataset, crops: cubes_5000_crops.crops}
+    params: {patience: "${patience}"}
+  sense:  # the perception network on the episode's image: target, grasp point, neighbours
+    type: learning.Perceive
+    inputs: {image: render.image, task: scenes.task, model: cubes_5000_perception.model}
+  look:  # the camera read at a higher resolution around the perceived grasp point
+    type: scene.RenderCrop
+    inputs: {scene: scenes.scene, perception: sense.perception}
+    params: {window: "${crop_window}"}
+  perceive:  # the target's yaw read from that crop: the perception every execution grasps from
+    type: learning.RefineYaw
+    inputs: {perception: sense.perception, crop: look.crop, task: scenes.task,
+             model: cubes_5000_yaw.model}
   render:
     type: scene.Render
     inputs: {scene: scenes.scene, task: scenes.task}

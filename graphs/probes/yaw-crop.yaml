@@ -29,5 +29,11 @@ nodes:
     type: learning.EvaluateYaw
     inputs: {dataset: cubes_1000.dataset, crops: crops.crops, model: yaw.model}
     params: {split: val}
+  report:  # the table as report/report.md and CSV
+    type: eval.Report
+    inputs: {table_1: seen.table}
+    params: {title: "The target's yaw from a crop (validation split)",
+             intro: "Crops at ${factor} times the camera's resolution, a ${window}-m window, centres jittered by up to ${jitter} m."}
 outputs:
   seen: seen.table
+  report: report.path
