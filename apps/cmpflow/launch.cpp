@@ -91,8 +91,10 @@ pid_t start_rank(int rank, int n, int port, const std::vector<std::string>& comm
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   execvp(argv[0], argv.data());
-  std::cerr << "cmpflow launch: rank " << rank << ": cannot start " << command[0] << ": "
-            << std::strerror(errno) << "\n";
+  // One write, so that the ranks' messages do not interleave on the shared stderr.
+  const std::string message = "cmpflow launch: rank " + std::to_string(rank) + ": cannot start " +
+                              command[0] + ": " + std::strerror(errno) + "\n";
+  [[maybe_unused]] const auto written = write(STDERR_FILENO, message.data(), message.size());
   _exit(127);
 }
 
