@@ -26,8 +26,8 @@ inline const Eigen::Vector3d kSizes[] = {
 
 // The camera of the splits' placeholder scene images (8 x 8; the yaw reads the crops only).
 inline cmpflow::common::Camera scene_camera() {
-  return cmpflow::common::Camera::look_at({0.65, 0.0, 1.2}, {0.65, 0.0, 0.0}, {1.0, 0.0, 0.0},
-                                          40.0, 8, 8);
+  return cmpflow::common::Camera::look_at({0.65, 0.0, 1.2}, {0.65, 0.0, 0.0}, {1.0, 0.0, 0.0}, 40.0,
+                                          8, 8);
 }
 
 inline cmpflow::common::SceneObject target_of(int k, const Eigen::Vector3d& xy, double yaw) {
@@ -78,16 +78,18 @@ inline cmpflow::common::Image crop_of(const cmpflow::common::SceneObject& o,
   return im;
 }
 
-// n demonstrations (classes in turn, random places and yaws) and their crops, as split `name`.
+// n demonstrations (classes in turn, random places, yaws uniform in [yaw_lo, yaw_hi)) and their
+// crops, as split `name`.
 inline std::pair<cmpflow::common::DatasetSplit, cmpflow::common::CropSet::Split> toy_split(
-    const std::string& name, int n, std::uint64_t seed) {
+    const std::string& name, int n, std::uint64_t seed, double yaw_lo = -M_PI,
+    double yaw_hi = M_PI) {
   cmpflow::common::DatasetSplit split;
   split.name = name;
   split.phase = Eigen::VectorXd::LinSpaced(10, 0, 1);
   cmpflow::common::CropSet::Split crops;
   crops.name = name;
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> x(0.5, 0.8), y(-0.2, 0.2), turn(-M_PI, M_PI);
+  std::uniform_real_distribution<double> x(0.5, 0.8), y(-0.2, 0.2), turn(yaw_lo, yaw_hi);
   std::normal_distribution<double> jitter(0.0, 0.01);
   for (int i = 0; i < n; ++i) {
     const int k = i % 3;

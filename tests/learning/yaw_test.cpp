@@ -273,6 +273,31 @@ TEST_F(YawModel, AModelOfAnotherKindIsRefused) {
       << e2;
 }
 
+// Augmented views (mirrored, turned by 90°) carry their labels with them: trained on yaws in
+// [0°, 45°) only, the model reads every yaw of the held-out crops; without the augmentation it
+// cannot read the yaws it never saw.
+TEST(YawTraining, AugmentedViewsTeachTheYawsTheTrainingSplitLacks) {
+  auto [train_split, train_crops] = yaw_test::toy_split("train", 600, 51, 0.0, M_PI / 4);
+  auto [val_split, val_crops] = yaw_test::toy_split("val", 150, 52);
+  const CropSet crops = yaw_test::crop_set({train_crops, val_crops});
+  const Examples train = make_yaw_examples(train_split, crops, 3, kView);
+  const Examples val = make_yaw_examples(val_split, crops, 3, kView);
+  auto median_error = [&](bool augment, const std::string& dir) {
+    TrainOptions o;
+    o.epochs = 12;
+    o.patience = 12;
+    o.seed = 4;
+    o.augment = augment;
+    const TrainReport r = cmpflow::learning::train(yaw_net(16), train, val, o, temp_dir(dir));
+    return median_finite(evaluate_yaw(r.model, val).error_deg);
+  };
+  const double with = median_error(true, "augmented"), without = median_error(false, "plain");
+  std::printf("trained on yaws in [0, 45) deg: median error %.2f deg augmented, %.2f plain\n", with,
+              without);
+  EXPECT_LT(with, 6.0);
+  EXPECT_GT(without, 2.0 * with);
+}
+
 TEST(YawTraining, SameSeedSameCheckpoint) {
   auto [train_split, train_crops] = yaw_test::toy_split("train", 96, 21);
   auto [val_split, val_crops] = yaw_test::toy_split("val", 32, 22);

@@ -8,6 +8,7 @@
 #include <cmpflow/error.hpp>
 #include <numeric>
 #include <optional>
+#include <random>
 
 #include "training_internal.hpp"
 
@@ -335,17 +336,46 @@ class PerceptionObjective : public Objective {
 
 // Yaw: the squared distance of the predicted (cos kθ, sin kθ) to the label, averaged over the
 // batch's rows whose target has a yaw (k > 0; a round target's rows weigh nothing); validated by
-// the median yaw error in degrees.
+// the median yaw error in degrees. The views may be augmented by the symmetries of the square
+// that the top view is (TrainOptions::augment).
 class YawObjective : public Objective {
  public:
-  YawObjective(Network& n, const Examples& train)
-      : n_(n), train_(train), labels_(weights_tensor(train.yaw_labels)), has_(has_yaw(train)) {}
+  YawObjective(Network& n, const Examples& train, const TrainOptions& o)
+      : n_(n),
+        train_(train),
+        labels_(weights_tensor(train.yaw_labels)),
+        has_(has_yaw(train)),
+        augment_(o.augment),
+        rng_(o.seed ^ 0x9e3779b97f4a7c15ULL) {}
 
-  torch::Tensor input(const torch::Tensor& idx) override { return image_batch(train_, idx); }
+  // The views of rows `idx`; with augment, each mirrored and turned at random (the batch's
+  // labels, turned with them, are kept for loss()).
+  torch::Tensor input(const torch::Tensor& idx) override {
+    auto views = image_batch(train_, idx);
+    if (!augment_) return views;
+    const auto rows = idx.contiguous();
+    const auto* p = rows.data_ptr<std::int64_t>();
+    batch_labels_ = torch::empty({rows.numel(), 2}, torch::kFloat32);
+    auto labels = batch_labels_.accessor<float, 2>();
+    for (std::int64_t i = 0; i < rows.numel(); ++i) {
+      const bool mirror = (rng_() & 1U) != 0;
+      const int turns = static_cast<int>(rng_() % 4);
+      auto v = views[i];
+      if (mirror) v = v.flip({2});                        // the columns: y -> -y, so θ -> -θ
+      if (turns > 0) v = torch::rot90(v, turns, {1, 2});  // counter-clockwise: θ -> θ + 90°·turns
+      if (mirror || turns > 0) views[i].copy_(v);
+      // The label's angle kθ, mirrored then turned.
+      const double a = std::atan2(train_.yaw_labels(p[i], 1), train_.yaw_labels(p[i], 0));
+      const double b = (mirror ? -a : a) + train_.yaw_order[p[i]] * turns * 0.5 * M_PI;
+      labels[i][0] = static_cast<float>(std::cos(b));
+      labels[i][1] = static_cast<float>(std::sin(b));
+    }
+    return views;
+  }
 
   BatchLoss loss(const Batch& b) override {
-    const auto err =
-        (n_.yaw->forward(b.input, b.onehot) - labels_.index_select(0, b.idx)).pow(2).sum(1);
+    const auto target = augment_ ? batch_labels_ : labels_.index_select(0, b.idx);
+    const auto err = (n_.yaw->forward(b.input, b.onehot) - target).pow(2).sum(1);
     const auto has = has_.index_select(0, b.idx);
     return {(err * has).sum() / has.sum().clamp_min(1.0), {}, {}};
   }
@@ -362,6 +392,9 @@ class YawObjective : public Objective {
   Network& n_;
   const Examples& train_;
   torch::Tensor labels_, has_;
+  bool augment_;
+  std::mt19937_64 rng_;         // augment: the mirrors and turns
+  torch::Tensor batch_labels_;  // augment: the labels of the last input() batch
 };
 
 }  // namespace
@@ -378,7 +411,7 @@ std::unique_ptr<Objective> make_objective(Kind kind, Network& n, const Examples&
     case Kind::kPerception:
       return std::make_unique<PerceptionObjective>(n, train, o);
     case Kind::kYaw:
-      return std::make_unique<YawObjective>(n, train);
+      return std::make_unique<YawObjective>(n, train, o);
     case Kind::kLn:
       break;
   }

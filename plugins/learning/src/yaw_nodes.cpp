@@ -64,6 +64,9 @@ class TrainYaw : public Node {
                "early stopping: epochs without a lower validation yaw error")
         .param("batch", train(&TrainOptions::batch), 1, 4096, "minibatch size")
         .param("lr", train(&TrainOptions::lr), 1e-7, 1.0, "Adam learning rate")
+        .param("augment", train(&TrainOptions::augment),
+               "mirror each training view and turn it by a multiple of 90 degrees at random, its "
+               "label with it")
         .own_thread()
         .depends_on_threads()
         .version(1);

@@ -163,6 +163,9 @@ struct TrainOptions {
   double train_sigma = 0.2;
   double coord_weight = 100.0;  // ln, perception: weight of the soft-argmax coordinate term
   double yaw_weight = 1.0;      // perception: weight of the yaw term (squared error of (cos, sin))
+  // yaw: each training view mirrored (y -> -y) at random and turned by a random multiple of 90°,
+  // its label with it (yaw θ -> ±θ + n·90°), drawn from the seed; false: the views as they are.
+  bool augment = false;
   // cmp, nn: an LN checkpoint whose first convolutions (the trunk the two networks share, see
   // docs/learning.md) initialise the context network's; empty: random initialisation.
   std::filesystem::path trunk_from;
