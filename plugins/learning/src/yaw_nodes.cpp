@@ -28,7 +28,7 @@ struct YawTrainingOptions {
   NetConfig net = [] {
     NetConfig c;
     c.kind = "yaw";
-    c.channels = 32;
+    c.channels = 16;  // 3 -> 16 -> 32 -> 32 maps (docs/learning.md, "The yaw from a crop")
     c.hidden = 128;
     return c;
   }();
