@@ -22,12 +22,14 @@ seed: 2024
 # so that the fingers close across the target's sides; yaw_clearance: the clearance to neighbours
 # a yaw must keep to be chosen (m); descent_retries: how often a guarded descent comes down again;
 # objects, gap, margin: the object set, the least gap between objects and the planner's keep-out
-# margin (m); crop_window: the side of the square the yaw's crops cover (m). docs/baxter.md
+# margin (m); crop_window: the side of the square the yaw's crops cover (m); replicate: which
+# training of several (0, 1, 2, ...: it enters only the trainings' seeds, so the dataset and the
+# episodes stay the same; docs/results.md, "Table 2 over several trainings"). docs/baxter.md
 # ("Grasp failures") and docs/results.md say how each was chosen.
 args: {demos: 11000, train: 5000, val: 1000, test: 5000, episodes: 300, tries: 6, epochs: 30,
        ln_epochs: 40, net_image_size: 96, patience: 5, first_scene: 0, pregrasp_height: 0.08,
        align_yaw: true, yaw_clearance: 0.02, descent_retries: 3, objects: cubes, gap: 0.02,
-       margin: 0.03, model_threads: 1, crop_window: 0.12}
+       margin: 0.03, model_threads: 1, crop_window: 0.12, replicate: 0}
 nodes:
   cubes_5000_scenes:
     params: {count: "${demos}", objects: "${objects}", gap: "${gap}", margin: "${margin}"}
@@ -47,11 +49,13 @@ nodes:
     threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: force, epochs: "${epochs}", patience: "${patience}",
+             replicate: "${replicate}",
              image_size: "${net_image_size}"}
   cubes_5000_ln:
     type: learning.TrainLN
     inputs: {dataset: cubes_5000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}", image_size: "${net_image_size}"}
+    params: {epochs: "${ln_epochs}", patience: "${patience}",
+             replicate: "${replicate}", image_size: "${net_image_size}"}
   # ---- held-out scenes (their own sampler id, so their own seed) ----
   scenes:
     type: scene.SampleScenes
@@ -64,7 +68,8 @@ nodes:
   cubes_5000_perception:  # the LN's layers + the neighbours' silhouettes (and a coarse yaw)
     type: learning.TrainPerception
     inputs: {dataset: cubes_5000.dataset}
-    params: {epochs: "${ln_epochs}", patience: "${patience}", image_size: "${net_image_size}"}
+    params: {epochs: "${ln_epochs}", patience: "${patience}",
+             replicate: "${replicate}", image_size: "${net_image_size}"}
   cubes_5000_crops:  # each demonstration's target cropped at a higher resolution (world side)
     type: scene.RenderCrops
     inputs: {dataset: cubes_5000.dataset}
@@ -72,7 +77,8 @@ nodes:
   cubes_5000_yaw:  # the target's yaw from the crops' top views
     type: learning.TrainYaw
     inputs: {dataset: cubes_5000.dataset, crops: cubes_5000_crops.crops}
-    params: {patience: "${patience}"}
+    params: {patience: "${patience}",
+             replicate: "${replicate}"}
   sense:  # the perception network on the episode's image: target, grasp point, neighbours
     type: learning.Perceive
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_perception.model}

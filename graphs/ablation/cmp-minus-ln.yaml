@@ -16,6 +16,7 @@ nodes:
     # gsnn_weight 0.3 chosen on the validation scenes (0.3 / 0.5 / 0.8: 85.3 / 83.3 / 67.3 %,
     # docs/results.md); CMP − SAS − LN keeps 0.5.
     params: {space: position, gsnn_weight: 0.3, epochs: "${epochs}", patience: "${patience}",
+             replicate: "${replicate}",
              image_size: "${net_image_size}"}
   noln_sample:
     type: learning.SampleWeights

@@ -15,6 +15,7 @@ nodes:
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, spatial_softmax: false, gsnn_weight: 0.5, epochs: "${epochs}",
              patience: "${patience}",
+             replicate: "${replicate}",
              image_size: "${net_image_size}"}
   nosas_sample:
     type: learning.SampleWeights

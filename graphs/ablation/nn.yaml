@@ -14,6 +14,7 @@ nodes:
     threads: "${model_threads}"
     inputs: {dataset: cubes_5000.dataset, trunk: cubes_5000_ln.model}
     params: {space: position, epochs: "${epochs}", patience: "${patience}",
+             replicate: "${replicate}",
              image_size: "${net_image_size}"}
   nn_sample:
     type: learning.SampleWeights

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmpflow/plugin.hpp>
+#include <cmpflow/seed.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,6 +51,13 @@ LocalizationSummary run_localization(Context& ctx, const LocalizationOptions& op
 struct TrainCallbacks;  // learning.hpp
 // A training's progress, log and stop request, through the node's context.
 TrainCallbacks training_callbacks(Context& ctx);
+
+// The seed a training draws from: the node's, or for replicate n > 0 the node's mixed with n
+// (TrainOptions::replicate), so that a graph trains a network several times on the same data.
+inline std::uint64_t training_seed(const Context& ctx, int replicate) {
+  return replicate == 0 ? ctx.seed()
+                        : splitmix64_mix(ctx.seed() ^ splitmix64(static_cast<std::uint64_t>(replicate)));
+}
 
 void register_evaluation_nodes(Registrar& r);
 void register_export_nodes(Registrar& r);           // export_node.cpp

@@ -73,6 +73,9 @@ Contract& training_params(Contract& c) {
       .param("lr_patience", train(&TrainOptions::lr_patience), 1, 100000,
              "epochs on a plateau before a learning-rate drop")
       .param("val_split", &O::val_split, "split validated on every epoch")
+      .param("replicate", train(&TrainOptions::replicate), 0, 1000000,
+             "which training of several on the same data (0: the node's seed; n: that seed mixed "
+             "with n)")
       .own_thread()
       .depends_on_threads();
 }
@@ -119,7 +122,7 @@ void run_training(Context& ctx, const NetConfig& net, TrainOptions o, int image_
   const Examples train = load_examples(d, "train", image_size, space);
   const Examples val = load_examples(d, val_split, image_size, space);
   o.threads = ctx.threads();
-  o.seed = ctx.seed();
+  o.seed = training_seed(ctx, o.replicate);
   if (ctx.has_input("trunk")) o.trunk_from = ctx.in<Model>("trunk").path;
   if (o.data_parallel) o.comm = &ctx.communicator();
   ctx.log("training " + net.kind + " on " + d.summary() + ", " + std::to_string(o.threads) +

@@ -67,6 +67,9 @@ class TrainYaw : public Node {
         .param("augment", train(&TrainOptions::augment),
                "mirror each training view and turn it by a multiple of 90 degrees at random, its "
                "label with it")
+        .param("replicate", train(&TrainOptions::replicate), 0, 1000000,
+               "which training of several on the same data (0: the node's seed; n: that seed "
+               "mixed with n)")
         .own_thread()
         .depends_on_threads()
         .version(1);
@@ -79,7 +82,7 @@ class TrainYaw : public Node {
     const Examples train = load_yaw_examples(d, crops, "train", opt.view_size);
     const Examples val = load_yaw_examples(d, crops, "val", opt.view_size);
     opt.train.threads = ctx.threads();
-    opt.train.seed = ctx.seed();
+    opt.train.seed = training_seed(ctx, opt.train.replicate);
     ctx.log("training yaw on " + std::to_string(train.size()) + " crops of " + d.summary() + ", " +
             std::to_string(opt.train.threads) + " threads");
     const TrainReport r = learning::train(opt.net, train, val, opt.train, ctx.artifacts_dir(),

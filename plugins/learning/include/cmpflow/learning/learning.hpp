@@ -175,6 +175,10 @@ struct TrainOptions {
   bool cache_trunk = true;
   int threads = 1;
   std::uint64_t seed = 0;
+  // Which of several trainings of the same network on the same data this is: 0 trains from the
+  // node's seed, n > 0 from that seed mixed with n (training_seed in node_support.hpp). Only
+  // the training's own draws change (initial weights, batches, z); the data stay the same.
+  int replicate = 0;
   std::int64_t max_steps = 0;  // > 0: stop after that many steps (benchmarks)
   // Data-parallel training over the ranks of `comm` (docs/learning.md, "Data-parallel
   // training"): every rank runs train() with the same data and options; each computes on its
