@@ -11,7 +11,9 @@
 #include <cmpflow/scene/renderer.hpp>
 #include <cmpflow/scene/sampler.hpp>
 #include <cmpflow/testing.hpp>
+#include <cmpflow/types/crop.hpp>
 #include <cmpflow/types/goal.hpp>
+#include <cmpflow/types/perception.hpp>
 #include <cmpflow/types/image.hpp>
 #include <cmpflow/types/scene.hpp>
 #include <cmpflow/types/task.hpp>
@@ -252,6 +254,104 @@ TEST(SceneNodes, BuildDatasetWritesAnEmptySplitAndLoadDatasetReadsIt) {
   EXPECT_THAT(
       NodeRun(registry(), "scene.LoadDataset").param("path", (dir / "none.h5").string()).error(),
       HasSubstr("does not exist"));
+}
+
+// A tiny dataset file (2 train, 1 val, 0 test) of library scenes, its goals the targets' grasp
+// points (BuildDataset's default).
+Dataset tiny_dataset(const fs::path& dir) {
+  const auto [scene, task] = library_scenes(3);
+  std::vector<Image> image;
+  std::vector<Trajectory> trajectory;
+  PlannerConfig pcfg;
+  pcfg.samples = 20;
+  for (int k = 0; k < 3; ++k) {
+    image.push_back(render_scene(scene[k], task[k].target_class, RenderConfig(), k).image);
+    const Demonstration d = plan_demonstration(scene[k], task[k].target_class, pcfg, k);
+    Trajectory t;
+    t.phase = d.phase;
+    t.positions = d.positions;
+    trajectory.push_back(t);
+  }
+  return NodeRun(registry(), "scene.BuildDataset")
+      .packets_of("scene", scene)
+      .packets_of("task", task)
+      .packets_of("image", image)
+      .packets_of("trajectory", trajectory)
+      .param("train", 2)
+      .param("val", 1)
+      .param("test", 0)
+      .param("name", "crops")
+      .artifacts_dir(dir)
+      .run()
+      .value<Dataset>("dataset");
+}
+
+TEST(SceneNodes, RenderCropsCropsEveryDemonstrationAroundItsJitteredGoal) {
+  const Dataset d = tiny_dataset(temp_dir() / "crops");
+  const auto exact = NodeRun(registry(), "scene.RenderCrops")
+                         .input("dataset", d)
+                         .param("jitter", 0.0)
+                         .param("factor", 4.0)
+                         .param("window", 0.1)
+                         .run()
+                         .value<CropSet>("crops");
+  ASSERT_EQ(exact.splits.size(), 2u);
+  EXPECT_EQ(exact.spec.window, 0.1);
+  for (const char* name : {"train", "val"}) {
+    const DatasetSplit split = read_split(d.path, name);
+    const auto& c = exact.split(name);
+    ASSERT_EQ(c.crops.size(), static_cast<std::size_t>(split.size())) << name;
+    for (std::int64_t i = 0; i < split.size(); ++i) {
+      const Eigen::Vector3d goal = split.goals.row(i).transpose();
+      EXPECT_EQ(c.centres[i], goal);
+      EXPECT_EQ(c.crops[i].camera, crop_camera(split.scenes[i].camera, goal, CropSpec{4.0, 0.1}));
+      EXPECT_EQ(c.crops[i].rgb.cols, c.crops[i].camera.width);
+      EXPECT_EQ(c.crops[i].rgb.type(), CV_8UC3);
+    }
+  }
+  const auto moved = NodeRun(registry(), "scene.RenderCrops")
+                         .input("dataset", d)
+                         .param("jitter", 0.02)
+                         .run()
+                         .value<CropSet>("crops");
+  const DatasetSplit train = read_split(d.path, "train");
+  for (std::int64_t i = 0; i < train.size(); ++i) {
+    const Eigen::Vector3d off = moved.split("train").centres[i] - train.goals.row(i).transpose();
+    EXPECT_LE(off.head<2>().cwiseAbs().maxCoeff(), 0.02);
+    EXPECT_GT(off.head<2>().norm(), 0.0);
+    EXPECT_EQ(off.z(), 0.0);
+  }
+  EXPECT_THAT(NodeRun(registry(), "scene.RenderCrops")
+                  .input("dataset", d)
+                  .param("splits", "train,nope")
+                  .error(),
+              HasSubstr("nope"));
+}
+
+TEST(SceneNodes, RenderCropLooksWhereThePerceptionSaysAndNowhereElse) {
+  const auto [scene, task] = library_scenes(3);
+  std::vector<Perception> seen;
+  seen.push_back(perceive_ground_truth(scene[0], task[0].target_class));
+  seen.push_back(Perception());  // nothing found
+  seen.push_back(perceive_ground_truth(scene[2], task[2].target_class));
+  seen.back().grasp_point = Eigen::Vector3d(40.0, 30.0, -0.1);  // far off the camera's image
+  const auto out = NodeRun(registry(), "scene.RenderCrop", "look")
+                       .packets_of("scene", scene)
+                       .packets_of("perception", seen)
+                       .param("factor", 4.0)
+                       .graph_seed(kGraphSeed)
+                       .run();
+  Scene view = scene[0];
+  view.camera = crop_camera(scene[0].camera, seen[0].grasp_point, CropSpec{4.0, 0.12});
+  const Image expected =
+      render_scene(view, -1, RenderConfig(), cmpflow::tick_seed(cmpflow::node_seed(kGraphSeed, "look"), 0))
+          .image;
+  const Image& crop = out.packet<Image>("crop", 0);
+  EXPECT_EQ(crop.camera, view.camera);
+  EXPECT_EQ(cv::norm(crop.rgb, expected.rgb, cv::NORM_INF), 0.0);
+  EXPECT_FALSE(crop.has_target());  // pixels only: no ground truth travels to the actor
+  EXPECT_TRUE(out.packet<Image>("crop", 1).rgb.empty());
+  EXPECT_TRUE(out.packet<Image>("crop", 2).rgb.empty());  // a point it cannot crop: no crop
 }
 
 }  // namespace

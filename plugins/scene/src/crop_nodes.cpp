@@ -144,21 +144,28 @@ class RenderCrop : public Node {
             .input("scene", "Scene", Port::kStream, "the world's scene, to draw")
             .input("perception", "Perception", Port::kStream, "where the actor looks")
             .output("crop", "Image", Port::kStream,
-                    "the crop (its camera the window's); empty when nothing was perceived")
+                    "the crop (its camera the window's); empty when nothing was perceived or the "
+                    "point is off the camera's image")
             .reentrant());
   }
   void open(Context& ctx) override { o_ = ctx.options<O>().crop; }
   void process(Context& ctx) override {
     const Scene& scene = ctx.in<Scene>("scene");
     const auto& p = ctx.in<common::Perception>("perception");
-    if (!p.found) {
-      Image none;
-      none.rgb = cv::Mat(0, 0, CV_8UC3);
-      none.camera = scene.camera;
-      ctx.out<Image>("crop", std::move(none));
-      return;
+    Image crop;
+    if (p.found) {
+      try {
+        crop = crop_of(scene, p.grasp_point, o_, ctx.seed());
+      } catch (const Error& e) {  // a point the camera cannot crop (off its image): no crop
+        ctx.log("tick " + std::to_string(ctx.tick()) + ": no crop (" + e.what() + ")");
+      }
     }
-    ctx.out<Image>("crop", crop_of(scene, p.grasp_point, o_, ctx.seed()));
+    if (crop.rgb.empty()) {  // nothing perceived, or nothing to crop: an empty crop
+      crop = Image();
+      crop.rgb = cv::Mat(0, 0, CV_8UC3);
+      crop.camera = scene.camera;
+    }
+    ctx.out<Image>("crop", std::move(crop));
   }
 
  private:
