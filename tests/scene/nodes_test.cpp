@@ -216,26 +216,38 @@ TEST(SceneNodes, PlanDemonstrationPlansWhatTheLibraryPlans) {
 }
 
 // An empty split (val: 0) is written, with the phase samples of the others.
-TEST(SceneNodes, BuildDatasetWritesAnEmptySplitAndLoadDatasetReadsIt) {
-  const auto [scene, task] = library_scenes(3);
+// Scene, task, image and trajectory packets of n library scenes (rendered and planned by the
+// library), as BuildDataset receives them.
+struct Demonstrations {
+  std::vector<Scene> scene;
+  std::vector<Task> task;
   std::vector<Image> image;
   std::vector<Trajectory> trajectory;
+};
+Demonstrations library_demonstrations(int n) {
+  auto [scene, task] = library_scenes(n);
+  Demonstrations out{scene, task, {}, {}};
   PlannerConfig pcfg;
   pcfg.samples = 20;
-  for (int k = 0; k < 3; ++k) {
-    image.push_back(render_scene(scene[k], task[k].target_class, RenderConfig(), k).image);
+  for (int k = 0; k < n; ++k) {
+    out.image.push_back(render_scene(scene[k], task[k].target_class, RenderConfig(), k).image);
     const Demonstration d = plan_demonstration(scene[k], task[k].target_class, pcfg, k);
     Trajectory t;
     t.phase = d.phase;
     t.positions = d.positions;
-    trajectory.push_back(t);
+    out.trajectory.push_back(t);
   }
+  return out;
+}
+
+TEST(SceneNodes, BuildDatasetWritesAnEmptySplitAndLoadDatasetReadsIt) {
+  const Demonstrations demos = library_demonstrations(3);
   const fs::path dir = temp_dir() / "build";
   const auto out = NodeRun(registry(), "scene.BuildDataset")
-                       .packets_of("scene", scene)
-                       .packets_of("task", task)
-                       .packets_of("image", image)
-                       .packets_of("trajectory", trajectory)
+                       .packets_of("scene", demos.scene)
+                       .packets_of("task", demos.task)
+                       .packets_of("image", demos.image)
+                       .packets_of("trajectory", demos.trajectory)
                        .param("train", 2)
                        .param("val", 0)
                        .param("test", 1)
@@ -245,7 +257,7 @@ TEST(SceneNodes, BuildDatasetWritesAnEmptySplitAndLoadDatasetReadsIt) {
   const Dataset& d = out.value<Dataset>("dataset");
   EXPECT_EQ(d.path, dir / "tiny.h5");
   EXPECT_EQ(d.counts, (std::vector<std::int64_t>{2, 0, 1}));
-  EXPECT_EQ(read_split(d.path, "test").trajectories.at(0), trajectory[2].positions);
+  EXPECT_EQ(read_split(d.path, "test").trajectories.at(0), demos.trajectory[2].positions);
 
   EXPECT_THAT(NodeRun(registry(), "scene.LoadDataset").error(),
               HasSubstr("required param 'path' was not given"));
@@ -259,24 +271,12 @@ TEST(SceneNodes, BuildDatasetWritesAnEmptySplitAndLoadDatasetReadsIt) {
 // A tiny dataset file (2 train, 1 val, 0 test) of library scenes, its goals the targets' grasp
 // points (BuildDataset's default).
 Dataset tiny_dataset(const fs::path& dir) {
-  const auto [scene, task] = library_scenes(3);
-  std::vector<Image> image;
-  std::vector<Trajectory> trajectory;
-  PlannerConfig pcfg;
-  pcfg.samples = 20;
-  for (int k = 0; k < 3; ++k) {
-    image.push_back(render_scene(scene[k], task[k].target_class, RenderConfig(), k).image);
-    const Demonstration d = plan_demonstration(scene[k], task[k].target_class, pcfg, k);
-    Trajectory t;
-    t.phase = d.phase;
-    t.positions = d.positions;
-    trajectory.push_back(t);
-  }
+  const Demonstrations demos = library_demonstrations(3);
   return NodeRun(registry(), "scene.BuildDataset")
-      .packets_of("scene", scene)
-      .packets_of("task", task)
-      .packets_of("image", image)
-      .packets_of("trajectory", trajectory)
+      .packets_of("scene", demos.scene)
+      .packets_of("task", demos.task)
+      .packets_of("image", demos.image)
+      .packets_of("trajectory", demos.trajectory)
       .param("train", 2)
       .param("val", 1)
       .param("test", 0)
