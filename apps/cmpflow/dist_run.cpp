@@ -2,6 +2,8 @@
 // together.
 #include "dist_run.hpp"
 
+#include <unistd.h>
+
 #include <iostream>
 #include <memory>
 
@@ -66,13 +68,13 @@ int run_distributed(const c10d::DistSettings& s, const ResolvedGraph& graph,
   const int rank = s.rank;
   auto told = std::make_shared<std::atomic<bool> >(false);  // on_lost printed the failure
   o.on_lost = [&interrupt, rank, told](const std::string& m) {
-    std::cerr << "error: rank " << rank << ": " << m << "\n";
+    print_line("error: rank " + std::to_string(rank) + ": " + m);
     *told = true;
     interrupt = true;
   };
   try {
     auto comm = connect(o);
-    if (rank != 0) std::cerr << "cmpflow: " << comm->describe() << " joined\n";
+    if (rank != 0) print_line("cmpflow: " + comm->describe() + " joined");
     std::string error;
     const int rc = run_here(*comm, error);
     if (!comm->failure().empty()) return 1;
@@ -83,11 +85,23 @@ int run_distributed(const c10d::DistSettings& s, const ResolvedGraph& graph,
     comm->finish();
     return 0;
   } catch (const Error& e) {
-    if (!*told)
-      std::cerr << "error: rank " << rank << " of " << s.world_size << ": " << e.what() << "\n";
+    if (!*told) {
+      print_line("error: rank " + std::to_string(rank) + " of " + std::to_string(s.world_size) +
+                 ": " + e.what());
+    }
     return 1;
   }
 }
 #endif
+
+void print_line(const std::string& line) {
+  const std::string all = line + "\n";
+  std::cerr.flush();
+  for (std::size_t done = 0; done < all.size();) {
+    const ssize_t n = ::write(STDERR_FILENO, all.data() + done, all.size() - done);
+    if (n <= 0) return;  // stderr is gone: nothing else to tell it
+    done += static_cast<std::size_t>(n);
+  }
+}
 
 }  // namespace cmpflow::cli

@@ -21,6 +21,10 @@ int run_distributed(const c10d::DistSettings& settings, const ResolvedGraph& gra
                     const Registry& registry, std::atomic<bool>& interrupt,
                     const std::function<int(Communicator&, std::string&)>& run_here);
 
+// Writes `line` and a newline to stderr in one write(2): the ranks and their launcher share one
+// stderr, where a message written in pieces interleaves with another process's.
+void print_line(const std::string& line);
+
 // `cmpflow launch -n N -- COMMAND...` (argv after "launch").
 int launch(const std::vector<std::string>& args);
 

@@ -91,10 +91,8 @@ pid_t start_rank(int rank, int n, int port, const std::vector<std::string>& comm
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   execvp(argv[0], argv.data());
-  // One write, so that the ranks' messages do not interleave on the shared stderr.
-  const std::string message = "cmpflow launch: rank " + std::to_string(rank) + ": cannot start " +
-                              command[0] + ": " + std::strerror(errno) + "\n";
-  [[maybe_unused]] const auto written = write(STDERR_FILENO, message.data(), message.size());
+  print_line("cmpflow launch: rank " + std::to_string(rank) + ": cannot start " + command[0] +
+             ": " + std::strerror(errno));
   _exit(127);
 }
 
@@ -121,8 +119,9 @@ void stop_stragglers(const std::vector<pid_t>& pids, const std::vector<bool>& ru
   killed = killed || kill9;
   for (std::size_t r = 0; r < pids.size(); ++r) {
     if (!running[r]) continue;
-    std::cerr << "cmpflow launch: rank " << r << " still runs " << kStragglerS
-              << " s after a rank failed: " << (kill9 ? "SIGKILL" : "SIGTERM") << "\n";
+    print_line("cmpflow launch: rank " + std::to_string(r) + " still runs " +
+               std::to_string(static_cast<int>(kStragglerS)) + " s after a rank failed: " +
+               (kill9 ? "SIGKILL" : "SIGTERM"));
     kill(pids[r], kill9 ? SIGKILL : SIGTERM);
   }
 }
@@ -157,8 +156,8 @@ int wait_ranks(const std::vector<pid_t>& pids) {
       --left;
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         if (failed++ == 0) first_failure = std::chrono::steady_clock::now();
-        std::cerr << "cmpflow launch: rank " << r << " (pid " << pid << ") "
-                  << describe_status(status) << "\n";
+        print_line("cmpflow launch: rank " + std::to_string(r) + " (pid " + std::to_string(pid) +
+                   ") " + describe_status(status));
       }
     }
   }
@@ -206,7 +205,8 @@ int launch(const std::vector<std::string>& args) {
   const int failed = wait_ranks(pids);
   if (g_forwarded != 0) return 128 + g_forwarded;
   if (failed > 0) {
-    std::cerr << "cmpflow launch: " << failed << " of " << n << " ranks failed\n";
+    print_line("cmpflow launch: " + std::to_string(failed) + " of " + std::to_string(n) +
+               " ranks failed");
     return 1;
   }
   return 0;

@@ -100,10 +100,11 @@ int run_here(const Args& a, cmpflow::Registry& registry, const cmpflow::Resolved
       if (n.rank == rank) ++ran;
       if (n.rank == -1 && n.ticks > 0) ticks += (n.ticks + comm->size() - 1 - rank) / comm->size();
     }
-    std::cerr << "cmpflow: rank " << rank << ": " << (r.ok ? "done" : "failed") << ", ran " << ran
-              << " node(s) and " << ticks << " shared tick(s)\n";
+    print_line("cmpflow: rank " + std::to_string(rank) + ": " + (r.ok ? "done" : "failed") +
+               ", ran " + std::to_string(ran) + " node(s) and " + std::to_string(ticks) +
+               " shared tick(s)");
     if (!r.ok) {
-      std::cerr << "error: rank " << rank << ": " << r.error << "\n";
+      print_line("error: rank " + std::to_string(rank) + ": " + r.error);
       error = r.error;
       return kFailed;
     }

@@ -154,6 +154,12 @@ int scenario(const std::string& name, cmpflow::c10d::C10dCommunicator& c) {
 
 }  // namespace
 
+// One write per line: the ranks share one stderr, where a line written in pieces interleaves.
+void say(const std::string& line) {
+  const std::string all = line + "\n";
+  [[maybe_unused]] const auto n = ::write(STDERR_FILENO, all.data(), all.size());
+}
+
 int main(int argc, char** argv) {
   const std::string name = argc > 1 ? argv[1] : "";
   int rank = -1;
@@ -164,14 +170,14 @@ int main(int argc, char** argv) {
     o.identity = identity(rank);
     o.settings = cmpflow::c10d::dist_settings({}, [](const char* n) { return std::getenv(n); });
     o.on_lost = [rank](const std::string& m) {
-      std::cerr << "rank " << rank << ": lost: " << m << std::endl;
+      say("rank " + std::to_string(rank) + ": lost: " + m);
     };
     auto c = cmpflow::c10d::C10dCommunicator::connect(o);
     const int rc = scenario(name, *c);
     if (rc == 0) std::cout << "rank " << c->rank() << ": " << name << " ok" << std::endl;
     return rc;
   } catch (const std::exception& e) {
-    std::cerr << "rank " << rank << ": error: " << e.what() << std::endl;
+    say("rank " + std::to_string(rank) + ": error: " + e.what());
     return 1;
   }
 }
