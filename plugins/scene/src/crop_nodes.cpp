@@ -13,11 +13,14 @@
 #include <cmpflow/types/scene.hpp>
 #include <sstream>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "cmpflow/scene/random.hpp"
 #include "cmpflow/scene/renderer.hpp"
 #include "crop_nodes.hpp"
+#include "render_params.hpp"
 
 namespace cmpflow::scene {
 namespace {
@@ -58,28 +61,17 @@ template <class O>
 FieldRef<O, double> spec_field(double common::CropSpec::*m) {
   return {[m](O& o) -> double& { return o.crop.spec.*m; }};
 }
-template <class O, class F>
-FieldRef<O, F> render_field(F RenderConfig::*m) {
-  return {[m](O& o) -> F& { return o.crop.render.*m; }};
-}
-
 // The crop and render params of a node whose options hold a CropOptions `crop`.
 template <class O>
 Contract with_crop_params(Contract c) {
-  return c
-      .param("factor", spec_field<O>(&common::CropSpec::factor), 1.0, 32.0,
-             "the crop's resolution in multiples of the scene camera's")
+  c.param("factor", spec_field<O>(&common::CropSpec::factor), 1.0, 32.0,
+          "the crop's resolution in multiples of the scene camera's")
       .param("window", spec_field<O>(&common::CropSpec::window), 0.01, 2.0,
-             "side of the square the crop covers on the table (m)")
-      .param("supersample", render_field<O>(&RenderConfig::supersample), 1, 4,
-             "render this many times larger, then area-reduce")
-      .param("light_jitter", render_field<O>(&RenderConfig::light_jitter), 0.0, 0.5,
-             "relative brightness / light direction jitter")
-      .param("colour_jitter", render_field<O>(&RenderConfig::colour_jitter), 0.0, 0.5,
-             "relative per-object colour jitter")
-      .param("noise", render_field<O>(&RenderConfig::noise), 0.0, 50.0,
-             "sensor noise sd (8-bit levels)")
-      .param("shadows", render_field<O>(&RenderConfig::shadows), "soft cast shadows on the table");
+             "side of the square the crop covers on the table (m)");
+  return render_params(c, [](auto m) {
+    using F = std::remove_reference_t<decltype(std::declval<RenderConfig&>().*m)>;
+    return FieldRef<O, F>{[m](O& o) -> F& { return o.crop.render.*m; }};
+  });
 }
 
 class RenderCrops : public Node {
@@ -133,9 +125,13 @@ class RenderCrops : public Node {
   }
 };
 
+struct RenderCropOptions {
+  CropOptions crop;
+};
+
 class RenderCrop : public Node {
  public:
-  using O = RenderCropsOptions;  // jitter and splits are not params here
+  using O = RenderCropOptions;
   static Contract contract() {
     return with_crop_params<O>(
         Contract("scene.RenderCrop",

@@ -26,6 +26,7 @@
 #include "cmpflow/scene/renderer.hpp"
 #include "cmpflow/scene/sampler.hpp"
 #include "crop_nodes.hpp"
+#include "render_params.hpp"
 
 namespace cmpflow::scene {
 namespace {
@@ -190,21 +191,14 @@ class SampleScenes : public Node {
 class Render : public Node {
  public:
   static Contract contract() {
-    return Contract("scene.Render",
-                    "The camera's RGB image of a scene (OpenCV, shaded solids, mild jitter), "
-                    "with the target's mask and box")
-        .input("scene", "Scene", Port::kStream, "the scene to draw")
+    Contract c("scene.Render",
+               "The camera's RGB image of a scene (OpenCV, shaded solids, mild jitter), "
+               "with the target's mask and box");
+    c.input("scene", "Scene", Port::kStream, "the scene to draw")
         .optional_input("task", "Task", Port::kStream, "its target (for the mask and box)")
         .output("image", "Image", Port::kStream, "RGB image with camera and target ground truth")
-        .param("supersample", &RenderConfig::supersample, 1, 4,
-               "render this many times larger, then area-reduce")
-        .param("light_jitter", &RenderConfig::light_jitter, 0.0, 0.5,
-               "relative brightness / light direction jitter")
-        .param("colour_jitter", &RenderConfig::colour_jitter, 0.0, 0.5,
-               "relative per-object colour jitter")
-        .param("noise", &RenderConfig::noise, 0.0, 50.0, "sensor noise sd (8-bit levels)")
-        .param("shadows", &RenderConfig::shadows, "soft cast shadows on the table")
         .reentrant();
+    return render_params(c, [](auto m) { return field(m); });
   }
 
   void open(Context& ctx) override { cfg_ = ctx.options<RenderConfig>(); }
