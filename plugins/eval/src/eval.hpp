@@ -25,5 +25,6 @@ void register_tables(Registrar& r);
 void register_figures(Registrar& r);
 void register_curves(Registrar& r);
 void register_report(Registrar& r);
+void register_paired(Registrar& r);
 
 }  // namespace cmpflow::eval
