@@ -4,6 +4,7 @@
 #   build/bin/baxter_episode_pictures    docs/img/baxter_{success,wrong,unfeasible}.png
 #   build/bin/baxter_reach_map           the top-down reachability map of docs/baxter.md
 # identity-check.sh compares two builds' outputs of the same graphs byte for byte.
+# table2_replicates.py aggregates Table 2 over several trainings (docs/eval.md).
 add_executable(primitives_make_figure pictures/primitives_figure.cpp)
 target_link_libraries(primitives_make_figure PRIVATE cmpflow_primitives_lib cmpflow_draw ${OpenCV_LIBS})
 target_include_directories(primitives_make_figure PRIVATE ${CMAKE_SOURCE_DIR}/tests/primitives)
