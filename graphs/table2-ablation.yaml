@@ -1,6 +1,7 @@
 # yaml-language-server: $schema=../schemas/graph.schema.json
 cmpflow: 1
 extends: deploy.yaml
+include: [rows/best-of-s.yaml]
 name: table2-ablation
 doc: >-
   The paper's Table 2 in one run: the four models of graphs/ablation/ side by side on the same
@@ -8,7 +9,8 @@ doc: >-
   the same targets). Every branch uses the node ids and params of its ablation file, so a run of
   an ablation file and a run of this graph share their cache entries (datasets, models, episodes).
   Rows: NN, CMP − SAS − LN, CMP − LN, CMP; columns: success / unfeasible / wrong in %, the
-  paper's (real Baxter) beside ours (simulated Baxter).
+  paper's (real Baxter) beside ours (simulated Baxter). Beyond the paper, a fifth row: "CMP,
+  best of S" (rows/best-of-s.yaml), paired with CMP by episode (report's second table).
 nodes:
   # ---- NN (graphs/ablation/nn.yaml) ----
   cubes_5000_nn:
@@ -102,12 +104,12 @@ nodes:
   table2:
     type: eval.MergeTables
     inputs: {a: nn_outcomes.table, b: nosas_outcomes.table, c: noln_outcomes.table,
-             d: cmp_outcomes.table}
+             d: cmp_outcomes.table, e: best_outcomes.table}
     params: {title: "Table 2: outcomes on held-out scenes"}
   comparison:
     inputs: {table: table2.table}
   report:
-    inputs: {figure_5: nn_gallery.png, figure_6: noln_gallery.png}
+    inputs: {table_2: best_paired.table, figure_5: nn_gallery.png, figure_6: noln_gallery.png}
     params:
       title: "cmpflow: Table 2, ablation on the simulated Baxter"
       captions: "Verdicts (%);CMP: the first episode of each verdict (top and side views, planned path blue, executed red or green);CMP training curves (loss, validation CLL per weight dimension);Localization network training curves (loss, validation error in px);NN: the first episode of each verdict;CMP − LN: the first episode of each verdict"
@@ -119,3 +121,4 @@ nodes:
         demonstrations, 300 episodes).
 outputs:
   table2: comparison.table
+  best_of_s: best_paired.table

@@ -336,5 +336,126 @@ TEST(ExecutePolicy, WrongDimensionsAreAnError) {
                Error);
 }
 
+// ---- Choosing among samples (choose_policy) ----
+
+// A test double of a sampled path: start -> `via` in the first half of the duration, -> the goal in
+// the second, linearly in time (open loop: a measured state is ignored).
+class ViaRun : public common::PolicyRun {
+ public:
+  ViaRun(Eigen::VectorXd x0, Eigen::VectorXd via, Eigen::VectorXd goal, double tau)
+      : x0_(std::move(x0)), via_(std::move(via)), g_(std::move(goal)), tau_(tau) {}
+  bool step(double dt, const Eigen::VectorXd*, const Eigen::VectorXd*, const Eigen::VectorXd* goal,
+            Eigen::VectorXd& target, Eigen::VectorXd& target_vel) override {
+    if (goal) g_ = *goal;
+    t_ = std::min(tau_, t_ + dt);
+    const double u = t_ / tau_;
+    if (u < 0.5) {
+      target = x0_ + 2.0 * u * (via_ - x0_);
+      target_vel = 2.0 * (via_ - x0_) / tau_;
+    } else {
+      target = via_ + (2.0 * u - 1.0) * (g_ - via_);
+      target_vel = 2.0 * (g_ - via_) / tau_;
+    }
+    if (t_ >= tau_) target_vel.setZero();
+    return t_ < tau_;
+  }
+  double phase() const override { return t_ / tau_; }
+
+ private:
+  Eigen::VectorXd x0_, via_, g_;
+  double tau_, t_ = 0.0;
+};
+
+class Via : public common::Policy {
+ public:
+  explicit Via(Eigen::Vector3d via) : via_(std::move(via)) {}
+  std::unique_ptr<common::PolicyRun> start(const Eigen::VectorXd& x0, const Eigen::VectorXd& goal,
+                                           double duration_s) const override {
+    return std::make_unique<ViaRun>(x0, via_, goal, duration_s);
+  }
+  std::string describe() const override { return "via"; }
+  bool closed_loop() const override { return false; }
+  Eigen::Index dims() const override { return 3; }
+
+ private:
+  Eigen::Vector3d via_;
+};
+
+// A cube to grasp and, 12 cm to its left (+y), a 21-cm box that stands into the fingers' height
+// band all the way up the approach: a path swinging left passes through it, one swinging right
+// passes clear.
+EpisodeScene cube_and_tall_box() {
+  EpisodeScene s = one_cube();
+  ObjectSpec box;
+  box.size << 0.06, 0.06, 0.21;
+  box.pose.translation() << 0.70, 0.32, testing::kTableTop + 0.105;
+  box.mass = 0.4;
+  s.objects.push_back(box);
+  s.names = {"cube", "box"};
+  return s;
+}
+
+const Via kThroughTheBox(Eigen::Vector3d(0.70, 0.32, -0.02));
+const Via kClearOfIt(Eigen::Vector3d(0.70, 0.08, -0.02));
+
+TEST(ChoosePolicy, PrefersTheDrawWhoseFingersClearThePerceivedNeighbours) {
+  const EpisodeScene scene = cube_and_tall_box();
+  const common::Perception perceived = perceive_ground_truth(scene);
+  const PolicyChoice c = choose_policy(model(), perceived, {&kThroughTheBox, &kClearOfIt}, kStart,
+                                       scene.grasp_point, 3.0, {}, ChoiceOptions{});
+  ASSERT_EQ(c.scores.size(), 2u);
+  EXPECT_EQ(c.index, 1);
+  EXPECT_TRUE(c.scores[0].reachable);
+  EXPECT_LT(c.scores[0].clearance, 0.0) << "the left swing passes through the box";
+  EXPECT_GT(c.scores[1].clearance, 0.03) << "the least is at the goal, 4 cm from the box";
+  // And the choice is the right one in the world: the first draw touches the box, the chosen
+  // one lifts the cube.
+  const EpisodeResult first =
+      execute_policy(model(), scene, perceived, kThroughTheBox, kStart, scene.grasp_point, 3.0);
+  const EpisodeResult chosen =
+      execute_policy(model(), scene, perceived, kClearOfIt, kStart, scene.grasp_point, 3.0);
+  EXPECT_EQ(first.verdict, Verdict::kWrong);
+  ASSERT_FALSE(first.touched.empty());
+  EXPECT_NE(first.touched.front().find("box"), std::string::npos) << first.touched.front();
+  EXPECT_EQ(chosen.verdict, Verdict::kSuccess) << chosen.reason;
+}
+
+TEST(ChoosePolicy, KeepsTheFirstDrawUnlessAnotherIsStrictlyBetter) {
+  const EpisodeScene scene = cube_and_tall_box();
+  const common::Perception perceived = perceive_ground_truth(scene);
+  // Both clear the box by more than `enough`: the first stays.
+  const Via also_clear(Eigen::Vector3d(0.76, 0.10, -0.02));
+  const PolicyChoice c = choose_policy(model(), perceived, {&kClearOfIt, &also_clear}, kStart,
+                                       scene.grasp_point, 3.0, {}, ChoiceOptions{});
+  EXPECT_EQ(c.index, 0);
+  // One candidate alone: nothing to choose.
+  EXPECT_EQ(choose_policy(model(), perceived, {&kThroughTheBox}, kStart, scene.grasp_point, 3.0,
+                          {}, ChoiceOptions{})
+                .index,
+            0);
+  // A perception that did not report the box sees nothing to avoid: the first stays.
+  common::Perception blind = perceived;
+  blind.neighbours.clear();
+  EXPECT_EQ(choose_policy(model(), blind, {&kThroughTheBox, &kClearOfIt}, kStart,
+                          scene.grasp_point, 3.0, {}, ChoiceOptions{})
+                .index,
+            0);
+}
+
+TEST(ChoosePolicy, ADrawOutOfReachIsNeverChosen) {
+  const EpisodeScene scene = cube_and_tall_box();
+  const common::Perception perceived = perceive_ground_truth(scene);
+  const Via far_away(Eigen::Vector3d(2.5, 0.2, 0.0));  // 2.5 m out: no arm reaches it
+  const PolicyChoice c = choose_policy(model(), perceived, {&far_away, &kThroughTheBox}, kStart,
+                                       scene.grasp_point, 3.0, {}, ChoiceOptions{});
+  EXPECT_FALSE(c.scores[0].reachable);
+  EXPECT_TRUE(c.scores[1].reachable);
+  EXPECT_EQ(c.index, 1) << "a reachable draw, even a touching one, beats one out of reach";
+  EXPECT_THROW(choose_policy(model(), perceived, {}, kStart, scene.grasp_point, 3.0, {}, {}),
+               Error);
+  EXPECT_THROW(choose_policy(model(), perceived, {nullptr}, kStart, scene.grasp_point, 3.0, {}, {}),
+               Error);
+}
+
 }  // namespace
 }  // namespace cmpflow::baxter

@@ -12,6 +12,7 @@
 #include <cmpflow/types/image.hpp>
 #include <cmpflow/types/model.hpp>
 #include <cmpflow/types/task.hpp>
+#include <cmpflow/types/weight_set.hpp>
 #include <cmpflow/types/weights.hpp>
 #include <filesystem>
 #include <fstream>
@@ -363,6 +364,41 @@ TEST(LearningNodes, BoundChoicesReachTheModelAndTheSampler) {
   EXPECT_EQ(mean.first, mean.second);
   const auto drawn = sample("sample");
   EXPECT_NE(drawn.first, drawn.second);
+
+  // learning.DrawWeights (the learning_draws plugin): `samples` distinct draws per tick, each with
+  // the model's basis and space, the same on a second run (seeded by the tick), others on the next
+  // tick; an nn model is refused (it predicts one mean).
+  if (registry.find_node("learning.DrawWeights") == nullptr) return;
+  auto draw = [&](const cmpflow::common::Model& m) {
+    return cmpflow::testkit::NodeRun(registry, "learning.DrawWeights")
+        .param("samples", 3)
+        .input<cmpflow::common::Model>("model", m)
+        .packets_of<cmpflow::common::Image>("image", {image, image})
+        .packets_of<cmpflow::common::Task>("task", {task, task})
+        .run();
+  };
+  const auto draws = draw(model);
+  const auto& set0 = draws.packet<cmpflow::common::WeightSet>("draws", 0);
+  const auto& set1 = draws.packet<cmpflow::common::WeightSet>("draws", 1);
+  ASSERT_EQ(set0.draws.size(), 3u);
+  ASSERT_EQ(set1.draws.size(), 3u);
+  for (const auto& w : set0.draws) {
+    EXPECT_EQ(w.space, cmpflow::common::Space::kForce);
+    EXPECT_EQ(w.w.size(), w.basis.size());
+    EXPECT_NE(w.w, mean.first) << "a draw, not the mean";
+  }
+  EXPECT_NE(set0.draws[0].w, set0.draws[1].w);
+  EXPECT_NE(set0.draws[0].w, set1.draws[0].w);
+  const auto again = draw(model);
+  EXPECT_EQ(again.packet<cmpflow::common::WeightSet>("draws", 0).draws[2].w, set0.draws[2].w);
+  cmpflow::common::Model nn = model;
+  nn.kind = "nn";
+  try {
+    draw(nn);
+    ADD_FAILURE() << "an nn model was accepted";
+  } catch (const cmpflow::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs a cmp model"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

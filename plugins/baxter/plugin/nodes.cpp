@@ -107,6 +107,9 @@ struct EpisodeNodeOptions {
   RobotRun run;
 };
 
+// How baxter.ExecutePolicy picks among a policy and its alternatives (choose_policy).
+enum class Choose { kFirst, kClearance };
+
 // baxter.ExecutePolicy's settings. A phase of -1 is "none": no push, no moved target.
 struct PolicyNodeOptions {
   RobotRun run;
@@ -123,6 +126,8 @@ struct PolicyNodeOptions {
     return m;
   }();
   std::array<double, 3> move_offset = to_array(TargetMove{}.offset);
+  Choose choose = Choose::kFirst;  // among the policy's alternatives
+  ChoiceOptions choice;
 };
 
 // A field of O's RobotRun, or of a part of its ExecutionOptions.
@@ -301,6 +306,13 @@ class ExecutePolicy : public Node {
         .param("move_phase", field(&O::move, &TargetMove::phase), -1.0, 1.0,
                "phase at which the target moves (-1: never); the policy gets the new goal")
         .param("move_offset", &O::move_offset, "how far the target moves (m)")
+        .param("choose", &O::choose, {{"first", Choose::kFirst}, {"clearance", Choose::kClearance}},
+               "with alternatives on the policy (further draws of the model): run the first (the "
+               "policy itself), or the one whose predicted approach keeps the open fingers "
+               "clearest of the perceived neighbours, within reach (docs/baxter.md, \"Choosing "
+               "among samples\")")
+        .param("choose_enough", field(&O::choice, &ChoiceOptions::enough), 0.0, 0.5,
+               "choose: clearance counted up to this (m): of the draws that keep it, the first")
         .uncacheable();
     return execution_contract<O>(c);
   }
@@ -334,8 +346,21 @@ class ExecutePolicy : public Node {
     }
     const Push* push = opt_.push.phase >= 0.0 ? &opt_.push : nullptr;
     const TargetMove* move = opt_.move.phase >= 0.0 ? &opt_.move : nullptr;
-    const EpisodeResult r = execute_policy(*model_, es, perceived, *handle.policy, scene.start,
-                                           goal, opt_.duration, opt_.run.execution, push, move);
+    const common::Policy* policy = handle.policy.get();
+    if (opt_.choose == Choose::kClearance && !handle.alternatives.empty()) {
+      std::vector<const common::Policy*> candidates{policy};
+      for (const auto& a : handle.alternatives) {
+        if (!a) throw Error("the policy's alternatives hold an empty policy");
+        candidates.push_back(a.get());
+      }
+      const PolicyChoice c = choose_policy(*model_, perceived, candidates, scene.start, goal,
+                                           opt_.duration, opt_.run.execution, opt_.choice);
+      policy = candidates[static_cast<std::size_t>(c.index)];
+      ++episodes_;
+      if (c.index != 0) ++others_;
+    }
+    const EpisodeResult r = execute_policy(*model_, es, perceived, *policy, scene.start, goal,
+                                           opt_.duration, opt_.run.execution, push, move);
     ctx.out<std::string>(
         "picture", opt_.run.render ? write_picture(ctx, *model_, es, {scene.start, goal}, r) : "");
     Eigen::MatrixXd planned(2, 3);
@@ -345,9 +370,17 @@ class ExecutePolicy : public Node {
                              to_outcome(r, ctx.tick(), opt_.run.label, task.target_class, planned));
   }
 
+  void close(Context& ctx) override {
+    if (episodes_ > 0) {
+      ctx.log("chose another draw than the first in " + std::to_string(others_.load()) + " of " +
+              std::to_string(episodes_.load()) + " episodes");
+    }
+  }
+
  private:
   std::unique_ptr<RobotModel> model_;
   O opt_;
+  std::atomic<long> episodes_{0}, others_{0};
 };
 
 }  // namespace

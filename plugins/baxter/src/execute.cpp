@@ -555,4 +555,65 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
   return grasp_lift_return(e, home.q);
 }
 
+PolicyChoice choose_policy(const RobotModel& model, const common::Perception& perceived,
+                           const std::vector<const common::Policy*>& candidates,
+                           const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                           double duration, const ExecutionOptions& options,
+                           const ChoiceOptions& choice) {
+  if (candidates.empty()) throw Error("choose_policy: no candidates");
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (candidates[i] == nullptr) throw Error("choose_policy: candidate " + std::to_string(i) + " is empty");
+  }
+  PolicyChoice out;
+  const IkSolver ik(ArmChain::from_model(model), options.ik);
+  const IkResult home = ik.solve_axis(start, -Eigen::Vector3d::UnitZ(), neutral_pose());
+  if (!perceived.found || !home.ok) {
+    out.scores.assign(candidates.size(), CandidateScore{});
+    return out;
+  }
+  // As execute_policy: the wrist turns in phase from the start's yaw to the grasp's, and the
+  // policy runs to the goal raised by the pre-grasp height.
+  const std::vector<FingerFootprint> fingers =
+      open_finger_footprints(model, options.world, ik.chain().tip_link());
+  const bool align = options.grasp.align_yaw;
+  const double yaw_from = tool_yaw(ik.chain().fk(home.q).rotation());
+  const double yaw_to =
+      align ? clear_grasp_yaw(perceived, goal, yaw_from, fingers, options.grasp.yaw_clearance).yaw
+            : yaw_from;
+  const Eigen::Vector3d raise =
+      std::max(0.0, options.descent.pregrasp_height) * Eigen::Vector3d::UnitZ();
+  const double dt = options.world.dt;
+  const long max_steps = static_cast<long>(std::ceil((duration + 3.0) / dt));
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    CandidateScore score;
+    score.clearance = std::numeric_limits<double>::infinity();
+    std::unique_ptr<common::PolicyRun> run = candidates[i]->start(start, goal + raise, duration);
+    Eigen::VectorXd target(3), target_vel(3);
+    JointVector q = home.q;
+    for (long k = 0; k < max_steps; ++k) {
+      const bool more = run->step(dt, nullptr, nullptr, nullptr, target, target_vel);
+      const double yaw = yaw_at(yaw_from, yaw_to, run->phase());
+      const IkResult r = solve_down(ik, target.head<3>(), align ? &yaw : nullptr, q);
+      if (!r.ok) {
+        score.reachable = false;
+        break;
+      }
+      q = r.q;
+      const double turned = align ? yaw : tool_yaw(ik.chain().fk(q).rotation());
+      score.clearance =
+          std::min(score.clearance, finger_clearance(perceived, target.head<3>(), turned, fingers));
+      if (!more) break;
+    }
+    const double value = score.reachable ? std::min(score.clearance, choice.enough)
+                                         : -std::numeric_limits<double>::infinity();
+    if (i == 0 || value > best + 1e-9) {
+      best = value;
+      out.index = static_cast<int>(i);
+    }
+    out.scores.push_back(score);
+  }
+  return out;
+}
+
 }  // namespace cmpflow::baxter

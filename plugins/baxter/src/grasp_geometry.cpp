@@ -93,7 +93,8 @@ double separation(const Polygon& a, const Polygon& b) {
   return best;
 }
 
-// The fingers' clearance from the perceived neighbours with the tool at `tool` and turned to `yaw`.
+}  // namespace
+
 double finger_clearance(const common::Perception& perceived, const Eigen::Vector3d& tool,
                         double yaw, const std::vector<FingerFootprint>& fingers) {
   const Eigen::Matrix2d r = top_down_rotation(yaw).topLeftCorner<2, 2>();
@@ -113,8 +114,6 @@ double finger_clearance(const common::Perception& perceived, const Eigen::Vector
   }
   return clearance;
 }
-
-}  // namespace
 
 double grasp_yaw(const common::PerceivedObject& object, double current) {
   const double period = grasp_period(object);

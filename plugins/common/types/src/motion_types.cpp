@@ -1,4 +1,4 @@
-// The motion types (Trajectory, Weights, WeightDistribution, Goal): their registration
+// The motion types (Trajectory, Weights, WeightSet, WeightDistribution, Goal): their registration
 // with the framework and their versioned binary serializers for the cache. Every serializer
 // writes its layout version first; loading another version, impossible sizes or an unknown
 // enum value is an Error that says what was found and what to do.
@@ -10,6 +10,7 @@
 #include "cmpflow/types/archive_eigen.hpp"
 #include "cmpflow/types/goal.hpp"
 #include "cmpflow/types/trajectory.hpp"
+#include "cmpflow/types/weight_set.hpp"
 #include "cmpflow/types/weights.hpp"
 #include "registrations.hpp"
 
@@ -18,6 +19,7 @@ namespace {
 
 constexpr std::int32_t kTrajectoryVersion = 2;    // 2: archive_eigen.hpp
 constexpr std::int32_t kWeightsVersion = 3;       // 2: min_jerk_reference; 3: archive_eigen.hpp
+constexpr std::int32_t kWeightSetVersion = 1;
 constexpr std::int32_t kDistributionVersion = 3;  // 2: min_jerk_reference; 3: archive_eigen.hpp
 constexpr std::int32_t kGoalVersion = 2;          // 2: archive_eigen.hpp
 
@@ -93,6 +95,32 @@ Weights load_weights(InArchive& a) {
   return w;
 }
 
+// A set: its size, then each draw as a Weights; every draw has the first one's basis and space.
+void save_weight_set(const WeightSet& s, OutArchive& a) {
+  a.write(kWeightSetVersion);
+  a.write<std::int64_t>(static_cast<std::int64_t>(s.draws.size()));
+  for (const Weights& w : s.draws) save_weights(w, a);
+}
+WeightSet load_weight_set(InArchive& a) {
+  check_version(a, kWeightSetVersion, "WeightSet");
+  const auto n = a.read<std::int64_t>();
+  if (n < 0 || n > 1000000) {
+    throw Error("cached WeightSet is corrupt: " + std::to_string(n) + " draws; clear the cache");
+  }
+  WeightSet s;
+  s.draws.reserve(static_cast<std::size_t>(n));
+  for (std::int64_t i = 0; i < n; ++i) {
+    s.draws.push_back(load_weights(a));
+    const Weights& w = s.draws.back();
+    const Weights& first = s.draws.front();
+    if (!(w.basis == first.basis) || w.space != first.space) {
+      throw Error("cached WeightSet is corrupt: draw " + std::to_string(i) +
+                  " has another basis or space than draw 0; clear the cache");
+    }
+  }
+  return s;
+}
+
 void save_distribution(const WeightDistribution& d, OutArchive& a) {
   a.write(kDistributionVersion);
   save_matrix(a, d.mean);
@@ -140,6 +168,9 @@ void register_motion_types(Registrar& r) {
                       "RBF weights with their basis (kernels, width, dims) and space "
                       "(position, or force with the DMP gains)",
                       save_weights, load_weights);
+  r.add_type<WeightSet>("WeightSet",
+                        "several draws of weights for one image and task, of one basis and space",
+                        save_weight_set, load_weight_set);
   r.add_type<WeightDistribution>("WeightDistribution",
                                  "Gaussian N(mean, cov) over RBF weights (ProMP), with its basis",
                                  save_distribution, load_distribution);

@@ -11,7 +11,7 @@
 namespace cmpflow::common {
 
 void register_scene_types(Registrar& r);     // Camera, Image, CropSet, Scene, Task (scene_types.cpp)
-void register_motion_types(Registrar& r);    // Trajectory, Weights, WeightDistribution, Goal
+void register_motion_types(Registrar& r);    // Trajectory, Weights, WeightSet, WeightDistribution, Goal
 void register_model_type(Registrar& r);      // Model (model_types.cpp)
 void register_outcome_type(Registrar& r);    // Outcome (outcome_types.cpp)
 void register_reach_map_type(Registrar& r);  // ReachMap (reach_map.cpp)

@@ -145,4 +145,37 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
                              double duration, const ExecutionOptions& options = {},
                              const Push* push = nullptr, const TargetMove* move = nullptr);
 
+// Choosing among samples ("CMP, best of S"; docs/baxter.md, "Choosing among samples"): a
+// stochastic model can be drawn several times, and the actor can predict each draw's approach on
+// its own model before moving — with the same perception, the same start and goal, nothing of the
+// world. Each candidate policy is run open loop (no measurement fed back) to the pre-grasp point at
+// the world's control step, the wrist turning as execute_policy turns it, IK per step (seeded by
+// the previous step) on the actor's arm; its score is the open fingers' least clearance from the
+// perceived neighbours along that approach (finger_clearance), counted up to `enough`; a candidate
+// with a step out of reach scores below every reachable one. The chosen one is the first of the
+// best score: candidate 0 — the model's first draw, the one the plain row executes — unless
+// another is strictly better.
+struct ChoiceOptions {
+  double enough = 0.02;  // m
+};
+
+struct CandidateScore {
+  bool reachable = true;
+  double clearance = 0.0;  // m, the least along the approach (+infinity: no neighbour in reach)
+};
+
+struct PolicyChoice {
+  int index = 0;
+  std::vector<CandidateScore> scores;  // one per candidate, in order
+};
+
+// Scores `candidates` (at least one, none null) and picks one, as above. Nothing to choose — the
+// perception found no target, or the start is out of reach — picks candidate 0 (execute_policy
+// then reports why).
+PolicyChoice choose_policy(const RobotModel& model, const common::Perception& perceived,
+                           const std::vector<const common::Policy*>& candidates,
+                           const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                           double duration, const ExecutionOptions& options,
+                           const ChoiceOptions& choice);
+
 }  // namespace cmpflow::baxter

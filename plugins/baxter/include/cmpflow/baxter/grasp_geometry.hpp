@@ -42,6 +42,12 @@ std::vector<FingerFootprint> open_finger_footprints(const RobotModel& model,
                                                     const WorldOptions& world,
                                                     const std::string& tool_link);
 
+// The smallest signed distance (m) in the horizontal plane from an open finger, the tool at `tool`
+// turned to `yaw`, to a perceived neighbour that reaches into that finger's height band (< 0: they
+// overlap); +infinity when none does.
+double finger_clearance(const common::Perception& perceived, const Eigen::Vector3d& tool,
+                        double yaw, const std::vector<FingerFootprint>& fingers);
+
 struct GraspYaw {
   double yaw = 0.0;
   // The smallest signed distance (m) in the horizontal plane from an open finger to another

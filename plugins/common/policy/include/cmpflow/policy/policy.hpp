@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace cmpflow::common {
 
@@ -43,9 +44,13 @@ class Policy {
   virtual Eigen::Index dims() const = 0;
 };
 
-// The value type registered as "Policy".
+// The value type registered as "Policy": the policy to run and, optionally, alternatives — further
+// draws of the same model, in the order drawn — among which an executor may choose the one its
+// own model predicts best (baxter.ExecutePolicy's `choose`; docs/baxter.md, "Choosing among
+// samples"). Without a choice rule the executor runs `policy`.
 struct PolicyHandle {
   std::shared_ptr<const Policy> policy;
+  std::vector<std::shared_ptr<const Policy>> alternatives;
 };
 
 }  // namespace cmpflow::common
