@@ -12,17 +12,17 @@ doc: >-
 args: {alternatives: 7, choose_enough: 0.02}
 nodes:
   best_draws:  # the further draws (their own node: their own seed per episode)
-    type: learning.DrawWeights
+    type: sampling.DrawWeights
     inputs: {image: render.image, task: scenes.task, model: cubes_5000_cmp_force.model}
     params: {samples: "${alternatives}"}
-  best_policy:
-    type: primitives.MakePolicy
-    inputs: {weights: cmp_sample.weights, goal: cmp_localize.goal,
-             alternatives: best_draws.draws}
-  best_execute:
+  best_alternatives:
+    type: sampling.MakePolicies
+    inputs: {weights: best_draws.draws, goal: cmp_localize.goal}
+  best_execute:  # CMP's own policy (cmp_policy) or one of the alternatives
     type: baxter.ExecutePolicy
     inputs: {scene: scenes.scene, task: scenes.task, perception: perceive.perception,
-             policy: best_policy.policy, goal: cmp_localize.goal}
+             policy: cmp_policy.policy, alternatives: best_alternatives.policies,
+             goal: cmp_localize.goal}
     params: {label: "CMP, best of S", render: true, pregrasp_height: "${pregrasp_height}",
              descent_retries: "${descent_retries}", align_yaw: "${align_yaw}",
              yaw_clearance: "${yaw_clearance}", choose: clearance,

@@ -27,6 +27,3 @@ cmpflow_warnings(cmpflow_learning_lib)
 cmpflow_add_plugin(learning SOURCES src/nodes.cpp src/eval_nodes.cpp src/export_node.cpp
                    src/perception_eval.cpp src/yaw_nodes.cpp
                    LIBS cmpflow_learning_lib cmpflow_report)
-# Deployment-time draws for an executor that chooses among samples: their own plugin, so that the
-# training nodes' cache keys (which hash the learning plugin's file) stay when it changes.
-cmpflow_add_plugin(learning_draws SOURCES src/draw_nodes.cpp LIBS cmpflow_learning_lib)

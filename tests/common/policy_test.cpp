@@ -50,7 +50,7 @@ class Line : public Policy {
 };
 
 TEST(Policy, AnExecutorStepsARunToItsGoal) {
-  const PolicyHandle handle{std::make_shared<const Line>(true), {}};
+  const PolicyHandle handle{std::make_shared<const Line>(true)};
   auto run = handle.policy->start(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 2, 3), 1.0);
   Eigen::VectorXd pos, vel;
   int steps = 0;

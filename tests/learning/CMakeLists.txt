@@ -20,8 +20,11 @@ if(TARGET cmpflow_learning_lib)
 endif()
 if(TARGET cmpflow_learning)
   cmpflow_add_test(learning_graph_test SOURCES graph_test.cpp
-                   LIBS cmpflow_dataset cmpflow_report ${OpenCV_LIBS} LABELS learning)
-  add_dependencies(learning_graph_test cmpflow_learning cmpflow_learning_draws cmpflow_common_types)
+                   LIBS cmpflow_dataset cmpflow_report cmpflow_policy ${OpenCV_LIBS} LABELS learning)
+  add_dependencies(learning_graph_test cmpflow_learning cmpflow_common_types)
+  if(TARGET cmpflow_sampling)
+    add_dependencies(learning_graph_test cmpflow_sampling)
+  endif()
   cmpflow_add_test(learning_yaw_nodes_test SOURCES yaw_nodes_test.cpp
                    LIBS cmpflow_dataset cmpflow_report ${OpenCV_LIBS} LABELS learning)
   add_dependencies(learning_yaw_nodes_test cmpflow_learning cmpflow_common_types)

@@ -5,6 +5,7 @@
 
 #include <cmpflow/dataset/dataset.hpp>
 #include <cmpflow/plugin.hpp>
+#include <cmpflow/policy/policy_set.hpp>
 #include <cmpflow/report/table.hpp>
 #include <cmpflow/session.hpp>
 #include <cmpflow/testing.hpp>
@@ -365,12 +366,13 @@ TEST(LearningNodes, BoundChoicesReachTheModelAndTheSampler) {
   const auto drawn = sample("sample");
   EXPECT_NE(drawn.first, drawn.second);
 
-  // learning.DrawWeights (the learning_draws plugin): `samples` distinct draws per tick, each with
-  // the model's basis and space, the same on a second run (seeded by the tick), others on the next
-  // tick; an nn model is refused (it predicts one mean).
-  if (registry.find_node("learning.DrawWeights") == nullptr) return;
+  // sampling.DrawWeights (the sampling plugin, on this model): `samples` distinct draws per tick,
+  // each with the model's basis and space, the same on a second run (seeded by the tick), others on
+  // the next tick; an nn model is refused (it predicts one mean). sampling.MakePolicies makes one
+  // policy of each draw and refuses draws of two spaces.
+  ASSERT_NE(registry.find_node("sampling.DrawWeights"), nullptr) << "the sampling plugin is built with the learning plugin";
   auto draw = [&](const cmpflow::common::Model& m) {
-    return cmpflow::testkit::NodeRun(registry, "learning.DrawWeights")
+    return cmpflow::testkit::NodeRun(registry, "sampling.DrawWeights")
         .param("samples", 3)
         .input<cmpflow::common::Model>("model", m)
         .packets_of<cmpflow::common::Image>("image", {image, image})
@@ -398,6 +400,23 @@ TEST(LearningNodes, BoundChoicesReachTheModelAndTheSampler) {
     ADD_FAILURE() << "an nn model was accepted";
   } catch (const cmpflow::Error& e) {
     EXPECT_NE(std::string(e.what()).find("needs a cmp model"), std::string::npos) << e.what();
+  }
+  const auto policies = cmpflow::testkit::NodeRun(registry, "sampling.MakePolicies")
+                            .packets_of<cmpflow::common::WeightSet>("weights", {set0})
+                            .run();
+  const auto& made = policies.packet<cmpflow::common::PolicySet>("policies", 0);
+  ASSERT_EQ(made.policies.size(), 3u);
+  EXPECT_TRUE(made.policies[0]->closed_loop()) << "force-space draws make closed-loop policies";
+  cmpflow::common::WeightSet mixed = set0;
+  mixed.draws[1].space = cmpflow::common::Space::kPosition;
+  try {
+    cmpflow::testkit::NodeRun(registry, "sampling.MakePolicies")
+        .packets_of<cmpflow::common::WeightSet>("weights", {mixed})
+        .run();
+    ADD_FAILURE() << "draws of two spaces were accepted";
+  } catch (const cmpflow::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("draw 1 is in position space"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -9,7 +9,6 @@
 #include <cmpflow/testing.hpp>
 #include <cmpflow/types/goal.hpp>
 #include <cmpflow/types/trajectory.hpp>
-#include <cmpflow/types/weight_set.hpp>
 #include <cmpflow/types/weights.hpp>
 #include <random>
 
@@ -259,38 +258,6 @@ TEST(MakePolicyNode, MakesClosedAndOpenLoopPolicies) {
                         .packets_of<common::Goal>("goal", {goal_of(Eigen::Vector2d(1, 2))})),
             "node 'n' (primitives.MakePolicy) failed: on tick 0: goal has 2 coordinates, the "
             "weights have 3 dims");
-}
-
-// Alternatives (further draws of the same model) travel on the handle, each its own policy; one
-// of another space or basis is refused, naming which.
-TEST(MakePolicyNode, PackagesAlternativesOfTheSameSpace) {
-  const common::Trajectory d = demo();
-  const Eigen::VectorXd end = d.positions.row(99).transpose();
-  common::Weights other = fitted("force");
-  other.w *= 1.5;
-  const auto out = node("primitives.MakePolicy")
-                       .packets_of<common::Weights>("weights", {fitted("force")})
-                       .packets_of<common::Goal>("goal", {goal_of(end)})
-                       .packets_of<common::WeightSet>(
-                           "alternatives", {common::WeightSet{{fitted("force"), other}}})
-                       .run();
-  const auto& h = out.packet<common::PolicyHandle>("policy", 0);
-  ASSERT_EQ(h.alternatives.size(), 2u);
-  // The first alternative is the same weights: the same path; the second another one.
-  auto path = [&](const common::Policy& p) {
-    auto run = p.start(d.positions.row(0).transpose(), Eigen::VectorXd(), 1.0);
-    Eigen::VectorXd x, v;
-    std::vector<Eigen::VectorXd> xs;
-    for (int i = 0; i < 50 && run->step(0.01, nullptr, nullptr, nullptr, x, v); ++i) xs.push_back(x);
-    return xs;
-  };
-  EXPECT_EQ(path(*h.alternatives[0]), path(*h.policy));
-  EXPECT_NE(path(*h.alternatives[1]), path(*h.policy));
-  EXPECT_THAT(failure(node("primitives.MakePolicy")
-                          .packets_of<common::Weights>("weights", {fitted("force")})
-                          .packets_of<common::WeightSet>(
-                              "alternatives", {common::WeightSet{{fitted("position")}}})),
-              HasSubstr("alternative 0 is in position space"));
 }
 
 // Bound params reach the node's options struct: an enum choice and an int into the RolloutOptions

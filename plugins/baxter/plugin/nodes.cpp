@@ -8,6 +8,7 @@
 #include <cmpflow/hash.hpp>
 #include <cmpflow/plugin.hpp>
 #include <cmpflow/policy/policy.hpp>
+#include <cmpflow/policy/policy_set.hpp>
 #include <cmpflow/types/goal.hpp>
 #include <cmpflow/types/outcome.hpp>
 #include <cmpflow/types/perception.hpp>
@@ -275,6 +276,9 @@ class ExecutePolicy : public Node {
         .input("policy", "Policy", Port::kStream, "the primitive (primitives.MakePolicy)")
         .optional_input("goal", "Goal", Port::kStream,
                         "the goal (default: the perceived target's grasp point)")
+        .optional_input("alternatives", "PolicySet", Port::kStream,
+                        "further draws of the same model as policies (sampling.MakePolicies), "
+                        "which `choose` may run instead of `policy`")
         .output("outcome", "Outcome", Port::kStream, "verdict, reason, executed paths")
         .param("duration", &O::duration, 0.1, 120.0, "the primitive's duration (s)")
         .param("feedback_threshold",
@@ -307,8 +311,8 @@ class ExecutePolicy : public Node {
                "phase at which the target moves (-1: never); the policy gets the new goal")
         .param("move_offset", &O::move_offset, "how far the target moves (m)")
         .param("choose", &O::choose, {{"first", Choose::kFirst}, {"clearance", Choose::kClearance}},
-               "with alternatives on the policy (further draws of the model): run the first (the "
-               "policy itself), or the one whose predicted approach keeps the open fingers "
+               "with alternatives wired: run `policy` itself, or of it and the alternatives the "
+               "one whose predicted approach keeps the open fingers "
                "clearest of the perceived neighbours, within reach (docs/baxter.md, \"Choosing "
                "among samples\")")
         .param("choose_enough", field(&O::choice, &ChoiceOptions::enough), 0.0, 0.5,
@@ -347,10 +351,10 @@ class ExecutePolicy : public Node {
     const Push* push = opt_.push.phase >= 0.0 ? &opt_.push : nullptr;
     const TargetMove* move = opt_.move.phase >= 0.0 ? &opt_.move : nullptr;
     const common::Policy* policy = handle.policy.get();
-    if (opt_.choose == Choose::kClearance && !handle.alternatives.empty()) {
+    if (opt_.choose == Choose::kClearance && ctx.has_input("alternatives")) {
       std::vector<const common::Policy*> candidates{policy};
-      for (const auto& a : handle.alternatives) {
-        if (!a) throw Error("the policy's alternatives hold an empty policy");
+      for (const auto& a : ctx.in<common::PolicySet>("alternatives").policies) {
+        if (!a) throw Error("the alternatives hold an empty policy");
         candidates.push_back(a.get());
       }
       const PolicyChoice c = choose_policy(*model_, perceived, candidates, scene.start, goal,

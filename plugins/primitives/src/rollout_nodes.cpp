@@ -1,7 +1,6 @@
 // primitives.Reconstruct, primitives.Integrate and primitives.MakePolicy: from weights to paths
 // (open loop) and to policies an executor runs in closed loop.
 #include <cmpflow/policy/policy.hpp>
-#include <cmpflow/types/weight_set.hpp>
 #include <string>
 #include <vector>
 
@@ -139,9 +138,6 @@ class MakePolicy : public Node {
         .optional_input("goal", "Goal", Port::kStream,
                         "default goal for the force-space policy (used when the executor "
                         "starts it with an empty goal)")
-        .optional_input("alternatives", "WeightSet", Port::kStream,
-                        "further draws of the same model, packaged as the policy's alternatives "
-                        "for an executor that chooses among samples (same space and basis)")
         .output("policy", "Policy", Port::kStream, "the policy (never cached)");
     rollout_params(c, &PolicyNodeOptions::rollout).reentrant();
     return c;
@@ -157,20 +153,6 @@ class MakePolicy : public Node {
     }
     common::PolicyHandle h;
     h.policy = make_policy(w, opt_.rollout, goal);
-    if (ctx.has_input("alternatives")) {
-      const auto& set = ctx.in<common::WeightSet>("alternatives");
-      for (std::size_t i = 0; i < set.draws.size(); ++i) {
-        const common::Weights& a = set.draws[i];
-        check_weights(a);
-        if (a.space != w.space || !(a.basis == w.basis)) {
-          throw Error("alternative " + std::to_string(i) + " is in " + common::to_string(a.space) +
-                      " space with " + std::to_string(a.basis.size()) + " weights; the weights are " +
-                      common::to_string(w.space) + " with " + std::to_string(w.basis.size()) +
-                      ": draw them from the same model");
-        }
-        h.alternatives.push_back(make_policy(a, opt_.rollout, goal));
-      }
-    }
     ctx.out("policy", std::move(h));
   }
 

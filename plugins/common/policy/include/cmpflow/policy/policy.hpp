@@ -16,7 +16,6 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
-#include <vector>
 
 namespace cmpflow::common {
 
@@ -44,13 +43,9 @@ class Policy {
   virtual Eigen::Index dims() const = 0;
 };
 
-// The value type registered as "Policy": the policy to run and, optionally, alternatives — further
-// draws of the same model, in the order drawn — among which an executor may choose the one its
-// own model predicts best (baxter.ExecutePolicy's `choose`; docs/baxter.md, "Choosing among
-// samples"). Without a choice rule the executor runs `policy`.
+// The value type registered as "Policy".
 struct PolicyHandle {
   std::shared_ptr<const Policy> policy;
-  std::vector<std::shared_ptr<const Policy>> alternatives;
 };
 
 }  // namespace cmpflow::common
