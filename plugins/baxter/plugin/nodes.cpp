@@ -317,6 +317,8 @@ class ExecutePolicy : public Node {
                "among samples\")")
         .param("choose_enough", field(&O::choice, &ChoiceOptions::enough), 0.0, 0.5,
                "choose: clearance counted up to this (m): of the draws that keep it, the first")
+        .param("choose_resolution", field(&O::choice, &ChoiceOptions::resolution), 0.0, 0.1,
+               "choose: a draw replaces an earlier one only if it clears by more than this (m)")
         .uncacheable();
     return execution_contract<O>(c);
   }

@@ -607,7 +607,7 @@ PolicyChoice choose_policy(const RobotModel& model, const common::Perception& pe
     }
     const double value = score.reachable ? std::min(score.clearance, choice.enough)
                                          : -std::numeric_limits<double>::infinity();
-    if (i == 0 || value > best + 1e-9) {
+    if (i == 0 || value > best + std::max(choice.resolution, 1e-9)) {
       best = value;
       out.index = static_cast<int>(i);
     }

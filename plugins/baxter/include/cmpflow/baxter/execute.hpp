@@ -154,9 +154,11 @@ EpisodeResult execute_policy(const RobotModel& model, const EpisodeScene& scene,
 // perceived neighbours along that approach (finger_clearance), counted up to `enough`; a candidate
 // with a step out of reach scores below every reachable one. The chosen one is the first of the
 // best score: candidate 0 — the model's first draw, the one the plain row executes — unless
-// another is strictly better.
+// another is better by more than `resolution` (scores closer than that are equal: every draw ends
+// at the same goal, and their clearances there differ only by the rollouts' tolerance).
 struct ChoiceOptions {
-  double enough = 0.02;  // m
+  double enough = 0.02;       // m
+  double resolution = 0.002;  // m
 };
 
 struct CandidateScore {
