@@ -8,8 +8,8 @@ doc: >-
   within the arm's reach (counted up to `choose_enough` m; of the draws that keep it, the first).
   Same LN goal, same perception, same episodes as CMP: the two rows are paired by episode
   (best_paired, McNemar's test). Included by table2-ablation.yaml and graphs/probes/best-of-s.yaml
-  (where S and choose_enough were chosen, on the validation scenes).
-args: {alternatives: 7, choose_enough: 0.02}
+  (where S was chosen, on the validation scenes: S = 4, docs/results.md).
+args: {alternatives: 3, choose_enough: 0.02}
 nodes:
   best_draws:  # the further draws (their own node: their own seed per episode)
     type: sampling.DrawWeights
