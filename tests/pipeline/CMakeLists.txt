@@ -1,6 +1,6 @@
 # The tiny end-to-end pipeline (graphs/tiny-e2e.yaml): every plugin in one graph, in-process.
 # Added only when all the plugins it needs are part of the build; then a missing plugin fails.
-set(cmpflow_pipeline_plugins cmpflow_scene cmpflow_primitives cmpflow_learning cmpflow_baxter
+set(cmpflow_pipeline_plugins cmpflow_scene cmpflow_primitives cmpflow_learning cmpflow_sampling cmpflow_baxter
     cmpflow_eval cmpflow_common_types)
 set(cmpflow_pipeline_complete TRUE)
 foreach(p ${cmpflow_pipeline_plugins})
