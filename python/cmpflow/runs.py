@@ -139,6 +139,37 @@ def read_table(path):
 
 # ---- run directories ----
 
+class _Tables(dict):
+    """Every CSV of a run directory by its path in it, each read (and checked) when first asked
+    for: one malformed file, e.g. written by an older build, does not keep the others from being
+    read. Compares equal to a dict of the same keys once read."""
+
+    def __init__(self, paths):
+        super().__init__((key, None) for key in paths)
+        self._paths = paths
+
+    def __getitem__(self, key):
+        value = super().__getitem__(key)
+        if value is None:
+            value = read_table(self._paths[key])
+            super().__setitem__(key, value)
+        return value
+
+    def get(self, key, default=None):
+        return self[key] if key in self else default
+
+    def values(self):
+        return [self[k] for k in self]
+
+    def items(self):
+        return [(k, self[k]) for k in self]
+
+    def __eq__(self, other):
+        return dict(self.items()) == other
+
+    __hash__ = None
+
+
 class Run:
     """An opened run directory. ``manifest`` and ``graph`` are the parsed YAML files; ``tables``
     maps each CSV's path relative to the directory (``"cll/merged.csv"``) to its Table;
@@ -158,13 +189,14 @@ class Run:
             raise RunDirError("%s is not a cmpflow run manifest (no 'nodes' map)" % manifest)
         self.graph = self._load_yaml("graph.yaml")
         self.timings = self._need_table("timings.csv")
-        self.tables = {}
+        found = {}
         for root, dirs, files in os.walk(self.path):
             dirs.sort()
             for name in sorted(files):
                 rel = os.path.relpath(os.path.join(root, name), self.path)
                 if name.endswith(".csv") and rel != "timings.csv":
-                    self.tables[rel.replace(os.sep, "/")] = read_table(os.path.join(root, name))
+                    found[rel.replace(os.sep, "/")] = os.path.join(root, name)
+        self.tables = _Tables(found)
 
     def _load_yaml(self, name):
         path = os.path.join(self.path, name)

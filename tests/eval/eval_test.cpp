@@ -204,6 +204,27 @@ outputs: {table: t.table}
   EXPECT_THAT(t.to_markdown(), HasSubstr("| CMP | 10 | 60.000 ± 15.492 |"));
 }
 
+// episodes.csv is RFC 4180: a label or reason holding a comma or a quote is one quoted field (the
+// row "CMP, best of S" once split into seven fields, and Python's reader refused the file).
+TEST(Eval, OutcomeTableQuotesLabelsWithCommas) {
+  auto r = run(R"(cmpflow: 1
+name: outcomes-comma
+nodes:
+  o: {type: fake.Outcomes, params: {count: 2, label: "CMP, best of \"S\""}}
+  t: {type: eval.OutcomeTable, inputs: {outcome: o.outcome}}
+outputs: {table: t.table}
+)");
+  ASSERT_TRUE(r.ok) << r.error;
+  std::ifstream in(r.run_dir / "t" / "episodes.csv");
+  std::string header, line;
+  std::getline(in, header);
+  std::getline(in, line);
+  EXPECT_EQ(header, "episode,model,target,verdict,approach_error_m,reason");
+  EXPECT_EQ(line, "0,\"CMP, best of \"\"S\"\"\",-1,success,0.000000,");
+  EXPECT_EQ(common::csv_field("a,b"), "\"a,b\"");
+  EXPECT_EQ(common::csv_field("plain"), "plain");
+}
+
 TEST(Eval, OnlyColumnsOfWholeNumbersPrintWhole) {
   Table t("t", {"model", "episodes", "paper %"});
   t.add_row({common::Cell::text("a"), common::Cell::num(300), common::Cell::num(56.0)});

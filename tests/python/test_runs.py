@@ -256,9 +256,16 @@ class BadRunDirectories(unittest.TestCase):
         path = self.copy_run("ragged")
         with open(os.path.join(path, "nn_cll", "cll_per_demo.csv"), "a") as f:
             f.write("2,3\n")
+        # The directory opens (a table is read when asked for: one bad file, e.g. from an older
+        # build, does not hide the others); the bad table is an error that says where.
+        r = runs.open(path)
+        self.assertIn("nn_cll/cll_per_demo.csv", r.tables)
         with self.assertRaises(cmpflow.RunDirError) as cm:
-            runs.open(path)
+            r.tables["nn_cll/cll_per_demo.csv"]
         self.assertIn("cll_per_demo.csv:4 has 2 fields, its header has 3", str(cm.exception))
+        others = [k for k in r.tables if k != "nn_cll/cll_per_demo.csv"]
+        for k in others:
+            r.tables[k].array()
 
 
 class Tables(unittest.TestCase):

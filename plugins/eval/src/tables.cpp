@@ -81,9 +81,9 @@ class OutcomeTable : public Node {
       it = rows_.end() - 1;
     }
     ++it->second[static_cast<int>(o.verdict)];
-    lines_.push_back(std::to_string(o.episode) + "," + label + "," +
+    lines_.push_back(std::to_string(o.episode) + "," + common::csv_field(label) + "," +
                      std::to_string(o.target_class) + "," + common::to_string(o.verdict) + "," +
-                     std::to_string(o.approach_error_m) + ",\"" + o.reason + "\"");
+                     std::to_string(o.approach_error_m) + "," + common::csv_field(o.reason));
   }
   void close(Context& ctx) override {
     Table t(opt_.title, {"model", "episodes", "success %", "unfeasible %", "wrong %"});

@@ -101,13 +101,14 @@ std::string Table::to_markdown(int precision) const {
   return s.str();
 }
 
-namespace {
 std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string o = "\"";
   for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
   return o + "\"";
 }
+
+namespace {
 std::string full(double d) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", d);

@@ -52,4 +52,8 @@ class Table {
   std::vector<std::vector<Cell>> rows_;
 };
 
+// One CSV field (RFC 4180): as it is, or quoted with its quotes doubled when it holds a comma, a
+// quote or a line break (a label such as "CMP, best of S").
+std::string csv_field(const std::string& s);
+
 }  // namespace cmpflow::common
