@@ -73,10 +73,11 @@ TEST_F(TinyEndToEnd, ProducesTablesReportAndFiguresThenRestoresFromTheCache) {
   const cmpflow::RunResult r = run("first");
   ASSERT_TRUE(r.ok) << r.error;
 
-  // Table 2: the paper's rows, in its order, and our columns beside the paper's.
+  // Table 2: the paper's rows, in its order, then ours beyond the paper (no paper number), and
+  // our columns beside the paper's.
   const Table& t2 = r.outputs.at("table2").value.get<Table>();
-  EXPECT_EQ(first_column(t2),
-            (std::vector<std::string>{"NN", "CMP − SAS − LN", "CMP − LN", "CMP"}));
+  EXPECT_EQ(first_column(t2), (std::vector<std::string>{"NN", "CMP − SAS − LN", "CMP − LN", "CMP",
+                                                        "CMP, best of S"}));
   EXPECT_EQ(t2.columns(), (std::vector<std::string>{
                               "model", "episodes", "success %", "success % (paper)", "unfeasible %",
                               "unfeasible % (paper)", "wrong %", "wrong % (paper)"}));
@@ -85,7 +86,8 @@ TEST_F(TinyEndToEnd, ProducesTablesReportAndFiguresThenRestoresFromTheCache) {
     const double sum = row[t2.column("success %")].number() +
                        row[t2.column("unfeasible %")].number() + row[t2.column("wrong %")].number();
     EXPECT_NEAR(sum, 100.0, 1e-9) << row[0].str();
-    EXPECT_TRUE(row[t2.column("success % (paper)")].is_number()) << row[0].str();
+    EXPECT_EQ(row[t2.column("success % (paper)")].is_number(), row[0].str() != "CMP, best of S")
+        << row[0].str();
   }
   EXPECT_DOUBLE_EQ(t2.row("CMP")[t2.column("success % (paper)")].number(), 75.7);
 
