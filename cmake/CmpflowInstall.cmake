@@ -38,6 +38,9 @@ install(TARGETS cll_paired weight_variance RUNTIME DESTINATION bin)
 # not installed): installed beside the others so the plugins load.
 set_target_properties(cmpflow_draw PROPERTIES INSTALL_RPATH "$ORIGIN")
 install(TARGETS cmpflow_draw LIBRARY DESTINATION lib)
+if(TARGET cmpflow_learning_lib)  # the learning and sampling plugins share it (its network lock)
+  install(TARGETS cmpflow_learning_lib LIBRARY DESTINATION lib)
+endif()
 
 # Public headers: include/cmpflow/*.hpp (framework), include/cmpflow/{types,dataset,report,policy}.
 foreach(dir framework/include plugins/common/types/include plugins/common/dataset/include
