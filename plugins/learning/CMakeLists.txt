@@ -18,6 +18,7 @@ add_library(cmpflow_learning_lib SHARED
   src/inference.cpp
   src/model_export.cpp
   src/data.cpp
+  src/model_weights.cpp
   src/perception_data.cpp
   src/yaw_data.cpp
   src/environment.cpp)

@@ -324,26 +324,6 @@ LocalizationSummary run_localization(Context& ctx, const LocalizationOptions& op
 
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-double config_number(const Model& m, const std::string& key, double fallback) {
-  const auto it = m.config.find(key);
-  if (it == m.config.end()) return fallback;
-  try {
-    return std::stod(it->second);
-  } catch (const std::exception&) {
-    throw Error("model " + m.path.string() + ": malformed " + key + " '" + it->second + "'");
-  }
-}
-
-void check_task(const common::Task& task, const NetConfig& c) {
-  if (task.num_classes != c.num_classes || task.target_class < 0 ||
-      task.target_class >= c.num_classes) {
-    throw Error("task: class " + std::to_string(task.target_class) + " of " +
-                std::to_string(task.num_classes) + " classes, but the model was trained on " +
-                std::to_string(c.num_classes) + " classes");
-  }
-}
-
 // The inference nodes' intra-op threads, set on whichever pool thread runs a tick: torch's thread
 // count is per OpenMP thread and a new thread starts from the last count any node set, so a tick
 // that did not set its own would compute with whatever ran before it (and round differently).
@@ -377,13 +357,7 @@ class SampleWeights : public Node {
     }
     predictor_ = Predictor::load(m);
     mean_ = ctx.options<SampleOptions>().mode == Draw::kMean;
-    basis_.kernels = static_cast<int>(config_number(m, "basis_kernels", basis_.kernels));
-    basis_.width = config_number(m, "basis_width", basis_.width);
-    basis_.dims = static_cast<int>(config_number(m, "basis_dims", basis_.dims));
-    space_ = m.get("space") == "force" ? common::Space::kForce : common::Space::kPosition;
-    stiffness_ = config_number(m, "basis_stiffness", 0);
-    damping_ = config_number(m, "basis_damping", 0);
-    min_jerk_reference_ = config_number(m, "basis_min_jerk_reference", 0) != 0;
+    template_ = model_weights(m);
   }
 
   void process(Context& ctx) override {
@@ -393,23 +367,15 @@ class SampleWeights : public Node {
     set_compute_threads(kInferenceThreads);
     const Eigen::MatrixXd w =
         predictor_->sample({image.rgb}, {task.target_class}, 1, mean_, ctx.seed());
-    common::Weights out;
+    common::Weights out = template_;
     out.w = w.row(0).transpose();
-    out.basis = basis_;
-    out.space = space_;
-    out.stiffness = stiffness_;
-    out.damping = damping_;
-    out.min_jerk_reference = min_jerk_reference_;
     ctx.out<common::Weights>("weights", std::move(out));
   }
 
  private:
   std::shared_ptr<const Predictor> predictor_;
   bool mean_ = false;
-  common::BasisSpec basis_;
-  common::Space space_ = common::Space::kPosition;
-  double stiffness_ = 0, damping_ = 0;
-  bool min_jerk_reference_ = false;
+  common::Weights template_;  // the model's basis, space and gains; w filled per draw
 };
 
 class Localize : public Node {

@@ -20,32 +20,7 @@
 namespace cmpflow::sampling {
 namespace {
 
-using learning::NetConfig;
 using learning::Predictor;
-
-// A number of the model's config (the basis travels with the model), or `fallback` when absent.
-double model_number(const common::Model& m, const std::string& key, double fallback) {
-  const auto it = m.config.find(key);
-  if (it == m.config.end()) return fallback;
-  try {
-    return std::stod(it->second);
-  } catch (const std::exception&) {
-    throw Error("model " + m.path.string() + ": malformed " + key + " '" + it->second + "'");
-  }
-}
-
-// The Weights every draw of `m` fills in: its basis, space and the force space's gains.
-common::Weights weights_template(const common::Model& m) {
-  common::Weights w;
-  w.basis.kernels = static_cast<int>(model_number(m, "basis_kernels", w.basis.kernels));
-  w.basis.width = model_number(m, "basis_width", w.basis.width);
-  w.basis.dims = static_cast<int>(model_number(m, "basis_dims", w.basis.dims));
-  w.space = m.get("space") == "force" ? common::Space::kForce : common::Space::kPosition;
-  w.stiffness = model_number(m, "basis_stiffness", 0);
-  w.damping = model_number(m, "basis_damping", 0);
-  w.min_jerk_reference = model_number(m, "basis_min_jerk_reference", 0) != 0;
-  return w;
-}
 
 struct DrawOptions {
   int samples = 7;
@@ -74,20 +49,14 @@ class DrawWeights : public Node {
                   m.kind + "' model");
     }
     predictor_ = Predictor::load(m);
-    template_ = weights_template(m);
+    template_ = learning::model_weights(m);
     samples_ = ctx.options<DrawOptions>().samples;
   }
 
   void process(Context& ctx) override {
     const auto& image = ctx.in<common::Image>("image");
     const auto& task = ctx.in<common::Task>("task");
-    const NetConfig& c = predictor_->config();
-    if (task.num_classes != c.num_classes || task.target_class < 0 ||
-        task.target_class >= c.num_classes) {
-      throw Error("task: class " + std::to_string(task.target_class) + " of " +
-                  std::to_string(task.num_classes) + " classes, but the model was trained on " +
-                  std::to_string(c.num_classes) + " classes");
-    }
+    learning::check_task(task, predictor_->config());
     // One intra-op thread, as every inference node: the same rounding on whichever thread runs.
     learning::set_compute_threads(1);
     const Eigen::MatrixXd w =

@@ -37,6 +37,8 @@
 #include "cmpflow/types/image.hpp"
 #include "cmpflow/types/model.hpp"
 #include "cmpflow/types/perception.hpp"
+#include "cmpflow/types/task.hpp"
+#include "cmpflow/types/weights.hpp"
 
 namespace cmpflow {
 class Communicator;  // cmpflow/comm.hpp
@@ -332,5 +334,12 @@ class Predictor {
 // Writes the curves as CSV and as a PNG plot (OpenCV): training loss and validation score.
 void write_curves(const std::vector<EpochRecord>& curve, const std::string& kind,
                   const std::filesystem::path& csv, const std::filesystem::path& png);
+
+// The Weights every draw of the weight model `m` fills in: its basis, space and the force space's
+// gains, from the model's config (absent keys: BasisSpec's defaults and zero gains). Throws
+// cmpflow::Error naming the model and key when a value is malformed.
+common::Weights model_weights(const common::Model& m);
+// Throws cmpflow::Error when `task` is not one of the `c.num_classes` tasks the model was trained on.
+void check_task(const common::Task& task, const NetConfig& c);
 
 }  // namespace cmpflow::learning
